@@ -1,0 +1,38 @@
+# Two commands on a fresh machine with Python >= 3.11 and pip:
+#   make run   - set up .venv and start the workbench on the default scene
+#   make test  - set up .venv (and Debian's chromium when missing) and run the whole suite
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: install run test test-quick browser bench survey clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/workbench serve
+
+browser:
+	@sh scripts/ensure-chromium.sh
+
+test: $(STAMP) browser
+	$(BIN)/python -m pytest -q
+
+test-quick: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow and not browser"
+
+bench: $(STAMP)
+	$(BIN)/python -m benchmarks
+
+survey: $(STAMP)
+	$(BIN)/workbench survey --workers 2 --out survey-out
+
+clean:
+	rm -rf $(VENV) .pytest_cache build *.egg-info

@@ -1,0 +1,137 @@
+"""Obstacle shapes and the small geometry the forcelets and the referee share.
+
+Shapes are given in the world frame (metres). A cylinder or box is oriented
+by ``axis``: the direction of its local z axis (a cylinder's symmetry axis).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _vec3(name: str, value) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
+    return arr
+
+
+def _positive(name: str, value) -> float:
+    value = float(value)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return value
+
+
+def _unit_axis(value) -> np.ndarray:
+    axis = _vec3("axis", value)
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-9:
+        raise ValueError(f"axis must not be zero, got {value!r}")
+    return axis / norm
+
+
+def rotation_from_z(axis: np.ndarray) -> np.ndarray:
+    """A rotation matrix whose third column is the unit vector ``axis``."""
+    z = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return np.column_stack([x, y, z])
+
+
+@dataclass(frozen=True, eq=False)
+class Cylinder:
+    """A finite cylinder: centre (m), unit symmetry axis, radius (m), length (m)."""
+
+    center: np.ndarray
+    axis: np.ndarray
+    radius: float
+    length: float
+    kind = "cylinder"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vec3("center", self.center))
+        object.__setattr__(self, "axis", _unit_axis(self.axis))
+        object.__setattr__(self, "radius", _positive("radius", self.radius))
+        object.__setattr__(self, "length", _positive("length", self.length))
+
+    @property
+    def segment(self) -> tuple[np.ndarray, np.ndarray]:
+        half = 0.5 * self.length * self.axis
+        return self.center - half, self.center + half
+
+
+@dataclass(frozen=True, eq=False)
+class Sphere:
+    """A sphere: centre (m), radius (m)."""
+
+    center: np.ndarray
+    radius: float
+    kind = "sphere"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vec3("center", self.center))
+        object.__setattr__(self, "radius", _positive("radius", self.radius))
+
+
+@dataclass(frozen=True, eq=False)
+class Box:
+    """A box: centre (m), edge lengths ``size`` (m) along its local x, y, z; local z = ``axis``."""
+
+    center: np.ndarray
+    size: np.ndarray
+    axis: np.ndarray = (0.0, 0.0, 1.0)
+    kind = "box"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vec3("center", self.center))
+        size = _vec3("size", self.size)
+        if np.any(size <= 0):
+            raise ValueError(f"size must be positive, got {self.size!r}")
+        object.__setattr__(self, "size", size)
+        object.__setattr__(self, "axis", _unit_axis(self.axis))
+
+    @property
+    def rotation(self) -> np.ndarray:
+        return rotation_from_z(self.axis)
+
+
+Obstacle = Cylinder | Sphere | Box
+
+
+def closest_points_segment_segment(p0, p1, q0, q1) -> tuple[float, float]:
+    """Parameters (s, t) in [0, 1]² of the closest points p0 + s(p1-p0), q0 + t(q1-q0).
+
+    The standard clamped solution (Ericson, Real-Time Collision Detection, 5.1.9),
+    with degenerate (point) segments handled.
+    """
+    d1 = p1 - p0
+    d2 = q1 - q0
+    r = p0 - q0
+    a = float(d1 @ d1)
+    e = float(d2 @ d2)
+    f = float(d2 @ r)
+    eps = 1e-12
+    if a <= eps and e <= eps:
+        return 0.0, 0.0
+    if a <= eps:
+        return 0.0, min(max(f / e, 0.0), 1.0)
+    c = float(d1 @ r)
+    if e <= eps:
+        return min(max(-c / a, 0.0), 1.0), 0.0
+    b = float(d1 @ d2)
+    denom = a * e - b * b
+    s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > eps else 0.0
+    t = (b * s + f) / e
+    if t < 0.0:
+        t = 0.0
+        s = min(max(-c / a, 0.0), 1.0)
+    elif t > 1.0:
+        t = 1.0
+        s = min(max((b - c) / a, 0.0), 1.0)
+    return s, t

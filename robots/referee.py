@@ -1,0 +1,85 @@
+"""The collision referee: exact checks of the URDF collision geometry against obstacles.
+
+This is the independent judge of whether a movement collided. It uses
+python-fcl on the robot's URDF collision cylinders (not the forcelets'
+capsule model) and the obstacles' exact shapes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import fcl
+import numpy as np
+
+from robots.geometry import Box, Cylinder, Obstacle, Sphere, rotation_from_z
+from robots.model import Robot
+
+
+@dataclass(frozen=True)
+class ClearanceReport:
+    """The nearest (link, obstacle) pair for one configuration.
+
+    ``clearance_m`` is the signed distance: positive apart, zero touching,
+    negative the penetration depth.
+    """
+
+    clearance_m: float
+    link: str
+    obstacle_index: int
+    in_collision: bool
+
+
+def _fcl_shape(obstacle: Obstacle):
+    if isinstance(obstacle, Cylinder):
+        return fcl.Cylinder(obstacle.radius, obstacle.length), rotation_from_z(obstacle.axis)
+    if isinstance(obstacle, Sphere):
+        return fcl.Sphere(obstacle.radius), np.eye(3)
+    if isinstance(obstacle, Box):
+        return fcl.Box(*obstacle.size), obstacle.rotation
+    raise TypeError(f"unsupported obstacle shape: {type(obstacle).__name__}")
+
+
+class CollisionReferee:
+    """Exact clearance of a robot's collision cylinders to a fixed set of obstacles."""
+
+    def __init__(self, robot: Robot, obstacles: list[Obstacle] | tuple[Obstacle, ...]):
+        self.robot = robot
+        self.obstacles = tuple(obstacles)
+        self._links = []
+        for cap in robot.segments:
+            length = float(np.linalg.norm(cap.b_link_m - cap.a_link_m))
+            self._links.append(fcl.CollisionObject(fcl.Cylinder(cap.radius_m, length), fcl.Transform()))
+        self._obstacles = []
+        for obstacle in self.obstacles:
+            shape, rotation = _fcl_shape(obstacle)
+            self._obstacles.append(fcl.CollisionObject(shape, fcl.Transform(rotation, obstacle.center)))
+        self._distance_request = fcl.DistanceRequest(enable_signed_distance=True)
+        self._collision_request = fcl.CollisionRequest()
+
+    def _place_links(self, q) -> None:
+        points = self.robot.segment_points(q)
+        for k, obj in enumerate(self._links):
+            a, b = points[2 * k], points[2 * k + 1]
+            obj.setTransform(fcl.Transform(rotation_from_z(b - a), 0.5 * (a + b)))
+
+    def check(self, q, segments: list[int] | None = None) -> ClearanceReport:
+        """Signed clearance of the robot at ``q``; ``segments`` restricts the links looked at."""
+        if not self._obstacles:
+            return ClearanceReport(float("inf"), "", -1, False)
+        self._place_links(q)
+        best = (float("inf"), "", -1)
+        collided = False
+        indices = range(len(self._links)) if segments is None else segments
+        for k in indices:
+            link_obj = self._links[k]
+            for j, obs_obj in enumerate(self._obstacles):
+                if fcl.collide(link_obj, obs_obj, self._collision_request, fcl.CollisionResult()):
+                    collided = True
+                dist = fcl.distance(link_obj, obs_obj, self._distance_request, fcl.DistanceResult())
+                if dist < best[0]:
+                    best = (float(dist), self.robot.segments[k].name, j)
+        clearance = best[0]
+        if collided and clearance > 0.0:
+            clearance = 0.0
+        return ClearanceReport(clearance, best[1], best[2], collided or clearance <= 0.0)

@@ -1,0 +1,1 @@
+"""Scenes as data: the file format and its validation, the survey, the showcases."""

@@ -1,0 +1,298 @@
+"""The robot model: CoRA's URDF, pinocchio kinematics against finite differences, the referee."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import robots
+from robots.cora import generate_urdf
+
+H = 1e-6
+CORA_DIR = Path(robots.__file__).parent / "cora"
+
+
+def random_state(robot, rng, scale=0.8):
+    q = rng.uniform(robot.lower_rad, robot.upper_rad) * scale
+    dq = rng.uniform(-1.0, 1.0, robot.n_joints)
+    return q, dq
+
+
+def poses(cora, rng, n=5):
+    return [random_state(cora, rng) for _ in range(n)]
+
+
+# --- the asset -----------------------------------------------------------------------------
+
+def test_committed_urdf_is_the_generated_one():
+    assert (CORA_DIR / "cora.urdf").read_text() == generate_urdf.generate()
+
+
+def test_urdf_loads_in_yourdfpy_pinocchio_and_viser():
+    import viser
+    import yourdfpy
+    from viser.extras import ViserUrdf
+
+    urdf = yourdfpy.URDF.load(str(CORA_DIR / "cora.urdf"))
+    assert urdf.num_actuated_joints == 8
+    model = pin.buildModelFromUrdf(str(CORA_DIR / "cora.urdf"))
+    assert model.nq == 8
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        viser_urdf = ViserUrdf(server, urdf)
+        viser_urdf.update_cfg(np.zeros(8))
+        assert len(viser_urdf.get_actuated_joint_names()) == 8
+    finally:
+        server.stop()
+
+
+def test_joint_table_matches_cora_md(cora):
+    # joint: (axis in the zero pose, a point on it, limit)
+    table = [
+        ((0, 0, 1), (0, 0, 0.4205), math.pi),
+        ((0, -1, 0), (0, 0, 0.4205), math.pi),
+        ((0, 0, 1), (0, -0.2250, 0.4205), math.pi / 2),
+        ((0, -1, 0), (0, -0.4270, 0.4205), math.pi),
+        ((0, 0, 1), (0, -0.5500, 0.4205), math.pi / 2),
+        ((0, -1, 0), (0, -0.7225, 0.4205), math.pi),
+        ((0, 0, 1), (0, -0.8600, 0.4205), math.pi / 2),
+        ((0, -1, 0), (0, -0.9445, 0.4205), math.pi),
+    ]
+    data = cora.model.createData()
+    pin.forwardKinematics(cora.model, data, np.zeros(8))
+    for i, (axis, point, limit) in enumerate(table, start=1):
+        placement = data.oMi[i]
+        # the joint's world axis (its angular Jacobian column) is the table's axis, sign included
+        J = pin.computeJointJacobians(cora.model, data, np.zeros(8))[3:, i - 1]
+        np.testing.assert_allclose(J, axis, atol=1e-12)
+        # the table's point lies on the joint's axis
+        offset = np.asarray(point) - placement.translation
+        np.testing.assert_allclose(np.cross(offset, J), 0.0, atol=1e-9)
+        assert cora.lower_rad[i - 1] == pytest.approx(-limit)
+        assert cora.upper_rad[i - 1] == pytest.approx(limit)
+
+
+def test_zero_pose_tool_and_grasp_axis(cora):
+    p, axis = cora.tool_pose(np.zeros(8))
+    np.testing.assert_allclose(p, [0.0, -1.2022, 0.4205], atol=1e-12)
+    np.testing.assert_allclose(axis, [0.0, 0.0, 1.0], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "joint, angle, tool, axis",
+    [
+        (0, math.pi / 2, (1.2022, 0.0, 0.4205), (0, 0, 1)),  # trunk: the arm swings forward
+        (1, math.pi / 2, (0.0, -1.2022, 0.4205), (-1, 0, 0)),  # shoulder roll about -y tilts a_eef
+        (2, math.pi / 2, (0.9772, -0.2250, 0.4205), (0, 0, 1)),  # shoulder pivot about +z
+        (4, math.pi / 2, (0.6522, -0.5500, 0.4205), (0, 0, 1)),  # elbow about +z
+        (6, -math.pi / 2, (-0.3422, -0.8600, 0.4205), (0, 0, 1)),  # wrist pivot about +z
+    ],
+)
+def test_single_joint_poses(cora, joint, angle, tool, axis):
+    q = np.zeros(8)
+    q[joint] = angle
+    p, a = cora.tool_pose(q)
+    np.testing.assert_allclose(p, tool, atol=1e-9)
+    np.testing.assert_allclose(a, axis, atol=1e-9)
+
+
+def test_reach_from_shoulder(cora):
+    p, _ = cora.tool_pose(np.zeros(8))
+    assert np.linalg.norm(p - [0, -0.225, 0.4205]) == pytest.approx(0.9772, abs=1e-9)
+
+
+# --- segments ------------------------------------------------------------------------------
+
+def test_segments_from_collision_cylinders(cora):
+    names = [s.name for s in cora.segments]
+    assert names == ["trunk_link", "shoulder_link", "upper_arm_roll_link", "forearm_roll_link",
+                     "wrist_link", "hand_link"]
+    np.testing.assert_allclose(cora.segment_radii_m, [0.08, 0.08, 0.06, 0.06, 0.06, 0.06])
+    pts = cora.segment_points(np.zeros(8))
+    expected_y = [(0, 0), (0, -0.225), (-0.225, -0.55), (-0.55, -0.86), (-0.86, -0.9445),
+                  (-0.9445, -1.2022)]
+    for k, (ya, yb) in enumerate(expected_y[1:], start=1):
+        np.testing.assert_allclose(pts[2 * k], [0, ya, 0.4205], atol=1e-9)
+        np.testing.assert_allclose(pts[2 * k + 1], [0, yb, 0.4205], atol=1e-9)
+    np.testing.assert_allclose(pts[0], [0, 0, 0], atol=1e-9)
+    np.testing.assert_allclose(pts[1], [0, 0, 0.4205], atol=1e-9)
+
+
+# --- Jacobians and drifts against finite differences ----------------------------------------
+
+def _fd_jacobian(f, q, h=H):
+    cols = []
+    for i in range(q.size):
+        e = np.zeros_like(q)
+        e[i] = h
+        cols.append((f(q + e) - f(q - e)) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
+def test_tool_jacobian_and_velocity(cora, rng):
+    for q, dq in poses(cora, rng):
+        st = cora.kinematics(q, dq)
+        J_fd = _fd_jacobian(lambda x: cora.tool_pose(x)[0], q)
+        np.testing.assert_allclose(st.J_tool, J_fd, atol=1e-7)
+        np.testing.assert_allclose(st.v_world_tool, J_fd @ dq, atol=1e-7)
+
+
+def test_point_jacobians(cora, rng):
+    for q, dq in poses(cora, rng, 3):
+        st = cora.kinematics(q, dq)
+        J_fd = _fd_jacobian(lambda x: cora.segment_points(x), q)  # (P, 3, n)
+        np.testing.assert_allclose(st.J_points, J_fd, atol=1e-7)
+        np.testing.assert_allclose(st.points_world, cora.segment_points(q), atol=1e-12)
+
+
+def test_angular_jacobian_and_grasp_axis_rate(cora, rng):
+    for q, dq in poses(cora, rng):
+        st = cora.kinematics(q, dq)
+        # ω from the finite-difference rotation along θ̇: log(R(q + h θ̇) R(q - h θ̇)ᵀ) / 2h
+        def rot(x):
+            pin.framesForwardKinematics(cora.model, cora._data, x)
+            return cora._data.oMf[cora._tool_id].rotation.copy()
+        omega_fd = pin.log3(rot(q + H * dq) @ rot(q - H * dq).T) / (2 * H)
+        np.testing.assert_allclose(st.J_omega_tool @ dq, omega_fd, atol=1e-6)
+        axis_rate_fd = (cora.tool_pose(q + H * dq)[1] - cora.tool_pose(q - H * dq)[1]) / (2 * H)
+        np.testing.assert_allclose(np.cross(st.omega_world_tool, st.axis_world_grasp),
+                                   axis_rate_fd, atol=1e-6)
+
+
+def _drift_fd(cora, q, dq, get, h=1e-6):
+    """J̇θ̇ = d/dt (J(θ) θ̇) along θ̇, θ̇ held fixed: central difference in time."""
+    return (get(cora.kinematics(q + h * dq, dq)) - get(cora.kinematics(q - h * dq, dq))) / (2 * h)
+
+
+def test_drift_terms(cora, rng):
+    for q, dq in poses(cora, rng):
+        st = cora.kinematics(q, dq)
+        dJdq_tool = st.dJdq_tool.copy()
+        dJdq_omega = st.dJdq_omega_tool.copy()
+        dJdq_points = st.dJdq_points.copy()
+        np.testing.assert_allclose(dJdq_tool, _drift_fd(cora, q, dq, lambda s: s.J_tool @ dq), atol=1e-6)
+        np.testing.assert_allclose(dJdq_omega, _drift_fd(cora, q, dq, lambda s: s.J_omega_tool @ dq),
+                                   atol=1e-6)
+        np.testing.assert_allclose(dJdq_points, _drift_fd(cora, q, dq, lambda s: s.J_points @ dq),
+                                   atol=1e-6)
+
+
+def test_kinematics_fills_a_given_state_in_place(cora, rng):
+    state = cora.new_state()
+    q, dq = random_state(cora, rng)
+    out = cora.kinematics(q, dq, out=state)
+    assert out is state
+    np.testing.assert_allclose(state.p_world_tool, cora.tool_pose(q)[0])
+
+
+# --- loading errors ------------------------------------------------------------------------
+
+def test_unknown_robot_name():
+    with pytest.raises(robots.RobotError, match="unknown robot 'cobra'"):
+        robots.load("cobra")
+
+
+def test_missing_urdf(tmp_path):
+    with pytest.raises(robots.RobotError, match="not found"):
+        robots.load(tmp_path / "nope.urdf")
+
+
+def test_malformed_urdf(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot>")
+    with pytest.raises(robots.RobotError, match="malformed URDF .*bad.urdf"):
+        robots.load(bad)
+
+
+def test_urdf_with_dangling_joint(tmp_path):
+    bad = tmp_path / "dangling.urdf"
+    bad.write_text("<robot name='x'><link name='a'/><joint name='j' type='revolute'>"
+                   "<parent link='a'/><child link='missing'/><axis xyz='0 0 1'/>"
+                   "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>")
+    with pytest.raises(robots.RobotError, match="dangling.urdf"):
+        robots.load(bad)
+
+
+def test_bad_tool_frame(tmp_path):
+    (tmp_path / "cora.urdf").write_text((CORA_DIR / "cora.urdf").read_text())
+    (tmp_path / "robot.yaml").write_text("urdf: cora.urdf\ntool_frame: nowhere\n")
+    with pytest.raises(robots.RobotError, match="tool frame 'nowhere'"):
+        robots.load(tmp_path / "robot.yaml")
+
+
+def test_load_by_urdf_path_reads_sidecar(tmp_path):
+    robot = robots.load(CORA_DIR / "cora.urdf")
+    assert robot.tool_frame == "tool"
+    assert robot.n_joints == 8
+
+
+# --- the referee ---------------------------------------------------------------------------
+# Zero pose: the hand cylinder (radius 0.06) lies along y from -0.9445 to -1.2022 at z = 0.4205.
+HAND_TOP_Z = 0.4205 + 0.06
+
+
+def _referee(cora, obstacle):
+    return robots.CollisionReferee(cora, [obstacle])
+
+
+@pytest.mark.parametrize("gap", [0.01, 0.05])
+def test_referee_apart(cora, gap):
+    obstacle = robots.Cylinder(center=[0, -1.1, HAND_TOP_Z + 0.04 + gap], axis=[1, 0, 0], radius=0.04,
+                               length=0.3)
+    report = _referee(cora, obstacle).check(np.zeros(8))
+    assert report.clearance_m == pytest.approx(gap, abs=1e-6)
+    assert report.link == "hand_link"
+    assert not report.in_collision
+
+
+def test_referee_touching(cora):
+    sphere = robots.Sphere(center=[0, -1.1, HAND_TOP_Z + 0.05], radius=0.05)
+    report = _referee(cora, sphere).check(np.zeros(8))
+    assert report.clearance_m == pytest.approx(0.0, abs=1e-6)
+    just_apart = _referee(cora, robots.Sphere(center=[0, -1.1, HAND_TOP_Z + 0.0502], radius=0.05))
+    assert not just_apart.check(np.zeros(8)).in_collision
+    overlapping = _referee(cora, robots.Sphere(center=[0, -1.1, HAND_TOP_Z + 0.0498], radius=0.05))
+    assert overlapping.check(np.zeros(8)).in_collision
+
+
+def test_referee_inside(cora):
+    box = robots.Box(center=[0, -1.1, 0.4205], size=[0.05, 0.05, 0.05])
+    report = _referee(cora, box).check(np.zeros(8))
+    assert report.in_collision
+    assert report.clearance_m < 0
+
+
+def test_referee_box_distance(cora):
+    # a box 2 cm in front (+x) of the hand's side
+    box = robots.Box(center=[0.06 + 0.02 + 0.05, -1.1, 0.4205], size=[0.1, 0.1, 0.1])
+    report = _referee(cora, box).check(np.zeros(8))
+    assert report.clearance_m == pytest.approx(0.02, abs=1e-6)
+
+
+def test_referee_follows_the_configuration(cora):
+    obstacle = robots.Cylinder(center=[1.0, 0.0, 0.4205], axis=[0, 0, 1], radius=0.04, length=0.3)
+    referee = _referee(cora, obstacle)
+    assert not referee.check(np.zeros(8)).in_collision
+    q = np.zeros(8)
+    q[0] = math.pi / 2  # the arm swings through x = 1.0
+    report = referee.check(q)
+    assert report.in_collision
+    assert report.link in ("hand_link", "wrist_link")
+
+
+def test_referee_no_obstacles(cora):
+    report = robots.CollisionReferee(cora, []).check(np.zeros(8))
+    assert report.clearance_m == math.inf and not report.in_collision
+
+
+def test_shapes_reject_bad_values():
+    with pytest.raises(ValueError, match="axis must not be zero"):
+        robots.Cylinder(center=[0, 0, 0], axis=[0, 0, 0], radius=0.1, length=0.1)
+    with pytest.raises(ValueError, match="radius"):
+        robots.Sphere(center=[0, 0, 0], radius=-1)
+    with pytest.raises(ValueError, match="center"):
+        robots.Sphere(center=[0, float("nan"), 0], radius=1)

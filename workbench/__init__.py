@@ -1,0 +1,1 @@
+"""The viser workbench and the command line."""
