@@ -1,0 +1,123 @@
+"""Shared pieces of the forcelets: the sigmoid (eq. 5), vector helpers, damped pseudoinverses (eq. 1–3)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from forcelets._jit import njit
+
+
+@njit
+def sigmoid(x: float, a: float, b: float) -> float:
+    """Eq. 5: σ(x, a, b) = 0 for x ≤ a, ½(1 − cos(π(x − a)/(b − a))) between, 1 for x ≥ b.
+
+    ``x ≤ a`` is tested before ``x ≥ b``: eq. 23 calls σ with a > b when ν < 0
+    and must get 1 there.
+    """
+    if x <= a:
+        return 0.0
+    if x >= b:
+        return 1.0
+    return 0.5 * (1.0 - math.cos(math.pi * (x - a) / (b - a)))
+
+
+@njit
+def dot3(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit
+def norm3(a) -> float:
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+@njit
+def cross3(a, b, out) -> None:
+    x = a[1] * b[2] - a[2] * b[1]
+    y = a[2] * b[0] - a[0] * b[2]
+    z = a[0] * b[1] - a[1] * b[0]
+    out[0] = x
+    out[1] = y
+    out[2] = z
+
+
+@njit
+def angle3(a, b) -> float:
+    """The angle between two vectors in [0, π] (0 if either is zero)."""
+    na = norm3(a)
+    nb = norm3(b)
+    if na < 1e-12 or nb < 1e-12:
+        return 0.0
+    c = dot3(a, b) / (na * nb)
+    return math.acos(min(1.0, max(-1.0, c)))
+
+
+@njit
+def solve_damped_3(J, x, damping: float, out) -> None:
+    """out = J⁺ x with the damped pseudoinverse J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹, J of shape (3, n).
+
+    Eq. 1–3 map a desired rate of a 3-D behavioural variable into joint space
+    through J⁺; the damping λ keeps it finite near singularities.
+    """
+    n = J.shape[1]
+    lam2 = damping * damping
+    a00 = lam2
+    a01 = 0.0
+    a02 = 0.0
+    a11 = lam2
+    a12 = 0.0
+    a22 = lam2
+    for j in range(n):
+        j0 = J[0, j]
+        j1 = J[1, j]
+        j2 = J[2, j]
+        a00 += j0 * j0
+        a01 += j0 * j1
+        a02 += j0 * j2
+        a11 += j1 * j1
+        a12 += j1 * j2
+        a22 += j2 * j2
+    # symmetric 3×3 solve by the adjugate
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if abs(det) < 1e-300:
+        for j in range(n):
+            out[j] = 0.0
+        return
+    y0 = (c00 * x[0] + c01 * x[1] + c02 * x[2]) / det
+    y1 = (c01 * x[0] + c11 * x[1] + c12 * x[2]) / det
+    y2 = (c02 * x[0] + c12 * x[1] + c22 * x[2]) / det
+    for j in range(n):
+        out[j] = J[0, j] * y0 + J[1, j] * y1 + J[2, j] * y2
+
+
+@njit
+def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
+    """out = J⁺ x for a scalar behavioural variable (J a row of n entries)."""
+    n = Jrow.shape[0]
+    s = damping * damping
+    for j in range(n):
+        s += Jrow[j] * Jrow[j]
+    if s < 1e-300:
+        for j in range(n):
+            out[j] = 0.0
+        return
+    y = x / s
+    for j in range(n):
+        out[j] = Jrow[j] * y
+
+
+def field_docs(gains_cls) -> dict[str, tuple[str, float, float]]:
+    """(unit, slider min, slider max) for every field of a gains class, from its ``META``."""
+    return dict(gains_cls.META)
+
+
+def as_array(x) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=np.float64)

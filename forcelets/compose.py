@@ -1,0 +1,182 @@
+"""The complete behaviour (eq. 25): F = F_pos + F_γ + Σ_S F_obs^S + F_damp + F_lim.
+
+:class:`Gains` holds every forcelet's gains (one named group per forcelet, each
+field named uniquely so that a scene file can give them flat), :class:`Switches`
+which forcelets act. :func:`compose` evaluates all enabled forcelets for one
+kinematic state into θ̈ and writes the behavioural variables of that state into
+one row of the trajectory record.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from forcelets._jit import njit
+from forcelets.damping import DAMPING_MODES, DampingGains, damping
+from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
+from forcelets.obstacles import ObstacleGains, obstacle_avoidance
+from forcelets.orientation import OrientationGains, orientation
+from forcelets.reaching import ReachingGains, reaching
+
+
+class Gains(NamedTuple):
+    """All gains, grouped by forcelet. ``Gains()`` are the defaults; ``PAPER`` the paper's values."""
+
+    reaching: ReachingGains = ReachingGains()
+    orientation: OrientationGains = OrientationGains()
+    obstacles: ObstacleGains = ObstacleGains()
+    damping: DampingGains = DampingGains()
+    joint_limits: JointLimitGains = JointLimitGains()
+
+    @staticmethod
+    def names() -> dict[str, str]:
+        """Every flat gain name → its group."""
+        return {name: group for group, cls in GAIN_GROUPS.items() for name in cls._fields}
+
+    def flat(self) -> dict[str, float]:
+        return {name: float(value) for group in self for name, value in group._asdict().items()}
+
+    def replace(self, **flat: float) -> "Gains":
+        """A copy with the named gains changed, e.g. ``gains.replace(alpha_phi=5.0)``."""
+        groups = self.names()
+        changes: dict[str, dict[str, float]] = {}
+        for name, value in flat.items():
+            if name not in groups:
+                raise KeyError(f"unknown gain '{name}'")
+            changes.setdefault(groups[name], {})[name] = float(value)
+        return self._replace(**{g: getattr(self, g)._replace(**c) for g, c in changes.items()})
+
+
+GAIN_GROUPS = {
+    "reaching": ReachingGains,
+    "orientation": OrientationGains,
+    "obstacles": ObstacleGains,
+    "damping": DampingGains,
+    "joint_limits": JointLimitGains,
+}
+assert len(Gains.names()) == sum(len(c._fields) for c in GAIN_GROUPS.values()), "gain names must be unique"
+
+# The paper's values where the defaults differ (section V and the extensions off):
+PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2)
+
+
+def gain_meta(name: str) -> tuple[str, float, float]:
+    """(unit, slider min, slider max) of a flat gain name."""
+    return GAIN_GROUPS[Gains.names()[name]].META[name]
+
+
+@dataclass(frozen=True)
+class Switches:
+    """Which forcelets act. damping: state | permanent | off; joint_limits: combined | simple | clip."""
+
+    reaching: bool = True
+    orientation: bool = True
+    coupling: bool = True
+    obstacles: bool = True
+    damping: str = "state"
+    joint_limits: str = "combined"
+
+    def __post_init__(self) -> None:
+        if self.damping not in DAMPING_MODES:
+            raise ValueError(f"damping must be one of {', '.join(DAMPING_MODES)}, got {self.damping!r}")
+        if self.joint_limits not in LIMIT_MODES:
+            raise ValueError(f"joint_limits must be one of {', '.join(LIMIT_MODES)}, got {self.joint_limits!r}")
+
+    def codes(self) -> "SwitchCodes":
+        return SwitchCodes(int(self.reaching), int(self.orientation), int(self.coupling),
+                           int(self.obstacles), DAMPING_MODES[self.damping], LIMIT_MODES[self.joint_limits])
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+class SwitchCodes(NamedTuple):
+    reaching: int
+    orientation: int
+    coupling: int
+    obstacles: int
+    damping: int
+    joint_limits: int
+
+
+# Scalar columns of the record, one row per time step (the state's behavioural variables).
+SCALARS = ("d", "phi", "speed", "gamma", "rho", "w_gamma", "iota_tr_d", "iota_tr_gamma",
+           "damping_weight", "mag_reaching", "mag_orientation", "mag_obstacles", "mag_damping",
+           "mag_joint_limits")
+S_D, S_PHI, S_SPEED, S_GAMMA, S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W, \
+    S_MAG_POS, S_MAG_ORI, S_MAG_OBS, S_MAG_DAMP, S_MAG_LIM = range(len(SCALARS))
+
+
+class Scratch(NamedTuple):
+    """Preallocated work arrays of :func:`compose` (no allocation in the step)."""
+
+    f_part: np.ndarray  # (n,)
+    work_n: np.ndarray  # (n,)
+    work3: np.ndarray  # (3,)
+    Jq: np.ndarray  # (3, n)
+
+    @classmethod
+    def new(cls, n: int) -> "Scratch":
+        return cls(np.zeros(n), np.zeros(n), np.zeros(3), np.zeros((3, n)))
+
+
+@njit
+def _add_norm(total, part) -> float:
+    s = 0.0
+    for j in range(total.shape[0]):
+        total[j] += part[j]
+        s += part[j] * part[j]
+    return np.sqrt(s)
+
+
+@njit
+def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
+            points, J_points, lower, upper, seg_radius,
+            target, axis_obj, obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half,
+            gains, sw, ddq, scalars, margin_upper, margin_lower, clearance, scratch):
+    """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
+
+    Writes the state's behavioural variables into ``scalars`` (see ``SCALARS``),
+    the joint-limit margins δ⁺, δ⁻ and every segment's clearance (capsule model).
+    The magnitude of each forcelet's contribution is ‖F_x‖ in rad/s²; for the
+    obstacle forcelet it is Σ f_obs (m/s²), so that it reads as the paper's f_obs.
+    """
+    f = scratch.f_part
+    for j in range(ddq.shape[0]):
+        ddq[j] = 0.0
+    d, phi, speed, iota_d = reaching(p_tool, v_tool, J_tool, dJdq_tool, target, gains.reaching, f, scratch.work3)
+    scalars[S_D] = d
+    scalars[S_PHI] = phi
+    scalars[S_SPEED] = speed
+    scalars[S_IOTA_D] = iota_d
+    scalars[S_MAG_POS] = _add_norm(ddq, f) if sw.reaching else 0.0
+
+    gamma, rho, w_gamma, iota_g = orientation(axis_grasp, omega_tool, J_omega, dJdq_omega, axis_obj, d,
+                                              gains.reaching.v_des, sw.coupling != 0, gains.orientation, f)
+    scalars[S_GAMMA] = gamma
+    scalars[S_RHO] = rho
+    scalars[S_W_GAMMA] = w_gamma
+    scalars[S_IOTA_GAMMA] = iota_g
+    scalars[S_MAG_ORI] = _add_norm(ddq, f) if sw.orientation else 0.0
+
+    obs_total = obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p1, obs_radius,
+                                   obs_center, obs_R, obs_half, gains.obstacles, f, clearance,
+                                   scratch.Jq, scratch.work_n, scratch.work3)
+    if sw.obstacles:
+        _add_norm(ddq, f)
+        scalars[S_MAG_OBS] = obs_total
+    else:
+        scalars[S_MAG_OBS] = 0.0
+
+    # ι_st of a switched-off goal counts as stabilized, so damping can still act
+    iota_st_d = 1.0 - iota_d if sw.reaching else 1.0
+    iota_st_g = 1.0 - iota_g if sw.orientation else 1.0
+    scalars[S_DAMP_W] = damping(dq, sw.damping, iota_st_d, iota_st_g, gains.damping, f)
+    scalars[S_MAG_DAMP] = _add_norm(ddq, f)
+
+    joint_limits(q, dq, lower, upper, sw.joint_limits, gains.joint_limits, f, margin_upper, margin_lower)
+    scalars[S_MAG_LIM] = _add_norm(ddq, f)

@@ -1,0 +1,94 @@
+"""Joint limits (eq. 19–24): clip, simple or combined; and the clamp, the safety net of every mode.
+
+With δ⁺ = θ⁺ − θ and δ⁻ = θ − θ⁻ per joint:
+
+- ``clip``: no forcelet; the low-level system clamps θ into [θ⁻, θ⁺] and zeroes
+  the velocity into the limit (:func:`clamp`, which every mode runs after each
+  Euler step, counting each time it acts).
+- ``simple`` (eq. 19–21, the "1 −" and signs restored **[R]**):
+  r⁺ = −α_lim (1 − σ(δ⁺, a_lim, b_lim)), r⁻ = +α_lim (1 − σ(δ⁻, a_lim, b_lim)).
+- ``combined`` (eq. 22–24): ν⁺ = θ̇ + c, w⁺ = 1 − σ(δ⁺, ν⁺/2, ν⁺),
+  f⁺ = −α_lim w⁺ ν⁺ / δ⁺; the lower limit mirrored **[R]**: ν⁻ = −θ̇ + c,
+  w⁻ = 1 − σ(δ⁻, ν⁻/2, ν⁻), f⁻ = +α_lim w⁻ ν⁻ / δ⁻. Moving away (ν ≤ 0) gives
+  w = 0. δ is floored at ``delta_floor_rad`` so that f stays finite at the limit.
+
+α_lim: the paper's 10 (simple) is kept; its 0.2 for combined is about ten times
+too weak against forcelets mapped through J⁺ (a prototype measured the clamp
+acting in a quarter of the survey's movements), so the combined default is 1.5
+with 0.2 in the ``paper`` preset.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from forcelets._jit import njit
+from forcelets.common import sigmoid
+
+LIMITS_CLIP = 0
+LIMITS_SIMPLE = 1
+LIMITS_COMBINED = 2
+LIMIT_MODES = {"clip": LIMITS_CLIP, "simple": LIMITS_SIMPLE, "combined": LIMITS_COMBINED}
+
+
+class JointLimitGains(NamedTuple):
+    alpha_lim_simple: float = 10.0  # rad/s², simple forcelet magnitude (eq. 21)
+    alpha_lim_combined: float = 1.5  # 1/s (rad/s² per rad/s per rad), combined (eq. 22); paper 0.2
+    a_lim: float = 0.0  # rad, simple: full strength below (eq. 20)
+    b_lim: float = 0.2  # rad, simple: no effect beyond (eq. 20)
+    c_lim: float = 0.1  # rad/s, safety offset c of ν (eq. 23)
+    delta_floor_rad: float = 1e-3  # rad, guard of δ → 0 in eq. 22
+
+    META = {
+        "alpha_lim_simple": ("rad/s²", 0.0, 50.0),
+        "alpha_lim_combined": ("1/s", 0.0, 10.0),
+        "a_lim": ("rad", 0.0, 0.5),
+        "b_lim": ("rad", 0.01, 1.0),
+        "c_lim": ("rad/s", 0.0, 1.0),
+        "delta_floor_rad": ("rad", 1e-6, 0.1),
+    }
+
+
+@njit
+def joint_limits(q, dq, lower, upper, mode, g, out, margin_upper, margin_lower) -> None:
+    """Eq. 19–24 into ``out`` (n,); writes δ⁺ and δ⁻ (rad) into the margin arrays."""
+    for i in range(q.shape[0]):
+        dp = upper[i] - q[i]
+        dm = q[i] - lower[i]
+        margin_upper[i] = dp
+        margin_lower[i] = dm
+        f = 0.0
+        if mode == LIMITS_SIMPLE:
+            f = -g.alpha_lim_simple * (1.0 - sigmoid(dp, g.a_lim, g.b_lim))
+            f += g.alpha_lim_simple * (1.0 - sigmoid(dm, g.a_lim, g.b_lim))
+        elif mode == LIMITS_COMBINED:
+            nu = dq[i] + g.c_lim
+            w = 1.0 - sigmoid(dp, 0.5 * nu, nu)
+            if w > 0.0:
+                f -= g.alpha_lim_combined * w * nu / max(dp, g.delta_floor_rad)
+            nu = -dq[i] + g.c_lim
+            w = 1.0 - sigmoid(dm, 0.5 * nu, nu)
+            if w > 0.0:
+                f += g.alpha_lim_combined * w * nu / max(dm, g.delta_floor_rad)
+        out[i] = f
+
+
+@njit
+def clamp(q, dq, lower, upper) -> int:
+    """The low-level safety net: keep θ in [θ⁻, θ⁺], zero the velocity into a limit.
+
+    Returns how many joints it acted on (each counts as one clamp event).
+    """
+    events = 0
+    for i in range(q.shape[0]):
+        if q[i] > upper[i]:
+            q[i] = upper[i]
+            if dq[i] > 0.0:
+                dq[i] = 0.0
+            events += 1
+        elif q[i] < lower[i]:
+            q[i] = lower[i]
+            if dq[i] < 0.0:
+                dq[i] = 0.0
+            events += 1
+    return events

@@ -1,0 +1,298 @@
+"""Obstacle avoidance for every link segment against every obstacle (eq. 16).
+
+The paper gives only the structure, f_obs = α_obs · w_δ · w_ψ · w_m, and defers
+the rest to [1], which is not available: everything below is a reconstruction
+**[R]** with values chosen by measurement **[?]** (design/EQUATIONS.md).
+
+Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
+
+- closest points q on S's axis and o on O's core (a cylinder's axis segment, a
+  sphere's centre, a box's volume); d_vec = o − q, δ = |d_vec| − r_S − r_O.
+  A cylinder is modelled as the capsule around its axis (conservative: the
+  exact cylinder lies inside it; the referee judges collisions exactly).
+- u = J_q θ̇, the velocity of q, with J_q = (1 − s) J_A + s J_B interpolating
+  the end points' Jacobians; ψ = ∠(u, d_vec) (0: heading straight at O);
+  m = ⟨u, d̂⟩, the approach speed.
+- weights: w_δ = 1 − σ(δ, a_δ, b_δ), w_ψ = 1 − σ(ψ, a_ψ, b_ψ), w_m = σ(m, a_m, b_m).
+- direction ê: perpendicular to u in the plane of u and d_vec, away from O
+  (the turn that increases ψ), plus κ_up ẑ, normalised.
+- F_obs^S = J_q⁺ (f_obs ê), J_q⁺ damped with λ_obs.
+
+Extensions (switchable; zero in the ``paper`` preset), each aimed at a failure
+class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
+
+- ``tau_contact_s`` > 0: the range grows with the time to contact; w_δ uses
+  b_δ' = max(b_δ, τ · m), so a fast approach is seen earlier.
+- ``alpha_push`` > 0: a push straight away from O, α_push (1 − σ(δ, 0, b_push)),
+  independent of motion: w_m needs m > 0, so a segment creeping sideways into
+  an obstacle is otherwise never pushed away.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from forcelets._jit import njit
+from forcelets.common import sigmoid, solve_damped_3
+
+SHAPE_CAPSULE = 0  # cylinder (as the capsule around its axis) and sphere (a point core)
+SHAPE_BOX = 1
+MAX_APPROACH_M_S = 2.0  # caps the time-to-contact range: τ · min(m, this)
+
+
+class ObstacleGains(NamedTuple):
+    """Gains of the obstacle forcelet; the paper defers all of them to [1] **[?]**."""
+
+    alpha_obs: float = 40.0  # m/s², magnitude
+    a_delta: float = 0.0  # m, full strength below this clearance
+    b_delta: float = 0.08  # m, no effect beyond this clearance
+    a_psi: float = math.pi / 4  # rad, full strength when heading within this angle
+    b_psi: float = math.pi / 2  # rad, no effect when heading away beyond this
+    a_m: float = 0.0  # m/s, approach speed where the weight starts
+    b_m: float = 0.03  # m/s, approach speed of full weight
+    kappa_up: float = 0.2  # upward share of the direction
+    damping_obs: float = 0.3  # λ of the damped pseudoinverse of J_q
+    tau_contact_s: float = 0.0  # s, extension: time-to-contact range (0 = off)
+    alpha_push: float = 0.0  # m/s², extension: push-away of a close segment (0 = off)
+    b_push: float = 0.02  # m, extension: range of the push-away
+
+    META = {
+        "alpha_obs": ("m/s²", 0.0, 200.0),
+        "a_delta": ("m", 0.0, 0.1),
+        "b_delta": ("m", 0.005, 0.4),
+        "a_psi": ("rad", 0.0, math.pi),
+        "b_psi": ("rad", 0.01, math.pi),
+        "a_m": ("m/s", 0.0, 0.2),
+        "b_m": ("m/s", 0.001, 0.5),
+        "kappa_up": ("", 0.0, 2.0),
+        "damping_obs": ("", 0.0, 1.0),
+        "tau_contact_s": ("s", 0.0, 5.0),
+        "alpha_push": ("m/s²", 0.0, 100.0),
+        "b_push": ("m", 0.001, 0.2),
+    }
+
+
+@njit
+def _segment_point_param(ax, ay, az, bx, by, bz, px, py, pz) -> float:
+    """Parameter s ∈ [0, 1] of the point of segment AB nearest to P."""
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    ll = dx * dx + dy * dy + dz * dz
+    if ll < 1e-18:
+        return 0.0
+    s = ((px - ax) * dx + (py - ay) * dy + (pz - az) * dz) / ll
+    return min(1.0, max(0.0, s))
+
+
+@njit
+def closest_segment_segment(p0, p1, q0, q1):
+    """(s, t) ∈ [0, 1]² of the closest points of segments p0p1 and q0q1 (Ericson 5.1.9)."""
+    d1x, d1y, d1z = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
+    d2x, d2y, d2z = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]
+    rx, ry, rz = p0[0] - q0[0], p0[1] - q0[1], p0[2] - q0[2]
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    eps = 1e-18
+    if a <= eps and e <= eps:
+        return 0.0, 0.0
+    if a <= eps:
+        return 0.0, min(1.0, max(0.0, f / e))
+    c = d1x * rx + d1y * ry + d1z * rz
+    if e <= eps:
+        return min(1.0, max(0.0, -c / a)), 0.0
+    b = d1x * d2x + d1y * d2y + d1z * d2z
+    denom = a * e - b * b
+    s = min(1.0, max(0.0, (b * f - c * e) / denom)) if denom > 1e-18 else 0.0
+    t = (b * s + f) / e
+    if t < 0.0:
+        t = 0.0
+        s = min(1.0, max(0.0, -c / a))
+    elif t > 1.0:
+        t = 1.0
+        s = min(1.0, max(0.0, (b - c) / a))
+    return s, t
+
+
+@njit
+def _clamp_to_box(px, py, pz, center, R, half):
+    """The point of an oriented box nearest to P (world frame)."""
+    rx, ry, rz = px - center[0], py - center[1], pz - center[2]
+    ox, oy, oz = center[0], center[1], center[2]
+    for i in range(3):
+        c = rx * R[0, i] + ry * R[1, i] + rz * R[2, i]
+        c = min(half[i], max(-half[i], c))
+        ox += c * R[0, i]
+        oy += c * R[1, i]
+        oz += c * R[2, i]
+    return ox, oy, oz
+
+
+@njit
+def closest_segment_obstacle(a, b, kind, o0, o1, center, R, half):
+    """Closest points of segment ab and an obstacle core: (s on ab, ox, oy, oz).
+
+    Capsule cores are segments o0o1 (a sphere's is a point); a box is its volume,
+    reached by alternating projections (both sets are convex, so they converge
+    to the nearest pair).
+    """
+    if kind == SHAPE_CAPSULE:
+        s, t = closest_segment_segment(a, b, o0, o1)
+        return (s, o0[0] + t * (o1[0] - o0[0]), o0[1] + t * (o1[1] - o0[1]),
+                o0[2] + t * (o1[2] - o0[2]))
+    s = 0.5
+    ox, oy, oz = center[0], center[1], center[2]
+    for _ in range(24):
+        px = a[0] + s * (b[0] - a[0])
+        py = a[1] + s * (b[1] - a[1])
+        pz = a[2] + s * (b[2] - a[2])
+        ox, oy, oz = _clamp_to_box(px, py, pz, center, R, half)
+        s_new = _segment_point_param(a[0], a[1], a[2], b[0], b[1], b[2], ox, oy, oz)
+        if abs(s_new - s) < 1e-9:
+            s = s_new
+            break
+        s = s_new
+    return s, ox, oy, oz
+
+
+@njit
+def obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p1, obs_radius,
+                       obs_center, obs_R, obs_half, g, out, clearance_out, Jq, work_n, work3):
+    """Eq. 16 summed over every segment and obstacle: joint accelerations ``out`` (n,).
+
+    ``points`` (2S, 3) and ``J_points`` (2S, 3, n): the segment end points and their
+    Jacobians (segment k runs from point 2k to 2k+1); ``seg_radius`` (S,).
+    Obstacles: ``obs_kind`` (M,), capsule cores ``obs_p0``/``obs_p1`` (M, 3) with
+    ``obs_radius`` (M,), box ``obs_center`` (M, 3), ``obs_R`` (M, 3, 3), ``obs_half``
+    (M, 3). Writes each segment's clearance to its nearest obstacle (capsule model,
+    m) into ``clearance_out`` (S,). ``Jq`` (3, n), ``work_n`` (n,), ``work3`` (3,) are
+    scratch. Returns the magnitude Σ f_obs (m/s²).
+    """
+    n = out.shape[0]
+    n_seg = seg_radius.shape[0]
+    n_obs = obs_kind.shape[0]
+    for j in range(n):
+        out[j] = 0.0
+    total = 0.0
+    for k in range(n_seg):
+        ia = 2 * k
+        ib = 2 * k + 1
+        a = points[ia]
+        b = points[ib]
+        best = np.inf
+        for m_i in range(n_obs):
+            kind = obs_kind[m_i]
+            r_o = obs_radius[m_i] if kind == SHAPE_CAPSULE else 0.0
+            s, ox, oy, oz = closest_segment_obstacle(a, b, kind, obs_p0[m_i], obs_p1[m_i],
+                                                     obs_center[m_i], obs_R[m_i], obs_half[m_i])
+            qx = a[0] + s * (b[0] - a[0])
+            qy = a[1] + s * (b[1] - a[1])
+            qz = a[2] + s * (b[2] - a[2])
+            dx, dy, dz = ox - qx, oy - qy, oz - qz
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            delta = dist - seg_radius[k] - r_o
+            if delta < best:
+                best = delta
+            reach = g.b_delta
+            if g.b_push > reach and g.alpha_push > 0.0:
+                reach = g.b_push
+            if g.tau_contact_s * MAX_APPROACH_M_S > reach:
+                reach = g.tau_contact_s * MAX_APPROACH_M_S
+            if delta >= reach:
+                continue
+            if dist > 1e-12:
+                dhx, dhy, dhz = dx / dist, dy / dist, dz / dist
+            else:
+                dhx, dhy, dhz = 0.0, 0.0, 1.0
+            # velocity of q and its Jacobian
+            ux = 0.0
+            uy = 0.0
+            uz = 0.0
+            for j in range(n):
+                j0 = (1.0 - s) * J_points[ia, 0, j] + s * J_points[ib, 0, j]
+                j1 = (1.0 - s) * J_points[ia, 1, j] + s * J_points[ib, 1, j]
+                j2 = (1.0 - s) * J_points[ia, 2, j] + s * J_points[ib, 2, j]
+                Jq[0, j] = j0
+                Jq[1, j] = j1
+                Jq[2, j] = j2
+                ux += j0 * dq[j]
+                uy += j1 * dq[j]
+                uz += j2 * dq[j]
+            speed = math.sqrt(ux * ux + uy * uy + uz * uz)
+            m_app = ux * dhx + uy * dhy + uz * dhz
+            b_delta = g.b_delta
+            if g.tau_contact_s * min(m_app, MAX_APPROACH_M_S) > b_delta:
+                b_delta = g.tau_contact_s * min(m_app, MAX_APPROACH_M_S)
+            w_delta = 1.0 - sigmoid(delta, g.a_delta, b_delta)
+            fx = 0.0
+            fy = 0.0
+            fz = 0.0
+            f_mag = 0.0
+            if w_delta > 0.0 and speed > 1e-9:
+                psi = math.acos(min(1.0, max(-1.0, m_app / speed)))
+                w_psi = 1.0 - sigmoid(psi, g.a_psi, g.b_psi)
+                w_m = sigmoid(m_app, g.a_m, g.b_m)
+                f_mag = g.alpha_obs * w_delta * w_psi * w_m
+                if f_mag > 0.0:
+                    uhx, uhy, uhz = ux / speed, uy / speed, uz / speed
+                    # away from O, perpendicular to u: −(d̂ − ⟨d̂, û⟩ û)
+                    c = dhx * uhx + dhy * uhy + dhz * uhz
+                    ex, ey, ez = -(dhx - c * uhx), -(dhy - c * uhy), -(dhz - c * uhz)
+                    en = math.sqrt(ex * ex + ey * ey + ez * ez)
+                    if en < 1e-6:  # heading straight at O: turn upward, else straight back
+                        ex, ey, ez = -uhz * uhx, -uhz * uhy, 1.0 - uhz * uhz
+                        en = math.sqrt(ex * ex + ey * ey + ez * ez)
+                        if en < 1e-6:
+                            ex, ey, ez, en = -dhx, -dhy, -dhz, 1.0
+                    ex, ey, ez = ex / en, ey / en, ez / en + g.kappa_up
+                    en = math.sqrt(ex * ex + ey * ey + ez * ez)
+                    fx, fy, fz = f_mag * ex / en, f_mag * ey / en, f_mag * ez / en
+            if g.alpha_push > 0.0:
+                push = g.alpha_push * (1.0 - sigmoid(delta, 0.0, g.b_push))
+                if push > 0.0:
+                    fx -= push * dhx
+                    fy -= push * dhy
+                    fz -= push * dhz
+                    f_mag += push
+            if f_mag <= 0.0:
+                continue
+            total += f_mag
+            work3[0] = fx
+            work3[1] = fy
+            work3[2] = fz
+            solve_damped_3(Jq, work3, g.damping_obs, work_n)
+            for j in range(n):
+                out[j] += work_n[j]
+        clearance_out[k] = best
+    return total
+
+
+def obstacle_arrays(obstacles) -> tuple[np.ndarray, ...]:
+    """Pack robots.geometry shapes into the arrays :func:`obstacle_avoidance` reads."""
+    from robots.geometry import Box, Cylinder, Sphere
+
+    m = len(obstacles)
+    kind = np.zeros(m, dtype=np.int64)
+    p0 = np.zeros((m, 3))
+    p1 = np.zeros((m, 3))
+    radius = np.zeros(m)
+    center = np.zeros((m, 3))
+    R = np.tile(np.eye(3), (m, 1, 1))
+    half = np.zeros((m, 3))
+    for i, obs in enumerate(obstacles):
+        center[i] = obs.center
+        if isinstance(obs, Cylinder):
+            p0[i], p1[i] = obs.segment
+            radius[i] = obs.radius
+        elif isinstance(obs, Sphere):
+            p0[i] = p1[i] = obs.center
+            radius[i] = obs.radius
+        elif isinstance(obs, Box):
+            kind[i] = SHAPE_BOX
+            R[i] = obs.rotation
+            half[i] = 0.5 * obs.size
+        else:
+            raise TypeError(f"unsupported obstacle shape: {type(obs).__name__}")
+    return kind, p0, p1, radius, center, R, half

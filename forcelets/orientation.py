@@ -1,0 +1,115 @@
+"""Gripper orientation: align the grasp axis a_eef with the object axis a_obj (eq. 10–15).
+
+Behavioural variables: γ = acos⟨a_obj, a_eef⟩ and its rate ρ = γ̇; desired
+γ = 0, ρ = 0. A cylinder's axis has no sign, so grasping along −a_obj is as
+good: a_obj is flipped into a_eef's hemisphere first (γ ∈ [0, π/2]) **[R]**.
+
+Transport (eq. 10–11): ρ̇_des = −α_ρ (ρ − ρ_des) with ρ_des < 0.
+Stabilization (eq. 12): ρ̇_des = −α_ρ ρ − α_γ γ.
+Blend: ι_tr(γ) = σ(γ, a_γ, b_γ) (eq. 4–6; thresholds **[?]**).
+
+Into joint space **[R]** (the paper defers to [2]): with
+n = (a_obj × a_eef)/|a_obj × a_eef|, ρ = nᵀ J_ω θ̇, so J_γ = nᵀ J_ω (1 × n) and
+
+    ρ̇ = J_γ θ̈ + ṅᵀ ω + nᵀ J̇_ω θ̇,   F_γ = J_γ⁺ (ρ̇_des − ṅᵀ ω − nᵀ J̇_ω θ̇),
+
+where ṅ follows from u = a_obj × a_eef, u̇ = a_obj × (ω × a_eef). Near γ = 0
+the direction n is undefined and the forcelet is zero (the goal is met).
+
+Temporal coupling (eq. 13–14, argument order as the text says **[R]**):
+T_d = d / v_des, T_γ = γ / |ρ_des|, w_γ = σ(T_γ − T_d, −ε, ε): the orientation
+forcelet is on when orienting would take longer than reaching. Eq. 15:
+F_γ = w_γ · (the whole mapped forcelet, the drift term included: a prototype
+that left −J̇_γθ̇ unweighted diverged in a fifth of the movements).
+ε = 0.01 s (the paper) makes w_γ a bang-bang switch that flips within a few
+steps; the default is 0.5 s, with the paper's value in the ``paper`` preset.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from forcelets._jit import njit
+from forcelets.common import sigmoid, solve_damped_1
+
+
+class OrientationGains(NamedTuple):
+    """Gains of the orientation forcelet and its temporal coupling (section V)."""
+
+    alpha_gamma: float = 10.0  # 1/s², angle stiffness of the stabilization (eq. 12)
+    alpha_rho: float = 15.0  # 1/s, rate relaxation (eq. 11, 12)
+    rho_des: float = -0.3  # rad/s, desired transport rate of γ (eq. 11)
+    a_gamma: float = 0.05  # rad, below: pure stabilization [?]
+    b_gamma: float = 0.3  # rad, above: pure transport [?]
+    epsilon_s: float = 0.5  # s, slope of the coupling switch (eq. 14); the paper: 0.01
+    damping_ori: float = 0.01  # λ of the damped pseudoinverse [?]
+
+    META = {
+        "alpha_gamma": ("1/s²", 0.0, 40.0),
+        "alpha_rho": ("1/s", 0.0, 40.0),
+        "rho_des": ("rad/s", -2.0, -0.01),
+        "a_gamma": ("rad", 0.0, 0.5),
+        "b_gamma": ("rad", 0.01, 1.5),
+        "epsilon_s": ("s", 0.001, 5.0),
+        "damping_ori": ("", 0.0, 0.2),
+    }
+
+
+@njit
+def orientation(axis_eef, omega, J_omega, dJdq_omega, axis_obj, d, v_des, coupling_on, g, out):
+    """Eq. 10–15: joint accelerations ``out`` (n,) that align a_eef with a_obj.
+
+    ``axis_eef``: grasp axis (unit, world); ``omega``: tool angular velocity;
+    ``J_omega``, ``dJdq_omega``: angular Jacobian (3, n) and drift; ``axis_obj``:
+    object axis (unit); ``d``: tool–target distance (m) and ``v_des`` (m/s) for
+    the coupling; ``coupling_on``: apply w_γ (else w_γ = 1).
+    Returns (γ, ρ, w_γ, ι_tr(γ)).
+    """
+    n_joints = out.shape[0]
+    ox, oy, oz = axis_obj[0], axis_obj[1], axis_obj[2]
+    ex, ey, ez = axis_eef[0], axis_eef[1], axis_eef[2]
+    c = ox * ex + oy * ey + oz * ez
+    if c < 0.0:  # the object axis has no sign
+        ox, oy, oz, c = -ox, -oy, -oz, -c
+    c = min(1.0, c)
+    gamma = math.acos(c)
+    # u = a_obj × a_eef, |u| = sin γ
+    ux = oy * ez - oz * ey
+    uy = oz * ex - ox * ez
+    uz = ox * ey - oy * ex
+    s = math.sqrt(ux * ux + uy * uy + uz * uz)
+
+    t_gamma = gamma / abs(g.rho_des)
+    t_d = d / v_des
+    w_gamma = sigmoid(t_gamma - t_d, -g.epsilon_s, g.epsilon_s) if coupling_on else 1.0
+    iota_tr = sigmoid(gamma, g.a_gamma, g.b_gamma)
+
+    if s < 1e-6:
+        for j in range(n_joints):
+            out[j] = 0.0
+        return gamma, 0.0, w_gamma, iota_tr
+    nx, ny, nz = ux / s, uy / s, uz / s
+    wx, wy, wz = omega[0], omega[1], omega[2]
+    rho = nx * wx + ny * wy + nz * wz
+    # ȧ_eef = ω × a_eef;  u̇ = a_obj × ȧ_eef;  ṅ = (u̇ − n ⟨n, u̇⟩) / |u|
+    adx = wy * ez - wz * ey
+    ady = wz * ex - wx * ez
+    adz = wx * ey - wy * ex
+    udx = oy * adz - oz * ady
+    udy = oz * adx - ox * adz
+    udz = ox * ady - oy * adx
+    nu = nx * udx + ny * udy + nz * udz
+    ndx = (udx - nx * nu) / s
+    ndy = (udy - ny * nu) / s
+    ndz = (udz - nz * nu) / s
+    drift = ndx * wx + ndy * wy + ndz * wz + nx * dJdq_omega[0] + ny * dJdq_omega[1] + nz * dJdq_omega[2]
+
+    f_tr = -g.alpha_rho * (rho - g.rho_des)
+    f_st = -g.alpha_rho * rho - g.alpha_gamma * gamma
+    f = iota_tr * f_tr + (1.0 - iota_tr) * f_st
+    # J_γ = nᵀ J_ω, written into out, then scaled in place into J_γ⁺ (w_γ (f − drift))
+    for j in range(n_joints):
+        out[j] = nx * J_omega[0, j] + ny * J_omega[1, j] + nz * J_omega[2, j]
+    solve_damped_1(out, w_gamma * (f - drift), g.damping_ori, out)
+    return gamma, rho, w_gamma, iota_tr

@@ -1,0 +1,121 @@
+"""Reaching: bring the tool point to the target (eq. 4–9).
+
+Behavioural variables: the heading φ = ∠(v, k) of the tool velocity v against
+the direction k = g − p to the target, the speed |v|, and the distance d = |k|.
+
+Transport (eq. 7–8): φ̇_des = −α_φ sin φ and d|v|/dt_des = −α_v (|v| − v_des).
+As a Cartesian acceleration (a reconstruction **[R]**): rotating v̂ toward k at
+rate α_φ sin φ while changing the speed gives
+
+    a_tr = f_v v̂ + α_φ sin φ · |v| · n̂,
+
+with n̂ the unit vector perpendicular to v̂ in the plane of v and k, pointing
+toward k. At |v| ≈ 0 the heading is undefined and v̂ = k̂ is taken.
+
+Stabilization (eq. 9, sign restored **[R]**): a_st = −α_v v + α_p k, a damped
+oscillator with its attractor at k = 0, v = 0.
+
+The regimes are blended by ι_tr(d) = σ(d, a_d, b_d) (eq. 4–6; a_d, b_d are not
+given by the paper **[?]**), and the blend is mapped into joint space with the
+second-order term (eq. 1–3, **[R]**): F_pos = J⁺ (a − J̇θ̇), J⁺ damped by λ_pos.
+
+Extension (switchable, off in the ``paper`` preset): ``min_pull_m_s2`` keeps
+the pull toward the target from fading as d → 0. The paper's a_st = α_p k
+is 0.05 m/s² at d = 1 cm, weak enough that another forcelet can hold the tool
+1–3 cm short of the target (a failure class the survey prototype measured).
+With the extension the position term is α_p k scaled up so that its magnitude
+is at least ``min_pull_m_s2`` · d / (d + ``min_pull_scale_m``): unchanged far
+away, a stiffer spring inside a few centimetres.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from forcelets._jit import njit
+from forcelets.common import dot3, norm3, sigmoid, solve_damped_3
+
+
+class ReachingGains(NamedTuple):
+    """Gains of the reaching forcelet; defaults are the paper's (section V) where it gives them."""
+
+    alpha_phi: float = 10.0  # 1/s, heading relaxation rate (eq. 7)
+    v_des: float = 0.15  # m/s, desired transport speed (eq. 8)
+    alpha_v: float = 15.0  # 1/s, speed relaxation rate (eq. 8, 9)
+    alpha_p: float = 5.0  # 1/s², position stiffness of the stabilization (eq. 9)
+    a_d: float = 0.02  # m, below: pure stabilization (eq. 4) [?]
+    b_d: float = 0.10  # m, above: pure transport (eq. 4) [?]
+    damping_pos: float = 0.01  # m, λ of the damped pseudoinverse [?]
+    min_pull_m_s2: float = 0.0  # m/s², extension: floor of the final-approach pull (0 = paper)
+    min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
+
+    META = {
+        "alpha_phi": ("1/s", 0.0, 40.0),
+        "v_des": ("m/s", 0.01, 0.5),
+        "alpha_v": ("1/s", 0.0, 40.0),
+        "alpha_p": ("1/s²", 0.0, 40.0),
+        "a_d": ("m", 0.0, 0.2),
+        "b_d": ("m", 0.01, 0.5),
+        "damping_pos": ("m", 0.0, 0.2),
+        "min_pull_m_s2": ("m/s²", 0.0, 2.0),
+        "min_pull_scale_m": ("m", 0.001, 0.1),
+    }
+
+
+@njit
+def reaching(p, v, J, dJdq, target, g, out, work3):
+    """Eq. 7–9: joint accelerations ``out`` (n,) that bring the tool to ``target``.
+
+    ``p``, ``v``: tool point position (m) and velocity (m/s), world frame;
+    ``J``, ``dJdq``: its Jacobian (3, n) and drift J̇θ̇ (3,); ``g``: ReachingGains;
+    ``work3``: a scratch 3-vector. Returns (d, φ, |v|, ι_tr(d)).
+    """
+    k0 = target[0] - p[0]
+    k1 = target[1] - p[1]
+    k2 = target[2] - p[2]
+    d = math.sqrt(k0 * k0 + k1 * k1 + k2 * k2)
+    speed = norm3(v)
+    # heading frame: v̂ and n̂ (perpendicular to v̂, toward k)
+    if d > 1e-12:
+        kh0, kh1, kh2 = k0 / d, k1 / d, k2 / d
+    else:
+        kh0, kh1, kh2 = 0.0, 0.0, 0.0
+    if speed > 1e-9:
+        vh0, vh1, vh2 = v[0] / speed, v[1] / speed, v[2] / speed
+    else:
+        vh0, vh1, vh2 = kh0, kh1, kh2
+    c = vh0 * kh0 + vh1 * kh1 + vh2 * kh2
+    c = min(1.0, max(-1.0, c))
+    phi = math.acos(c) if speed > 1e-9 else 0.0
+    n0, n1, n2 = kh0 - c * vh0, kh1 - c * vh1, kh2 - c * vh2
+    nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    sin_phi = math.sin(phi)
+    if nn > 1e-12:
+        n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
+    else:
+        n0, n1, n2 = 0.0, 0.0, 0.0
+        if phi > 0.5 * math.pi:  # heading straight away: any perpendicular turns it back
+            sin_phi = 1.0
+            if abs(vh2) < 0.9:
+                n0, n1, n2 = -vh1, vh0, 0.0
+            else:
+                n0, n1, n2 = 0.0, -vh2, vh1
+            nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+            n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
+
+    f_v = -g.alpha_v * (speed - g.v_des)
+    turn = g.alpha_phi * sin_phi * speed
+    iota_tr = sigmoid(d, g.a_d, g.b_d)
+    iota_st = 1.0 - iota_tr
+
+    pull = g.alpha_p
+    if g.min_pull_m_s2 > 0.0 and d > 1e-12:
+        floor = g.min_pull_m_s2 / (d + g.min_pull_scale_m)
+        if floor > pull:
+            pull = floor
+    work3[0] = iota_tr * (f_v * vh0 + turn * n0) + iota_st * (-g.alpha_v * v[0] + pull * k0) - dJdq[0]
+    work3[1] = iota_tr * (f_v * vh1 + turn * n1) + iota_st * (-g.alpha_v * v[1] + pull * k1) - dJdq[1]
+    work3[2] = iota_tr * (f_v * vh2 + turn * n2) + iota_st * (-g.alpha_v * v[2] + pull * k2) - dJdq[2]
+    solve_damped_3(J, work3, g.damping_pos, out)
+    return d, phi, speed, iota_tr

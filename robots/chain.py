@@ -1,0 +1,249 @@
+"""Compiled kinematics of a serial chain of revolute joints: the fast path.
+
+The reference kinematics is :meth:`robots.Robot.kinematics` (pinocchio). For
+the integration loop, where a Python→C++ call per frame costs more than the
+math, the same quantities are computed here in one compiled function from the
+pinocchio model's joint placements and axes, read once at load time. A test
+checks both against each other to 1e-12 on random states.
+
+For joint j with world rotation R_j, origin o_j and unit axis z_j (all
+revolute), and a point x carried by joint i:
+
+    J_x[:, j]   = z_j × (x − o_j)                 for j in the support of i
+    J̇_x θ̇      = Σ_j (ω_{p(j)} × z_j) × (x − o_j) θ̇_j + z_j × (ẋ − ȯ_j) θ̇_j
+    J_ω[:, j]   = z_j,   J̇_ω θ̇ = Σ_j (ω_{p(j)} × z_j) θ̇_j
+
+with ω_{p(j)} the angular velocity of joint j's parent.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from robots._jit import njit
+
+
+@dataclass(frozen=True)
+class ChainArrays:
+    """A robot's chain as arrays for :func:`chain_kinematics`."""
+
+    parent: np.ndarray  # (n,) int, index of the parent joint, −1 for the base
+    placement_R: np.ndarray  # (n, 3, 3) joint placement in its parent joint frame
+    placement_p: np.ndarray  # (n, 3)
+    axis: np.ndarray  # (n, 3) unit joint axis in the joint frame
+    support: np.ndarray  # (n, n) bool, support[i, j]: joint j moves joint i
+    point_joint: np.ndarray  # (P,) int, the joint carrying each segment end point
+    point_offset: np.ndarray  # (P, 3) its position in that joint's frame
+    tool_joint: int
+    tool_R: np.ndarray  # (3, 3) tool frame in its joint's frame
+    tool_p: np.ndarray  # (3,)
+    grasp_axis_in_tool: np.ndarray  # (3,)
+
+
+class UnsupportedChain(ValueError):
+    """The model has a joint the compiled path does not handle (it needs revolute joints)."""
+
+
+def chain_arrays(robot) -> ChainArrays:
+    model = robot.model
+    n = model.njoints - 1
+    parent = np.zeros(n, dtype=np.int64)
+    placement_R = np.zeros((n, 3, 3))
+    placement_p = np.zeros((n, 3))
+    axis = np.zeros((n, 3))
+    for i in range(1, model.njoints):
+        joint = model.joints[i]
+        name = joint.shortname()
+        if name in ("JointModelRX", "JointModelRY", "JointModelRZ"):
+            axis[i - 1, "XYZ".index(name[-1])] = 1.0
+        elif name == "JointModelRevoluteUnaligned":
+            axis[i - 1] = joint.extract().axis
+        else:
+            raise UnsupportedChain(f"joint '{model.names[i]}' is a {name}; the compiled path needs revolute joints")
+        parent[i - 1] = model.parents[i] - 1
+        placement_R[i - 1] = model.jointPlacements[i].rotation
+        placement_p[i - 1] = model.jointPlacements[i].translation
+    support = np.zeros((n, n), dtype=np.bool_)
+    for i in range(n):
+        j = i
+        while j >= 0:
+            support[i, j] = True
+            j = parent[j]
+    pj, po = [], []
+    for fid in robot._point_ids:
+        frame = model.frames[fid]
+        pj.append(frame.parentJoint - 1)
+        po.append(frame.placement.translation)
+    tool = model.frames[robot._tool_id]
+    if tool.parentJoint == 0:
+        raise UnsupportedChain("the tool frame is not moved by any joint")
+    return ChainArrays(parent, placement_R, placement_p, axis, support,
+                       np.array(pj, dtype=np.int64), np.array(po, dtype=float).reshape(-1, 3),
+                       int(tool.parentJoint - 1), tool.placement.rotation.copy(),
+                       tool.placement.translation.copy(), robot.grasp_axis_in_tool.copy())
+
+
+@njit
+def _cross_into(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit
+def _point_terms(i, x, z, o, odot, wpar, support, dq, J_out, dJdq_out):
+    """Jacobian (3, n) and drift (3,) of world point x carried by joint i; returns ẋ."""
+    n = dq.shape[0]
+    vx = 0.0
+    vy = 0.0
+    vz = 0.0
+    for j in range(n):
+        if support[i, j]:
+            c0, c1, c2 = _cross_into(z[j, 0], z[j, 1], z[j, 2], x[0] - o[j, 0], x[1] - o[j, 1], x[2] - o[j, 2])
+            J_out[0, j] = c0
+            J_out[1, j] = c1
+            J_out[2, j] = c2
+            vx += c0 * dq[j]
+            vy += c1 * dq[j]
+            vz += c2 * dq[j]
+        else:
+            J_out[0, j] = 0.0
+            J_out[1, j] = 0.0
+            J_out[2, j] = 0.0
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    for j in range(n):
+        if support[i, j] and dq[j] != 0.0:
+            zd0, zd1, zd2 = _cross_into(wpar[j, 0], wpar[j, 1], wpar[j, 2], z[j, 0], z[j, 1], z[j, 2])
+            t0, t1, t2 = _cross_into(zd0, zd1, zd2, x[0] - o[j, 0], x[1] - o[j, 1], x[2] - o[j, 2])
+            u0, u1, u2 = _cross_into(z[j, 0], z[j, 1], z[j, 2], vx - odot[j, 0], vy - odot[j, 1], vz - odot[j, 2])
+            a0 += (t0 + u0) * dq[j]
+            a1 += (t1 + u1) * dq[j]
+            a2 += (t2 + u2) * dq[j]
+    dJdq_out[0] = a0
+    dJdq_out[1] = a1
+    dJdq_out[2] = a2
+    return vx, vy, vz
+
+
+@njit
+def chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
+                     tool_joint, tool_R, tool_p, grasp_axis_in_tool, q, dq,
+                     R, o, z, w, odot, wpar,
+                     p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
+                     points, J_points, dJdq_points):
+    """Fill the kinematic arrays (the fields of :class:`robots.KinematicState`) for (q, dq).
+
+    ``R`` (n, 3, 3), ``o``, ``z``, ``w``, ``odot``, ``wpar`` (n, 3) are scratch:
+    world rotation, origin, axis, angular velocity, origin velocity of every joint,
+    and the angular velocity of its parent.
+    """
+    n = q.shape[0]
+    for i in range(n):
+        par = parent[i]
+        if par < 0:
+            Rp = np.eye(3)
+            op0, op1, op2 = 0.0, 0.0, 0.0
+            wp0, wp1, wp2 = 0.0, 0.0, 0.0
+            vp0, vp1, vp2 = 0.0, 0.0, 0.0
+        else:
+            Rp = R[par]
+            op0, op1, op2 = o[par, 0], o[par, 1], o[par, 2]
+            wp0, wp1, wp2 = w[par, 0], w[par, 1], w[par, 2]
+            vp0, vp1, vp2 = odot[par, 0], odot[par, 1], odot[par, 2]
+        # origin and fixed rotation of the joint frame
+        pl = placement_p[i]
+        oi0 = op0 + Rp[0, 0] * pl[0] + Rp[0, 1] * pl[1] + Rp[0, 2] * pl[2]
+        oi1 = op1 + Rp[1, 0] * pl[0] + Rp[1, 1] * pl[1] + Rp[1, 2] * pl[2]
+        oi2 = op2 + Rp[2, 0] * pl[0] + Rp[2, 1] * pl[1] + Rp[2, 2] * pl[2]
+        # R_i = Rp · placement_R · Rot(axis, q_i)   (Rodrigues)
+        ax0, ax1, ax2 = axis[i, 0], axis[i, 1], axis[i, 2]
+        c = math.cos(q[i])
+        s = math.sin(q[i])
+        t = 1.0 - c
+        rot = np.empty((3, 3))
+        rot[0, 0] = c + ax0 * ax0 * t
+        rot[0, 1] = ax0 * ax1 * t - ax2 * s
+        rot[0, 2] = ax0 * ax2 * t + ax1 * s
+        rot[1, 0] = ax1 * ax0 * t + ax2 * s
+        rot[1, 1] = c + ax1 * ax1 * t
+        rot[1, 2] = ax1 * ax2 * t - ax0 * s
+        rot[2, 0] = ax2 * ax0 * t - ax1 * s
+        rot[2, 1] = ax2 * ax1 * t + ax0 * s
+        rot[2, 2] = c + ax2 * ax2 * t
+        R[i] = (Rp @ placement_R[i]) @ rot
+        Rf = R[i]
+        z0 = Rf[0, 0] * ax0 + Rf[0, 1] * ax1 + Rf[0, 2] * ax2
+        z1 = Rf[1, 0] * ax0 + Rf[1, 1] * ax1 + Rf[1, 2] * ax2
+        z2 = Rf[2, 0] * ax0 + Rf[2, 1] * ax1 + Rf[2, 2] * ax2
+        o[i, 0], o[i, 1], o[i, 2] = oi0, oi1, oi2
+        z[i, 0], z[i, 1], z[i, 2] = z0, z1, z2
+        wpar[i, 0], wpar[i, 1], wpar[i, 2] = wp0, wp1, wp2
+        c0, c1, c2 = _cross_into(wp0, wp1, wp2, oi0 - op0, oi1 - op1, oi2 - op2)
+        odot[i, 0], odot[i, 1], odot[i, 2] = vp0 + c0, vp1 + c1, vp2 + c2
+        w[i, 0], w[i, 1], w[i, 2] = wp0 + z0 * dq[i], wp1 + z1 * dq[i], wp2 + z2 * dq[i]
+
+    # segment end points
+    for k in range(point_joint.shape[0]):
+        i = point_joint[k]
+        off = point_offset[k]
+        for r in range(3):
+            points[k, r] = o[i, r] + R[i, r, 0] * off[0] + R[i, r, 1] * off[1] + R[i, r, 2] * off[2]
+        _point_terms(i, points[k], z, o, odot, wpar, support, dq, J_points[k], dJdq_points[k])
+
+    # tool point, tool rotation, grasp axis
+    i = tool_joint
+    for r in range(3):
+        p_tool[r] = o[i, r] + R[i, r, 0] * tool_p[0] + R[i, r, 1] * tool_p[1] + R[i, r, 2] * tool_p[2]
+    vx, vy, vz = _point_terms(i, p_tool, z, o, odot, wpar, support, dq, J_tool, dJdq_tool)
+    v_tool[0], v_tool[1], v_tool[2] = vx, vy, vz
+    Rt = R[i] @ tool_R
+    for r in range(3):
+        axis_grasp[r] = Rt[r, 0] * grasp_axis_in_tool[0] + Rt[r, 1] * grasp_axis_in_tool[1] + Rt[r, 2] * grasp_axis_in_tool[2]
+        omega_tool[r] = w[i, r]
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    for j in range(n):
+        if support[i, j]:
+            J_omega[0, j] = z[j, 0]
+            J_omega[1, j] = z[j, 1]
+            J_omega[2, j] = z[j, 2]
+            zd0, zd1, zd2 = _cross_into(wpar[j, 0], wpar[j, 1], wpar[j, 2], z[j, 0], z[j, 1], z[j, 2])
+            a0 += zd0 * dq[j]
+            a1 += zd1 * dq[j]
+            a2 += zd2 * dq[j]
+        else:
+            J_omega[0, j] = 0.0
+            J_omega[1, j] = 0.0
+            J_omega[2, j] = 0.0
+    dJdq_omega[0] = a0
+    dJdq_omega[1] = a1
+    dJdq_omega[2] = a2
+
+
+class CompiledKinematics:
+    """:meth:`Robot.kinematics` computed by :func:`chain_kinematics` (same results, faster)."""
+
+    def __init__(self, robot):
+        self.robot = robot
+        self.arrays = chain_arrays(robot)
+        n = robot.n_joints
+        self._scratch = (np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
+                         np.zeros((n, 3)), np.zeros((n, 3)))
+
+    def __call__(self, q, dq, out=None):
+        st = out if out is not None else self.robot.new_state()
+        st.q[:] = q
+        st.dq[:] = dq
+        a = self.arrays
+        chain_kinematics(a.parent, a.placement_R, a.placement_p, a.axis, a.support, a.point_joint,
+                         a.point_offset, a.tool_joint, a.tool_R, a.tool_p, a.grasp_axis_in_tool,
+                         st.q, st.dq, *self._scratch,
+                         st.p_world_tool, st.v_world_tool, st.J_tool, st.dJdq_tool, st.axis_world_grasp,
+                         st.omega_world_tool, st.J_omega_tool, st.dJdq_omega_tool,
+                         st.points_world, st.J_points, st.dJdq_points)
+        return st
