@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from forcelets._jit import njit
 
@@ -114,10 +113,3 @@ def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
         out[j] = Jrow[j] * y
 
 
-def field_docs(gains_cls) -> dict[str, tuple[str, float, float]]:
-    """(unit, slider min, slider max) for every field of a gains class, from its ``META``."""
-    return dict(gains_cls.META)
-
-
-def as_array(x) -> np.ndarray:
-    return np.ascontiguousarray(x, dtype=np.float64)
