@@ -1,28 +1,804 @@
-"""The viser workbench: CoRA in the browser."""
+"""The viser workbench: CoRA in the browser, a scene to edit, the movement re-run live.
+
+:class:`App` holds the viser server and its handles. Every handle is a
+server-level one (``server.gui`` / ``server.scene``), which viser shares
+across browser tabs, so several tabs see one scene. The callbacks are thin:
+each turns a GUI value into a scene edit (a pure function of
+:mod:`workbench.edits`), stores the new scene and submits it to the
+background :class:`workbench.runner.Runner`; the runner's result is drawn by
+:meth:`App._on_result` (plot arrays from :mod:`workbench.plots`, the verdict
+text from :mod:`workbench.verdict`). Nothing integrates in a viser callback.
+
+Test mode (``light=True`` or ``WORKBENCH_TEST_MODE=1``): no shadows and no
+environment map, for software WebGL in headless browsers.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import os
+import threading
 import time
+from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 import viser
 import yourdfpy
 from viser.extras import ViserUrdf
 
+import forcelets
 import robots
+from workbench import edits, engine, plots, verdict
+from workbench.poser import Poser
+from workbench.runner import Runner
+from workbench.saver import Saver
+
+TEST_MODE_ENV = "WORKBENCH_TEST_MODE"
+MAX_UPLOAD_BYTES = 1024 * 1024
+PLAYBACK_HZ = 30.0
+PLAYHEAD_HZ = 8.0  # plot marker updates while playing (each resends the plot arrays)
+
+TABLE_COLOR = (205, 185, 150)
+OBSTACLE_COLOR = (110, 125, 150)
+TARGET_COLOR = (220, 40, 40)
+AXIS_COLOR = (255, 150, 0)
+GRASP_COLOR = (30, 170, 60)
+PATH_COLOR = (30, 110, 220)
+
+GROUP_TITLES = {"reaching": "Reaching", "orientation": "Orientation", "obstacles": "Obstacles",
+                "damping": "Damping", "joint_limits": "Joint limits"}
+
+HELP = """\
+**Drag** the red target (its gizmo moves it; the rings turn the orange object axis, which the
+gripper's green grasp axis aligns with) and every obstacle. Add and remove obstacles and change
+their sizes in *Scene*; tune gains and switch forcelets in *Gains*. Every edit re-runs the
+integration in the background (a newer edit cancels an older run) and redraws.
+
+The blue line is the tool's path. *Playback* animates the arm along the movement.
+
+**Plots** (the dashed line marks the playback time):
+- *d, γ*: distance of the tool point to the target (m) and angle between grasp and object axis (rad).
+- *w_γ*: the coupling weight that lets orientation act as the distance shrinks.
+- *joint-limit margin*: min over joints of min(δ⁺, δ⁻), the distance to the nearest joint limit.
+- *clearance*: min over the arm's segments of the distance to the nearest obstacle (capsules).
+- *forcelet magnitudes*: ‖F‖ of each forcelet's share of θ̈ (obstacles: Σ f_obs).
+
+**Verdict**: reached / collision (with the link) / joint limit / timeout / stuck / diverged, with
+the minimum exact clearance, minimum joint margin, clamp events, final distance and γ.
+
+Scene files: *Download* saves the scene as YAML, *Open* loads one (≤ 1 MB). When the workbench
+serves a file, that file follows every edit.
+"""
 
 
-def serve(scene_path: str | None = None, host: str = "127.0.0.1", port: int = 8080) -> int:
-    robot = robots.load("cora")
-    server = viser.ViserServer(host=host, port=port, verbose=False)
-    urdf = yourdfpy.URDF.load(str(robot.urdf_path))
-    viser_urdf = ViserUrdf(server, urdf, root_node_name="/robot")
-    viser_urdf.update_cfg(np.zeros(robot.n_joints))
-    server.scene.add_grid("/table", width=2.0, height=2.0, cell_size=0.1)
-    print(f"workbench: http://{host}:{server.get_port()}", flush=True)
+def light_mode_from_env() -> bool:
+    return os.environ.get(TEST_MODE_ENV, "").strip().lower() not in ("", "0", "false", "no")
+
+
+def _step_for(lo: float, hi: float) -> float:
+    span = max(hi - lo, 1e-9)
+    return 10.0 ** math.floor(math.log10(span / 400.0))
+
+
+@dataclasses.dataclass
+class Shown:
+    """What is drawn: the result of one run."""
+
+    generation: int
+    scene: Any
+    traj: forcelets.Trajectory
+    quats: np.ndarray  # (N, M, 4) joint frame quaternions
+    plot_data: dict[str, tuple[np.ndarray, ...]]
+    elapsed_s: float
+
+
+class App:
+    def __init__(self, scene=None, scene_path: str | Path | None = None, host: str = "127.0.0.1",
+                 port: int = 8080, light: bool | None = None, verbose: bool = False,
+                 save_debounce_s: float = 0.2, autoplay: bool = True):
+        self.light = light_mode_from_env() if light is None else bool(light)
+        self.scene_path = Path(scene_path) if scene_path is not None else None
+        if scene is None:
+            scene = engine.load(self.scene_path) if self.scene_path is not None and self.scene_path.exists() \
+                else engine.default_scene()
+        self.scene = scene
+        self._lock = threading.RLock()  # the scene and the GUI's mirror of it
+        self._draw_lock = threading.Lock()
+        self._local = threading.local()  # .syncing: programmatic GUI updates, not edits
+        self._result_cond = threading.Condition()
+        self.results = 0  # results drawn
+        self.edits = 0
+        self.shown: Shown | None = None
+        self.last_error = ""
+        self._obstacle_version = 0
+        self._closed = False
+
+        self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
+        self.host = host
+        self.port = self.server.get_port()
+        self.display_robot = robots.load(scene.robot)  # for drawing; the engine has its own
+
+        self._setup_look()
+        self._build_scene_nodes()
+        self._build_gui()
+        self._sync_all()
+
+        self.saver = Saver(self.scene_path, engine.save, save_debounce_s, on_error=self._on_save_error) \
+            if self.scene_path is not None else None
+        self.runner = Runner(self._work, self._on_result, self._on_run_error)
+        self._playing = autoplay
+        self._t_play = 0.0
+        self._last_playhead = 0.0
+        self._stop = threading.Event()
+        self._player = threading.Thread(target=self._play_loop, name="workbench-playback", daemon=True)
+        self._player.start()
+        self.runner.submit(self.scene)
+        if self.saver is not None and not self.scene_path.exists():
+            self.saver.mark(self.scene)
+
+    # ---- lifecycle ----------------------------------------------------------------------------
+
+    @property
+    def url(self) -> str:
+        host = "127.0.0.1" if self.host in ("0.0.0.0", "::", "") else self.host
+        return f"http://{host}:{self.port}"
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self._stop.set()
+        self.runner.close()
+        if self.saver is not None:
+            self.saver.close()
+        self._player.join(2.0)
+        self.server.stop()
+
+    def __enter__(self) -> "App":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def wait_results(self, count: int, timeout: float = 20.0) -> bool:
+        """Block until ``count`` results in all have been drawn (for tests and benchmarks)."""
+        deadline = time.monotonic() + timeout
+        with self._result_cond:
+            while self.results < count:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return False
+                self._result_cond.wait(remaining)
+            return True
+
+    def wait_current(self, timeout: float = 20.0) -> bool:
+        """Block until the drawn result is that of the newest edit."""
+        deadline = time.monotonic() + timeout
+        with self._result_cond:
+            while self.shown is None or self.shown.generation < self.runner.generation:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return False
+                self._result_cond.wait(min(remaining, 0.05))
+            return True
+
+    # ---- the look -----------------------------------------------------------------------------
+
+    def _setup_look(self) -> None:
+        s = self.server
+        s.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False)
+        s.initial_camera.position = (1.55, -1.45, 1.05)
+        s.initial_camera.look_at = (0.3, -0.25, 0.2)
+        if self.light:
+            s.scene.configure_environment_map(hdri=None)
+            s.scene.configure_default_lights(enabled=True, cast_shadow=False)
+            s.scene.add_light_ambient("/ambient", intensity=1.2)
+        else:
+            s.scene.configure_default_lights(enabled=True, cast_shadow=True)
+
+    def _build_scene_nodes(self) -> None:
+        s = self.server.scene
+        shadows = not self.light
+        s.add_box("/table", color=TABLE_COLOR, dimensions=(1.6, 2.2, 0.02), position=(0.45, -0.25, -0.01),
+                  cast_shadow=False, receive_shadow=shadows)
+        s.add_grid("/table_grid", width=1.6, height=2.2, cell_size=0.1, position=(0.45, -0.25, 0.0005),
+                   plane="xy", cell_color=(170, 150, 120), section_color=(140, 120, 95), shadow_opacity=0.0)
+        urdf = yourdfpy.URDF.load(str(self.display_robot.urdf_path))
+        self.urdf_view = ViserUrdf(self.server, urdf, root_node_name="/robot")
+        self.poser = Poser(self.urdf_view, self.display_robot.joint_names)
+        self.poser.apply(q=np.asarray(self.scene.start, dtype=float))
+        tool_frame = self.poser.frame_of_link.get(self.display_robot.tool_frame)
+        axis = self.display_robot.grasp_axis_in_tool
+        grasp_pts = np.array([[-0.07 * axis, 0.07 * axis]])
+        if tool_frame is not None:  # rides along with the arm, no per-frame work
+            self.grasp_axis = s.add_line_segments(f"{tool_frame.name}/grasp_axis", grasp_pts, GRASP_COLOR,
+                                                  thickness=0.006)
+        else:  # pragma: no cover - a robot whose tool is not a link
+            self.grasp_axis = s.add_line_segments("/grasp_axis", grasp_pts, GRASP_COLOR, thickness=0.006)
+        # the target: a gizmo with a ball and the object axis along its local z
+        self.target_gizmo = s.add_transform_controls("/target", scale=0.18, line_width=2.0, depth_test=False)
+        s.add_icosphere("/target/ball", radius=0.018, color=TARGET_COLOR, cast_shadow=shadows)
+        s.add_line_segments("/target/axis", np.array([[[0, 0, -0.09], [0, 0, 0.09]]]), AXIS_COLOR,
+                            thickness=0.007)
+        s.add_arrows("/target/axis_head", np.array([[[0, 0, 0.07], [0, 0, 0.11]]]), AXIS_COLOR,
+                     shaft_radius=0.004, head_radius=0.01, head_length=0.025)
+        self.target_gizmo.on_update(self._on_target_gizmo)
+        self.path_line = s.add_line_segments("/path", np.zeros((1, 2, 3)), PATH_COLOR, thickness=0.004)
+        self.obstacle_gizmos: list = []
+        self.obstacle_shapes: list = []
+
+    def _obstacle_nodes(self, scene) -> None:
+        """(Re)build the obstacles' gizmos and shapes."""
+        s = self.server.scene
+        for g in self.obstacle_gizmos:
+            g.remove()
+        self.obstacle_gizmos, self.obstacle_shapes = [], []
+        version = self._obstacle_version
+        shadows = not self.light
+        for i, obs in enumerate(scene.obstacles):
+            gizmo = s.add_transform_controls(f"/obstacles/{i}", scale=0.16, line_width=2.0, depth_test=False,
+                                             disable_rotations=isinstance(obs, robots.Sphere),
+                                             position=tuple(obs.center), wxyz=tuple(edits.obstacle_wxyz(obs)))
+            name = f"/obstacles/{i}/shape"
+            if isinstance(obs, robots.Cylinder):
+                shape = s.add_cylinder(name, radius=obs.radius, height=obs.length, color=OBSTACLE_COLOR,
+                                       cast_shadow=shadows, receive_shadow=shadows)
+            elif isinstance(obs, robots.Sphere):
+                shape = s.add_icosphere(name, radius=obs.radius, color=OBSTACLE_COLOR, cast_shadow=shadows,
+                                        receive_shadow=shadows)
+            else:
+                shape = s.add_box(name, color=OBSTACLE_COLOR, dimensions=tuple(obs.size), cast_shadow=shadows,
+                                  receive_shadow=shadows)
+            gizmo.on_update(lambda event, i=i, v=version: self._on_obstacle_gizmo(i, v, event))
+            self.obstacle_gizmos.append(gizmo)
+            self.obstacle_shapes.append(shape)
+
+    # ---- the GUI ------------------------------------------------------------------------------
+
+    def _build_gui(self) -> None:
+        gui = self.server.gui
+        gui.add_markdown("**Attractor Workbench** · CoRA")
+        self.verdict_md = gui.add_markdown("### integrating…")
+        self.status_md = gui.add_markdown("")
+        self.error_md = gui.add_markdown("", visible=False)
+
+        with gui.add_folder("Playback"):
+            self.play_button = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+            self.play_button.on_click(lambda _: self.toggle_play())
+            self.time_slider = gui.add_slider("Time (s)", min=0.0, max=1.0, step=0.025, initial_value=0.0)
+            self.time_slider.on_update(lambda _: self._on_time_slider())
+            self.speed_slider = gui.add_slider("Speed (×)", min=0.1, max=4.0, step=0.1, initial_value=1.0)
+            self.loop_box = gui.add_checkbox("Loop", True)
+
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Scene", viser.Icon.CUBE):
+            self._build_scene_tab()
+        with tabs.add_tab("Gains", viser.Icon.ADJUSTMENTS):
+            self._build_gains_tab()
+        with tabs.add_tab("Help", viser.Icon.HELP):
+            gui.add_markdown(HELP)
+
+        self.plot_panel = gui.add_panel()
+        self.plot_handles: dict[str, Any] = {}
+        with self.plot_panel.add_tab("Plots", viser.Icon.CHART_LINE):
+            for plot in plots.PLOTS:
+                self.plot_handles[plot.key] = gui.add_uplot(
+                    plots.with_playhead(plots.empty_data(plot), 0.0), plot.uplot_series(), title=plot.title,
+                    scales=plot.uplot_scales(), axes=plot.uplot_axes(), aspect=2.0)
+        self.plot_panel.dock_left()
+        self.plot_panel.set_width(440)
+
+    def _build_scene_tab(self) -> None:
+        gui = self.server.gui
+        with gui.add_folder("Scene file"):
+            names = engine.bundled_names()
+            self.scene_dropdown = gui.add_dropdown("Bundled", tuple(names),
+                                                   initial_value=self.scene.name if self.scene.name in names
+                                                   else names[0])
+            self.scene_dropdown.on_update(lambda ev: self._user(ev, self.load_bundled, self.scene_dropdown.value))
+            self.case_text = gui.add_text("Survey case id", "",
+                                          hint="a case of the survey (scenes.survey.case(id))")
+            self.case_button = gui.add_button("Load survey case", icon=viser.Icon.LIST_SEARCH)
+            self.case_button.on_click(lambda ev: self._user(ev, self.load_case, self.case_text.value))
+            self.upload_button = gui.add_upload_button("Open scene file…", icon=viser.Icon.UPLOAD,
+                                                       mime_type=".yaml,.yml,.json,text/yaml,application/json",
+                                                       hint=f"a YAML scene file, at most {MAX_UPLOAD_BYTES // 1024} kB")
+            self.upload_button.on_upload(self._on_upload)
+            self.download_button = gui.add_button("Download scene", icon=viser.Icon.DOWNLOAD)
+            self.download_button.on_click(lambda ev: self.download(ev.client))
+            where = f"editing `{self.scene_path}` (saved as you edit)" if self.scene_path else \
+                "not saved to a file: download to keep it"
+            self.file_md = gui.add_markdown(f"<small>{where}</small>")
+            self.duration_slider = gui.add_slider("Time limit (s)", min=1.0, max=120.0, step=1.0,
+                                                  initial_value=float(self.scene.duration_s))
+            self.duration_slider.on_update(
+                lambda ev: self._user(ev, self.edit, lambda s: edits.set_duration(s, self.duration_slider.value)))
+
+        with gui.add_folder("Target"):
+            self.target_pos = gui.add_vector3("Position (m)", tuple(self.scene.target_position), step=0.01)
+            self.target_pos.on_update(
+                lambda ev: self._user(ev, self.edit, lambda s: edits.move_target(s, position=self.target_pos.value),
+                                      "target"))
+            self.target_axis = gui.add_vector3("Object axis", tuple(self.scene.target_axis), step=0.01)
+            self.target_axis.on_update(
+                lambda ev: self._user(ev, self.edit, lambda s: edits.move_target(s, axis=self.target_axis.value),
+                                      "target"))
+
+        self.obstacles_folder = gui.add_folder("Obstacles")
+        with self.obstacles_folder:
+            self.add_kind = gui.add_dropdown("New obstacle", edits.OBSTACLE_KINDS, initial_value="cylinder")
+            add = gui.add_button("Add obstacle", icon=viser.Icon.PLUS)
+            add.on_click(lambda ev: self._user(ev, self.add_obstacle, self.add_kind.value))
+        self.obstacle_folders: list = []
+        self.obstacle_inputs: list[dict[str, Any]] = []
+
+    def _build_obstacle_gui(self, scene) -> None:
+        gui = self.server.gui
+        for f in self.obstacle_folders:
+            f.remove()
+        self.obstacle_folders, self.obstacle_inputs = [], []
+        version = self._obstacle_version
+        with self.obstacles_folder:
+            for i, obs in enumerate(scene.obstacles):
+                folder = gui.add_folder(f"Obstacle {edits.obstacle_label(i, obs)}")
+                inputs: dict[str, Any] = {}
+                with folder:
+                    inputs["center"] = gui.add_vector3("Centre (m)", tuple(obs.center), step=0.01)
+                    inputs["center"].on_update(lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "center"))
+                    if hasattr(obs, "axis"):
+                        inputs["axis"] = gui.add_vector3("Axis", tuple(obs.axis), step=0.01)
+                        inputs["axis"].on_update(lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "axis"))
+                    if hasattr(obs, "radius"):
+                        inputs["radius"] = gui.add_slider("Radius (m)", 0.005, 0.4, 0.005, float(obs.radius))
+                        inputs["radius"].on_update(
+                            lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "radius"))
+                    if hasattr(obs, "length"):
+                        inputs["length"] = gui.add_slider("Length (m)", 0.01, 1.5, 0.01, float(obs.length))
+                        inputs["length"].on_update(
+                            lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "length"))
+                    if hasattr(obs, "size"):
+                        for k, axis_name in enumerate("xyz"):
+                            key = f"size_{axis_name}"
+                            inputs[key] = gui.add_slider(f"Size {axis_name} (m)", 0.01, 1.5, 0.01,
+                                                         float(obs.size[k]))
+                            inputs[key].on_update(lambda ev, i=i, v=version, key=key:
+                                                  self._obstacle_input(ev, i, v, key))
+                    remove = gui.add_button("Remove", icon=viser.Icon.TRASH, color="red")
+                    remove.on_click(lambda ev, i=i, v=version: self._user(
+                        ev, self.remove_obstacle, i) if v == self._obstacle_version else None)
+                self.obstacle_folders.append(folder)
+                self.obstacle_inputs.append(inputs)
+
+    def _build_gains_tab(self) -> None:
+        gui = self.server.gui
+        with gui.add_folder("Forcelets"):
+            self.switch_boxes = {}
+            for name, label in (("reaching", "Reaching"), ("orientation", "Orientation"),
+                                ("coupling", "Coupling (orientation waits for reaching)"),
+                                ("obstacles", "Obstacle avoidance")):
+                box = gui.add_checkbox(label, bool(getattr(self.scene.switches, name)))
+                box.on_update(lambda ev, name=name, box=box: self._user(
+                    ev, self.edit, lambda s: edits.set_switch(s, name, bool(box.value))))
+                self.switch_boxes[name] = box
+            self.damping_dropdown = gui.add_dropdown("Damping", tuple(forcelets.DAMPING_MODES),
+                                                     initial_value=self.scene.switches.damping)
+            self.damping_dropdown.on_update(lambda ev: self._user(
+                ev, self.edit, lambda s: edits.set_switch(s, "damping", self.damping_dropdown.value)))
+            self.limits_dropdown = gui.add_dropdown("Joint limits", ("combined", "simple", "clip"),
+                                                    initial_value=self.scene.switches.joint_limits)
+            self.limits_dropdown.on_update(lambda ev: self._user(
+                ev, self.edit, lambda s: edits.set_switch(s, "joint_limits", self.limits_dropdown.value)))
+        presets = gui.add_button_group("Gains", ("Defaults", "Paper values"))
+        presets.on_click(lambda ev: self._user(
+            ev, self.set_all_gains, forcelets.Gains() if ev.target.value == "Defaults" else forcelets.PAPER))
+        self.gain_sliders: dict[str, Any] = {}
+        gains = engine.scene_gains(self.scene).flat()
+        for group, cls in forcelets.GAIN_GROUPS.items():
+            with gui.add_folder(GROUP_TITLES.get(group, group), expand_by_default=group == "reaching"):
+                for name in cls._fields:
+                    unit, lo, hi = forcelets.gain_meta(name)
+                    value = gains[name]
+                    label = f"{name} ({unit})" if unit else name
+                    slider = gui.add_slider(label, min=min(lo, value), max=max(hi, value), step=_step_for(lo, hi),
+                                            initial_value=value, hint=f"{group}: {name}" + (f" in {unit}" if unit
+                                                                                             else ""))
+                    slider.on_update(lambda ev, name=name, slider=slider: self._user(
+                        ev, self.edit, lambda s: edits.set_gain(s, name, slider.value)))
+                    self.gain_sliders[name] = slider
+
+    # ---- GUI mirror of the scene ---------------------------------------------------------------
+
+    def _syncing(self) -> bool:
+        return getattr(self._local, "syncing", False)
+
+    def _quietly(self, fn: Callable[[], None]) -> None:
+        """Run GUI updates whose own callbacks must not count as edits."""
+        previous = self._syncing()
+        self._local.syncing = True
+        try:
+            fn()
+        finally:
+            self._local.syncing = previous
+
+    def _sync_all(self) -> None:
+        self._quietly(lambda: self._sync(self.scene, ("gains", "switches", "target", "target_gizmo",
+                                                      "file", "obstacles_rebuild")))
+
+    def _sync(self, scene, parts) -> None:
+        if "gains" in parts:
+            for name, value in engine.scene_gains(scene).flat().items():
+                slider = self.gain_sliders[name]
+                if value < slider.min:
+                    slider.min = value
+                if value > slider.max:
+                    slider.max = value
+                slider.value = value
+        if "switches" in parts:
+            for name, box in self.switch_boxes.items():
+                box.value = bool(getattr(scene.switches, name))
+            self.damping_dropdown.value = scene.switches.damping
+            self.limits_dropdown.value = scene.switches.joint_limits
+        if "target" in parts:
+            self.target_pos.value = tuple(float(v) for v in scene.target_position)
+            axis = np.asarray(scene.target_axis, dtype=float)
+            self.target_axis.value = tuple(float(v) for v in axis / np.linalg.norm(axis))
+        if "target_gizmo" in parts:
+            self.target_gizmo.position = tuple(float(v) for v in scene.target_position)
+            self.target_gizmo.wxyz = tuple(edits.wxyz_from_axis(scene.target_axis))
+        if "file" in parts:
+            if scene.name in self.scene_dropdown.options:
+                self.scene_dropdown.value = scene.name
+            self.duration_slider.value = float(scene.duration_s)
+        if "obstacles_rebuild" in parts:
+            self._obstacle_version += 1  # callbacks of the old handles go stale
+            self._obstacle_nodes(scene)
+            self._build_obstacle_gui(scene)
+        else:
+            for i, obs in enumerate(scene.obstacles):
+                if "obstacle_inputs" in parts:
+                    self._sync_obstacle_inputs(i, obs)
+                if "obstacle_gizmos" in parts:
+                    self.obstacle_gizmos[i].position = tuple(obs.center)
+                    self.obstacle_gizmos[i].wxyz = tuple(edits.obstacle_wxyz(obs))
+                if "obstacle_shapes" in parts:
+                    self._sync_obstacle_shape(i, obs)
+
+    def _sync_obstacle_inputs(self, i: int, obs) -> None:
+        inputs = self.obstacle_inputs[i]
+        inputs["center"].value = tuple(float(v) for v in obs.center)
+        if "axis" in inputs:
+            inputs["axis"].value = tuple(float(v) for v in obs.axis)
+        for key in ("radius", "length"):
+            if key in inputs:
+                inputs[key].value = float(getattr(obs, key))
+        if hasattr(obs, "size"):
+            for k, axis_name in enumerate("xyz"):
+                inputs[f"size_{axis_name}"].value = float(obs.size[k])
+
+    def _sync_obstacle_shape(self, i: int, obs) -> None:
+        shape = self.obstacle_shapes[i]
+        if isinstance(obs, robots.Cylinder):
+            shape.radius = float(obs.radius)
+            shape.height = float(obs.length)
+        elif isinstance(obs, robots.Sphere):
+            shape.radius = float(obs.radius)
+        else:
+            shape.dimensions = tuple(float(v) for v in obs.size)
+
+    # ---- edits ---------------------------------------------------------------------------------
+
+    def _user(self, event, fn, *args):
+        """A GUI callback: ignored while the app itself is updating the GUI."""
+        if self._syncing():
+            return None
+        try:
+            return fn(*args)
+        except Exception as exc:  # noqa: BLE001 - shown, never crashes the callback thread
+            self.show_error(str(exc), getattr(event, "client", None))
+            return None
+
+    def edit(self, fn: Callable[[Any], Any], *sync_parts: str) -> int | None:
+        """Apply a scene edit ``fn(scene) -> scene`` and re-run; returns the run's generation.
+
+        ``sync_parts`` name the GUI parts mirroring what changed (see :meth:`_sync`).
+        A failed edit (a ValueError: e.g. a zero axis) leaves the scene as it was.
+        """
+        with self._lock:
+            old = self.scene
+            try:
+                new = fn(old)
+            except (ValueError, IndexError, KeyError) as exc:
+                self.show_error(str(exc))
+                self._quietly(lambda: self._sync(old, sync_parts or ("target",)))
+                return None
+            if new is old:
+                return None
+            return self._commit(new, sync_parts)
+
+    def _commit(self, new, sync_parts=()) -> int:
+        self.scene = new
+        self.edits += 1
+        if sync_parts:
+            self._quietly(lambda: self._sync(new, sync_parts))
+        if self.saver is not None:
+            self.saver.mark(new)
+        self._clear_error()
+        return self.runner.submit(new)
+
+    def replace_scene(self, scene) -> int:
+        """Replace the whole scene (loaded or bundled) and mirror it in the GUI."""
+        with self._lock:
+            self.scene = scene
+            self._sync_all()
+            return self._commit(scene)
+
+    def load_bundled(self, name: str) -> int | None:
+        if self.shown is not None and name == self.scene.name and self.edits == 0:
+            return None
+        return self.replace_scene(engine.load_bundled(name))
+
+    def load_case(self, case_id: str) -> int | None:
+        case_id = str(case_id).strip()
+        if not case_id:
+            raise ValueError("type a survey case id first")
+        if not engine.has_survey():
+            raise ValueError("survey cases need scenes.survey, which is not installed yet")
+        scene = engine.survey_case(case_id)
+        if scene is None:
+            raise ValueError(f"no survey case '{case_id}'")
+        return self.replace_scene(scene)
+
+    def upload(self, name: str, content: bytes, client=None) -> int | None:
+        """Load an uploaded scene file; a bad one shows its error and changes nothing."""
+        if len(content) > MAX_UPLOAD_BYTES:
+            self.show_error(f"{name}: {len(content) / 1024:.0f} kB is larger than the "
+                            f"{MAX_UPLOAD_BYTES // 1024} kB limit of a scene file", client)
+            return None
+        try:
+            text = content.decode("utf-8")
+        except UnicodeDecodeError:
+            self.show_error(f"{name}: not a text file (UTF-8)", client)
+            return None
+        fmt = "json" if name.lower().endswith(".json") else "yaml"
+        try:
+            scene = engine.loads(text, fmt)
+        except engine.SceneError as exc:
+            self.show_error(f"{name}: {exc}", client)
+            return None
+        except Exception as exc:  # noqa: BLE001 - any parser failure is a bad file
+            self.show_error(f"{name}: {type(exc).__name__}: {exc}", client)
+            return None
+        return self.replace_scene(scene)
+
+    def download(self, client=None) -> bytes:
+        """Send the scene as a YAML file to a client (every client when None); returns the bytes."""
+        with self._lock:
+            scene = self.scene
+        content = engine.dumps(scene).encode("utf-8")
+        filename = f"{scene.name or 'scene'}.yaml"
+        if client is not None:
+            client.send_file_download(filename, content, save_immediately=True)
+        else:
+            self.server.send_file_download(filename, content, save_immediately=True)
+        return content
+
+    def add_obstacle(self, kind: str = "cylinder") -> int | None:
+        return self.edit(lambda s: edits.add_obstacle(s, kind), "obstacles_rebuild")
+
+    def remove_obstacle(self, index: int) -> int | None:
+        return self.edit(lambda s: edits.remove_obstacle(s, index), "obstacles_rebuild")
+
+    def set_gain(self, name: str, value: float) -> int | None:
+        return self.edit(lambda s: edits.set_gain(s, name, value), "gains")
+
+    def set_all_gains(self, gains: forcelets.Gains) -> int | None:
+        return self.edit(lambda s: edits.set_all_gains(s, gains), "gains")
+
+    def move_target(self, position=None, axis=None) -> int | None:
+        return self.edit(lambda s: edits.move_target(s, position, axis), "target", "target_gizmo")
+
+    def move_obstacle(self, index: int, position=None, wxyz=None) -> int | None:
+        return self.edit(lambda s: edits.move_obstacle(s, index, position, wxyz),
+                         "obstacle_inputs", "obstacle_gizmos")
+
+    # ---- callbacks (thin) ----------------------------------------------------------------------
+
+    def _on_target_gizmo(self, event) -> None:
+        if self._syncing():
+            return
+        g = self.target_gizmo  # read the handle, not the event: thread-pool callbacks may run out of order
+        with self._lock:
+            self.edit(lambda s: edits.move_target(s, position=g.position, axis=edits.axis_from_wxyz(g.wxyz)),
+                      "target")
+
+    def _on_obstacle_gizmo(self, i: int, version: int, event) -> None:
+        if self._syncing() or version != self._obstacle_version:
+            return
+        with self._lock:
+            if i >= len(self.obstacle_gizmos) or version != self._obstacle_version:
+                return
+            g = self.obstacle_gizmos[i]
+            self.edit(lambda s: edits.move_obstacle(s, i, g.position, g.wxyz), "obstacle_inputs")
+            if getattr(event, "phase", "") == "end":  # a box or cylinder keeps only its axis: snap to it
+                obs = self.scene.obstacles[i]
+                self._quietly(lambda: setattr(g, "wxyz", tuple(edits.obstacle_wxyz(obs))))
+
+    def _obstacle_input(self, event, i: int, version: int, key: str) -> None:
+        if self._syncing() or version != self._obstacle_version:
+            return
+
+        def fn(s):
+            inputs = self.obstacle_inputs[i]
+            value = inputs[key].value
+            if key == "center":
+                return edits.move_obstacle(s, i, position=value)
+            if key == "axis":
+                axis = np.asarray(value, dtype=float)
+                return edits.move_obstacle(s, i, wxyz=edits.wxyz_from_axis(axis))
+            if key.startswith("size_"):
+                size = np.array([inputs[f"size_{a}"].value for a in "xyz"], dtype=float)
+                return edits.resize_obstacle(s, i, size=size)
+            return edits.resize_obstacle(s, i, **{key: float(value)})
+
+        with self._lock:
+            if version != self._obstacle_version:
+                return
+            parts = ("obstacle_shapes",) if key in ("radius", "length") or key.startswith("size_") \
+                else ("obstacle_gizmos", "obstacle_inputs")
+            self._user(event, self.edit, fn, *parts)
+
+    def _on_upload(self, event) -> None:
+        f = self.upload_button.value
+        self.upload(f.name, f.content, getattr(event, "client", None))
+
+    # ---- messages ------------------------------------------------------------------------------
+
+    def show_error(self, message: str, client=None) -> None:
+        """Show an error in the page (an error field, and a notification to the client that caused it)."""
+        self.last_error = message
+        self.error_md.content = f"**Error:** {message}"
+        self.error_md.visible = True
+        targets = [client] if client is not None else list(self.server.get_clients().values())
+        for c in targets:
+            try:
+                c.add_notification("Workbench", message, color="red", auto_close_seconds=8.0)
+            except Exception:  # noqa: BLE001 - a closing tab
+                pass
+
+    def _clear_error(self) -> None:
+        if self.error_md.visible:
+            self.error_md.visible = False
+            self.last_error = ""
+
+    def _on_save_error(self, exc: BaseException) -> None:
+        self.file_md.content = f"<small>could not save `{self.scene_path}`: {exc}</small>"
+
+    # ---- running and drawing -------------------------------------------------------------------
+
+    def _work(self, scene, should_stop):
+        return engine.simulate(scene, should_stop=should_stop)
+
+    def _on_run_error(self, generation: int, scene, exc: BaseException) -> None:
+        self.verdict_md.content = verdict.error_markdown(f"{type(exc).__name__}: {exc}")
+        with self._result_cond:
+            self.results += 1
+            self._result_cond.notify_all()
+
+    def _on_result(self, generation: int, scene, traj: forcelets.Trajectory, elapsed_s: float) -> None:
+        """Draw a finished run (the runner's thread): plots first, then the rest."""
+        with self._draw_lock:
+            if self.shown is not None and generation < self.shown.generation:
+                return
+            data = plots.plot_data(traj)
+            t_play = min(self._t_play, float(traj.t[-1]))
+            with self.server.atomic():
+                for key, handle in self.plot_handles.items():
+                    handle.data = plots.with_playhead(data[key], t_play)
+            self.plot_handles["clearance"].visible = plots.has_obstacle_data(data)
+            self.verdict_md.content = verdict.markdown(traj.verdict, 1000.0 * elapsed_s, scene.name)
+            idx = plots.downsample_index(len(traj), 400)
+            p = traj.p_tool[idx]
+            self.path_line.points = np.stack([p[:-1], p[1:]], axis=1) if len(p) > 1 else np.zeros((1, 2, 3))
+            quats = self.poser.quaternions(traj.q) if self.poser.fast else np.zeros((len(traj), 0, 4))
+            self.shown = Shown(generation, scene, traj, quats, data, elapsed_s)
+            self._t_play = t_play
+            self.time_slider.max = max(float(traj.t[-1]), 0.025)
+            self.time_slider.step = float(scene.dt_s)
+            self._show_time(t_play, force_plots=False)
+        with self._result_cond:
+            self.results += 1
+            self._result_cond.notify_all()
+
+    # ---- playback ------------------------------------------------------------------------------
+
+    def toggle_play(self, playing: bool | None = None) -> None:
+        self._playing = (not self._playing) if playing is None else bool(playing)
+        if self._playing:
+            shown = self.shown
+            if shown is not None and self._t_play >= float(shown.traj.t[-1]):
+                self._t_play = 0.0
+            self.play_button.label = "Pause"
+            self.play_button.icon = viser.Icon.PLAYER_PAUSE
+        else:
+            self.play_button.label = "Play"
+            self.play_button.icon = viser.Icon.PLAYER_PLAY
+            self._show_time(self._t_play, force_plots=True)
+
+    def _on_time_slider(self) -> None:
+        if getattr(self._local, "playing", False):
+            return
+        self._t_play = float(self.time_slider.value)
+        self._show_time(self._t_play, force_plots=True)
+
+    def _show_time(self, t: float, force_plots: bool) -> None:
+        shown = self.shown
+        if shown is None:
+            return
+        traj = shown.traj
+        k = int(np.clip(round(t / float(shown.scene.dt_s)), 0, len(traj) - 1))
+        with self.server.atomic():
+            if self.poser.fast:
+                self.poser.apply(shown.quats[k])
+            else:
+                self.poser.apply(q=traj.q[k])
+        now = time.monotonic()
+        if force_plots or now - self._last_playhead >= 1.0 / PLAYHEAD_HZ:
+            self._last_playhead = now
+            for key, handle in self.plot_handles.items():
+                handle.data = plots.with_playhead(shown.plot_data[key], t)
+
+    def _play_loop(self) -> None:
+        period = 1.0 / PLAYBACK_HZ
+        last = time.monotonic()
+        while not self._stop.wait(period):  # a render clock, not a synchronisation
+            now = time.monotonic()
+            dt, last = now - last, now
+            shown = self.shown
+            if not self._playing or shown is None:
+                continue
+            end = float(shown.traj.t[-1])
+            t = self._t_play + dt * float(self.speed_slider.value)
+            if t > end:
+                if self.loop_box.value:
+                    t = 0.0
+                else:
+                    t = end
+                    self.toggle_play(False)
+            self._t_play = t
+            self._local.playing = True
+            try:
+                self.time_slider.value = round(t / 0.025) * 0.025
+            finally:
+                self._local.playing = False
+            try:
+                self._show_time(t, force_plots=False)
+            except Exception:  # noqa: BLE001 - a handle removed while shutting down
+                if self._stop.is_set():
+                    return
+                raise
+
+
+def serve(scene_path: str | None = None, host: str = "127.0.0.1", port: int = 8080,
+          light: bool | None = None) -> int:
+    """``workbench serve``: start the app, print its URL, run until Ctrl-C."""
+    path = Path(scene_path) if scene_path else None
+    if path is not None and path.exists():
+        try:
+            engine.load(path)
+        except Exception as exc:  # noqa: BLE001 - a bad file is the user's to fix
+            print(f"workbench: cannot open {path}: {exc}", flush=True)
+            return 2
+    app = App(scene_path=path, host=host, port=port, light=light)
+    print(f"workbench: {app.url}", flush=True)
+    if path is not None:
+        print(f"workbench: editing {path} (saved as you edit)", flush=True)
     try:
         while True:
-            time.sleep(1.0)
+            time.sleep(3600)
     except KeyboardInterrupt:
-        server.stop()
+        pass
+    finally:
+        app.close()
     return 0

@@ -1,0 +1,211 @@
+"""Scene edits as pure functions: (scene, what changed) → a new scene.
+
+Each returns the very same scene object when the edit changes nothing, so the
+app can skip a re-run (``new is old``). Obstacles are ``robots.geometry``
+shapes; a pose from a transform gizmo is a position and a unit quaternion
+(w, x, y, z) whose local z axis is the shape's (or the target's) axis.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+import forcelets
+import robots
+from robots.geometry import rotation_from_z
+from workbench import engine
+
+OBSTACLE_KINDS = ("cylinder", "sphere", "box")
+_TOL = 1e-9
+
+
+# ---- rotations ----------------------------------------------------------------------------
+
+def wxyz_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
+    R = np.asarray(R, dtype=float)
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
+    elif R[1, 1] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
+    q = np.array(q)
+    q /= np.linalg.norm(q)
+    return q if q[0] >= 0 else -q
+
+
+def matrix_from_wxyz(wxyz) -> np.ndarray:
+    w, x, y, z = np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def axis_from_wxyz(wxyz) -> np.ndarray:
+    """The local z axis of a pose quaternion, in the parent frame."""
+    return matrix_from_wxyz(wxyz)[:, 2]
+
+
+def wxyz_from_axis(axis) -> np.ndarray:
+    """The quaternion of the canonical frame whose z axis is ``axis`` (robots.geometry's convention)."""
+    return wxyz_from_matrix(rotation_from_z(np.asarray(axis, dtype=float)))
+
+
+def obstacle_wxyz(obstacle) -> np.ndarray:
+    if isinstance(obstacle, robots.Sphere):
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    return wxyz_from_axis(obstacle.axis)
+
+
+def _same(a, b) -> bool:
+    return bool(np.allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=0.0, atol=_TOL))
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float).reshape(-1)
+    n = float(np.linalg.norm(v))
+    if v.shape != (3,) or not np.all(np.isfinite(v)) or n < 1e-9:
+        raise ValueError(f"an axis must be a non-zero 3-vector, got {v.tolist()}")
+    return v / n
+
+
+# ---- target -------------------------------------------------------------------------------
+
+def move_target(scene, position=None, axis=None):
+    """The scene with the target at ``position`` and/or its object axis along ``axis``."""
+    changes = {}
+    if position is not None:
+        p = np.asarray(position, dtype=float).reshape(-1)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise ValueError(f"the target position must be 3 finite numbers, got {p.tolist()}")
+        if not _same(p, scene.target_position):
+            changes["target_position"] = tuple(float(v) for v in p)
+    if axis is not None:
+        a = _unit(axis)
+        if not _same(a, _unit(scene.target_axis)):
+            changes["target_axis"] = tuple(float(v) for v in a)
+    return dataclasses.replace(scene, **changes) if changes else scene
+
+
+def set_duration(scene, duration_s: float):
+    duration_s = float(duration_s)
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise ValueError(f"the time limit must be positive, got {duration_s}")
+    if abs(duration_s - float(scene.duration_s)) < _TOL:
+        return scene
+    return dataclasses.replace(scene, duration_s=duration_s)
+
+
+# ---- obstacles ----------------------------------------------------------------------------
+
+def default_obstacle(scene, kind: str):
+    """A new obstacle of ``kind`` half way between the robot's start tool point and the target."""
+    if kind not in OBSTACLE_KINDS:
+        raise ValueError(f"obstacle kind must be one of {', '.join(OBSTACLE_KINDS)}, got {kind!r}")
+    target = np.asarray(scene.target_position, dtype=float)
+    try:
+        tool, _ = engine.robot_of(scene).tool_pose(np.asarray(scene.start, dtype=float))
+    except Exception:  # noqa: BLE001 - a placement hint only
+        tool = np.array([0.3, -0.6, 0.4])
+    mid = 0.5 * (tool + target)
+    if kind == "cylinder":
+        return robots.Cylinder([mid[0], mid[1], 0.15], [0, 0, 1], 0.04, 0.3)
+    if kind == "sphere":
+        return robots.Sphere([mid[0], mid[1], max(mid[2], 0.1)], 0.06)
+    return robots.Box([mid[0], mid[1], 0.1], [0.1, 0.1, 0.2])
+
+
+def add_obstacle(scene, kind: str = "cylinder", obstacle=None):
+    obstacle = default_obstacle(scene, kind) if obstacle is None else obstacle
+    return dataclasses.replace(scene, obstacles=tuple(scene.obstacles) + (obstacle,))
+
+
+def remove_obstacle(scene, index: int):
+    obstacles = list(scene.obstacles)
+    if not 0 <= index < len(obstacles):
+        raise IndexError(f"no obstacle {index} (the scene has {len(obstacles)})")
+    del obstacles[index]
+    return dataclasses.replace(scene, obstacles=tuple(obstacles))
+
+
+def _replace_obstacle(scene, index: int, new):
+    obstacles = list(scene.obstacles)
+    obstacles[index] = new
+    return dataclasses.replace(scene, obstacles=tuple(obstacles))
+
+
+def move_obstacle(scene, index: int, position=None, wxyz=None):
+    """The scene with obstacle ``index`` moved to ``position`` and turned so its axis is the pose's z."""
+    old = scene.obstacles[index]
+    changes = {}
+    if position is not None:
+        p = np.asarray(position, dtype=float).reshape(-1)
+        if not _same(p, old.center):
+            changes["center"] = p
+    if wxyz is not None and hasattr(old, "axis"):
+        a = axis_from_wxyz(wxyz)
+        if not _same(a, old.axis):
+            changes["axis"] = a
+    if not changes:
+        return scene
+    return _replace_obstacle(scene, index, dataclasses.replace(old, **changes))
+
+
+def resize_obstacle(scene, index: int, **dims):
+    """The scene with obstacle ``index`` resized: ``radius=``, ``length=`` or ``size=(x, y, z)`` (m)."""
+    old = scene.obstacles[index]
+    changes = {}
+    for key, value in dims.items():
+        if not hasattr(old, key):
+            raise ValueError(f"a {old.kind} has no {key}")
+        if not _same(value, getattr(old, key)):
+            changes[key] = np.asarray(value, dtype=float) if np.ndim(value) else float(value)
+    if not changes:
+        return scene
+    return _replace_obstacle(scene, index, dataclasses.replace(old, **changes))
+
+
+# ---- gains and switches -------------------------------------------------------------------
+
+def set_gain(scene, name: str, value: float):
+    gains = engine.scene_gains(scene)
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"gain {name} must be finite, got {value}")
+    if gains.flat()[name] == value:
+        return scene
+    return engine.with_gains(scene, gains.replace(**{name: value}))
+
+
+def set_all_gains(scene, gains: forcelets.Gains):
+    if engine.scene_gains(scene).flat() == gains.flat():
+        return scene
+    return engine.with_gains(scene, gains)
+
+
+def set_switch(scene, name: str, value):
+    """The scene with switch ``name`` (reaching, orientation, coupling, obstacles: bool;
+    damping: state|permanent|off; joint_limits: combined|simple|clip) set."""
+    sw = scene.switches
+    if not hasattr(sw, name):
+        raise ValueError(f"unknown switch '{name}'")
+    if getattr(sw, name) == value:
+        return scene
+    return dataclasses.replace(scene, switches=dataclasses.replace(sw, **{name: value}))
+
+
+def obstacle_label(index: int, obstacle) -> str:
+    return f"{index + 1}: {obstacle.kind}"

@@ -1,0 +1,154 @@
+"""Trajectory → the arrays of the workbench's live plots (pure functions, no viser).
+
+Every plot is aligned on time: ``data[0]`` is t (s), one array per series after
+it. :func:`with_playhead` adds the playback-time marker: two rows at the
+playback time (the other series interpolated there, so their lines stay
+unbroken) and one more series, NaN everywhere but 0 and 1 at those rows, on a
+fixed 0..1 scale of its own: a vertical line across the plot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import forcelets
+
+MAX_POINTS = 600  # per plot; a 60 s movement has 2401 rows
+
+PLAYHEAD_SCALE = "playhead"
+PLAYHEAD_SERIES = {"label": "now", "stroke": "rgba(120,120,120,0.9)", "width": 1.5,
+                   "scale": PLAYHEAD_SCALE, "points": {"show": False}, "dash": (4.0, 4.0)}
+X_SERIES = {"label": "t (s)"}
+
+
+@dataclass(frozen=True)
+class Series:
+    key: str  # a column name of plot_columns()
+    label: str
+    scale: str
+    color: str
+
+
+@dataclass(frozen=True)
+class Plot:
+    key: str
+    title: str
+    series: tuple[Series, ...]
+    axes: tuple[tuple[str, str], ...]  # (scale, label) of the y axes: left, then right
+
+    def uplot_series(self) -> tuple[dict, ...]:
+        out = [dict(X_SERIES)]
+        for s in self.series:
+            out.append({"label": s.label, "stroke": s.color, "width": 1.5, "scale": s.scale,
+                        "points": {"show": False}})
+        out.append(dict(PLAYHEAD_SERIES))
+        return tuple(out)
+
+    def uplot_scales(self) -> dict:
+        scales = {"x": {"time": False}, PLAYHEAD_SCALE: {"range": (0.0, 1.0), "auto": False}}
+        for scale, _ in self.axes:
+            scales[scale] = {"auto": True}
+        return scales
+
+    def uplot_axes(self) -> tuple[dict, ...]:
+        axes = [{"scale": "x"}]
+        for k, (scale, label) in enumerate(self.axes):
+            axis = {"scale": scale, "label": label, "size": 48, "labelSize": 18}
+            if k == 1:
+                axis["side"] = 1
+                axis["grid"] = {"show": False}
+            axes.append(axis)
+        return tuple(axes)
+
+
+BLUE, ORANGE, GREEN, RED, PURPLE, BROWN = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                           "#8c564b")
+
+PLOTS: tuple[Plot, ...] = (
+    Plot("goal", "Distance to target d and grasp-axis angle γ",
+         (Series("d", "d (m)", "m", BLUE), Series("gamma", "γ (rad)", "rad", ORANGE)),
+         (("m", "d (m)"), ("rad", "γ (rad)"))),
+    Plot("coupling", "Coupling weight w_γ (orientation gated by distance)",
+         (Series("w_gamma", "w_γ", "w", GREEN),), (("w", "w_γ"),)),
+    Plot("joint_margin", "Joint-limit margin: min over joints of min(δ⁺, δ⁻)",
+         (Series("joint_margin", "margin (rad)", "rad", PURPLE),), (("rad", "rad"),)),
+    Plot("clearance", "Obstacle clearance: min over segments (capsule model)",
+         (Series("clearance", "clearance (m)", "m", RED),), (("m", "m"),)),
+    Plot("magnitudes", "Forcelet magnitudes ‖F‖",
+         (Series("mag_reaching", "reaching", "f", BLUE), Series("mag_orientation", "orientation", "f", ORANGE),
+          Series("mag_obstacles", "obstacles (m/s²)", "f", RED), Series("mag_damping", "damping", "f", GREEN),
+          Series("mag_joint_limits", "joint limits", "f", PURPLE)),
+         (("f", "rad/s²"),)),
+)
+PLOT_KEYS = tuple(p.key for p in PLOTS)
+
+
+def plot_columns(traj: forcelets.Trajectory) -> dict[str, np.ndarray]:
+    """The quantities the plots show, one value per recorded step."""
+    cols = {"t": traj.t}
+    for name in ("d", "gamma", "w_gamma", "mag_reaching", "mag_orientation", "mag_obstacles",
+                 "mag_damping", "mag_joint_limits"):
+        cols[name] = getattr(traj, name)
+    if traj.margin_upper.size:
+        cols["joint_margin"] = np.minimum(traj.margin_upper, traj.margin_lower).min(axis=1)
+    else:
+        cols["joint_margin"] = np.full(len(traj), np.nan)
+    if traj.clearance.shape[1]:
+        clearance = traj.clearance.min(axis=1)
+        cols["clearance"] = np.where(np.isfinite(clearance), clearance, np.nan)
+    else:
+        cols["clearance"] = np.full(len(traj), np.nan)
+    return cols
+
+
+def downsample_index(n: int, max_points: int = MAX_POINTS) -> np.ndarray:
+    """Indices of at most ``max_points`` rows out of ``n``, evenly spaced, first and last kept."""
+    if n <= max_points:
+        return np.arange(n)
+    return np.unique(np.linspace(0, n - 1, max_points).round().astype(np.int64))
+
+
+def plot_data(traj: forcelets.Trajectory, max_points: int = MAX_POINTS) -> dict[str, tuple[np.ndarray, ...]]:
+    """Every plot's arrays (t first, then one per series), downsampled, without the playhead."""
+    cols = plot_columns(traj)
+    idx = downsample_index(len(traj), max_points)
+    out = {}
+    for plot in PLOTS:
+        arrays = [np.ascontiguousarray(cols["t"][idx], dtype=np.float64)]
+        for s in plot.series:
+            arrays.append(np.ascontiguousarray(cols[s.key][idx], dtype=np.float64))
+        out[plot.key] = tuple(arrays)
+    return out
+
+
+def has_obstacle_data(data: dict[str, tuple[np.ndarray, ...]]) -> bool:
+    return bool(np.any(np.isfinite(data["clearance"][1])))
+
+
+def with_playhead(arrays: tuple[np.ndarray, ...], t_play: float) -> tuple[np.ndarray, ...]:
+    """The plot's arrays with the playback-time marker added (two rows and one series)."""
+    t = arrays[0]
+    if t.size == 0:
+        return tuple(arrays) + (np.zeros(0),)
+    t_play = float(np.clip(t_play, t[0], t[-1]))
+    k = int(np.searchsorted(t, t_play, side="right"))
+    out = [np.insert(t, k, (t_play, t_play))]
+    for y in arrays[1:]:
+        finite = np.isfinite(y)
+        if finite.any():
+            v = float(np.interp(t_play, t[finite], y[finite]))
+        else:
+            v = np.nan
+        out.append(np.insert(y, k, (v, v)))
+    marker = np.full(t.size + 2, np.nan)
+    marker[k] = 0.0
+    marker[k + 1] = 1.0
+    out.append(marker)
+    return tuple(out)
+
+
+def empty_data(plot: Plot) -> tuple[np.ndarray, ...]:
+    """Placeholder arrays (before the first result)."""
+    return tuple(np.array([0.0, 1.0]) if i == 0 else np.full(2, np.nan) for i in range(len(plot.series) + 1))
