@@ -17,10 +17,12 @@ The verdict (design/SURVEY.md): *reached* when the tool point is within
 ``reach_tol_m`` of the target, γ ≤ ``gamma_tol_rad`` (when orientation is on) and
 the tool speed ≤ ``speed_tol_m_s``; a *collision* when the python-fcl referee finds
 the URDF collision geometry touching an obstacle (it is asked only when the
-capsule model's clearance, a lower bound of the exact one, drops to
-``referee_margin_m``); *joint_limit* when the clamp acts in the simple or combined
+capsule model's clearance drops to ``referee_margin_m`` plus how far the
+segment's cylinder can stick out of its capsule, so that no contact is missed); *joint_limit* when the clamp acts in the simple or combined
 mode; *diverged* on a non-finite value or |θ̇| > ``max_joint_speed_rad_s``;
-*stuck* when the tool and joints rest for ``stuck_time_s`` short of the goal;
+*stuck* when neither d nor γ made progress (``progress_m``, ``progress_rad``) for
+``progress_window_s`` while the tool rested, a *cycle* when it kept moving
+(faster than ``cycle_speed_m_s``) without progress;
 *timeout* at the time limit.
 """
 
@@ -43,12 +45,13 @@ from robots.chain import CompiledKinematics, UnsupportedChain, chain_kinematics
 __all__ = ["Criteria", "PAPER", "Task", "Trajectory", "Verdict", "integrate", "OUTCOMES"]
 
 # loop status codes
-CONTINUE, REACHED, DIVERGED, CHECK_COLLISION, TIMEOUT, STUCK, JOINT_LIMIT, PAUSE = range(8)
-OUTCOMES = ("reached", "collision", "joint_limit", "timeout", "stuck", "diverged")
+CONTINUE, REACHED, DIVERGED, CHECK_COLLISION, TIMEOUT, STUCK, JOINT_LIMIT, PAUSE, CYCLE = range(9)
+OUTCOMES = ("reached", "collision", "joint_limit", "timeout", "stuck", "cycle", "diverged")
 _STATUS_OUTCOME = {REACHED: "reached", DIVERGED: "diverged", TIMEOUT: "timeout", STUCK: "stuck",
-                   JOINT_LIMIT: "joint_limit"}
-# counters
-C_CLAMP, C_STUCK, C_LIMIT_PENDING, C_CHECKED = range(4)
+                   JOINT_LIMIT: "joint_limit", CYCLE: "cycle"}
+# counters (int64) and progress memory (float64)
+C_CLAMP, C_NO_PROGRESS, C_LIMIT_PENDING, C_CHECKED = range(4)
+P_REF_D, P_REF_GAMMA, P_MAX_SPEED = range(3)
 
 
 @dataclass(frozen=True)
@@ -77,9 +80,10 @@ class Criteria(NamedTuple):
     reach_tol_m: float = 0.01
     gamma_tol_rad: float = 0.05
     speed_tol_m_s: float = 0.01
-    stuck_time_s: float = 3.0
-    stuck_speed_m_s: float = 1e-3
-    stuck_joint_speed_rad_s: float = 5e-3
+    progress_window_s: float = 5.0  # no progress for this long: stuck (resting) or cycle (moving)
+    progress_m: float = 1e-3  # progress = d shrinks by this much ...
+    progress_rad: float = 5e-3  # ... or γ by this much
+    cycle_speed_m_s: float = 0.02  # moving faster than this somewhere in the window: a cycle
     max_joint_speed_rad_s: float = 50.0
     referee_margin_m: float = 1e-4
 
@@ -154,8 +158,8 @@ class Trajectory:
 
 
 @njit
-def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance, sw, crit, orientation_on,
-             counters, rec_q, rec_dq, rec_p):
+def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance, slack, sw, crit,
+             orientation_on, counters, progress, rec_q, rec_dq, rec_p):
     """Record state i, judge it, and (unless the run ends here) take one Euler step. Returns a status."""
     n = q.shape[0]
     for j in range(n):
@@ -176,7 +180,7 @@ def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance,
             return DIVERGED
     if counters[C_CHECKED] < i:
         for k in range(clearance.shape[0]):
-            if clearance[k] <= crit.referee_margin_m:
+            if clearance[k] <= crit.referee_margin_m + slack[k]:
                 return CHECK_COLLISION
     if counters[C_LIMIT_PENDING] != 0:
         return JOINT_LIMIT
@@ -185,12 +189,17 @@ def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance,
     if d <= crit.reach_tol_m and speed <= crit.speed_tol_m_s and (
             not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad):
         return REACHED
-    if speed < crit.stuck_speed_m_s and fastest < crit.stuck_joint_speed_rad_s:
-        counters[C_STUCK] += 1
-        if counters[C_STUCK] * dt >= crit.stuck_time_s:
-            return STUCK
+    gamma = scalars[S_GAMMA] if orientation_on else 0.0
+    if i == 0 or d < progress[P_REF_D] - crit.progress_m or gamma < progress[P_REF_GAMMA] - crit.progress_rad:
+        progress[P_REF_D] = d
+        progress[P_REF_GAMMA] = gamma
+        progress[P_MAX_SPEED] = speed
+        counters[C_NO_PROGRESS] = 0
     else:
-        counters[C_STUCK] = 0
+        counters[C_NO_PROGRESS] += 1
+        progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
+        if counters[C_NO_PROGRESS] * dt >= crit.progress_window_s:
+            return CYCLE if progress[P_MAX_SPEED] > crit.cycle_speed_m_s else STUCK
     if i >= i_max:
         return TIMEOUT
     for j in range(n):
@@ -205,9 +214,9 @@ def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance,
 
 
 @njit
-def _run_compiled(i, i_max, i_pause, dt, q, dq, lower, upper, seg_radius, target, axis_obj,
+def _run_compiled(i, i_max, i_pause, dt, q, dq, lower, upper, seg_radius, seg_slack, target, axis_obj,
                   obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half, gains, sw, crit,
-                  counters, chain, kin, kscratch, scratch, ddq,
+                  counters, progress, chain, kin, kscratch, scratch, ddq,
                   rec_q, rec_dq, rec_p, rec_scalars, rec_mu, rec_ml, rec_clear):
     """The compiled loop: kinematics, compose, advance, from step i until a status other than CONTINUE."""
     (parent, placement_R, placement_p, axis, support, point_joint, point_offset, tool_joint, tool_R,
@@ -224,8 +233,8 @@ def _run_compiled(i, i_max, i_pause, dt, q, dq, lower, upper, seg_radius, target
                 points, J_points, lower, upper, seg_radius, target, axis_obj, obs_kind, obs_p0, obs_p1,
                 obs_radius, obs_center, obs_R, obs_half, gains, sw, ddq, rec_scalars[i], rec_mu[i],
                 rec_ml[i], rec_clear[i], scratch)
-        status = _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, rec_scalars[i], rec_clear[i], sw,
-                          crit, sw.orientation != 0, counters, rec_q, rec_dq, rec_p)
+        status = _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, rec_scalars[i], rec_clear[i],
+                          seg_slack, sw, crit, sw.orientation != 0, counters, progress, rec_q, rec_dq, rec_p)
         if status != CONTINUE:
             return i, status
         i += 1
@@ -270,8 +279,10 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     rec_clear = np.full((rows, n_seg), np.inf)
     counters = np.zeros(4, dtype=np.int64)
     counters[C_CHECKED] = -1
+    progress = np.zeros(3)
     obs = obstacle_arrays(task.obstacles)
     seg_radius = robot.segment_radii_m
+    seg_slack = robot.segment_slack_m
     lower, upper = robot.lower_rad, robot.upper_rad
     sw = switches.codes()
     crit = Criteria(*map(float, criteria))
@@ -298,9 +309,9 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
             kin = (state.p_world_tool, state.v_world_tool, state.J_tool, state.dJdq_tool,
                    state.axis_world_grasp, state.omega_world_tool, state.J_omega_tool,
                    state.dJdq_omega_tool, state.points_world, state.J_points, state.dJdq_points)
-            i, status = _run_compiled(i, i_max, i + chunk_steps, dt_s, q, dq, lower, upper, seg_radius,
+            i, status = _run_compiled(i, i_max, i + chunk_steps, dt_s, q, dq, lower, upper, seg_radius, seg_slack,
                                       task.target_position, task.target_axis, *obs, gains, sw, crit,
-                                      counters, chain, kin, compiled._scratch, scratch, ddq,
+                                      counters, progress, chain, kin, compiled._scratch, scratch, ddq,
                                       rec_q, rec_dq, rec_p, rec_scalars, rec_mu, rec_ml, rec_clear)
         else:
             i_pause = i + chunk_steps
@@ -311,7 +322,8 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
                         lower, upper, seg_radius, task.target_position, task.target_axis, *obs, gains, sw,
                         ddq, rec_scalars[i], rec_mu[i], rec_ml[i], rec_clear[i], scratch)
                 status = _advance(i, i_max, dt_s, q, dq, ddq, st.p_world_tool, lower, upper, rec_scalars[i],
-                                  rec_clear[i], sw, crit, switches.orientation, counters, rec_q, rec_dq, rec_p)
+                                  rec_clear[i], seg_slack, sw, crit, switches.orientation, counters, progress,
+                                  rec_q, rec_dq, rec_p)
                 if status != CONTINUE:
                     break
                 i += 1
@@ -323,7 +335,7 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
                 raise Cancelled()
             continue
         if status == CHECK_COLLISION:
-            close = [k for k in range(n_seg) if rec_clear[i, k] <= crit.referee_margin_m]
+            close = [k for k in range(n_seg) if rec_clear[i, k] <= crit.referee_margin_m + seg_slack[k]]
             report = referee.check(rec_q[i], segments=close)
             if report.in_collision:
                 collision_link = report.link

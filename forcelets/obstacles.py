@@ -18,6 +18,13 @@ Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
   (the turn that increases ψ), plus κ_up ẑ, normalised.
 - F_obs^S = J_q⁺ (f_obs ê), J_q⁺ damped with λ_obs.
 
+f_obs is an acceleration (m/s²). A reading of it as a turning rate of u
+(acceleration |u| · α w_δ w_ψ w_m, the way reaching's heading dynamics turns v)
+was measured and dropped: the reaching forcelet turns v back toward the target
+at up to α_φ = 10 rad/s, and a turning rate that beats it needs α Δt > 1 rad a
+step; on a survey sample it reached 28 % (α = 40/s) and 54 % (α = 100/s)
+against 78 % for the acceleration reading.
+
 Extensions (switchable; zero in the ``paper`` preset), each aimed at a failure
 class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
 

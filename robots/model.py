@@ -36,6 +36,9 @@ class Capsule:
     a_link_m: np.ndarray
     b_link_m: np.ndarray
     radius_m: float
+    cylinder_length_m: float  # the URDF cylinder's length; |b − a| when the capsule encloses it
+    cylinder_center_link_m: np.ndarray  # the URDF cylinder's centre, link frame
+    cylinder_axis_link: np.ndarray  # its unit axis, link frame
 
 
 @dataclass
@@ -84,6 +87,7 @@ class Robot:
     _data: pin.Data = field(repr=False)
     _tool_id: int = field(repr=False)
     _point_ids: tuple[int, ...] = field(repr=False)
+    _segment_link_ids: tuple[int, ...] = field(repr=False)
 
     @property
     def n_joints(self) -> int:
@@ -92,6 +96,15 @@ class Robot:
     @property
     def segment_radii_m(self) -> np.ndarray:
         return np.array([s.radius_m for s in self.segments])
+
+    @property
+    def segment_slack_m(self) -> np.ndarray:
+        """How far each URDF cylinder can stick out of its capsule (0 when enclosed)."""
+        out = []
+        for s in self.segments:
+            axis_len = float(np.linalg.norm(s.b_link_m - s.a_link_m))
+            out.append(0.0 if axis_len >= s.cylinder_length_m - 1e-12 else s.radius_m * (np.sqrt(2.0) - 1.0))
+        return np.array(out)
 
     def new_state(self) -> KinematicState:
         return KinematicState.empty(self.n_joints, len(self.segments))
@@ -146,13 +159,28 @@ class Robot:
         pin.framesForwardKinematics(self.model, self._data, np.asarray(q, dtype=float))
         return np.array([self._data.oMf[i].translation for i in self._point_ids])
 
+    def segment_link_poses(self, q) -> list[tuple[np.ndarray, np.ndarray]]:
+        """World (rotation, translation) of the link carrying each segment, for joint angles ``q``."""
+        pin.framesForwardKinematics(self.model, self._data, np.asarray(q, dtype=float))
+        out = []
+        for fid in self._segment_link_ids:
+            M = self._data.oMf[fid]
+            out.append((M.rotation.copy(), M.translation.copy()))
+        return out
+
     def within_limits(self, q) -> bool:
         q = np.asarray(q, dtype=float)
         return bool(np.all(q >= self.lower_rad) and np.all(q <= self.upper_rad))
 
 
-def _parse_capsules(urdf_path: Path) -> list[Capsule]:
-    """One capsule per URDF collision cylinder: its axis end points and radius."""
+def _parse_capsules(urdf_path: Path, fit: str = "enclosing") -> list[Capsule]:
+    """One capsule per URDF collision cylinder: its axis end points and radius.
+
+    ``fit="enclosing"``: the capsule's axis is the cylinder's (the capsule contains
+    it, and reaches r beyond each flat end). ``fit="inscribed"``: the axis is
+    shortened by r at each end, so the capsule spans the cylinder's length and its
+    rims stick out by at most r(√2 − 1).
+    """
     root = ET.parse(urdf_path).getroot()
     capsules = []
     for link in root.iter("link"):
@@ -165,9 +193,15 @@ def _parse_capsules(urdf_path: Path) -> list[Capsule]:
             xyz = np.array([float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()])
             rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
             R = pin.rpy.rpyToMatrix(*rpy)
-            half = 0.5 * float(cyl.get("length")) * R[:, 2]
+            length = float(cyl.get("length"))
+            radius = float(cyl.get("radius"))
+            half_axis = 0.5 * length
+            if fit == "inscribed":
+                half_axis = max(0.0, half_axis - radius)
+            half = half_axis * R[:, 2]
             name = link.get("name") if k == 0 else f"{link.get('name')}_{k}"
-            capsules.append(Capsule(name, link.get("name"), xyz - half, xyz + half, float(cyl.get("radius"))))
+            capsules.append(Capsule(name, link.get("name"), xyz - half, xyz + half, radius, length,
+                                    xyz, R[:, 2].copy()))
     return capsules
 
 
@@ -229,7 +263,10 @@ def load(name_or_path: str | Path) -> Robot:
     if grasp.shape != (3,) or not np.all(np.isfinite(grasp)) or np.linalg.norm(grasp) < 1e-9:
         raise RobotError(f"grasp_axis_in_tool must be a non-zero 3-vector, got {grasp.tolist()}")
 
-    capsules = _parse_capsules(urdf_path)
+    fit = desc.get("capsule_fit", "enclosing")
+    if fit not in ("enclosing", "inscribed"):
+        raise RobotError(f"capsule_fit must be 'enclosing' or 'inscribed', got {fit!r}")
+    capsules = _parse_capsules(urdf_path, fit)
     point_ids = []
     for cap in capsules:
         if not model.existFrame(cap.link):
@@ -259,4 +296,5 @@ def load(name_or_path: str | Path) -> Robot:
         _data=model.createData(),
         _tool_id=model.getFrameId(tool_frame),
         _point_ids=tuple(point_ids),
+        _segment_link_ids=tuple(model.getFrameId(c.link) for c in capsules),
     )

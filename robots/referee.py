@@ -48,8 +48,8 @@ class CollisionReferee:
         self.obstacles = tuple(obstacles)
         self._links = []
         for cap in robot.segments:
-            length = float(np.linalg.norm(cap.b_link_m - cap.a_link_m))
-            self._links.append(fcl.CollisionObject(fcl.Cylinder(cap.radius_m, length), fcl.Transform()))
+            self._links.append(fcl.CollisionObject(fcl.Cylinder(cap.radius_m, cap.cylinder_length_m),
+                                                   fcl.Transform()))
         self._obstacles = []
         for obstacle in self.obstacles:
             shape, rotation = _fcl_shape(obstacle)
@@ -58,10 +58,9 @@ class CollisionReferee:
         self._collision_request = fcl.CollisionRequest()
 
     def _place_links(self, q) -> None:
-        points = self.robot.segment_points(q)
-        for k, obj in enumerate(self._links):
-            a, b = points[2 * k], points[2 * k + 1]
-            obj.setTransform(fcl.Transform(rotation_from_z(b - a), 0.5 * (a + b)))
+        for cap, obj, (R, p) in zip(self.robot.segments, self._links, self.robot.segment_link_poses(q)):
+            center = R @ cap.cylinder_center_link_m + p
+            obj.setTransform(fcl.Transform(rotation_from_z(R @ cap.cylinder_axis_link), center))
 
     def check(self, q, segments: list[int] | None = None) -> ClearanceReport:
         """Signed clearance of the robot at ``q``; ``segments`` restricts the links looked at."""
