@@ -12,6 +12,7 @@ import sys
 
 COMMANDS = [
     "workbench.cmd_serve",
+    "workbench.cmd_run",
 ]
 
 

@@ -1,0 +1,496 @@
+"""A scene: the robot, its start, the target, the obstacles, the switches and gains, the time limit.
+
+:class:`Scene` is a frozen dataclass; building one validates it (every problem raises
+:class:`SceneError`, whose message names the scene file's key path, e.g.
+``obstacles[1].radius: must be a positive number, got -0.1``). :func:`from_dict` reads the
+mapping of a scene file (see ``scenes/bundled/default.yaml``), :meth:`Scene.to_dict` writes it
+back. Key paths in messages are the file's keys (``target.position``, ``duration``, ``dt``), not
+the field names.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import json
+import math
+import numbers
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+import forcelets
+import robots
+from robots.geometry import Box, Cylinder, Obstacle, Sphere
+
+__all__ = ["MAX_DURATION_S", "MAX_STEPS", "Scene", "SceneError", "from_dict", "load_robot"]
+
+MAX_DURATION_S = 3600.0  # s, the longest time limit a scene may ask for
+MAX_STEPS = 200_000  # integration steps (duration / dt): bounds the trajectory's memory
+MAX_COORDINATE_M = 100.0  # m, |coordinate| of any position: a sanity bound, not a workspace
+MAX_SIZE_M = 100.0  # m, the largest radius, length or edge
+MAX_OBSTACLES = 100
+MAX_TEXT_CHARS = 10_000  # name and description
+
+TOP_KEYS = ("name", "description", "robot", "start", "start_velocity", "target", "obstacles",
+            "forcelets", "gains", "duration", "dt")
+REQUIRED_KEYS = ("robot", "start", "target")
+TARGET_KEYS = ("position", "axis")
+SWITCH_MODES = {"damping": tuple(forcelets.DAMPING_MODES), "joint_limits": tuple(forcelets.LIMIT_MODES)}
+SHAPE_KEYS = {
+    "cylinder": {"required": ("center", "radius", "length"), "optional": ("axis",)},
+    "sphere": {"required": ("center", "radius"), "optional": ()},
+    "box": {"required": ("center", "size"), "optional": ("axis",)},
+}
+VERTICAL = (0.0, 0.0, 1.0)
+ROBOT_FILE_SUFFIXES = (".urdf", ".yaml", ".yml")  # what robots.load reads as a path
+
+
+class SceneError(ValueError):
+    """A scene that cannot be used. ``key`` is the offending key path ("" for the whole file),
+    ``problem`` what is wrong with it, ``source`` the file (or "" when read from text)."""
+
+    def __init__(self, problem: str, key: str = "", source: str = ""):
+        self.problem = problem
+        self.key = key
+        self.source = source
+        parts = [p for p in (source, key) if p]
+        super().__init__(": ".join([*parts, problem]))
+
+    def __reduce__(self):
+        return (SceneError, (self.problem, self.key, self.source))
+
+    def with_source(self, source: str) -> "SceneError":
+        return SceneError(self.problem, self.key, source)
+
+
+# ---------------------------------------------------------------------------- values
+
+
+def _show(value: Any, limit: int = 60) -> str:
+    """A value as a scene file would spell it, shortened."""
+    if value is None:
+        return "null"
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, str):
+        text = json.dumps(value, ensure_ascii=False)
+    elif isinstance(value, Mapping):
+        text = "a mapping"
+    elif isinstance(value, (list, tuple)):
+        text = f"a list of {len(value)} values" if len(value) > 8 else \
+            "[" + ", ".join(_show(v, 20) for v in value) + "]"
+    else:
+        text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _number(key: str, value: Any) -> float:
+    if not _is_number(value):
+        raise SceneError(f"must be a number, got {_show(value)}", key)
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        raise SceneError(f"must be a finite number, got {_show(value)}", key)
+    return x
+
+
+def _positive(key: str, value: Any, unit: str, limit: float) -> float:
+    x = _number(key, value)
+    if x <= 0.0:
+        raise SceneError(f"must be a positive number, got {_show(value)}", key)
+    if x > limit:
+        raise SceneError(f"must be at most {limit:g} {unit}, got {_show(value)}", key)
+    return x
+
+
+def _vector(key: str, value: Any, length: int | None, what: str = "numbers") -> tuple[float, ...]:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)):
+        want = f"a list of {length} {what}" if length is not None else f"a list of {what}"
+        raise SceneError(f"must be {want}, got {_show(value)}", key)
+    if length is not None and len(value) != length:
+        raise SceneError(f"must be a list of {length} {what}, got {len(value)} values", key)
+    return tuple(_number(f"{key}[{i}]", v) for i, v in enumerate(value))
+
+
+def _position(key: str, value: Any) -> tuple[float, float, float]:
+    p = _vector(key, value, 3, "numbers (x, y, z in m)")
+    for i, x in enumerate(p):
+        if abs(x) > MAX_COORDINATE_M:
+            raise SceneError(f"must be within ±{MAX_COORDINATE_M:g} m, got {_show(x)}", f"{key}[{i}]")
+    return p  # type: ignore[return-value]
+
+
+def _axis(key: str, value: Any) -> tuple[float, float, float]:
+    a = _vector(key, value, 3, "numbers (a direction)")
+    norm = math.sqrt(sum(x * x for x in a))
+    if norm < 1e-9 or not math.isfinite(norm):
+        raise SceneError(f"must be a non-zero direction, got {_show(list(a))}", key)
+    return a  # type: ignore[return-value]
+
+
+def unit_axis(a: Iterable[float]) -> tuple[float, float, float]:
+    """``a`` scaled to unit length, nudged by an ulp or two where needed so that its norm is
+    exactly 1.0: normalising it again (as robots.geometry does) leaves it unchanged, so a scene
+    saved and loaded again keeps its obstacle axes bit for bit."""
+    v = np.asarray(tuple(a), dtype=float)
+    v = v / float(np.linalg.norm(v))
+    big = int(np.argmax(np.abs(v)))
+    for _ in range(8):
+        norm = float(np.linalg.norm(v))
+        if norm == 1.0:
+            break
+        v[big] = np.nextafter(v[big], 0.0 if norm > 1.0 else math.copysign(2.0, v[big]))
+    return tuple(float(x) for x in v)  # type: ignore[return-value]
+
+
+def _string(key: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise SceneError(f"must be a string, got {_show(value)}", key)
+    if len(value) > MAX_TEXT_CHARS:
+        raise SceneError(f"must be at most {MAX_TEXT_CHARS} characters, got {len(value)}", key)
+    return value
+
+
+def _mapping(key: str, value: Any, what: str) -> Mapping:
+    if not isinstance(value, Mapping):
+        raise SceneError(f"must be a mapping ({what}), got {_show(value)}", key)
+    return value
+
+
+def _check_keys(prefix: str, data: Mapping, allowed: Iterable[str], required: Iterable[str] = (),
+                kind: str = "key") -> None:
+    allowed = tuple(allowed)
+    for k in data:
+        if not isinstance(k, str):
+            raise SceneError(f"keys must be strings, got {_show(k)}", prefix)
+        if k not in allowed:
+            raise SceneError(_unknown(k, allowed, kind), _join(prefix, k))
+    for k in required:
+        if k not in data:
+            raise SceneError("required key missing", _join(prefix, k))
+
+
+def _unknown(name: str, allowed: Iterable[str], kind: str = "key") -> str:
+    allowed = list(allowed)
+    close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.6)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    listing = f" (allowed: {', '.join(allowed)})" if len(allowed) <= 12 else ""
+    return f"unknown {kind}{hint}{listing}"
+
+
+def _join(prefix: str, key: str) -> str:
+    return f"{prefix}.{key}" if prefix else key
+
+
+# ---------------------------------------------------------------------------- obstacles
+
+
+def obstacle_from_dict(data: Any, key: str = "obstacle") -> Obstacle:
+    """An obstacle from its scene-file mapping, e.g. ``{shape: sphere, center: [...], radius: 0.05}``."""
+    data = _mapping(key, data, "an obstacle with a shape")
+    if "shape" not in data:
+        raise SceneError("required key missing (one of " + ", ".join(SHAPE_KEYS) + ")", f"{key}.shape")
+    shape = data["shape"]
+    if shape not in SHAPE_KEYS:
+        raise SceneError(f"must be one of {', '.join(SHAPE_KEYS)}, got {_show(shape)}", f"{key}.shape")
+    spec = SHAPE_KEYS[shape]
+    _check_keys(key, data, ("shape", *spec["required"], *spec["optional"]), spec["required"])
+    center = _position(f"{key}.center", data["center"])
+    if shape == "sphere":
+        return Sphere(center, _positive(f"{key}.radius", data["radius"], "m", MAX_SIZE_M))
+    axis = unit_axis(_axis(f"{key}.axis", data.get("axis", VERTICAL)))
+    if shape == "cylinder":
+        return Cylinder(center, axis, _positive(f"{key}.radius", data["radius"], "m", MAX_SIZE_M),
+                        _positive(f"{key}.length", data["length"], "m", MAX_SIZE_M))
+    size = _vector(f"{key}.size", data["size"], 3, "positive numbers (edge lengths in m)")
+    for i, x in enumerate(size):
+        _positive(f"{key}.size[{i}]", x, "m", MAX_SIZE_M)
+    return Box(center, size, axis)
+
+
+def obstacle_to_dict(obstacle: Obstacle) -> dict:
+    """The scene-file mapping of an obstacle (plain Python floats)."""
+    center = [float(x) for x in obstacle.center]
+    if isinstance(obstacle, Cylinder):
+        return {"shape": "cylinder", "center": center, "axis": [float(x) for x in obstacle.axis],
+                "radius": float(obstacle.radius), "length": float(obstacle.length)}
+    if isinstance(obstacle, Sphere):
+        return {"shape": "sphere", "center": center, "radius": float(obstacle.radius)}
+    if isinstance(obstacle, Box):
+        return {"shape": "box", "center": center, "size": [float(x) for x in obstacle.size],
+                "axis": [float(x) for x in obstacle.axis]}
+    raise SceneError(f"unsupported obstacle type {type(obstacle).__name__}", "obstacles")
+
+
+# ---------------------------------------------------------------------------- switches and gains
+
+
+def switches_from_dict(data: Any, key: str = "forcelets") -> forcelets.Switches:
+    """forcelets.Switches from a mapping of some of its fields (flags true/false, modes as strings)."""
+    data = _mapping(key, data, "which forcelets act")
+    fields = {f.name: f for f in dataclasses.fields(forcelets.Switches)}
+    _check_keys(key, data, fields)
+    values: dict[str, Any] = {}
+    for name, value in data.items():
+        default = fields[name].default
+        if isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise SceneError(f"must be true or false, got {_show(value)}", f"{key}.{name}")
+        elif _is_number(default):
+            value = _number(f"{key}.{name}", value)
+        else:
+            modes = SWITCH_MODES.get(name)
+            if not isinstance(value, str) or (modes is not None and value not in modes):
+                allowed = f"one of {', '.join(modes)}" if modes is not None else "a string"
+                raise SceneError(f"must be {allowed}, got {_show(value)}", f"{key}.{name}")
+            try:  # the modes Switches itself checks (more may be added there)
+                forcelets.Switches(**{name: value})
+            except ValueError as exc:
+                problem = str(exc).removeprefix(f"{name} ")
+                raise SceneError(problem, f"{key}.{name}") from None
+        values[name] = value
+    return forcelets.Switches(**values)
+
+
+def gains_from_dict(data: Any, key: str = "gains") -> dict[str, float]:
+    data = _mapping(key, data, "gain name: value")
+    names = forcelets.Gains.names()
+    out = {}
+    for name, value in data.items():
+        if not isinstance(name, str):
+            raise SceneError(f"keys must be strings, got {_show(name)}", key)
+        if name not in names:
+            raise SceneError(_unknown(name, names, "gain") + " (the names are forcelets.Gains.names())",
+                             f"{key}.{name}")
+        out[name] = _number(f"{key}.{name}", value)
+    return out
+
+
+class _ReadOnlyDict(dict):
+    """A dict that refuses changes (the gain overrides of a frozen Scene); pickles as a dict."""
+
+    def _read_only(self, *args, **kwargs):
+        raise TypeError("a scene's gains are read-only: use Scene.with_gains(...)")
+
+    __setitem__ = __delitem__ = __ior__ = clear = pop = popitem = setdefault = update = _read_only
+
+    def __reduce__(self):
+        return (_ReadOnlyDict, (dict(self),))
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __copy__(self):
+        return self
+
+
+# ---------------------------------------------------------------------------- the scene
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """One movement task, as a scene file describes it. Construction validates (SceneError).
+
+    ``robot`` is a bundled name (``"cora"``) or a URDF / robot-description path; a relative path
+    resolves against ``base_dir`` (the scene file's folder; the working directory when None).
+    ``gain_overrides`` holds only the gains the scene sets; :meth:`gains` applies them to the
+    defaults. Obstacle axes are kept as unit vectors.
+    """
+
+    robot: str
+    start: tuple[float, ...]  # rad, one per joint
+    target_position: tuple[float, float, float]  # m, world frame
+    target_axis: tuple[float, float, float] = VERTICAL  # object axis (any length, not zero)
+    obstacles: tuple[Obstacle, ...] = ()
+    switches: forcelets.Switches = forcelets.Switches()
+    gain_overrides: Mapping[str, float] = field(default_factory=dict)
+    duration_s: float = 60.0
+    dt_s: float = 0.025
+    start_velocity: tuple[float, ...] | None = None  # rad/s; None: at rest
+    name: str = ""
+    description: str = ""
+    base_dir: Path | None = None  # resolves a relative robot path; not part of equality
+
+    def __post_init__(self) -> None:
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put("name", _string("name", self.name))
+        put("description", _string("description", self.description))
+        if not isinstance(self.robot, (str, Path)) or not str(self.robot).strip():
+            raise SceneError(f"must be a robot name or a URDF path, got {_show(self.robot)}", "robot")
+        put("robot", str(self.robot))
+        put("base_dir", None if self.base_dir is None else Path(self.base_dir))
+        put("start", _vector("start", self.start, None, "joint angles in rad"))
+        put("target_position", _position("target.position", self.target_position))
+        put("target_axis", _axis("target.axis", self.target_axis))
+        obstacles = self.obstacles
+        if isinstance(obstacles, np.ndarray):
+            obstacles = obstacles.tolist()
+        if isinstance(obstacles, (Mapping, str)) or not isinstance(obstacles, Iterable):
+            raise SceneError(f"must be a list of obstacles, got {_show(obstacles)}", "obstacles")
+        obstacles = list(obstacles)
+        if len(obstacles) > MAX_OBSTACLES:
+            raise SceneError(f"at most {MAX_OBSTACLES} obstacles are allowed, got {len(obstacles)}", "obstacles")
+        # shapes are rebuilt from their mapping: the same checks and unit axes for every source
+        put("obstacles", tuple(
+            obstacle_from_dict(o if isinstance(o, Mapping) else obstacle_to_dict(o), f"obstacles[{i}]")
+            for i, o in enumerate(obstacles)))
+        if not isinstance(self.switches, forcelets.Switches):
+            put("switches", switches_from_dict(self.switches))
+        put("gain_overrides", _ReadOnlyDict(gains_from_dict(self.gain_overrides)))
+        duration = _positive("duration", self.duration_s, "s", MAX_DURATION_S)
+        dt = _number("dt", self.dt_s)
+        if dt <= 0.0:
+            raise SceneError(f"must be a positive number, got {_show(self.dt_s)}", "dt")
+        if dt > duration:
+            raise SceneError(f"must not exceed the duration ({duration:g} s), got {_show(self.dt_s)}", "dt")
+        steps = duration / dt
+        if steps > MAX_STEPS:
+            raise SceneError(f"{dt:g} s over {duration:g} s makes {steps:.3g} steps; "
+                             f"at most {MAX_STEPS} are allowed", "dt")
+        put("duration_s", duration)
+        put("dt_s", dt)
+        if self.start_velocity is not None:
+            put("start_velocity", _vector("start_velocity", self.start_velocity, None, "joint rates in rad/s"))
+        self._check_robot()
+
+    def _check_robot(self) -> None:
+        try:
+            robot = load_robot(self.robot_ref)
+        except robots.RobotError as exc:
+            raise SceneError(str(exc), "robot") from None
+        n = robot.n_joints
+        if len(self.start) != n:
+            raise SceneError(f"must be a list of {n} joint angles (rad) for robot '{self.robot}', "
+                             f"got {len(self.start)} values", "start")
+        for j, (q, lo, hi) in enumerate(zip(self.start, robot.lower_rad, robot.upper_rad)):
+            if not lo <= q <= hi:
+                raise SceneError(f"{q!r} rad is outside the limits of joint '{robot.joint_names[j]}' "
+                                 f"[{lo:.4f}, {hi:.4f}] rad", f"start[{j}]")
+        if self.start_velocity is not None and len(self.start_velocity) != n:
+            raise SceneError(f"must be a list of {n} joint rates (rad/s), got {len(self.start_velocity)} values",
+                             "start_velocity")
+
+    # -- what the engine needs
+
+    @property
+    def robot_ref(self) -> str:
+        """What :func:`robots.load` is given: the bundled name, or the resolved path."""
+        if self.robot in robots.BUNDLED or Path(self.robot).suffix.lower() not in ROBOT_FILE_SUFFIXES:
+            return self.robot  # a name (robots.load says when it does not know it)
+        path = Path(self.robot).expanduser()
+        if not path.is_absolute() and self.base_dir is not None:
+            path = self.base_dir / path
+        return str(path.resolve())
+
+    def gains(self) -> forcelets.Gains:
+        """The default gains with this scene's overrides applied."""
+        return forcelets.Gains().replace(**self.gain_overrides)
+
+    def task(self) -> forcelets.Task:
+        return forcelets.Task(target_position=np.array(self.target_position),
+                              target_axis=np.array(self.target_axis), obstacles=self.obstacles)
+
+    def load_robot(self) -> robots.Robot:
+        """The scene's robot (cached per thread; see :func:`load_robot`)."""
+        return load_robot(self.robot_ref)
+
+    # -- changes
+
+    def with_changes(self, **changes: Any) -> "Scene":
+        """A validated copy with fields replaced, e.g. ``scene.with_changes(target_position=(0.6, 0.1, 0.2))``."""
+        return dataclasses.replace(self, **changes)
+
+    def with_gains(self, **gains: float | None) -> "Scene":
+        """A copy with these gain overrides added or changed; ``None`` removes one (back to its default)."""
+        merged = dict(self.gain_overrides)
+        for name, value in gains.items():
+            if value is None:
+                merged.pop(name, None)
+            else:
+                merged[name] = value
+        return dataclasses.replace(self, gain_overrides=merged)
+
+    # -- as data
+
+    def to_dict(self) -> dict:
+        """The scene-file mapping (plain Python types, floats exact)."""
+        out: dict[str, Any] = {}
+        if self.name:
+            out["name"] = self.name
+        if self.description:
+            out["description"] = self.description
+        out["robot"] = self.robot
+        out["start"] = list(self.start)
+        if self.start_velocity is not None:
+            out["start_velocity"] = list(self.start_velocity)
+        out["target"] = {"position": list(self.target_position), "axis": list(self.target_axis)}
+        out["obstacles"] = [obstacle_to_dict(o) for o in self.obstacles]
+        out["forcelets"] = self.switches.as_dict()
+        out["gains"] = dict(self.gain_overrides)
+        out["duration"] = self.duration_s
+        out["dt"] = self.dt_s
+        return out
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Scene):
+            return NotImplemented
+        return self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(json.dumps(self.to_dict(), sort_keys=True))
+
+
+def from_dict(data: Any, base_dir: str | Path | None = None) -> Scene:
+    """A Scene from a scene file's mapping; ``base_dir`` resolves a relative robot path."""
+    if data is None:
+        raise SceneError("the scene is empty; it needs at least robot, start and target")
+    if not isinstance(data, Mapping):
+        raise SceneError(f"a scene must be a mapping of keys (robot, start, target, ...), got {_show(data)}")
+    _check_keys("", data, TOP_KEYS, REQUIRED_KEYS)
+    target = _mapping("target", data["target"], "position and axis")
+    _check_keys("target", target, TARGET_KEYS, ("position",))
+    obstacles = data.get("obstacles") if data.get("obstacles") is not None else []
+    if not isinstance(obstacles, list):
+        raise SceneError(f"must be a list of obstacles, got {_show(obstacles)}", "obstacles")
+    for i, o in enumerate(obstacles):
+        _mapping(f"obstacles[{i}]", o, "an obstacle with a shape")
+    kwargs: dict[str, Any] = dict(
+        robot=data["robot"],
+        start=data["start"],
+        target_position=target["position"],
+        target_axis=target.get("axis", VERTICAL),
+        obstacles=obstacles,
+        switches=switches_from_dict(_or_empty(data.get("forcelets"))),
+        gain_overrides=_or_empty(data.get("gains")),
+        base_dir=None if base_dir is None else Path(base_dir),
+    )
+    for file_key, field_name in (("duration", "duration_s"), ("dt", "dt_s"), ("start_velocity", "start_velocity"),
+                                 ("name", "name"), ("description", "description")):
+        if file_key in data:
+            kwargs[field_name] = data[file_key]
+    return Scene(**kwargs)
+
+
+def _or_empty(value: Any) -> Any:
+    """An empty section (``gains:`` with nothing under it reads as null) is an empty mapping."""
+    return {} if value is None else value
+
+
+def load_robot(ref: str) -> robots.Robot:
+    """``robots.load(ref)``, cached (see :mod:`scenes.simulation`)."""
+    from scenes.simulation import cached_robot
+
+    return cached_robot(ref)

@@ -1,0 +1,4 @@
+robot: cora
+start: [0, 0, 0, 0, 0, 0, 0, 0]
+target: {position: [0.6, 0.0, 0.2]}
+forcelets: {joint_limits: hard}

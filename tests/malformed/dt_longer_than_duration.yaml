@@ -1,0 +1,5 @@
+robot: cora
+start: [0, 0, 0, 0, 0, 0, 0, 0]
+target: {position: [0.6, 0.0, 0.2]}
+duration: 1.0
+dt: 2.0

@@ -1,0 +1,3 @@
+robot: cora
+start: [0, 0, 0, 0, 0, 0, 0, 0]
+target: {axis: [0, 0, 1]}

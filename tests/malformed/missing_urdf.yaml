@@ -1,0 +1,3 @@
+robot: no_such_folder/robot.urdf
+start: [0, 0, 0, 0, 0, 0, 0, 0]
+target: {position: [0.6, 0.0, 0.2]}

@@ -1,0 +1,3 @@
+robot: pr2
+start: [0, 0, 0, 0, 0, 0, 0, 0]
+target: {position: [0.6, 0.0, 0.2]}

@@ -1,0 +1,145 @@
+"""``workbench run SCENE [--json] [--trajectory FILE.csv|FILE.npz]``: one scene, headless."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+EXIT_REACHED = 0
+EXIT_NOT_REACHED = 1
+EXIT_BAD_INPUT = 2
+TRAJECTORY_FORMATS = (".csv", ".npz")
+
+EPILOG = """\
+exit status:
+  0  the movement reached the target with every constraint met (outcome "reached")
+  1  it ran but did not succeed (collision, joint_limit, timeout, stuck, diverged, ...)
+  2  bad input: the scene file is missing or invalid, or the trajectory file cannot be written;
+     the reason is printed to stderr as "error: <message>"
+
+The scene file format is described in README.md ("Scenes") and scenes/bundled/default.yaml;
+SCENE may also be the name of a bundled scene (e.g. "default").
+"""
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "run", help="run one scene headless and print the verdict",
+        description="Integrate the movement of one scene file without the browser and print the verdict.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scene", metavar="SCENE", help="a scene file (.yaml, .yml or .json) or a bundled scene's name")
+    p.add_argument("--json", action="store_true",
+                   help="print the verdict as one JSON object (infinite or undefined values are null)")
+    p.add_argument("--trajectory", metavar="FILE", type=Path,
+                   help="also write the trajectory: FILE.csv (a header row, one column per quantity) or "
+                        "FILE.npz (one named array per quantity)")
+    p.set_defaults(func=_run)
+
+
+def _error(message: str) -> int:
+    print(f"error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _load_scene(ref: str):
+    import scenes
+
+    path = Path(ref)
+    if not path.exists() and path.suffix == "" and ref in scenes.bundled_names():
+        return scenes.load_bundled(ref)
+    return scenes.load(path)
+
+
+def _run(args: argparse.Namespace) -> int:
+    import forcelets
+    import scenes
+
+    if args.trajectory is not None and args.trajectory.suffix.lower() not in TRAJECTORY_FORMATS:
+        return _error(f"--trajectory: the file must end in .csv or .npz, got '{args.trajectory}'")
+    try:
+        scene = _load_scene(args.scene)
+    except scenes.SceneError as exc:
+        return _error(str(exc))
+    try:
+        traj = scenes.simulate(scene)
+    except (ValueError, forcelets.Cancelled) as exc:  # the engine refused the scene
+        return _error(f"{args.scene}: {exc}")
+    verdict = traj.verdict
+    if args.trajectory is not None:
+        try:
+            write_trajectory(traj, args.trajectory)
+        except OSError as exc:
+            return _error(f"--trajectory: cannot write '{args.trajectory}': {exc.strerror or exc}")
+    if args.json:
+        print(json.dumps(verdict_dict(verdict, scene), allow_nan=False))
+    else:
+        print(describe(verdict))
+    return EXIT_REACHED if verdict.outcome == "reached" else EXIT_NOT_REACHED
+
+
+def _finite_or_none(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def verdict_dict(verdict, scene=None) -> dict:
+    """Verdict.as_dict() with inf and NaN as None (valid JSON), plus the scene's name and robot."""
+    out = {k: _finite_or_none(v) for k, v in verdict.as_dict().items()}
+    if scene is not None:
+        out["scene"] = scene.name
+        out["robot"] = scene.robot
+    return out
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def describe(verdict) -> str:
+    """One human line, e.g. ``reached in 12.3 s (min clearance 0.021 m, min joint margin 0.31 rad,
+    0 clamp events)`` or ``collision at 4.2 s (hand_link)``."""
+    clearance = ("no obstacles" if not math.isfinite(verdict.min_clearance_m)
+                 else f"min clearance {verdict.min_clearance_m:.3f} m")
+    margin = f"min joint margin {verdict.min_joint_margin_rad:.2f} rad"
+    clamps = _plural(verdict.clamp_events, "clamp event")
+    if verdict.outcome == "reached":
+        return f"reached in {verdict.time_s:.1f} s ({clearance}, {margin}, {clamps})"
+    if verdict.outcome == "collision":
+        return f"collision at {verdict.time_s:.1f} s ({verdict.collision_link})"
+    return (f"{verdict.outcome} at {verdict.time_s:.1f} s (final distance {verdict.final_distance_m:.3f} m, "
+            f"gamma {verdict.final_gamma_rad:.3f} rad, {clearance}, {margin}, {clamps})")
+
+
+def write_trajectory(traj, path: str | Path) -> Path:
+    """Write Trajectory.columns() as CSV (a header row; floats exact, %.17g) or NPZ (a named array
+    per column), chosen by the suffix; atomically (scenes.atomic_write)."""
+    import scenes
+
+    path = Path(path)
+    cols = traj.columns()
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        names = list(cols)
+        for name in names:
+            if "," in name or '"' in name or "\n" in name:
+                raise ValueError(f"column name {name!r} cannot go into a CSV header")
+        table = np.column_stack([np.asarray(cols[n], dtype=float) for n in names])
+        buf = io.StringIO()
+        np.savetxt(buf, table, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+        data = buf.getvalue().encode("utf-8")
+    elif suffix == ".npz":
+        buf = io.BytesIO()
+        np.savez(buf, **{n: np.asarray(v) for n, v in cols.items()})
+        data = buf.getvalue()
+    else:
+        raise ValueError(f"a trajectory file ends in .csv or .npz, got '{path}'")
+    scenes.atomic_write(path, data)
+    return path
