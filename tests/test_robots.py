@@ -112,14 +112,32 @@ def test_segments_from_collision_cylinders(cora):
     assert names == ["trunk_link", "shoulder_link", "upper_arm_roll_link", "forearm_roll_link",
                      "wrist_link", "hand_link"]
     np.testing.assert_allclose(cora.segment_radii_m, [0.08, 0.08, 0.06, 0.06, 0.06, 0.06])
+    # the URDF cylinders span the CORA.md segments (zero pose, along -y at shoulder height)
+    expected_y = [(-0.0, -0.225), (-0.225, -0.55), (-0.55, -0.86), (-0.86, -0.9445), (-0.9445, -1.2022)]
+    poses_ = cora.segment_link_poses(np.zeros(8))
     pts = cora.segment_points(np.zeros(8))
-    expected_y = [(0, 0), (0, -0.225), (-0.225, -0.55), (-0.55, -0.86), (-0.86, -0.9445),
-                  (-0.9445, -1.2022)]
-    for k, (ya, yb) in enumerate(expected_y[1:], start=1):
-        np.testing.assert_allclose(pts[2 * k], [0, ya, 0.4205], atol=1e-9)
-        np.testing.assert_allclose(pts[2 * k + 1], [0, yb, 0.4205], atol=1e-9)
-    np.testing.assert_allclose(pts[0], [0, 0, 0], atol=1e-9)
-    np.testing.assert_allclose(pts[1], [0, 0, 0.4205], atol=1e-9)
+    for k, (ya, yb) in enumerate(expected_y, start=1):
+        cap = cora.segments[k]
+        R, p = poses_[k]
+        center = R @ cap.cylinder_center_link_m + p
+        np.testing.assert_allclose(center, [0, (ya + yb) / 2, 0.4205], atol=1e-9)
+        assert cap.cylinder_length_m == pytest.approx(abs(yb - ya))
+        # CoRA's capsules are inscribed (robot.yaml capsule_fit): shortened by r at each end
+        a, b = pts[2 * k], pts[2 * k + 1]
+        r = cap.radius_m
+        assert np.linalg.norm(b - a) == pytest.approx(max(0.0, abs(yb - ya) - 2 * r), abs=1e-9)
+        np.testing.assert_allclose((a + b) / 2, center, atol=1e-9)
+    np.testing.assert_allclose(cora.segment_slack_m[1:], 0.06 * (np.sqrt(2) - 1), rtol=1e-9)
+
+
+def test_enclosing_capsules_span_the_cylinders(tmp_path):
+    (tmp_path / "cora.urdf").write_text((CORA_DIR / "cora.urdf").read_text())
+    (tmp_path / "robot.yaml").write_text("urdf: cora.urdf\ntool_frame: tool\ncapsule_fit: enclosing\n")
+    robot = robots.load(tmp_path / "robot.yaml")
+    pts = robot.segment_points(np.zeros(8))
+    np.testing.assert_allclose(pts[-1], [0, -1.2022, 0.4205], atol=1e-9)  # hand capsule ends at the tool point
+    np.testing.assert_allclose(pts[-2], [0, -0.9445, 0.4205], atol=1e-9)
+    assert np.all(robot.segment_slack_m == 0.0)
 
 
 # --- Jacobians and drifts against finite differences ----------------------------------------
