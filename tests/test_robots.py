@@ -127,7 +127,7 @@ def test_segments_from_collision_cylinders(cora):
         r = cap.radius_m
         assert np.linalg.norm(b - a) == pytest.approx(max(0.0, abs(yb - ya) - 2 * r), abs=1e-9)
         np.testing.assert_allclose((a + b) / 2, center, atol=1e-9)
-    np.testing.assert_allclose(cora.segment_slack_m[1:], 0.06 * (np.sqrt(2) - 1), rtol=1e-9)
+    np.testing.assert_allclose(cora.segment_slack_m, cora.segment_radii_m * (np.sqrt(2) - 1), rtol=1e-9)
 
 
 def test_enclosing_capsules_span_the_cylinders(tmp_path):
