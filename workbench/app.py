@@ -320,17 +320,17 @@ class App:
             self.target_pos = gui.add_vector3("Position (m)", tuple(self.scene.target_position), step=0.01)
             self.target_pos.on_update(
                 lambda ev: self._user(ev, self.edit, lambda s: edits.move_target(s, position=self.target_pos.value),
-                                      "target"))
+                                      "target", "target_gizmo"))
             self.target_axis = gui.add_vector3("Object axis", tuple(self.scene.target_axis), step=0.01)
             self.target_axis.on_update(
                 lambda ev: self._user(ev, self.edit, lambda s: edits.move_target(s, axis=self.target_axis.value),
-                                      "target"))
+                                      "target", "target_gizmo"))
 
         self.obstacles_folder = gui.add_folder("Obstacles")
         with self.obstacles_folder:
             self.add_kind = gui.add_dropdown("New obstacle", edits.OBSTACLE_KINDS, initial_value="cylinder")
-            add = gui.add_button("Add obstacle", icon=viser.Icon.PLUS)
-            add.on_click(lambda ev: self._user(ev, self.add_obstacle, self.add_kind.value))
+            self.add_button = gui.add_button("Add obstacle", icon=viser.Icon.PLUS)
+            self.add_button.on_click(lambda ev: self._user(ev, self.add_obstacle, self.add_kind.value))
         self.obstacle_folders: list = []
         self.obstacle_inputs: list[dict[str, Any]] = []
 
@@ -365,7 +365,7 @@ class App:
                                                          float(obs.size[k]))
                             inputs[key].on_update(lambda ev, i=i, v=version, key=key:
                                                   self._obstacle_input(ev, i, v, key))
-                    remove = gui.add_button("Remove", icon=viser.Icon.TRASH, color="red")
+                    inputs["remove"] = remove = gui.add_button("Remove", icon=viser.Icon.TRASH, color="red")
                     remove.on_click(lambda ev, i=i, v=version: self._user(
                         ev, self.remove_obstacle, i) if v == self._obstacle_version else None)
                 self.obstacle_folders.append(folder)
@@ -390,7 +390,7 @@ class App:
                                                     initial_value=self.scene.switches.joint_limits)
             self.limits_dropdown.on_update(lambda ev: self._user(
                 ev, self.edit, lambda s: edits.set_switch(s, "joint_limits", self.limits_dropdown.value)))
-        presets = gui.add_button_group("Gains", ("Defaults", "Paper values"))
+        self.presets = presets = gui.add_button_group("Gains", ("Defaults", "Paper values"))
         presets.on_click(lambda ev: self._user(
             ev, self.set_all_gains, forcelets.Gains() if ev.target.value == "Defaults" else forcelets.PAPER))
         self.gain_sliders: dict[str, Any] = {}

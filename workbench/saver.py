@@ -27,6 +27,8 @@ class Saver:
         self._latest: Any = None
         self._marks = 0  # edits marked
         self._saved = 0  # the mark number on disk
+        self._taken = 0  # the mark number being written (or written)
+        self._since = 0.0  # when the oldest edit not yet taken came
         self._closed = False
         self.writes = 0
         self.last_error: BaseException | None = None
@@ -41,6 +43,8 @@ class Saver:
 
     def mark(self, scene: Any) -> None:
         with self._cond:
+            if self._latest is None:
+                self._since = time.monotonic()
             self._latest = scene
             self._marks += 1
             self._cond.notify_all()
@@ -69,15 +73,15 @@ class Saver:
                     self._cond.wait()
                 if self._latest is None:  # closed, nothing pending
                     return
-                first = self._marks
-                deadline = time.monotonic() + self._debounce_s
-                while self._marks == first and not self._closed:
+                deadline = self._since + self._debounce_s
+                while self._marks - self._taken == 1 and not self._closed:  # a lone edit waits a little
                     remaining = deadline - time.monotonic()
                     if remaining <= 0:
                         break
                     self._cond.wait(remaining)
                 scene, number = self._latest, self._marks
                 self._latest = None
+                self._taken = number
             try:
                 self._save(scene, self.path)
                 self.writes += 1

@@ -1,0 +1,391 @@
+"""The workbench app, driven server-side: no browser, a real viser server on a free port.
+
+Setting a GUI handle's ``.value`` on the server fires its callbacks as a browser edit would
+(NOTES.md); waits poll with timeouts, never fixed sleeps.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import forcelets
+import scenes
+from workbench import app as app_module
+from workbench import edits, engine, plots
+from workbench.app import App
+
+TIMEOUT = 30.0
+
+
+def wait_for(predicate, timeout=TIMEOUT, interval=0.005):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(interval)
+    return bool(predicate())
+
+
+def snapshot(app):
+    """A copy of every plot's arrays as drawn."""
+    return {k: tuple(np.array(a) for a in h.data) for k, h in app.plot_handles.items()}
+
+
+def same_plots(a, b):
+    for key in a:
+        if len(a[key]) != len(b[key]):
+            return False
+        for x, y in zip(a[key], b[key]):
+            if x.shape != y.shape or not np.array_equal(x, y, equal_nan=True):
+                return False
+    return True
+
+
+def strip_playhead(arrays):
+    """A plot's arrays without the playhead's two rows and series."""
+    marker = arrays[-1]
+    rows = np.flatnonzero(~np.isnan(marker))
+    return tuple(np.delete(a, rows) for a in arrays[:-1])
+
+
+def rerun(app, action):
+    """Do ``action`` (a GUI edit) and wait until its result is drawn; returns the generation."""
+    before = app.runner.generation
+    action()
+    assert app.runner.generation > before, "the edit did not submit a re-run"
+    assert app.wait_current(TIMEOUT)
+    return app.runner.generation
+
+
+@pytest.fixture
+def app():
+    a = App(port=0, light=True, autoplay=False)
+    try:
+        assert a.wait_results(1, TIMEOUT), "no first result"
+        yield a
+    finally:
+        a.close()
+
+
+def test_starts_on_the_default_scene_and_draws_it(app):
+    assert app.port > 0 and app.url == f"http://127.0.0.1:{app.port}"
+    assert app.scene.name == "default"
+    shown = app.shown
+    assert shown is not None and shown.generation == 1
+    assert app.verdict_md.content.startswith("### reached in")
+    t = app.plot_handles["goal"].data[0]
+    assert t.size > 100 and np.isfinite(t).all()
+    expected = plots.plot_data(shown.traj)["goal"]
+    for drawn, want in zip(strip_playhead(app.plot_handles["goal"].data), expected):
+        np.testing.assert_array_equal(drawn, want)
+    assert app.path_line.points.shape[0] > 10  # the tool's path
+    assert len(app.obstacle_gizmos) == len(app.scene.obstacles) == 1
+    # the HTTP side serves the page
+    with urllib.request.urlopen(app.url, timeout=10) as r:
+        assert r.status == 200
+
+
+def test_gain_slider_reruns_and_updates_plots_and_verdict(app):
+    before_plots, before_verdict = snapshot(app), app.verdict_md.content
+    slider = app.gain_sliders["v_des"]
+    rerun(app, lambda: setattr(slider, "value", 0.3))
+    assert app.scene.gains().flat()["v_des"] == 0.3
+    assert app.shown.scene.gains().flat()["v_des"] == 0.3
+    assert not same_plots(before_plots, snapshot(app))
+    assert app.verdict_md.content != before_verdict
+    # what is drawn is the movement of the edited scene
+    want = plots.plot_data(scenes.simulate(app.scene))["goal"]
+    for drawn, w in zip(strip_playhead(app.plot_handles["goal"].data), want):
+        np.testing.assert_allclose(drawn, w)
+
+
+def test_every_gain_has_a_slider_with_units_and_meta_ranges(app):
+    assert set(app.gain_sliders) == set(forcelets.Gains.names())
+    for name, slider in app.gain_sliders.items():
+        unit, lo, hi = forcelets.gain_meta(name)
+        assert slider.min <= lo and slider.max >= hi
+        if unit:
+            assert unit in slider.label
+
+
+def test_a_newer_edit_wins_over_an_older_one(app):
+    slider = app.gain_sliders["v_des"]
+    for v in (0.05, 0.4, 0.2, 0.35, 0.12):  # faster than the runs finish
+        slider.value = v
+    assert app.wait_current(TIMEOUT)
+    assert app.runner.wait_idle(TIMEOUT)
+    assert app.scene.gains().flat()["v_des"] == 0.12
+    assert app.shown.scene.gains().flat()["v_des"] == 0.12
+    assert app.shown.generation == app.runner.generation
+    assert app.runner.runs < app.runner.generation  # some were dropped or cancelled, not all run
+
+
+def test_a_slow_older_run_is_cancelled_by_a_newer_edit(app, monkeypatch):
+    real = engine.simulate
+    started = threading.Event()
+
+    def simulate(scene, should_stop=None):
+        if scene.gains().flat()["v_des"] == 0.05:  # this one runs until something stops it
+            started.set()
+            while not should_stop():
+                time.sleep(0.001)
+            raise forcelets.Cancelled()
+        return real(scene, should_stop=should_stop)
+
+    monkeypatch.setattr(engine, "simulate", simulate)
+    cancelled = app.runner.cancelled
+    app.gain_sliders["v_des"].value = 0.05
+    assert started.wait(TIMEOUT)
+    app.gain_sliders["v_des"].value = 0.2
+    assert app.wait_current(TIMEOUT)
+    assert app.runner.cancelled == cancelled + 1
+    assert app.shown.scene.gains().flat()["v_des"] == 0.2
+
+
+def test_the_engine_stops_when_asked(app):
+    with pytest.raises(forcelets.Cancelled):
+        engine.simulate(app.scene.with_changes(duration_s=60.0), should_stop=lambda: True)
+
+
+def test_switches_and_modes(app):
+    rerun(app, lambda: setattr(app.switch_boxes["obstacles"], "value", False))
+    assert app.scene.switches.obstacles is False
+    assert np.all(app.shown.traj.mag_obstacles == 0.0)
+    rerun(app, lambda: setattr(app.damping_dropdown, "value", "off"))
+    assert app.scene.switches.damping == "off"
+    assert np.all(app.shown.traj.mag_damping == 0.0)
+    rerun(app, lambda: setattr(app.limits_dropdown, "value", "clip"))
+    assert app.shown.scene.switches.joint_limits == "clip"
+
+
+def test_presets_reset_and_paper(app):
+    rerun(app, lambda: setattr(app.gain_sliders["alpha_obs"], "value", 80.0))
+    rerun(app, lambda: setattr(app.presets, "value", "Paper values"))
+    assert app.scene.gains().flat() == forcelets.PAPER.flat()
+    assert app.gain_sliders["epsilon_s"].value == forcelets.PAPER.flat()["epsilon_s"]
+    assert app.gain_sliders["alpha_obs"].value == forcelets.Gains().flat()["alpha_obs"]
+    rerun(app, lambda: setattr(app.presets, "value", "Defaults"))
+    assert app.scene.gains().flat() == forcelets.Gains().flat()
+    assert app.gain_sliders["epsilon_s"].value == forcelets.Gains().flat()["epsilon_s"]
+
+
+def test_dragging_the_target_gizmo(app):
+    g = app.target_gizmo
+    g.position = (0.5, -0.25, 0.25)
+    g.wxyz = tuple(edits.wxyz_from_axis((1.0, 0.0, 0.0)))
+    rerun(app, lambda: app._on_target_gizmo(SimpleNamespace(client=None, phase="update")))
+    assert app.scene.target_position == (0.5, -0.25, 0.25)
+    np.testing.assert_allclose(app.scene.target_axis, (1, 0, 0), atol=1e-9)
+    np.testing.assert_allclose(app.target_pos.value, (0.5, -0.25, 0.25))  # the inputs follow
+    np.testing.assert_allclose(app.target_axis.value, (1, 0, 0), atol=1e-9)
+    # and typing a position moves the gizmo
+    rerun(app, lambda: setattr(app.target_pos, "value", (0.6, 0.05, 0.2)))
+    np.testing.assert_allclose(app.target_gizmo.position, (0.6, 0.05, 0.2))
+
+
+def test_add_move_resize_and_remove_obstacles(app):
+    app.add_kind.value = "sphere"
+    rerun(app, lambda: setattr(app.add_button, "value", True))
+    assert [o.kind for o in app.scene.obstacles] == ["cylinder", "sphere"]
+    assert len(app.obstacle_gizmos) == 2 and len(app.obstacle_folders) == 2
+    # drag the sphere's gizmo
+    g = app.obstacle_gizmos[1]
+    g.position = (0.45, -0.35, 0.3)
+    rerun(app, lambda: app._on_obstacle_gizmo(1, app._obstacle_version, SimpleNamespace(client=None,
+                                                                                         phase="end")))
+    np.testing.assert_allclose(app.scene.obstacles[1].center, (0.45, -0.35, 0.3))
+    np.testing.assert_allclose(app.obstacle_inputs[1]["center"].value, (0.45, -0.35, 0.3))
+    # resize the cylinder
+    rerun(app, lambda: setattr(app.obstacle_inputs[0]["radius"], "value", 0.08))
+    assert app.scene.obstacles[0].radius == 0.08
+    assert app.obstacle_shapes[0].radius == 0.08
+    rerun(app, lambda: setattr(app.obstacle_inputs[0]["length"], "value", 0.5))
+    assert app.scene.obstacles[0].length == 0.5 and app.obstacle_shapes[0].height == 0.5
+    # remove the cylinder: the sphere is left, and a stale handle's callback does nothing
+    old_version = app._obstacle_version
+    rerun(app, lambda: setattr(app.obstacle_inputs[0]["remove"], "value", True))
+    assert [o.kind for o in app.scene.obstacles] == ["sphere"]
+    assert len(app.obstacle_gizmos) == 1 and len(app.obstacle_folders) == 1
+    generation = app.runner.generation
+    app._on_obstacle_gizmo(0, old_version, SimpleNamespace(client=None, phase="update"))
+    assert app.runner.generation == generation
+    # a box
+    app.add_kind.value = "box"
+    rerun(app, lambda: setattr(app.add_button, "value", True))
+    rerun(app, lambda: setattr(app.obstacle_inputs[1]["size_z"], "value", 0.35))
+    np.testing.assert_allclose(app.scene.obstacles[1].size[2], 0.35)
+    np.testing.assert_allclose(app.obstacle_shapes[1].dimensions[2], 0.35)
+    # without obstacles the clearance plot hides
+    rerun(app, lambda: setattr(app.obstacle_inputs[0]["remove"], "value", True))
+    rerun(app, lambda: setattr(app.obstacle_inputs[0]["remove"], "value", True))
+    assert app.scene.obstacles == ()
+    assert app.plot_handles["clearance"].visible is False
+
+
+def test_a_bad_edit_leaves_the_scene(app):
+    scene, generation = app.scene, app.runner.generation
+    app.target_axis.value = (0.0, 0.0, 0.0)
+    assert app.scene is scene and app.runner.generation == generation
+    assert app.error_md.visible and "axis" in app.error_md.content
+    np.testing.assert_allclose(app.target_axis.value, scene.target_axis)  # the input is put back
+
+
+MALFORMED = [
+    (b"robot: cora\nstart: [0, 0]\ntarget: {position: [0.6, 0, 0.2]}\n", "start"),
+    (b"robot: cora\nstart: [0,0,0,0,0,0,0,0]\ntarget: {position: [0.6, 0, 0.2]}\n"
+     b"obstacles: [{shape: sphere, center: [0.5, 0, 0.1], radius: -0.1}]\n", "obstacles[0].radius"),
+    (b"robot: cora\nstart: [0,0,0,0,0,0,0,0]\ntarget: {position: [0.6, 0, 0.2]}\ngains: {v_dez: 1}\n",
+     "gains.v_dez"),
+    (b"robot: [cora\n", "YAML"),
+    (b"\xff\xfe\x00garbage", ""),
+]
+
+
+@pytest.mark.parametrize("content, key", MALFORMED)
+def test_a_malformed_upload_shows_the_error_and_changes_nothing(app, content, key):
+    scene, generation, edits_before = app.scene, app.runner.generation, app.edits
+    before = snapshot(app)
+    assert app.upload("broken.yaml", content) is None
+    assert app.scene is scene
+    assert app.runner.generation == generation and app.edits == edits_before
+    assert app.error_md.visible
+    assert key in app.error_md.content and "broken.yaml" in app.error_md.content
+    assert same_plots(before, snapshot(app))
+
+
+def test_an_oversized_upload_is_refused(app):
+    scene = app.scene
+    big = b"# " + b"x" * (app_module.MAX_UPLOAD_BYTES + 10)
+    assert app.upload("big.yaml", big) is None
+    assert app.scene is scene and "limit" in app.error_md.content
+
+
+def test_a_good_upload_replaces_the_scene_and_the_gui_follows(app, tmp_path):
+    new = app.scene.with_changes(name="uploaded", target_position=(0.45, -0.3, 0.15),
+                                 obstacles=()).with_gains(v_des=0.22, alpha_obs=55.0)
+    app.upload("bad.yaml", b"nonsense: 1\n")
+    assert app.error_md.visible
+    rerun(app, lambda: app.upload("mine.yaml", scenes.dumps(new).encode()))
+    assert app.scene == new
+    assert not app.error_md.visible  # the earlier error is cleared
+    assert app.gain_sliders["v_des"].value == 0.22 and app.gain_sliders["alpha_obs"].value == 55.0
+    np.testing.assert_allclose(app.target_pos.value, (0.45, -0.3, 0.15))
+    np.testing.assert_allclose(app.target_gizmo.position, (0.45, -0.3, 0.15))
+    assert app.obstacle_gizmos == [] and app.obstacle_folders == []
+    assert app.shown.scene == new
+
+
+def test_download_gives_the_scene_file(app):
+    rerun(app, lambda: setattr(app.gain_sliders["alpha_phi"], "value", 12.5))
+    content = app.download()
+    assert scenes.loads(content.decode()) == app.scene
+    assert scenes.loads(content.decode()).gains().flat()["alpha_phi"] == 12.5
+
+
+def test_bundled_dropdown_and_survey_case(app):
+    assert "default" in app.scene_dropdown.options
+    rerun(app, lambda: setattr(app.gain_sliders["v_des"], "value", 0.3))
+    rerun(app, lambda: app.load_bundled("default"))
+    assert app.scene == scenes.load_bundled("default")
+    assert app.gain_sliders["v_des"].value == forcelets.Gains().flat()["v_des"]
+    scene = app.scene
+    app.case_text.value = "no-such-case-id"
+    app.case_button.value = True
+    assert app.scene is scene
+    assert app.error_md.visible and "case" in app.error_md.content
+
+
+def test_playback_poses_the_arm_and_moves_the_plot_marker(app):
+    shown = app.shown
+    app.toggle_play(False)
+    t = 0.5 * float(shown.traj.t[-1])
+    app.time_slider.value = t
+    k = int(round(t / shown.scene.dt_s))
+    for (frame, *_), want in zip(app.poser._moving, shown.quats[k]):
+        np.testing.assert_allclose(frame.wxyz, want)
+    data = app.plot_handles["goal"].data
+    marked = ~np.isnan(data[-1])
+    assert np.count_nonzero(marked) == 2 and np.all(data[0][marked] == t)  # the playhead's two rows
+    # playing advances the time (the loop runs at the playback clock)
+    app.time_slider.value = 0.0
+    app.toggle_play(True)
+    assert wait_for(lambda: app.time_slider.value > 0.2, timeout=10)
+    app.toggle_play(False)
+    assert app.play_button.label == "Play"
+
+
+def test_the_served_file_follows_the_edits(tmp_path):
+    path = tmp_path / "scene.yaml"
+    shutil.copy(scenes.bundled_path("default"), path)
+    with App(scene_path=path, port=0, light=True, autoplay=False, save_debounce_s=0.05) as app:
+        assert app.wait_results(1, TIMEOUT)
+        app.gain_sliders["alpha_obs"].value = 60.0
+        assert wait_for(lambda: scenes.load(path).gains().flat()["alpha_obs"] == 60.0)
+        app.target_pos.value = (0.55, 0.05, 0.22)
+        app.gain_sliders["v_des"].value = 0.21
+        app.gain_sliders["v_des"].value = 0.23
+        # all but at most the last edit are on disk at once (no waiting for the debounce)
+        assert wait_for(lambda: scenes.load(path).target_position == (0.55, 0.05, 0.22), timeout=0.04 + 2)
+        assert app.saver.wait_saved(TIMEOUT)
+        on_disk = scenes.load(path)
+        assert on_disk == app.scene
+        assert on_disk.gains().flat()["v_des"] == 0.23 and on_disk.gains().flat()["alpha_obs"] == 60.0
+        app.add_obstacle("sphere")
+        assert app.saver.wait_saved(TIMEOUT)
+        assert len(scenes.load(path).obstacles) == 2
+
+
+def test_a_new_served_file_is_created(tmp_path):
+    path = tmp_path / "new.yaml"
+    with App(scene_path=path, port=0, light=True, autoplay=False, save_debounce_s=0.01) as app:
+        assert app.saver.wait_saved(TIMEOUT)
+        assert scenes.load(path) == app.scene == scenes.load_bundled("default")
+
+
+def test_test_mode_from_environment(monkeypatch):
+    monkeypatch.setenv("WORKBENCH_TEST_MODE", "1")
+    assert app_module.light_mode_from_env()
+    monkeypatch.setenv("WORKBENCH_TEST_MODE", "0")
+    assert not app_module.light_mode_from_env()
+    monkeypatch.delenv("WORKBENCH_TEST_MODE")
+    assert not app_module.light_mode_from_env()
+
+
+def test_workbench_serve_command_prints_the_url_and_serves(tmp_path):
+    exe = os.path.join(os.path.dirname(sys.executable), "workbench")
+    cmd = [exe] if os.path.exists(exe) else [sys.executable, "-m", "workbench.cli"]
+    env = dict(os.environ, WORKBENCH_TEST_MODE="1", PYTHONUNBUFFERED="1")
+    path = tmp_path / "served.yaml"
+    proc = subprocess.Popen([*cmd, "serve", str(path), "--port", "0"], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env)
+    try:
+        url = None
+        deadline = time.monotonic() + 60
+        lines = []
+        while url is None and time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            if not line:
+                break
+            lines.append(line)
+            m = re.search(r"(http://127\.0\.0\.1:\d+)", line)
+            if m:
+                url = m.group(1)
+        assert url, "".join(lines)
+        with urllib.request.urlopen(url, timeout=10) as r:
+            assert r.status == 200 and b"<html" in r.read().lower()
+        assert wait_for(path.exists, timeout=30)
+        assert scenes.load(path).name == "default"
+    finally:
+        proc.terminate()
+        proc.wait(10)
