@@ -261,7 +261,6 @@ class App:
         gui = self.server.gui
         gui.add_markdown("**Attractor Workbench** · CoRA")
         self.verdict_md = gui.add_markdown("### integrating…")
-        self.status_md = gui.add_markdown("")
         self.error_md = gui.add_markdown("", visible=False)
 
         with gui.add_folder("Playback"):
@@ -298,6 +297,9 @@ class App:
                                                    initial_value=self.scene.name if self.scene.name in names
                                                    else names[0])
             self.scene_dropdown.on_update(lambda ev: self._user(ev, self.load_bundled, self.scene_dropdown.value))
+            self.reload_button = gui.add_button("Load bundled scene", icon=viser.Icon.REFRESH,
+                                                hint="load the selected bundled scene again (drops your edits)")
+            self.reload_button.on_click(lambda ev: self._user(ev, self.load_bundled, self.scene_dropdown.value))
             self.case_text = gui.add_text("Survey case id", "",
                                           hint="a case of the survey (scenes.survey.case(id))")
             self.case_button = gui.add_button("Load survey case", icon=viser.Icon.LIST_SEARCH)
@@ -535,8 +537,6 @@ class App:
             return self._commit(scene)
 
     def load_bundled(self, name: str) -> int | None:
-        if self.shown is not None and name == self.scene.name and self.edits == 0:
-            return None
         return self.replace_scene(engine.load_bundled(name))
 
     def load_case(self, case_id: str) -> int | None:
@@ -769,7 +769,8 @@ class App:
             self._t_play = t
             self._local.playing = True
             try:
-                self.time_slider.value = round(t / 0.025) * 0.025
+                dt = float(shown.scene.dt_s)
+                self.time_slider.value = round(t / dt) * dt
             finally:
                 self._local.playing = False
             try:

@@ -1,0 +1,146 @@
+"""The workbench in a real headless Chromium (Debian's; never a playwright download).
+
+Marked ``browser``. Skipped when chromium or playwright is missing, unless CI=true.
+The app runs in test mode (no shadows, no environment map: software WebGL).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+
+import numpy as np
+import pytest
+
+import scenes
+from workbench.app import App
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+HIDE_NOTIFICATIONS = ".mantine-Notifications-root{display:none !important}"
+TIMEOUT = 60.0
+
+
+def wait_for(predicate, timeout=TIMEOUT, interval=0.02):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(interval)
+    return bool(predicate())
+
+
+@pytest.fixture(scope="module")
+def browser():
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        if os.environ.get("CI") == "true":
+            raise
+        pytest.skip("the playwright package is not installed")
+    if CHROMIUM is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("CI=true and no chromium")
+        pytest.skip("no chromium (apt-get install -y chromium)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def app():
+    a = App(port=0, light=True, autoplay=False)
+    try:
+        assert a.wait_results(1, TIMEOUT)
+        yield a
+    finally:
+        a.close()
+
+
+def open_page(browser, app, clients_before=0):
+    page = browser.new_page(viewport={"width": 1400, "height": 900})
+    page.goto(app.url)
+    assert wait_for(lambda: len(app.server.get_clients()) > clients_before), "the page never connected"
+    page.add_style_tag(content=HIDE_NOTIFICATIONS)
+    return page
+
+
+def control_of(page, label: str):
+    """The control a GUI label is for (a label's ``for`` is its control's id)."""
+    lab = page.locator("label", has_text=label).first
+    lab.wait_for(timeout=TIMEOUT * 1000)
+    return page.locator(f"[id='{lab.get_attribute('for')}']")
+
+
+def slider_number_box(page, label: str):
+    return control_of(page, label).locator("xpath=..").locator("input:not([type=hidden])").first
+
+
+def uplot_x_length(page) -> list[int]:
+    return page.evaluate("Object.values(window.__viserTestpoints.uplots).map(u => u.chart.data[0].length)")
+
+
+def uplot_series(page, title_fragment: str, series: int) -> list[float]:
+    return page.evaluate(
+        """([frag, k]) => {
+            for (const u of Object.values(window.__viserTestpoints.uplots)) {
+                const el = u.chart.root.querySelector(".u-title");
+                const t = el ? el.textContent : "";
+                if (t.includes(frag)) return Array.from(u.chart.data[k]);
+            }
+            return null; }""", [title_fragment, series])
+
+
+def test_two_tabs_share_one_scene(browser, app):
+    p1 = open_page(browser, app)
+    p2 = open_page(browser, app, clients_before=1)
+    try:
+        for page in (p1, p2):
+            page.get_by_role("tab", name="Gains").click()
+            assert wait_for(lambda: page.evaluate(
+                "Object.keys((window.__viserTestpoints||{}).uplots||{}).length") == 5)
+        before = uplot_series(p2, "Distance to target", 1)
+        box = slider_number_box(p1, "v_des (m/s)")
+        box.fill("0.3")
+        box.press("Enter")
+        # the server has the edit, and re-ran it
+        assert wait_for(lambda: app.scene.gains().flat()["v_des"] == 0.3)
+        assert app.wait_current(TIMEOUT)
+        # the other tab shows the new value and the new plot
+        other = slider_number_box(p2, "v_des (m/s)")
+        assert wait_for(lambda: other.input_value() == "0.3", timeout=20)
+        assert wait_for(lambda: uplot_series(p2, "Distance to target", 1) != before, timeout=20)
+        # and the verdict text in both pages is the server's
+        headline = app.verdict_md.content.splitlines()[0].removeprefix("### ")
+        for page in (p1, p2):
+            page.get_by_text(headline).first.wait_for(timeout=20000)
+    finally:
+        p1.close()
+        p2.close()
+
+
+def test_a_malformed_upload_in_the_page_shows_the_error(browser, app, tmp_path):
+    page = open_page(browser, app)
+    try:
+        scene, generation = app.scene, app.runner.generation
+        bad = tmp_path / "bad.yaml"
+        bad.write_text("robot: cora\nstart: [0, 0]\ntarget: {position: [0.6, 0, 0.2]}\n")
+        page.locator("input[type=file]").set_input_files(str(bad))
+        assert wait_for(lambda: app.error_md.visible)
+        page.get_by_text("bad.yaml: start").first.wait_for(timeout=20000)
+        assert app.scene is scene and app.runner.generation == generation
+        # a good file through the same button replaces the scene
+        good = tmp_path / "good.yaml"
+        scenes.save(scene.with_changes(name="good", target_position=(0.5, 0.1, 0.2)), good)
+        page.locator("input[type=file]").set_input_files(str(good))
+        assert wait_for(lambda: app.scene.name == "good")
+        assert app.wait_current(TIMEOUT)
+        assert wait_for(lambda: not app.error_md.visible)
+        np.testing.assert_allclose(app.target_gizmo.position, (0.5, 0.1, 0.2))
+    finally:
+        page.close()
