@@ -18,7 +18,20 @@ Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
   (the turn that increases ψ), plus κ_up ẑ, normalised.
 - F_obs^S = J_q⁺ (f_obs ê), J_q⁺ damped with λ_obs.
 
-f_obs is an acceleration (m/s²). A reading of it as a turning rate of u
+f_obs is an acceleration (m/s²). Measured alternatives, each dropped (survey
+sample of 988 cases, the same starts and gains otherwise):
+
+- The approach-speed weight w_m switches f_obs fully on and off from one 25 ms
+  step to the next (α_obs Δt / b_m ≈ 33: the loop u → m → f → u is unstable
+  in discrete time), so a segment near an obstacle bounces, and the trajectory
+  depends on 1e-16 perturbations (two runs from starts 1e-12 rad apart part by
+  up to 0.1 rad). Smoother forms avoid less: b_m = 0.3 m/s collides in most
+  cases; solving for f implicitly in m (backward Euler of the m loop) removes
+  the sensitivity but the segment then creeps into the obstacle at m ≈ a_m
+  (53–57 % reached, against 78 %); capping f to remove at most the approach
+  speed within a step: 31–61 %. The bounce is, in this reconstruction, what
+  avoids obstacles.
+- A reading of it as a turning rate of u
 (acceleration |u| · α w_δ w_ψ w_m, the way reaching's heading dynamics turns v)
 was measured and dropped: the reaching forcelet turns v back toward the target
 at up to α_φ = 10 rad/s, and a turning rate that beats it needs α Δt > 1 rad a
