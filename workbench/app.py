@@ -129,6 +129,8 @@ class App:
             if self.scene_path is not None else None
         self.runner = Runner(self._work, self._on_result, self._on_run_error)
         self._playing = autoplay
+        if not autoplay:
+            self.play_button.label, self.play_button.icon = "Play", viser.Icon.PLAYER_PLAY
         self._t_play = 0.0
         self._last_playhead = 0.0
         self._stop = threading.Event()
@@ -189,8 +191,8 @@ class App:
     def _setup_look(self) -> None:
         s = self.server
         s.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False)
-        s.initial_camera.position = (1.55, -1.45, 1.05)
-        s.initial_camera.look_at = (0.3, -0.25, 0.2)
+        s.initial_camera.position = (0.95, -1.25, 0.85)
+        s.initial_camera.look_at = (0.3, -0.1, 0.2)
         if self.light:
             s.scene.configure_environment_map(hdri=None)
             s.scene.configure_default_lights(enabled=True, cast_shadow=False)
@@ -225,7 +227,7 @@ class App:
         s.add_arrows("/target/axis_head", np.array([[[0, 0, 0.07], [0, 0, 0.11]]]), AXIS_COLOR,
                      shaft_radius=0.004, head_radius=0.01, head_length=0.025)
         self.target_gizmo.on_update(self._on_target_gizmo)
-        self.path_line = s.add_line_segments("/path", np.zeros((1, 2, 3)), PATH_COLOR, thickness=0.004)
+        self.path_line = s.add_line_segments("/path", np.zeros((1, 2, 3)), PATH_COLOR, thickness=0.006)
         self.obstacle_gizmos: list = []
         self.obstacle_shapes: list = []
 
@@ -288,6 +290,7 @@ class App:
                     scales=plot.uplot_scales(), axes=plot.uplot_axes(), aspect=2.0)
         self.plot_panel.dock_left()
         self.plot_panel.set_width(440)
+        gui.main_panel.dock_right()  # the 3D view between the two panels
 
     def _build_scene_tab(self) -> None:
         gui = self.server.gui
