@@ -144,3 +144,44 @@ def test_a_malformed_upload_in_the_page_shows_the_error(browser, app, tmp_path):
         np.testing.assert_allclose(app.target_gizmo.position, (0.5, 0.1, 0.2))
     finally:
         page.close()
+
+
+def _project(camera, box, point):
+    """Pixel of a world point in the page (viser's camera: OpenCV axes, vertical fov)."""
+    from workbench.edits import matrix_from_wxyz
+
+    R = matrix_from_wxyz(camera.wxyz)
+    pc = R.T @ (np.asarray(point, dtype=float) - camera.position)
+    f = 0.5 * box["height"] / np.tan(0.5 * camera.fov)
+    return box["x"] + 0.5 * box["width"] + f * pc[0] / pc[2], box["y"] + 0.5 * box["height"] + f * pc[1] / pc[2]
+
+
+def test_dragging_the_target_gizmo_with_the_mouse_reruns(browser, app):
+    page = open_page(browser, app)
+    try:
+        client = next(iter(app.server.get_clients().values()))
+        assert wait_for(lambda: client.camera.image_width > 0)
+        boxes = [c.bounding_box() for c in page.locator("canvas").all()]
+        box = max((b for b in boxes if b), key=lambda b: b["width"] * b["height"])  # the 3D view, not a plot
+        start = np.array(app.scene.target_position)
+        axis = np.array(app.scene.target_axis)
+        generation = app.runner.generation
+        # grab the gizmo's x arrow and pull it 0.1 m along x
+        x0, y0 = _project(client.camera, box, start + [0.6 * 0.18, 0.0, 0.0])
+        x1, y1 = _project(client.camera, box, start + [0.6 * 0.18 + 0.1, 0.0, 0.0])
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        for k in range(1, 11):
+            page.mouse.move(x0 + (x1 - x0) * k / 10, y0 + (y1 - y0) * k / 10)
+        page.mouse.up()
+        assert wait_for(lambda: app.scene.target_position[0] > start[0] + 0.07), app.scene.target_position
+        assert app.wait_current(TIMEOUT)
+        moved = np.array(app.scene.target_position)
+        assert abs(moved[0] - (start[0] + 0.1)) < 0.03
+        np.testing.assert_allclose(moved[1:], start[1:], atol=1e-6)
+        np.testing.assert_allclose(app.scene.target_axis, axis, atol=1e-6)
+        assert app.runner.generation > generation
+        assert app.shown.scene.target_position == app.scene.target_position
+        np.testing.assert_allclose(app.target_pos.value, moved)  # the typed inputs follow the drag
+    finally:
+        page.close()
