@@ -54,11 +54,31 @@ def angle3(a, b) -> float:
 
 
 @njit
-def solve_damped_3(J, x, damping: float, out) -> None:
+def smallest_eigenvalue_sym3(a00, a01, a02, a11, a12, a22) -> float:
+    """The smallest eigenvalue of a symmetric 3×3 matrix (closed form, trigonometric)."""
+    p1 = a01 * a01 + a02 * a02 + a12 * a12
+    q = (a00 + a11 + a22) / 3.0
+    if p1 < 1e-30:
+        return min(a00, min(a11, a22))
+    p2 = (a00 - q) ** 2 + (a11 - q) ** 2 + (a22 - q) ** 2 + 2.0 * p1
+    p = math.sqrt(p2 / 6.0)
+    b00, b11, b22 = (a00 - q) / p, (a11 - q) / p, (a22 - q) / p
+    b01, b02, b12 = a01 / p, a02 / p, a12 / p
+    r = 0.5 * (b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02))
+    r = min(1.0, max(-1.0, r))
+    phi = math.acos(r) / 3.0
+    return q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+
+
+@njit
+def solve_damped_3(J, x, damping: float, out, damping_singular: float = 0.0) -> None:
     """out = J⁺ x with the damped pseudoinverse J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹, J of shape (3, n).
 
     Eq. 1–3 map a desired rate of a 3-D behavioural variable into joint space
-    through J⁺; the damping λ keeps it finite near singularities.
+    through J⁺; the damping λ keeps it finite near singularities. With
+    ``damping_singular`` = λ_s > 0 the damping grows where J loses rank
+    (singularity-robust inverse, Nakamura & Hanafusa 1986):
+    λ² = damping² + max(0, λ_s² − σ_min²), σ_min the smallest singular value of J.
     """
     n = J.shape[1]
     lam2 = damping * damping
@@ -78,6 +98,13 @@ def solve_damped_3(J, x, damping: float, out) -> None:
         a11 += j1 * j1
         a12 += j1 * j2
         a22 += j2 * j2
+    if damping_singular > 0.0:
+        s_min2 = smallest_eigenvalue_sym3(a00 - lam2, a01, a02, a11 - lam2, a12, a22 - lam2)
+        extra = damping_singular * damping_singular - max(s_min2, 0.0)
+        if extra > 0.0:
+            a00 += extra
+            a11 += extra
+            a22 += extra
     # symmetric 3×3 solve by the adjugate
     c00 = a11 * a22 - a12 * a12
     c01 = a02 * a12 - a01 * a22

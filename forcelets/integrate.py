@@ -223,10 +223,10 @@ def _run_compiled(i, i_max, i_pause, dt, q, dq, lower, upper, seg_radius, seg_sl
      tool_p, grasp) = chain
     (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
      points, J_points, dJdq_points) = kin
-    R, o, z, w, odot, wpar = kscratch
+    R, o, z, w, odot, wpar, M = kscratch
     while True:
         chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
-                         tool_joint, tool_R, tool_p, grasp, q, dq, R, o, z, w, odot, wpar,
+                         tool_joint, tool_R, tool_p, grasp, q, dq, R, o, z, w, odot, wpar, M,
                          p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
                          points, J_points, dJdq_points)
         compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,

@@ -18,6 +18,10 @@ oscillator with its attractor at k = 0, v = 0.
 The regimes are blended by ι_tr(d) = σ(d, a_d, b_d) (eq. 4–6; a_d, b_d are not
 given by the paper **[?]**), and the blend is mapped into joint space with the
 second-order term (eq. 1–3, **[R]**): F_pos = J⁺ (a − J̇θ̇), J⁺ damped by λ_pos.
+With the paper's λ_pos = 0.01 m alone, a target out of reach stretches the arm
+into its singularity and θ̇ diverges within 5 s (measured); the damping
+therefore grows where J loses rank (``damping_pos_singular``, see
+:func:`forcelets.common.solve_damped_3`).
 
 Extension (switchable, off in the ``paper`` preset): ``min_pull_m_s2`` keeps
 the pull toward the target from fading as d → 0. The paper's a_st = α_p k
@@ -47,6 +51,7 @@ class ReachingGains(NamedTuple):
     a_d: float = 0.02  # m, below: pure stabilization (eq. 4) [?]
     b_d: float = 0.10  # m, above: pure transport (eq. 4) [?]
     damping_pos: float = 0.01  # m, λ of the damped pseudoinverse [?]
+    damping_pos_singular: float = 0.1  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper)
     min_pull_m_s2: float = 0.0  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
 
@@ -58,6 +63,7 @@ class ReachingGains(NamedTuple):
         "a_d": ("m", 0.0, 0.2),
         "b_d": ("m", 0.01, 0.5),
         "damping_pos": ("m", 0.0, 0.2),
+        "damping_pos_singular": ("m", 0.0, 0.5),
         "min_pull_m_s2": ("m/s²", 0.0, 2.0),
         "min_pull_scale_m": ("m", 0.001, 0.1),
     }
@@ -117,5 +123,5 @@ def reaching(p, v, J, dJdq, target, g, out, work3):
     work3[0] = iota_tr * (f_v * vh0 + turn * n0) + iota_st * (-g.alpha_v * v[0] + pull * k0) - dJdq[0]
     work3[1] = iota_tr * (f_v * vh1 + turn * n1) + iota_st * (-g.alpha_v * v[1] + pull * k1) - dJdq[1]
     work3[2] = iota_tr * (f_v * vh2 + turn * n2) + iota_st * (-g.alpha_v * v[2] + pull * k2) - dJdq[2]
-    solve_damped_3(J, work3, g.damping_pos, out)
+    solve_damped_3(J, work3, g.damping_pos, out, g.damping_pos_singular)
     return d, phi, speed, iota_tr

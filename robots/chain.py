@@ -132,49 +132,60 @@ def _point_terms(i, x, z, o, odot, wpar, support, dq, J_out, dJdq_out):
 @njit
 def chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
                      tool_joint, tool_R, tool_p, grasp_axis_in_tool, q, dq,
-                     R, o, z, w, odot, wpar,
+                     R, o, z, w, odot, wpar, M,
                      p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
                      points, J_points, dJdq_points):
     """Fill the kinematic arrays (the fields of :class:`robots.KinematicState`) for (q, dq).
 
     ``R`` (n, 3, 3), ``o``, ``z``, ``w``, ``odot``, ``wpar`` (n, 3) are scratch:
     world rotation, origin, axis, angular velocity, origin velocity of every joint,
-    and the angular velocity of its parent.
+    and the angular velocity of its parent; ``M`` (3, 3) too.
     """
     n = q.shape[0]
     for i in range(n):
         par = parent[i]
         if par < 0:
-            Rp = np.eye(3)
             op0, op1, op2 = 0.0, 0.0, 0.0
             wp0, wp1, wp2 = 0.0, 0.0, 0.0
             vp0, vp1, vp2 = 0.0, 0.0, 0.0
+            for r in range(3):
+                for c in range(3):
+                    M[r, c] = placement_R[i, r, c]
         else:
-            Rp = R[par]
             op0, op1, op2 = o[par, 0], o[par, 1], o[par, 2]
             wp0, wp1, wp2 = w[par, 0], w[par, 1], w[par, 2]
             vp0, vp1, vp2 = odot[par, 0], odot[par, 1], odot[par, 2]
-        # origin and fixed rotation of the joint frame
+            for r in range(3):
+                for c in range(3):
+                    M[r, c] = R[par, r, 0] * placement_R[i, 0, c] + R[par, r, 1] * placement_R[i, 1, c] \
+                        + R[par, r, 2] * placement_R[i, 2, c]
+        # origin: o_par + R_par · placement_p
         pl = placement_p[i]
-        oi0 = op0 + Rp[0, 0] * pl[0] + Rp[0, 1] * pl[1] + Rp[0, 2] * pl[2]
-        oi1 = op1 + Rp[1, 0] * pl[0] + Rp[1, 1] * pl[1] + Rp[1, 2] * pl[2]
-        oi2 = op2 + Rp[2, 0] * pl[0] + Rp[2, 1] * pl[1] + Rp[2, 2] * pl[2]
-        # R_i = Rp · placement_R · Rot(axis, q_i)   (Rodrigues)
+        if par < 0:
+            oi0, oi1, oi2 = pl[0], pl[1], pl[2]
+        else:
+            oi0 = op0 + R[par, 0, 0] * pl[0] + R[par, 0, 1] * pl[1] + R[par, 0, 2] * pl[2]
+            oi1 = op1 + R[par, 1, 0] * pl[0] + R[par, 1, 1] * pl[1] + R[par, 1, 2] * pl[2]
+            oi2 = op2 + R[par, 2, 0] * pl[0] + R[par, 2, 1] * pl[1] + R[par, 2, 2] * pl[2]
+        # R_i = R_par · placement_R · Rot(axis, q_i)   (Rodrigues)
         ax0, ax1, ax2 = axis[i, 0], axis[i, 1], axis[i, 2]
         c = math.cos(q[i])
         s = math.sin(q[i])
         t = 1.0 - c
-        rot = np.empty((3, 3))
-        rot[0, 0] = c + ax0 * ax0 * t
-        rot[0, 1] = ax0 * ax1 * t - ax2 * s
-        rot[0, 2] = ax0 * ax2 * t + ax1 * s
-        rot[1, 0] = ax1 * ax0 * t + ax2 * s
-        rot[1, 1] = c + ax1 * ax1 * t
-        rot[1, 2] = ax1 * ax2 * t - ax0 * s
-        rot[2, 0] = ax2 * ax0 * t - ax1 * s
-        rot[2, 1] = ax2 * ax1 * t + ax0 * s
-        rot[2, 2] = c + ax2 * ax2 * t
-        R[i] = (Rp @ placement_R[i]) @ rot
+        k00 = c + ax0 * ax0 * t
+        k01 = ax0 * ax1 * t - ax2 * s
+        k02 = ax0 * ax2 * t + ax1 * s
+        k10 = ax1 * ax0 * t + ax2 * s
+        k11 = c + ax1 * ax1 * t
+        k12 = ax1 * ax2 * t - ax0 * s
+        k20 = ax2 * ax0 * t - ax1 * s
+        k21 = ax2 * ax1 * t + ax0 * s
+        k22 = c + ax2 * ax2 * t
+        for r in range(3):
+            m0, m1, m2 = M[r, 0], M[r, 1], M[r, 2]
+            R[i, r, 0] = m0 * k00 + m1 * k10 + m2 * k20
+            R[i, r, 1] = m0 * k01 + m1 * k11 + m2 * k21
+            R[i, r, 2] = m0 * k02 + m1 * k12 + m2 * k22
         Rf = R[i]
         z0 = Rf[0, 0] * ax0 + Rf[0, 1] * ax1 + Rf[0, 2] * ax2
         z1 = Rf[1, 0] * ax0 + Rf[1, 1] * ax1 + Rf[1, 2] * ax2
@@ -200,9 +211,12 @@ def chain_kinematics(parent, placement_R, placement_p, axis, support, point_join
         p_tool[r] = o[i, r] + R[i, r, 0] * tool_p[0] + R[i, r, 1] * tool_p[1] + R[i, r, 2] * tool_p[2]
     vx, vy, vz = _point_terms(i, p_tool, z, o, odot, wpar, support, dq, J_tool, dJdq_tool)
     v_tool[0], v_tool[1], v_tool[2] = vx, vy, vz
-    Rt = R[i] @ tool_R
+    # grasp axis = R_i · tool_R · a_tool
+    g0 = tool_R[0, 0] * grasp_axis_in_tool[0] + tool_R[0, 1] * grasp_axis_in_tool[1] + tool_R[0, 2] * grasp_axis_in_tool[2]
+    g1 = tool_R[1, 0] * grasp_axis_in_tool[0] + tool_R[1, 1] * grasp_axis_in_tool[1] + tool_R[1, 2] * grasp_axis_in_tool[2]
+    g2 = tool_R[2, 0] * grasp_axis_in_tool[0] + tool_R[2, 1] * grasp_axis_in_tool[1] + tool_R[2, 2] * grasp_axis_in_tool[2]
     for r in range(3):
-        axis_grasp[r] = Rt[r, 0] * grasp_axis_in_tool[0] + Rt[r, 1] * grasp_axis_in_tool[1] + Rt[r, 2] * grasp_axis_in_tool[2]
+        axis_grasp[r] = R[i, r, 0] * g0 + R[i, r, 1] * g1 + R[i, r, 2] * g2
         omega_tool[r] = w[i, r]
     a0 = 0.0
     a1 = 0.0
@@ -233,7 +247,7 @@ class CompiledKinematics:
         self.arrays = chain_arrays(robot)
         n = robot.n_joints
         self._scratch = (np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
-                         np.zeros((n, 3)), np.zeros((n, 3)))
+                         np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((3, 3)))
 
     def __call__(self, q, dq, out=None):
         st = out if out is not None else self.robot.new_state()

@@ -34,14 +34,23 @@ def _unit_axis(value) -> np.ndarray:
     return axis / norm
 
 
-def rotation_from_z(axis: np.ndarray) -> np.ndarray:
-    """A rotation matrix whose third column is the unit vector ``axis``."""
-    z = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    return np.column_stack([x, y, z])
+def rotation_from_z(axis) -> np.ndarray:
+    """A rotation matrix whose third column is the unit vector along ``axis``.
+
+    Written out by hand: the referee calls it for every link it places, and
+    numpy's cross product costs tens of µs on 3-vectors.
+    """
+    z0, z1, z2 = (float(v) for v in axis)
+    n = math.sqrt(z0 * z0 + z1 * z1 + z2 * z2)
+    z0, z1, z2 = z0 / n, z1 / n, z2 / n
+    if abs(z0) < 0.9:  # x = unit(e_x × z)
+        x0, x1, x2 = 0.0, -z2, z1
+    else:  # x = unit(e_y × z)
+        x0, x1, x2 = z2, 0.0, -z0
+    m = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+    x0, x1, x2 = x0 / m, x1 / m, x2 / m
+    y0, y1, y2 = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0
+    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
 
 
 @dataclass(frozen=True, eq=False)

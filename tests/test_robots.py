@@ -122,22 +122,25 @@ def test_segments_from_collision_cylinders(cora):
         center = R @ cap.cylinder_center_link_m + p
         np.testing.assert_allclose(center, [0, (ya + yb) / 2, 0.4205], atol=1e-9)
         assert cap.cylinder_length_m == pytest.approx(abs(yb - ya))
-        # CoRA's capsules are inscribed (robot.yaml capsule_fit): shortened by r at each end
-        a, b = pts[2 * k], pts[2 * k + 1]
-        r = cap.radius_m
-        assert np.linalg.norm(b - a) == pytest.approx(max(0.0, abs(yb - ya) - 2 * r), abs=1e-9)
-        np.testing.assert_allclose((a + b) / 2, center, atol=1e-9)
-    np.testing.assert_allclose(cora.segment_slack_m, cora.segment_radii_m * (np.sqrt(2) - 1), rtol=1e-9)
+        # CoRA's capsules enclose the cylinders: their axes are the cylinders' axes
+        np.testing.assert_allclose(pts[2 * k], [0, ya, 0.4205], atol=1e-9)
+        np.testing.assert_allclose(pts[2 * k + 1], [0, yb, 0.4205], atol=1e-9)
+    assert np.all(cora.segment_slack_m == 0.0)
 
 
-def test_enclosing_capsules_span_the_cylinders(tmp_path):
+def test_inscribed_capsules_span_the_cylinders_length(tmp_path):
     (tmp_path / "cora.urdf").write_text((CORA_DIR / "cora.urdf").read_text())
-    (tmp_path / "robot.yaml").write_text("urdf: cora.urdf\ntool_frame: tool\ncapsule_fit: enclosing\n")
+    (tmp_path / "robot.yaml").write_text("urdf: cora.urdf\ntool_frame: tool\ncapsule_fit: inscribed\n")
     robot = robots.load(tmp_path / "robot.yaml")
     pts = robot.segment_points(np.zeros(8))
-    np.testing.assert_allclose(pts[-1], [0, -1.2022, 0.4205], atol=1e-9)  # hand capsule ends at the tool point
-    np.testing.assert_allclose(pts[-2], [0, -0.9445, 0.4205], atol=1e-9)
-    assert np.all(robot.segment_slack_m == 0.0)
+    for k, cap in enumerate(robot.segments):
+        a, b = pts[2 * k], pts[2 * k + 1]
+        assert np.linalg.norm(b - a) == pytest.approx(max(0.0, cap.cylinder_length_m - 2 * cap.radius_m), abs=1e-9)
+    np.testing.assert_allclose(pts[-1], [0, -1.2022 + 0.06, 0.4205], atol=1e-9)  # the cap ends at the tool point
+    np.testing.assert_allclose(robot.segment_slack_m, robot.segment_radii_m * (np.sqrt(2) - 1), rtol=1e-9)
+    with pytest.raises(robots.RobotError, match="capsule_fit"):
+        (tmp_path / "robot.yaml").write_text("urdf: cora.urdf\ncapsule_fit: snug\n")
+        robots.load(tmp_path / "robot.yaml")
 
 
 # --- Jacobians and drifts against finite differences ----------------------------------------
@@ -314,3 +317,13 @@ def test_shapes_reject_bad_values():
         robots.Sphere(center=[0, 0, 0], radius=-1)
     with pytest.raises(ValueError, match="center"):
         robots.Sphere(center=[0, float("nan"), 0], radius=1)
+
+
+def test_rotation_from_z_is_a_rotation_with_that_axis(rng):
+    from robots.geometry import rotation_from_z
+
+    for axis in [*rng.normal(size=(200, 3)), (1, 0, 0), (0, 0, -2), (0.95, 0.1, 0)]:
+        R = rotation_from_z(axis)
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+        np.testing.assert_allclose(R[:, 2], np.asarray(axis) / np.linalg.norm(axis), atol=1e-12)

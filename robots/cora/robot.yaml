@@ -4,4 +4,3 @@ urdf: cora.urdf
 # is the approach direction, its z axis the grasp axis a_eef of the paper (Fig. 1).
 tool_frame: tool
 grasp_axis_in_tool: [0.0, 0.0, 1.0]
-capsule_fit: inscribed

@@ -1,0 +1,151 @@
+"""Speed of the engine: µs per integration step, ms per 20 s re-run, and where a step's time goes.
+
+- ``step_us``: CoRA with one obstacle and every forcelet on, the compiled loop
+  (forcelets.integrate's default path). Each movement's wall time divided by its
+  steps; the median over movements, ≥ 10,000 steps in all.
+- ``rerun_ms``: one 20 s movement (800 steps: the target is out of reach, so the
+  run goes to its time limit) integrated from scratch through forcelets.integrate,
+  as the workbench does after an edit; median of 30.
+- the profile: the same step's parts timed in compiled loops of their own
+  (kinematics; compose, i.e. all forcelets; the referee, called only near contact).
+
+    .venv/bin/python benchmarks/bench_engine.py
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import forcelets  # noqa: E402
+import robots  # noqa: E402
+from forcelets._jit import njit  # noqa: E402
+from forcelets.compose import SCALARS, Scratch, compose  # noqa: E402
+from forcelets.obstacles import obstacle_arrays  # noqa: E402
+from robots.chain import CompiledKinematics, chain_kinematics  # noqa: E402
+
+NO_EARLY_STOP = forcelets.Criteria(progress_window_s=1e9)  # run to the time limit
+START = np.array([-0.7939, -0.6584, 1.1148, 0.3635, 1.1516, -0.2372, 1.12, -0.3202])  # default scene
+TARGETS = [(0.6, 0.0, 0.2), (0.55, 0.25, 0.3), (0.65, -0.3, 0.25), (0.5, 0.1, 0.4)]
+OBSTACLES = [(0.5, -0.1, 0.15), (0.45, 0.1, 0.2), (0.55, -0.2, 0.2), (0.45, 0.0, 0.3)]
+
+
+def _task(target, center) -> forcelets.Task:
+    return forcelets.Task(target, (0, 0, 1), [robots.Cylinder(center, (0, 0, 1), 0.04, 0.30)])
+
+
+def step_us(robot, min_steps: int = 10_000) -> dict:
+    per_step, steps = [], 0
+    forcelets.integrate(robot, _task(TARGETS[0], OBSTACLES[0]), START)  # compile / warm up
+    while steps < min_steps:
+        for target, center in zip(TARGETS, OBSTACLES):
+            task = _task(target, center)
+            t0 = time.perf_counter()
+            traj = forcelets.integrate(robot, task, START)
+            elapsed = time.perf_counter() - t0
+            n = len(traj) - 1
+            per_step.append(1e6 * elapsed / max(n, 1))
+            steps += n
+    return {"step_us": statistics.median(per_step), "step_us_steps": steps}
+
+
+def rerun_ms(robot, repeats: int = 30) -> dict:
+    task = _task((1.6, 0.0, 0.3), OBSTACLES[0])  # out of reach: the run lasts its 20 s
+    times = []
+    for _ in range(repeats + 2):
+        t0 = time.perf_counter()
+        traj = forcelets.integrate(robot, task, START, duration_s=20.0, criteria=NO_EARLY_STOP)
+        times.append(1000.0 * (time.perf_counter() - t0))
+    assert len(traj) == 801, len(traj)
+    return {"rerun_ms": statistics.median(times[2:]), "rerun_steps": len(traj) - 1}
+
+
+@njit
+def _loop_kinematics(n_iter, a, q, dq, scratch, kin):
+    (parent, placement_R, placement_p, axis, support, point_joint, point_offset, tool_joint, tool_R,
+     tool_p, grasp) = a
+    R, o, z, w, odot, wpar, M = scratch
+    (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega, points, J_points,
+     dJdq_points) = kin
+    for k in range(n_iter):
+        q[0] += 1e-9
+        chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
+                         tool_joint, tool_R, tool_p, grasp, q, dq, R, o, z, w, odot, wpar, M,
+                         p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
+                         points, J_points, dJdq_points)
+
+
+@njit
+def _loop_compose(n_iter, q, dq, kin, lower, upper, seg_radius, target, axis_obj, obs, gains, sw,
+                  ddq, scalars, mu, ml, clear, scratch):
+    (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega, points, J_points,
+     dJdq_points) = kin
+    obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half = obs
+    for k in range(n_iter):
+        dq[0] += 1e-12
+        compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
+                points, J_points, lower, upper, seg_radius, target, axis_obj, obs_kind, obs_p0, obs_p1,
+                obs_radius, obs_center, obs_R, obs_half, gains, sw, ddq, scalars, mu, ml, clear, scratch)
+
+
+def profile(robot, n_iter: int = 20_000) -> dict:
+    """µs per call of each part of a step, in compiled loops (no Python overhead)."""
+    ck = CompiledKinematics(robot)
+    a = ck.arrays
+    chain = (a.parent, a.placement_R, a.placement_p, a.axis, a.support, a.point_joint, a.point_offset,
+             a.tool_joint, a.tool_R, a.tool_p, a.grasp_axis_in_tool)
+    st = robot.new_state()
+    # a state near the obstacle, moving toward it, so that the obstacle forcelet computes in full
+    q = START.copy()
+    dq = np.full(robot.n_joints, 0.2)
+    ck(q, dq, st)
+    kin = (st.p_world_tool, st.v_world_tool, st.J_tool, st.dJdq_tool, st.axis_world_grasp,
+           st.omega_world_tool, st.J_omega_tool, st.dJdq_omega_tool, st.points_world, st.J_points,
+           st.dJdq_points)
+    center = st.points_world[-1] + np.array([0.0, 0.0, 0.06 + 0.04 + 0.03])
+    task = forcelets.Task((0.6, 0, 0.2), (0, 0, 1), [robots.Cylinder(center, (1, 0, 0), 0.04, 0.3)])
+    obs = obstacle_arrays(task.obstacles)
+    n = robot.n_joints
+    args = (q, dq, kin, robot.lower_rad, robot.upper_rad, robot.segment_radii_m, task.target_position,
+            task.target_axis, obs, forcelets.Gains(), forcelets.Switches().codes(), np.zeros(n),
+            np.zeros(len(SCALARS)), np.zeros(n), np.zeros(n), np.zeros(len(robot.segments)), Scratch.new(n))
+    _loop_kinematics(10, chain, q.copy(), dq, ck._scratch, kin)
+    _loop_compose(10, *args)
+    t0 = time.perf_counter()
+    _loop_kinematics(n_iter, chain, q.copy(), dq, ck._scratch, kin)
+    t_kin = (time.perf_counter() - t0) / n_iter * 1e6
+    t0 = time.perf_counter()
+    _loop_compose(n_iter, *args)
+    t_compose = (time.perf_counter() - t0) / n_iter * 1e6
+    referee = robots.CollisionReferee(robot, task.obstacles)
+    t0 = time.perf_counter()
+    for _ in range(500):
+        referee.check(q)
+    t_referee = (time.perf_counter() - t0) / 500 * 1e6
+    t0 = time.perf_counter()
+    for _ in range(2000):
+        robot.kinematics(q, dq, st)
+    t_pin = (time.perf_counter() - t0) / 2000 * 1e6
+    return {"profile_kinematics_us": t_kin, "profile_forcelets_us": t_compose,
+            "profile_referee_call_us": t_referee, "profile_pinocchio_kinematics_us": t_pin}
+
+
+def run() -> dict:
+    robot = robots.load("cora")
+    out = {}
+    out.update(step_us(robot))
+    out.update(rerun_ms(robot))
+    out.update(profile(robot))
+    return out
+
+
+if __name__ == "__main__":
+    for key, value in run().items():
+        print(f"{key:34s} {value:10.2f}")
