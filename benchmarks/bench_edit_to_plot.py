@@ -54,9 +54,9 @@ def run(edits: int = EDITS) -> dict:
         return {
             "edit_to_plot_ms": statistics.median(times_ms),
             "edit_to_plot_p90_ms": sorted(times_ms)[int(0.9 * (len(times_ms) - 1))],
-            "integrate_ms": statistics.median(integrate_ms),
-            "movement_s": statistics.median(rows) * float(scene.dt_s),
-            "edits": len(times_ms),
+            "edit_to_plot_integrate_ms": statistics.median(integrate_ms),
+            "edit_to_plot_movement_s": statistics.median(rows) * float(scene.dt_s),
+            "edit_to_plot_edits": len(times_ms),
         }
     finally:
         app.close()
@@ -64,9 +64,9 @@ def run(edits: int = EDITS) -> dict:
 
 def main() -> int:
     result = run()
-    print(f"edit_to_plot_ms: {result['edit_to_plot_ms']:.1f} (median of {result['edits']} edits; "
-          f"p90 {result['edit_to_plot_p90_ms']:.1f} ms; integration alone {result['integrate_ms']:.1f} ms; "
-          f"movement {result['movement_s']:.1f} s)")
+    print(f"edit_to_plot_ms: {result['edit_to_plot_ms']:.1f} (median of {result['edit_to_plot_edits']} edits; "
+          f"p90 {result['edit_to_plot_p90_ms']:.1f} ms; integration alone "
+          f"{result['edit_to_plot_integrate_ms']:.1f} ms; movement {result['edit_to_plot_movement_s']:.1f} s)")
     return 0
 
 

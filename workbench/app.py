@@ -707,8 +707,14 @@ class App:
             quats = self.poser.quaternions(traj.q) if self.poser.fast else np.zeros((len(traj), 0, 4))
             self.shown = Shown(generation, scene, traj, quats, data, elapsed_s)
             self._t_play = t_play
-            self.time_slider.max = max(float(traj.t[-1]), 0.025)
+            self.time_slider.max = max(float(traj.t[-1]), float(scene.dt_s))
             self.time_slider.step = float(scene.dt_s)
+            if self.time_slider.value > t_play:
+                self._local.playing = True  # not a user's scrub: drawn below
+                try:
+                    self.time_slider.value = t_play
+                finally:
+                    self._local.playing = False
             self._show_time(t_play, force_plots=False)
         with self._result_cond:
             self.results += 1
