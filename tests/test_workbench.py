@@ -286,6 +286,20 @@ def test_a_good_upload_replaces_the_scene_and_the_gui_follows(app, tmp_path):
     assert app.shown.scene == new
 
 
+def test_a_scene_with_another_robot_file_redraws_the_arm(app):
+    urdf = str(app.display_robot.urdf_path)
+    old_view = app.urdf_view
+    scene = app.scene.with_changes(robot=urdf, name="by path")
+    rerun(app, lambda: app.upload("by_path.yaml", scenes.dumps(scene).encode()))
+    assert app.scene.robot_ref == urdf and app.urdf_view is not old_view
+    assert app.shown.scene.name == "by path" and app.shown.quats.shape[1] == 8
+    app.toggle_play(False)
+    app.time_slider.value = 1.0
+    k = int(round(1.0 / app.shown.scene.dt_s))
+    for (frame, *_), want in zip(app.poser._moving, app.shown.quats[k]):
+        np.testing.assert_allclose(frame.wxyz, want)
+
+
 def test_download_gives_the_scene_file(app):
     rerun(app, lambda: setattr(app.gain_sliders["alpha_phi"], "value", 12.5))
     content = app.download()

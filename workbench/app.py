@@ -118,7 +118,6 @@ class App:
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         self.host = host
         self.port = self.server.get_port()
-        self.display_robot = robots.load(scene.robot)  # for drawing; the engine has its own
 
         self._setup_look()
         self._build_scene_nodes()
@@ -207,18 +206,7 @@ class App:
                   cast_shadow=False, receive_shadow=shadows)
         s.add_grid("/table_grid", width=1.6, height=2.2, cell_size=0.1, position=(0.45, -0.25, 0.0005),
                    plane="xy", cell_color=(170, 150, 120), section_color=(140, 120, 95), shadow_opacity=0.0)
-        urdf = yourdfpy.URDF.load(str(self.display_robot.urdf_path))
-        self.urdf_view = ViserUrdf(self.server, urdf, root_node_name="/robot")
-        self.poser = Poser(self.urdf_view, self.display_robot.joint_names)
-        self.poser.apply(q=np.asarray(self.scene.start, dtype=float))
-        tool_frame = self.poser.frame_of_link.get(self.display_robot.tool_frame)
-        axis = self.display_robot.grasp_axis_in_tool
-        grasp_pts = np.array([[-0.07 * axis, 0.07 * axis]])
-        if tool_frame is not None:  # rides along with the arm, no per-frame work
-            self.grasp_axis = s.add_line_segments(f"{tool_frame.name}/grasp_axis", grasp_pts, GRASP_COLOR,
-                                                  thickness=0.006)
-        else:  # pragma: no cover - a robot whose tool is not a link
-            self.grasp_axis = s.add_line_segments("/grasp_axis", grasp_pts, GRASP_COLOR, thickness=0.006)
+        self._build_robot(self.scene)
         # the target: a gizmo with a ball and the object axis along its local z
         self.target_gizmo = s.add_transform_controls("/target", scale=0.18, line_width=2.0, depth_test=False)
         s.add_icosphere("/target/ball", radius=0.018, color=TARGET_COLOR, cast_shadow=shadows)
@@ -230,6 +218,24 @@ class App:
         self.path_line = s.add_line_segments("/path", np.zeros((1, 2, 3)), PATH_COLOR, thickness=0.006)
         self.obstacle_gizmos: list = []
         self.obstacle_shapes: list = []
+
+    def _build_robot(self, scene) -> None:
+        """The arm from its URDF, with the grasp axis riding on the tool frame."""
+        s = self.server.scene
+        self.display_robot = robots.load(scene.robot_ref)  # for drawing; the engine has its own
+        self._robot_ref = scene.robot_ref
+        urdf = yourdfpy.URDF.load(str(self.display_robot.urdf_path))
+        self.urdf_view = ViserUrdf(self.server, urdf, root_node_name="/robot")
+        self.poser = Poser(self.urdf_view, self.display_robot.joint_names)
+        self.poser.apply(q=np.asarray(scene.start, dtype=float))
+        tool_frame = self.poser.frame_of_link.get(self.display_robot.tool_frame)
+        axis = self.display_robot.grasp_axis_in_tool
+        grasp_pts = np.array([[-0.07 * axis, 0.07 * axis]])
+        if tool_frame is not None:  # rides along with the arm, no per-frame work
+            self.grasp_axis = s.add_line_segments(f"{tool_frame.name}/grasp_axis", grasp_pts, GRASP_COLOR,
+                                                  thickness=0.006)
+        else:  # pragma: no cover - a robot whose tool is not a link
+            self.grasp_axis = s.add_line_segments("/grasp_axis", grasp_pts, GRASP_COLOR, thickness=0.006)
 
     def _obstacle_nodes(self, scene) -> None:
         """(Re)build the obstacles' gizmos and shapes."""
@@ -535,6 +541,11 @@ class App:
     def replace_scene(self, scene) -> int:
         """Replace the whole scene (loaded or bundled) and mirror it in the GUI."""
         with self._lock:
+            if scene.robot_ref != self._robot_ref:  # another robot: redraw the arm
+                with self._draw_lock:
+                    self.shown = None
+                    self.server.scene.remove_by_name("/robot")
+                    self._build_robot(scene)
             self.scene = scene
             self._sync_all()
             return self._commit(scene)
@@ -801,6 +812,13 @@ def serve(scene_path: str | None = None, host: str = "127.0.0.1", port: int = 80
             print(f"workbench: cannot open {path}: {exc}", flush=True)
             return 2
     app = App(scene_path=path, host=host, port=port, light=light)
+    if threading.current_thread() is threading.main_thread():
+        import signal
+
+        def _terminate(signum, frame):  # a kill writes the pending edit too
+            raise KeyboardInterrupt
+
+        signal.signal(signal.SIGTERM, _terminate)
     print(f"workbench: {app.url}", flush=True)
     if path is not None:
         print(f"workbench: editing {path} (saved as you edit)", flush=True)
