@@ -328,9 +328,12 @@ def test_playback_poses_the_arm_and_moves_the_plot_marker(app):
     k = int(round(t / shown.scene.dt_s))
     for (frame, *_), want in zip(app.poser._moving, shown.quats[k]):
         np.testing.assert_allclose(frame.wxyz, want)
-    data = app.plot_handles["goal"].data
-    marked = ~np.isnan(data[-1])
-    assert np.count_nonzero(marked) == 2 and np.all(data[0][marked] == t)  # the playhead's two rows
+    def marker_at_t():
+        data = app.plot_handles["goal"].data
+        marked = ~np.isnan(data[-1])
+        return np.count_nonzero(marked) == 2 and np.all(data[0][marked] == t)  # the playhead's two rows
+
+    assert wait_for(marker_at_t, timeout=5)  # scrubbing redraws the plots at most PLAYHEAD_HZ
     # playing advances the time (the loop runs at the playback clock)
     app.time_slider.value = 0.0
     app.toggle_play(True)

@@ -132,6 +132,7 @@ class App:
             self.play_button.label, self.play_button.icon = "Play", viser.Icon.PLAYER_PLAY
         self._t_play = 0.0
         self._last_playhead = 0.0
+        self._playhead_pending: float | None = None
         self._stop = threading.Event()
         self._player = threading.Thread(target=self._play_loop, name="workbench-playback", daemon=True)
         self._player.start()
@@ -750,7 +751,7 @@ class App:
         if getattr(self._local, "playing", False):
             return
         self._t_play = float(self.time_slider.value)
-        self._show_time(self._t_play, force_plots=True)
+        self._show_time(self._t_play, force_plots=False)  # a scrub: the plots follow at PLAYHEAD_HZ
 
     def _show_time(self, t: float, force_plots: bool) -> None:
         shown = self.shown
@@ -766,8 +767,11 @@ class App:
         now = time.monotonic()
         if force_plots or now - self._last_playhead >= 1.0 / PLAYHEAD_HZ:
             self._last_playhead = now
+            self._playhead_pending = None
             for key, handle in self.plot_handles.items():
                 handle.data = plots.with_playhead(shown.plot_data[key], t)
+        else:
+            self._playhead_pending = t  # the play loop draws it when the throttle allows
 
     def _play_loop(self) -> None:
         period = 1.0 / PLAYBACK_HZ
@@ -777,6 +781,9 @@ class App:
             dt, last = now - last, now
             shown = self.shown
             if not self._playing or shown is None:
+                pending = self._playhead_pending
+                if shown is not None and pending is not None and now - self._last_playhead >= 1.0 / PLAYHEAD_HZ:
+                    self._show_time(pending, force_plots=True)
                 continue
             end = float(shown.traj.t[-1])
             t = self._t_play + dt * float(self.speed_slider.value)
@@ -789,8 +796,8 @@ class App:
             self._t_play = t
             self._local.playing = True
             try:
-                dt = float(shown.scene.dt_s)
-                self.time_slider.value = round(t / dt) * dt
+                step = float(shown.scene.dt_s)
+                self.time_slider.value = round(t / step) * step
             finally:
                 self._local.playing = False
             try:
