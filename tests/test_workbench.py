@@ -320,6 +320,20 @@ def test_bundled_dropdown_and_survey_case(app):
     assert app.error_md.visible and "case" in app.error_md.content
 
 
+def test_a_survey_case_by_id(app):
+    try:
+        scene = engine.survey_case("s2-t17-o13")
+    except Exception as exc:  # noqa: BLE001 - the survey is another package's work in progress
+        pytest.skip(f"scenes.survey cannot build a case yet: {exc}")
+    if scene is None:
+        pytest.skip("no scenes.survey yet")
+    app.case_text.value = "s2-t17-o13"
+    rerun(app, lambda: setattr(app.case_button, "value", True))
+    assert app.scene == scene and app.shown.scene == scene
+    np.testing.assert_allclose(app.target_pos.value, scene.target_position)
+    assert len(app.obstacle_gizmos) == len(scene.obstacles)
+
+
 def test_playback_poses_the_arm_and_moves_the_plot_marker(app):
     shown = app.shown
     app.toggle_play(False)

@@ -311,7 +311,8 @@ class App:
                                                 hint="load the selected bundled scene again (drops your edits)")
             self.reload_button.on_click(lambda ev: self._user(ev, self.load_bundled, self.scene_dropdown.value))
             self.case_text = gui.add_text("Survey case id", "",
-                                          hint="a case of the survey (scenes.survey.case(id))")
+                                          hint="a case of the systematic survey, e.g. s2-t17-o13 "
+                                               "(start s0..5, target t0..27, obstacle o0..26)")
             self.case_button = gui.add_button("Load survey case", icon=viser.Icon.LIST_SEARCH)
             self.case_button.on_click(lambda ev: self._user(ev, self.load_case, self.case_text.value))
             self.upload_button = gui.add_upload_button("Open scene file…", icon=viser.Icon.UPLOAD,
