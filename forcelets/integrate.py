@@ -21,8 +21,11 @@ capsule model's clearance drops to ``referee_margin_m`` plus how far the
 segment's cylinder can stick out of its capsule, so that no contact is missed); *joint_limit* when the clamp acts in the simple or combined
 mode; *diverged* on a non-finite value or |θ̇| > ``max_joint_speed_rad_s``;
 *stuck* when neither d nor γ made progress (``progress_m``, ``progress_rad``) for
-``progress_window_s`` while the tool rested, a *cycle* when it kept moving
-(faster than ``cycle_speed_m_s``) without progress;
+``progress_window_s`` while the tool rested (the run stops there: at rest it
+stays at rest); a *cycle* when the time limit came and the arm had kept moving
+(faster than ``cycle_speed_m_s``) without progress for ``cycle_window_s`` (a
+moving arm is never stopped early: a prototype that stopped after 5 s without
+progress lost 7 % of a survey sample that would have reached);
 *timeout* at the time limit.
 """
 
@@ -80,10 +83,11 @@ class Criteria(NamedTuple):
     reach_tol_m: float = 0.01
     gamma_tol_rad: float = 0.05
     speed_tol_m_s: float = 0.01
-    progress_window_s: float = 5.0  # no progress for this long: stuck (resting) or cycle (moving)
-    progress_m: float = 1e-3  # progress = d shrinks by this much ...
+    progress_window_s: float = 5.0  # resting without progress for this long: stuck (the run stops)
+    progress_m: float = 1e-3  # progress = d shrinks by this much below its best ...
     progress_rad: float = 5e-3  # ... or γ by this much
-    cycle_speed_m_s: float = 0.02  # moving faster than this somewhere in the window: a cycle
+    cycle_speed_m_s: float = 0.02  # faster than this somewhere in the window: moving, not resting
+    cycle_window_s: float = 20.0  # a timeout without progress for this long while moving: a cycle
     max_joint_speed_rad_s: float = 50.0
     referee_margin_m: float = 1e-4
 
@@ -198,8 +202,8 @@ def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance,
     else:
         counters[C_NO_PROGRESS] += 1
         progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
-        if counters[C_NO_PROGRESS] * dt >= crit.progress_window_s:
-            return CYCLE if progress[P_MAX_SPEED] > crit.cycle_speed_m_s else STUCK
+        if counters[C_NO_PROGRESS] * dt >= crit.progress_window_s and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s:
+            return STUCK
     if i >= i_max:
         return TIMEOUT
     for j in range(n):
@@ -346,6 +350,9 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
 
     rows = i + 1
     outcome = "collision" if collision_link else _STATUS_OUTCOME[status]
+    if status == TIMEOUT and counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
+            and progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
+        outcome = "cycle"
     t = np.arange(rows) * dt_s
     traj = Trajectory(t, rec_q[:rows], rec_dq[:rows], rec_p[:rows], rec_scalars[:rows], rec_mu[:rows],
                       rec_ml[:rows], rec_clear[:rows], None, tuple(s.name for s in robot.segments),
