@@ -119,20 +119,22 @@ class App:
         self.host = host
         self.port = self.server.get_port()
 
+        # before any handle exists, so that an early browser edit finds them
+        self.saver = Saver(self.scene_path, engine.save, save_debounce_s, on_error=self._on_save_error) \
+            if self.scene_path is not None else None
+        self.runner = Runner(self._work, self._on_result, self._on_run_error)
+        self._t_play = 0.0
+        self._last_playhead = 0.0
+        self._playhead_pending: float | None = None
+
         self._setup_look()
         self._build_scene_nodes()
         self._build_gui()
         self._sync_all()
 
-        self.saver = Saver(self.scene_path, engine.save, save_debounce_s, on_error=self._on_save_error) \
-            if self.scene_path is not None else None
-        self.runner = Runner(self._work, self._on_result, self._on_run_error)
         self._playing = autoplay
         if not autoplay:
             self.play_button.label, self.play_button.icon = "Play", viser.Icon.PLAYER_PLAY
-        self._t_play = 0.0
-        self._last_playhead = 0.0
-        self._playhead_pending: float | None = None
         self._stop = threading.Event()
         self._player = threading.Thread(target=self._play_loop, name="workbench-playback", daemon=True)
         self._player.start()
@@ -324,7 +326,8 @@ class App:
             where = f"editing `{self.scene_path}` (saved as you edit)" if self.scene_path else \
                 "not saved to a file: download to keep it"
             self.file_md = gui.add_markdown(f"<small>{where}</small>")
-            self.duration_slider = gui.add_slider("Time limit (s)", min=1.0, max=120.0, step=1.0,
+            self.duration_slider = gui.add_slider("Time limit (s)", min=1.0,
+                                                  max=max(120.0, float(self.scene.duration_s)), step=1.0,
                                                   initial_value=float(self.scene.duration_s))
             self.duration_slider.on_update(
                 lambda ev: self._user(ev, self.edit, lambda s: edits.set_duration(s, self.duration_slider.value)))
@@ -364,18 +367,18 @@ class App:
                         inputs["axis"] = gui.add_vector3("Axis", tuple(obs.axis), step=0.01)
                         inputs["axis"].on_update(lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "axis"))
                     if hasattr(obs, "radius"):
-                        inputs["radius"] = gui.add_slider("Radius (m)", 0.005, 0.4, 0.005, float(obs.radius))
+                        inputs["radius"] = self._slider("Radius (m)", 0.005, 0.4, 0.005, float(obs.radius))
                         inputs["radius"].on_update(
                             lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "radius"))
                     if hasattr(obs, "length"):
-                        inputs["length"] = gui.add_slider("Length (m)", 0.01, 1.5, 0.01, float(obs.length))
+                        inputs["length"] = self._slider("Length (m)", 0.01, 1.5, 0.01, float(obs.length))
                         inputs["length"].on_update(
                             lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "length"))
                     if hasattr(obs, "size"):
                         for k, axis_name in enumerate("xyz"):
                             key = f"size_{axis_name}"
-                            inputs[key] = gui.add_slider(f"Size {axis_name} (m)", 0.01, 1.5, 0.01,
-                                                         float(obs.size[k]))
+                            inputs[key] = self._slider(f"Size {axis_name} (m)", 0.01, 1.5, 0.01,
+                                                       float(obs.size[k]))
                             inputs[key].on_update(lambda ev, i=i, v=version, key=key:
                                                   self._obstacle_input(ev, i, v, key))
                     inputs["remove"] = remove = gui.add_button("Remove", icon=viser.Icon.TRASH, color="red")
@@ -383,6 +386,10 @@ class App:
                         ev, self.remove_obstacle, i) if v == self._obstacle_version else None)
                 self.obstacle_folders.append(folder)
                 self.obstacle_inputs.append(inputs)
+
+    def _slider(self, label: str, lo: float, hi: float, step: float, value: float):
+        """A slider whose range takes in ``value`` (a scene file may hold any positive size)."""
+        return self.server.gui.add_slider(label, min(lo, value), max(hi, value), step, value)
 
     def _build_gains_tab(self) -> None:
         gui = self.server.gui
@@ -463,6 +470,8 @@ class App:
         if "file" in parts:
             if scene.name in self.scene_dropdown.options:
                 self.scene_dropdown.value = scene.name
+            if float(scene.duration_s) > self.duration_slider.max:
+                self.duration_slider.max = float(scene.duration_s)
             self.duration_slider.value = float(scene.duration_s)
         if "obstacles_rebuild" in parts:
             self._obstacle_version += 1  # callbacks of the old handles go stale
