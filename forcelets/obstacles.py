@@ -78,6 +78,7 @@ class ObstacleGains(NamedTuple):
     tau_contact_s: float = 0.0  # s, extension: time-to-contact range (0 = off)
     alpha_push: float = 0.0  # m/s², extension: push-away of a close segment (0 = off)
     b_push: float = 0.02  # m, extension: range of the push-away
+    b_speed: float = 0.0  # m/s, extension: full strength only above this segment speed (0 = off)
 
     META = {
         "alpha_obs": ("m/s²", 0.0, 200.0),
@@ -92,18 +93,8 @@ class ObstacleGains(NamedTuple):
         "tau_contact_s": ("s", 0.0, 5.0),
         "alpha_push": ("m/s²", 0.0, 100.0),
         "b_push": ("m", 0.001, 0.2),
+        "b_speed": ("m/s", 0.0, 0.2),
     }
-
-
-@njit
-def _segment_point_param(ax, ay, az, bx, by, bz, px, py, pz) -> float:
-    """Parameter s ∈ [0, 1] of the point of segment AB nearest to P."""
-    dx, dy, dz = bx - ax, by - ay, bz - az
-    ll = dx * dx + dy * dy + dz * dz
-    if ll < 1e-18:
-        return 0.0
-    s = ((px - ax) * dx + (py - ay) * dy + (pz - az) * dz) / ll
-    return min(1.0, max(0.0, s))
 
 
 @njit
@@ -151,29 +142,85 @@ def _clamp_to_box(px, py, pz, center, R, half):
 
 
 @njit
+def _box_dist2(s, al, dl, half) -> float:
+    """Squared distance of the point al + s dl (box frame) to the box [−half, half]."""
+    total = 0.0
+    for i in range(3):
+        p = al[i] + s * dl[i]
+        excess = abs(p) - half[i]
+        if excess > 0.0:
+            total += excess * excess
+    return total
+
+
+@njit
+def closest_segment_box(a, b, center, R, half) -> float:
+    """Parameter s ∈ [0, 1] of the point of segment ab nearest to an oriented box.
+
+    In the box frame the squared distance Σ_i max(|a_i + s d_i| − h_i, 0)² is a
+    convex piecewise quadratic of s whose pieces meet where a coordinate crosses
+    a face plane (a_i + s d_i = ±h_i); each piece is minimised in closed form, so
+    the result is exact (an iteration of alternating projections converged at
+    rate cos² of the angle to a face and stopped centimetres short).
+    """
+    al = np.empty(3)
+    dl = np.empty(3)
+    for i in range(3):
+        al[i] = (a[0] - center[0]) * R[0, i] + (a[1] - center[1]) * R[1, i] + (a[2] - center[2]) * R[2, i]
+        dl[i] = (b[0] - a[0]) * R[0, i] + (b[1] - a[1]) * R[1, i] + (b[2] - a[2]) * R[2, i]
+    knots = np.empty(8)
+    knots[0] = 0.0
+    knots[1] = 1.0
+    m = 2
+    for i in range(3):
+        if abs(dl[i]) > 1e-15:
+            for sign in (-1.0, 1.0):
+                s = (sign * half[i] - al[i]) / dl[i]
+                if 0.0 < s < 1.0:
+                    knots[m] = s
+                    m += 1
+    knots[:m].sort()
+    best_s = 0.0
+    best = _box_dist2(0.0, al, dl, half)
+    for k in range(m):
+        f = _box_dist2(knots[k], al, dl, half)
+        if f < best:
+            best, best_s = f, knots[k]
+        if k + 1 < m:
+            lo, hi = knots[k], knots[k + 1]
+            mid = 0.5 * (lo + hi)
+            num = 0.0
+            den = 0.0
+            for i in range(3):
+                p = al[i] + mid * dl[i]
+                if p > half[i]:
+                    num += dl[i] * (al[i] - half[i])
+                    den += dl[i] * dl[i]
+                elif p < -half[i]:
+                    num += dl[i] * (al[i] + half[i])
+                    den += dl[i] * dl[i]
+            if den > 0.0:
+                s = min(hi, max(lo, -num / den))
+                f = _box_dist2(s, al, dl, half)
+                if f < best:
+                    best, best_s = f, s
+    return best_s
+
+
+@njit
 def closest_segment_obstacle(a, b, kind, o0, o1, center, R, half):
     """Closest points of segment ab and an obstacle core: (s on ab, ox, oy, oz).
 
-    Capsule cores are segments o0o1 (a sphere's is a point); a box is its volume,
-    reached by alternating projections (both sets are convex, so they converge
-    to the nearest pair).
+    Capsule cores are segments o0o1 (a sphere's is a point); a box is its volume
+    (:func:`closest_segment_box`).
     """
     if kind == SHAPE_CAPSULE:
         s, t = closest_segment_segment(a, b, o0, o1)
         return (s, o0[0] + t * (o1[0] - o0[0]), o0[1] + t * (o1[1] - o0[1]),
                 o0[2] + t * (o1[2] - o0[2]))
-    s = 0.5
-    ox, oy, oz = center[0], center[1], center[2]
-    for _ in range(24):
-        px = a[0] + s * (b[0] - a[0])
-        py = a[1] + s * (b[1] - a[1])
-        pz = a[2] + s * (b[2] - a[2])
-        ox, oy, oz = _clamp_to_box(px, py, pz, center, R, half)
-        s_new = _segment_point_param(a[0], a[1], a[2], b[0], b[1], b[2], ox, oy, oz)
-        if abs(s_new - s) < 1e-9:
-            s = s_new
-            break
-        s = s_new
+    s = closest_segment_box(a, b, center, R, half)
+    ox, oy, oz = _clamp_to_box(a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]),
+                               center, R, half)
     return s, ox, oy, oz
 
 
@@ -255,6 +302,8 @@ def obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p
                 w_psi = 1.0 - sigmoid(psi, g.a_psi, g.b_psi)
                 w_m = sigmoid(m_app, g.a_m, g.b_m)
                 f_mag = g.alpha_obs * w_delta * w_psi * w_m
+                if g.b_speed > 0.0:
+                    f_mag *= sigmoid(speed, 0.0, g.b_speed)
                 if f_mag > 0.0:
                     uhx, uhy, uhz = ux / speed, uy / speed, uz / speed
                     # away from O, perpendicular to u: −(d̂ − ⟨d̂, û⟩ û)
