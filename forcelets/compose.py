@@ -137,13 +137,14 @@ def _add_norm(total, part) -> float:
 def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
             points, J_points, lower, upper, seg_radius,
             target, axis_obj, obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half,
-            gains, sw, ddq, scalars, margin_upper, margin_lower, clearance, scratch):
+            gains, sw, ddq, scalars, margin_upper, margin_lower, clearance, scratch, dt=0.0):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
 
     Writes the state's behavioural variables into ``scalars`` (see ``SCALARS``),
     the joint-limit margins δ⁺, δ⁻ and every segment's clearance (capsule model).
     The magnitude of each forcelet's contribution is ‖F_x‖ in rad/s²; for the
     obstacle forcelet it is Σ f_obs (m/s²), so that it reads as the paper's f_obs.
+    ``dt``: the Euler step (s) that will follow (the joint-limit guard uses it).
     """
     f = scratch.f_part
     for j in range(ddq.shape[0]):
@@ -178,5 +179,5 @@ def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_
     scalars[S_DAMP_W] = damping(dq, sw.damping, iota_st_d, iota_st_g, gains.damping, f)
     scalars[S_MAG_DAMP] = _add_norm(ddq, f)
 
-    joint_limits(q, dq, lower, upper, sw.joint_limits, gains.joint_limits, f, margin_upper, margin_lower)
+    joint_limits(q, dq, lower, upper, sw.joint_limits, gains.joint_limits, f, margin_upper, margin_lower, dt)
     scalars[S_MAG_LIM] = _add_norm(ddq, f)

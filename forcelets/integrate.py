@@ -236,7 +236,7 @@ def _run_compiled(i, i_max, i_pause, dt, q, dq, lower, upper, seg_radius, seg_sl
         compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
                 points, J_points, lower, upper, seg_radius, target, axis_obj, obs_kind, obs_p0, obs_p1,
                 obs_radius, obs_center, obs_R, obs_half, gains, sw, ddq, rec_scalars[i], rec_mu[i],
-                rec_ml[i], rec_clear[i], scratch)
+                rec_ml[i], rec_clear[i], scratch, dt)
         status = _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, rec_scalars[i], rec_clear[i],
                           seg_slack, sw, crit, sw.orientation != 0, counters, progress, rec_q, rec_dq, rec_p)
         if status != CONTINUE:
@@ -324,7 +324,7 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
                 compose(q, dq, st.p_world_tool, st.v_world_tool, st.J_tool, st.dJdq_tool, st.axis_world_grasp,
                         st.omega_world_tool, st.J_omega_tool, st.dJdq_omega_tool, st.points_world, st.J_points,
                         lower, upper, seg_radius, task.target_position, task.target_axis, *obs, gains, sw,
-                        ddq, rec_scalars[i], rec_mu[i], rec_ml[i], rec_clear[i], scratch)
+                        ddq, rec_scalars[i], rec_mu[i], rec_ml[i], rec_clear[i], scratch, dt_s)
                 status = _advance(i, i_max, dt_s, q, dq, ddq, st.p_world_tool, lower, upper, rec_scalars[i],
                                   rec_clear[i], seg_slack, sw, crit, switches.orientation, counters, progress,
                                   rec_q, rec_dq, rec_p)

@@ -10,7 +10,10 @@ With δ⁺ = θ⁺ − θ and δ⁻ = θ − θ⁻ per joint:
 - ``combined`` (eq. 22–24): ν⁺ = θ̇ + c, w⁺ = 1 − σ(δ⁺, ν⁺/2, ν⁺),
   f⁺ = −α_lim w⁺ ν⁺ / δ⁺; the lower limit mirrored **[R]**: ν⁻ = −θ̇ + c,
   w⁻ = 1 − σ(δ⁻, ν⁻/2, ν⁻), f⁻ = +α_lim w⁻ ν⁻ / δ⁻. Moving away (ν ≤ 0) gives
-  w = 0. δ is floored at ``delta_floor_rad`` so that f stays finite at the limit.
+  w = 0. δ is floored at max(``delta_floor_rad``, α_lim Δt) **[R]**: then one
+  Euler step at most cancels the approach speed (Δt f ≤ ν) instead of throwing
+  the joint back; with a floor of 1e-3 rad alone a start on a limit moving in at
+  0.5 rad/s left it at 22 rad/s (14 of 48 such starts failed, measured).
 
 α_lim: the paper's 10 (simple) is kept; its 0.2 for combined is about ten times
 too weak against forcelets mapped through J⁺ (a prototype measured the clamp
@@ -37,7 +40,7 @@ class JointLimitGains(NamedTuple):
     a_lim: float = 0.0  # rad, simple: full strength below (eq. 20)
     b_lim: float = 0.2  # rad, simple: no effect beyond (eq. 20)
     c_lim: float = 0.1  # rad/s, safety offset c of ν (eq. 23)
-    delta_floor_rad: float = 1e-3  # rad, guard of δ → 0 in eq. 22
+    delta_floor_rad: float = 1e-3  # rad, guard of δ → 0 in eq. 22 (and at least α_lim Δt)
 
     META = {
         "alpha_lim_simple": ("rad/s²", 0.0, 50.0),
@@ -50,8 +53,12 @@ class JointLimitGains(NamedTuple):
 
 
 @njit
-def joint_limits(q, dq, lower, upper, mode, g, out, margin_upper, margin_lower) -> None:
-    """Eq. 19–24 into ``out`` (n,); writes δ⁺ and δ⁻ (rad) into the margin arrays."""
+def joint_limits(q, dq, lower, upper, mode, g, out, margin_upper, margin_lower, dt=0.0) -> None:
+    """Eq. 19–24 into ``out`` (n,); writes δ⁺ and δ⁻ (rad) into the margin arrays.
+
+    ``dt``: the Euler step (s), for the floor of δ in the combined mode.
+    """
+    floor = max(g.delta_floor_rad, g.alpha_lim_combined * dt, 1e-12)
     for i in range(q.shape[0]):
         dp = upper[i] - q[i]
         dm = q[i] - lower[i]
@@ -65,11 +72,11 @@ def joint_limits(q, dq, lower, upper, mode, g, out, margin_upper, margin_lower) 
             nu = dq[i] + g.c_lim
             w = 1.0 - sigmoid(dp, 0.5 * nu, nu)
             if w > 0.0:
-                f -= g.alpha_lim_combined * w * nu / max(dp, g.delta_floor_rad)
+                f -= g.alpha_lim_combined * w * nu / max(dp, floor)
             nu = -dq[i] + g.c_lim
             w = 1.0 - sigmoid(dm, 0.5 * nu, nu)
             if w > 0.0:
-                f += g.alpha_lim_combined * w * nu / max(dm, g.delta_floor_rad)
+                f += g.alpha_lim_combined * w * nu / max(dm, floor)
         out[i] = f
 
 

@@ -80,8 +80,8 @@ def orientation(axis_eef, omega, J_omega, dJdq_omega, axis_obj, d, v_des, coupli
     uz = ox * ey - oy * ex
     s = math.sqrt(ux * ux + uy * uy + uz * uz)
 
-    t_gamma = gamma / abs(g.rho_des)
-    t_d = d / v_des
+    t_gamma = gamma / max(abs(g.rho_des), 1e-9)
+    t_d = d / max(v_des, 1e-9)
     w_gamma = sigmoid(t_gamma - t_d, -g.epsilon_s, g.epsilon_s) if coupling_on else 1.0
     iota_tr = sigmoid(gamma, g.a_gamma, g.b_gamma)
 

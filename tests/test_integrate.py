@@ -109,9 +109,6 @@ def test_simple_joint_limits_let_a_fast_joint_hit_the_clamp(cora, q_start):
     assert slow.verdict.clamp_events == 0 and slow.margin_upper[:, ELBOW].min() > 0
 
 
-@pytest.mark.xfail(strict=True, reason="joint_limits.py: the combined forcelet floors δ at delta_floor_rad = 1e-3 "
-                   "rad, so on a limit f = α ν / 1e-3 = 1500 ν rad/s²; one 25 ms Euler step throws the joint back "
-                   "at 37.5 ν rad/s (3.75 rad/s from rest, 22 rad/s from 0.5 rad/s) and the run diverges")
 @pytest.mark.parametrize("joint, speed", [(4, 0.0), (4, 0.5), (2, 0.5)])
 def test_a_start_on_a_joint_limit_is_not_flung_away(cora, q_start, joint, speed):
     """A start on a limit (scene files allow it), at rest or moving slowly into it, in the default
