@@ -13,6 +13,7 @@ import sys
 COMMANDS = [
     "workbench.cmd_serve",
     "workbench.cmd_run",
+    "workbench.cmd_showcase",
 ]
 
 

@@ -1,0 +1,225 @@
+"""How the showcase scenes (``scenes/bundled/showcase-*.yaml``) were found: a seeded search.
+
+``python -m scenes._showcase_design NAME [--seeds A:B] [--workers K] [--robust]`` repeats it for
+one showcase of :mod:`scenes.showcases` (``damping``, ``coupling``, ``joint-limits``) and prints
+every candidate of seeds A … B−1 for which all the showcase's claims hold (with ``--robust``:
+also with the obstacle moved by ±3 and ±6 mm along x, y and z).
+
+Each seed draws one candidate scene with its own ``numpy.random.default_rng(seed)``:
+
+- a start posture: one of 16 human-like postures, the tool point on the grid
+  x ∈ {0.35, 0.45}, y ∈ {−0.4, −0.2, 0, 0.2}, z ∈ {0.15, 0.3} m, found by the inverse-kinematics
+  search of :mod:`scenes._default_start` (its ``posture_cost``: grasp axis vertical, upper arm
+  down, forearm forward, a margin from every joint limit) with ``RESTARTS`` L-BFGS-B starts;
+- a target (uniform in a box, ``TARGET_BOX``), with a vertical object axis, or a random one for
+  ``coupling`` (so that the gripper has to turn: γ at the start up to π/2);
+- one vertical cylinder (diameter 0.08 m, length 0.30 m, the survey's) at a point a fraction
+  s ∈ ``ALONG`` of the way from the start's tool point to the target, moved sideways by a normal
+  offset (``SIDEWAYS_M``), its centre at a uniform height (``CENTRE_Z``).
+
+Candidates whose start is closer than 3 cm to the cylinder (python-fcl referee) or whose target
+is closer to its centre than ``MIN_TARGET_GAP_M`` are skipped; the rest are run with
+:func:`scenes.showcases.run`. Values are rounded as the scene files store them (joint angles to
+1e-4 rad, positions to 1 mm, axes to 1e-3) before anything is judged, so a printed seed is
+exactly the scene that was judged.
+
+Among the candidates where every claim held, also under the ±3/±6 mm moves, the stored one was
+picked by hand for resemblance to the paper's figure (the columns printed after each candidate):
+
+- damping, seed 2760: in the permanently damped run the obstacle forcelet acts through most of
+  the extra time (the conflict is with the obstacle, as in the paper, not with a joint limit), and
+  the state-damped run completes in under 10 s.
+- coupling, seed 14: γ starts near π/2 (1.56 rad), w_γ is 1 until the cylinder is met (2.2 s),
+  the saving is of the paper's order (20–30 %).
+- joint-limits, seed 2258: without the cylinder (clip mode) the elbow stays 0.12 rad from its
+  limit, so the final configuration is near the limit *because of the obstacle*; the combined run
+  is smooth. (In the clip run the shoulder pivot, joint 3, reaches its limit as well; the paper's
+  figure and claims are about joint 5 only.)
+
+Searched ranges: damping seeds 0–3000, coupling 0–3000, joint-limits 0–4000 and 10000–18000.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import minimize
+
+import robots
+from scenes._default_start import posture_cost
+from scenes.scene import Scene, SceneError
+
+TOOL_GRID_M = [(x, y, z) for x in (0.35, 0.45) for y in (-0.4, -0.2, 0.0, 0.2) for z in (0.15, 0.3)]
+RESTARTS = 8
+IK_SEED = 1
+START_CLEARANCE_M = 0.03
+CYLINDER = {"radius": 0.04, "length": 0.3}
+
+# per showcase: target box (x, y, z ranges, m), fraction along start → target, sideways sigma,
+# centre height range, least target–centre distance, object axis mode
+DESIGN = {
+    "damping": dict(target_box=((0.45, 0.75), (-0.5, 0.5), (0.1, 0.4)), along=(0.3, 0.95), sideways_m=0.05,
+                    centre_z=(0.1, 0.3), min_target_gap_m=0.12, axis="vertical"),
+    "coupling": dict(target_box=((0.45, 0.75), (-0.5, 0.5), (0.1, 0.4)), along=(0.3, 0.95), sideways_m=0.05,
+                     centre_z=(0.1, 0.3), min_target_gap_m=0.12, axis="random"),
+    "joint-limits": dict(target_box=((0.15, 0.45), (-0.35, 0.3), (0.25, 0.55)), along=(0.2, 1.1), sideways_m=0.08,
+                         centre_z=(0.05, 0.35), min_target_gap_m=0.1, axis="vertical"),
+}
+BASE_FORCELETS = {
+    "damping": {},
+    "coupling": {},
+    "joint-limits": {"orientation": False, "damping": "permanent"},
+}
+
+
+def _key(tool) -> str:
+    return ",".join(str(v) for v in tool)
+
+
+KEYS = sorted(_key(t) for t in TOOL_GRID_M)  # the order the seeds index
+
+
+@lru_cache(maxsize=None)
+def _robot() -> robots.Robot:
+    return robots.load("cora")
+
+
+_POSTURES: dict[str, tuple[float, ...]] = {}
+
+
+def start_posture(key: str) -> tuple[float, ...]:
+    """The posture for one grid tool point (cached; about 2 s to compute)."""
+    if key not in _POSTURES:
+        _POSTURES[key] = _solve_posture(key)
+    return _POSTURES[key]
+
+
+def _solve_posture(key: str) -> tuple[float, ...]:
+    """The best of RESTARTS L-BFGS-B runs of posture_cost for the tool point ``key``."""
+    robot = _robot()
+    tool = np.array([float(v) for v in key.split(",")])
+    rng = np.random.default_rng(IK_SEED)
+    bounds = list(zip(robot.lower_rad, robot.upper_rad))
+    best, best_cost = None, math.inf
+    for _ in range(RESTARTS):
+        x0 = rng.uniform(0.8 * robot.lower_rad, 0.8 * robot.upper_rad)
+        res = minimize(posture_cost, x0, args=(robot, tool), method="L-BFGS-B", bounds=bounds)
+        if res.fun < best_cost:
+            best, best_cost = res.x, res.fun
+    return tuple(float(v) for v in best)
+
+
+def candidate(name: str, seed: int) -> Scene | None:
+    """The candidate scene of ``seed`` for showcase ``name``, or None when it is skipped."""
+    import forcelets
+
+    spec = DESIGN[name]
+    rng = np.random.default_rng(seed)
+    key = KEYS[rng.integers(len(KEYS))]
+    q0 = np.array(start_posture(key))
+    p0, _ = _robot().tool_pose(q0)
+    (x0, x1), (y0, y1), (z0, z1) = spec["target_box"]
+    g = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(z0, z1)])
+    if spec["axis"] == "random":
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+    else:
+        axis = np.array([0.0, 0.0, 1.0])
+    s = rng.uniform(*spec["along"])
+    c = p0 + s * (g - p0)
+    c[:2] += rng.normal(scale=spec["sideways_m"], size=2)
+    c[2] = rng.uniform(*spec["centre_z"])
+    if np.linalg.norm(g - c) < spec["min_target_gap_m"]:
+        return None
+    try:
+        scene = Scene(robot="cora", start=tuple(round(v, 4) for v in q0),
+                      target_position=tuple(round(float(v), 3) for v in g),
+                      target_axis=tuple(round(float(v), 3) for v in axis),
+                      obstacles=[{"shape": "cylinder", "center": [round(float(v), 3) for v in c],
+                                  "axis": [0.0, 0.0, 1.0], **CYLINDER}],
+                      switches=forcelets.Switches(**BASE_FORCELETS[name]), duration_s=60.0,
+                      name=f"showcase-{name}", description=f"design candidate, seed {seed}")
+    except SceneError:
+        return None
+    referee = robots.CollisionReferee(_robot(), list(scene.obstacles))
+    if referee.check(np.array(scene.start)).clearance_m < START_CLEARANCE_M:
+        return None
+    return scene
+
+
+def _notes(name: str, result, scene: Scene) -> str:
+    """The columns the stored scene was picked by (see the module docstring)."""
+    from scenes import showcases
+    from scenes.simulation import simulate
+
+    if name == "damping":
+        st, pm = result.runs["state"], result.runs["permanent"]
+        window = (pm.t >= st.verdict.time_s) & (pm.t <= pm.verdict.time_s)
+        frac = float((pm.mag_obstacles[window] > 0).mean()) if window.any() else 0.0
+        return f"obstacle forcelet acts in {frac:.0%} of the extra time"
+    if name == "coupling":
+        m = result.measured
+        met = m["w_gamma_obstacle_met_s"]
+        return f"gamma(0) {m['initial_gamma_rad']:.2f} rad, obstacle met at {met:.1f} s"
+    free = scene.with_changes(obstacles=[])
+    clip = simulate(showcases.variant_scenes(name, free)["clip"])
+    j = showcases._joint(clip)
+    return f"without the cylinder the elbow stays {showcases._margin(clip, j).min():.3f} rad from its limit"
+
+
+def screen(name: str, seed: int, robust: bool = False) -> str | None:
+    """One line for a candidate where every claim holds (and, with ``robust``, under every obstacle
+    move), else None."""
+    from scenes import showcases
+
+    scene = candidate(name, seed)
+    if scene is None:
+        return None
+    result = showcases.run(name, scene)
+    if not result.ok:
+        return None
+    line = f"seed {seed}: {result.summary()}; {_notes(name, result, scene)}"
+    if robust:
+        moved = showcases.robustness(name, scene)
+        held = sum(r.ok for _, r in moved)
+        if held < len(moved):
+            return None
+        line += f"; robust {held}/{len(moved)}"
+    return line
+
+
+def _screen(args):
+    return screen(*args)
+
+
+def _init_worker(postures: dict) -> None:
+    _POSTURES.update(postures)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from scenes import showcases
+
+    p = argparse.ArgumentParser(prog="python -m scenes._showcase_design", description=__doc__.split("\n\n")[0])
+    p.add_argument("name", choices=showcases.names())
+    p.add_argument("--seeds", default="0:200", metavar="A:B", help="seeds A … B−1 (default 0:200)")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--robust", action="store_true", help="keep only candidates that survive the ±3/±6 mm moves")
+    args = p.parse_args(argv)
+    a, b = (int(v) for v in args.seeds.split(":"))
+    jobs = [(args.name, seed, args.robust) for seed in range(a, b)]
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        postures = dict(zip(KEYS, pool.map(_solve_posture, KEYS)))
+    with ProcessPoolExecutor(max_workers=args.workers, initializer=_init_worker, initargs=(postures,)) as pool:
+        for line in pool.map(_screen, jobs, chunksize=8):
+            if line:
+                print(line, flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

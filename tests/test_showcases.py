@@ -1,0 +1,155 @@
+"""The paper's showcase experiments (Figs. 4-6) hold with the current dynamics, and the command writes them.
+
+These tests judge the engine, not just the code around it: a change of the dynamics or of the
+default gains that loses one of the paper's effects fails here, which is the point.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import robots
+import scenes
+from scenes import showcases
+from workbench import cli
+
+
+@pytest.fixture(scope="module")
+def results() -> dict:
+    return {}
+
+
+def _run(results: dict, name: str) -> showcases.Result:
+    if name not in results:
+        results[name] = showcases.run(name)
+    return results[name]
+
+
+def _failed(result: showcases.Result) -> list:
+    return [(c.name, c.measured) for c in result.claims if not c.holds]
+
+
+def test_bundled_scenes_are_valid_starts():
+    for name in showcases.names():
+        scene = showcases.base_scene(name)
+        assert scene.name == f"showcase-{name}"
+        robot = scene.load_robot()
+        q = np.array(scene.start)
+        assert np.all(q > robot.lower_rad) and np.all(q < robot.upper_rad)
+        assert robots.CollisionReferee(robot, list(scene.obstacles)).check(q).clearance_m > 0.03
+        assert f"showcase-{name}" in scenes.bundled_names()
+
+
+def test_damping_fig4(results):
+    """State-dependent damping completes; permanent damping completes markedly later (paper: ~3x)."""
+    r = _run(results, "damping")
+    m = r.measured
+    assert m["state_outcome"] == "reached"
+    assert m["permanent_outcome"] == "reached"
+    assert m["ratio"] >= showcases.DAMPING_MIN_RATIO, r.summary()
+    assert r.ok, _failed(r)
+
+
+def test_coupling_fig5(results):
+    """Coupling shortens the movement (paper: >20 %), and w_gamma drops while the arm evades."""
+    r = _run(results, "coupling")
+    m = r.measured
+    assert m["coupled_outcome"] == "reached" and m["uncoupled_outcome"] == "reached"
+    assert m["saving"] >= showcases.COUPLING_MIN_SAVING, r.summary()
+    assert m["w_gamma_w_before"] >= showcases.W_HIGH
+    assert m["w_gamma_w_min_evading"] <= showcases.W_LOW
+    assert m["w_gamma_gamma_at_dip_rad"] > showcases.GAMMA_LEFT_RAD
+    assert m["w_gamma_dip_s"] > m["w_gamma_obstacle_met_s"]
+    assert r.ok, _failed(r)
+
+
+def test_joint_limits_fig6(results):
+    """clip: reached with a sharp drop at the limit; simple: cycles, fails; combined: reached, smooth,
+    never at the limit."""
+    r = _run(results, "joint-limits")
+    m = r.measured
+    assert m["joint"] == "elbow"
+    # clip
+    assert m["clip_outcome"] == "reached"
+    assert m["clip_min_margin_rad"] == 0.0 and m["clip_clamp_events"] > 0
+    assert abs(abs(m["clip_final_angle_rad"]) - np.pi / 2) < 1e-9
+    assert m["clip_drop_rad_s"] >= showcases.SHARP_DROP_RAD_S
+    # simple
+    assert m["simple_outcome"] in ("cycle", "timeout")
+    assert m["simple_excursions"] >= showcases.CYCLE_MIN_EXCURSIONS
+    assert m["simple_min_margin_rad"] > 0.0  # it is the forcelet that pushes back, not the clamp
+    # combined
+    assert m["combined_outcome"] == "reached" and m["combined_clamp_events"] == 0
+    assert m["combined_min_margin_rad"] > 0.0
+    assert m["combined_largest_step_near_limit_rad_s"] <= showcases.SMOOTH_FRACTION * m["clip_drop_rad_s"]
+    assert r.ok, _failed(r)
+
+
+def test_command_writes_png_and_json(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli.main(["showcase", "damping", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("damping: state ") and "permanent" in printed and "x)" in printed.splitlines()[0]
+    png = (out / "damping.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    data = json.loads((out / "damping.json").read_text())
+    assert data["showcase"] == "damping" and data["paper_figure"] == "Fig. 4"
+    assert data["all_claims_hold"] is True
+    assert set(data["variants"]) == {"state", "permanent"}
+    assert data["variants"]["permanent"]["switches"]["damping"] == "permanent"
+    assert data["variants"]["state"]["verdict"]["outcome"] == "reached"
+    assert data["measured"]["ratio"] >= showcases.DAMPING_MIN_RATIO
+    assert {c["name"] for c in data["claims"]} >= {"state_reaches", "permanent_markedly_later"}
+    assert all(c["holds"] for c in data["claims"])
+
+
+def test_command_list_and_bad_input(tmp_path, capsys):
+    assert cli.main(["showcase", "--list"]) == 0
+    listed = capsys.readouterr().out
+    for name in showcases.names():
+        assert name in listed
+    assert cli.main(["showcase", "--out", str(tmp_path)]) == 2
+    assert "error:" in capsys.readouterr().err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("robot: cora\n")
+    assert cli.main(["showcase", "damping", "--scene", str(bad), "--out", str(tmp_path)]) == 2
+    assert "error:" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["showcase", "no-such-showcase"])
+    assert exc.value.code == 2
+
+
+def test_command_exits_1_when_a_claim_fails(tmp_path, capsys):
+    """Without the cylinder there is no conflict to resolve: permanent damping is not markedly slower."""
+    free = showcases.base_scene("damping").with_changes(obstacles=[])
+    path = scenes.save(free, tmp_path / "free.yaml")
+    assert cli.main(["showcase", "damping", "--scene", str(path), "--out", str(tmp_path)]) == 1
+    printed = capsys.readouterr().out
+    assert "FAIL" in printed
+    data = json.loads((tmp_path / "damping.json").read_text())
+    assert data["all_claims_hold"] is False
+
+
+@pytest.mark.parametrize("name", showcases.names())
+def test_claims_survive_moving_the_obstacle(name):
+    """Not at a knife edge: every claim still holds with the obstacle moved by ±3 and ±6 mm along x, y, z."""
+    failed = [(shift, r.summary(), _failed(r)) for shift, r in showcases.robustness(name) if not r.ok]
+    assert not failed
+
+
+@pytest.mark.slow
+def test_design_search_reproduces_the_stored_scenes():
+    """scenes/_showcase_design.py draws exactly the stored scenes from their seeds."""
+    from scenes import _showcase_design as design
+    from scenes.scene import obstacle_to_dict
+
+    for name, seed in (("damping", 2760), ("coupling", 14), ("joint-limits", 2258)):
+        drawn, stored = design.candidate(name, seed), showcases.base_scene(name)
+        assert drawn.start == stored.start, name
+        assert drawn.target_position == stored.target_position, name
+        assert drawn.target_axis == stored.target_axis, name
+        assert [obstacle_to_dict(o) for o in drawn.obstacles] == [obstacle_to_dict(o) for o in stored.obstacles]
+        assert drawn.switches == stored.switches, name
