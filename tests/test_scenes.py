@@ -621,3 +621,9 @@ def test_scene_io_module_all_is_exported():
         assert hasattr(scene_io, name)
     for name in scenes.__all__:
         assert hasattr(scenes, name)
+
+
+@pytest.mark.parametrize("text", ["\x85", "a\u2028b", "tab\there", "line\r\nbreak", "  padded  "])
+def test_descriptions_with_line_break_characters_round_trip(text):
+    scene = scenes.load_bundled("default").with_changes(description=text)
+    assert scenes.loads(scenes.dumps(scene)).description == text
