@@ -14,6 +14,7 @@ COMMANDS = [
     "workbench.cmd_serve",
     "workbench.cmd_run",
     "workbench.cmd_showcase",
+    "workbench.cmd_survey",
 ]
 
 

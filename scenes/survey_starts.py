@@ -1,0 +1,390 @@
+"""How the survey's six initial configurations were found: inverse kinematics with a posture.
+
+``python -m scenes.survey --regenerate-starts`` runs :func:`regenerate` and rewrites
+``scenes/data/survey_starts.yaml``; ``scenes.survey`` only reads that file.
+
+**The forward distance** (design/SURVEY.md leaves it open). The obstacle grid of a pair
+(p0, g) reaches |g − p0|/12 to either side of the midpoint, so its first layer sits only
+(5/12)|g − p0| from the start, and the hand (a 0.06 m-radius cylinder ending at the tool
+point) is thick. :func:`tool_ball_contacts` counts the cases whose tool point, taken as a
+ball of the hand's radius, touches one of its obstacles at the start; the grid is point
+symmetric about the midpoint, so the count at the target is the same number. The chosen
+distance, :data:`FORWARD_DISTANCE_M` = 0.30 m, is the largest on a 0.05 m grid with no such
+case (the ball still clears every obstacle by 4.2 mm; at 0.35 m, 24 starts and 24 targets
+touch). The start postures found at that distance are then checked with the exact referee
+against all 27 obstacles of every target. It was never chosen by a success rate.
+
+**The posture** ("how a human would hold the right arm when manipulating something on a
+table"). Over the 8 joints, maximise
+
+    J(θ) = min_j margin_j(θ) + W_APPROACH · (a_app · x̂) + W_GRASP · (a_eef · ẑ)
+
+(margin_j: the distance of joint j to its nearer limit, rad; a_app: the tool frame's
+approach axis; a_eef: the grasp axis), subject to: the tool point at the start position;
+the approach axis within MAX_APPROACH_DEG of forward (+x); the grasp axis within
+MAX_GRASP_TILT_DEG of vertical (+z); the upper arm (shoulder pivot → elbow) at least
+MIN_UPPER_ARM_DOWN_DEG below horizontal; the elbow bent by at least MIN_ELBOW_BEND_DEG;
+the forearm not pointing backward; the elbow and wrist MIN_JOINT_HEIGHT_M above the table; the trunk turned at most
+MAX_TRUNK_TURN_DEG (the right shoulder stays on the robot's right, y ≤ 0);
+the arm's segments (cylinders of CORA.md's radii between the joints) at least
+MIN_SELF_DISTANCE_M from the trunk, the shoulder and each other (no self-contact); and the
+exact referee's clearance to the obstacles near the start at least MIN_CLEARANCE_M. The
+min-margin term is made smooth with an extra variable t ≤ margin_j (every j). SLSQP from
+RESTARTS seeded random starts (each first brought to the start position by least squares);
+the best feasible optimum is kept.
+
+CoRA's segments are long for a start only 0.3 m in front of the trunk (forearm 0.31 m,
+wrist to tool point 0.342 m) and its pivots bend at most π/2, so the margin and a forward
+hand compete: at the side starts (y = ±0.4 m) the hand points 20–30° off forward with
+about 0.5 rad of margin; in front of the trunk (y = 0) a forward hand would leave under
+0.1 rad, and the optimum turns the hand inward (to the robot's left, as a person holds a
+tool in front of the belly) for about 0.2–0.35 rad. The file records what each start got.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import yaml
+from scipy.optimize import least_squares, minimize
+
+import robots
+
+FORWARD_DISTANCE_M = 0.30
+FORWARD_DISTANCE_GRID_M = (0.25, 0.30, 0.35, 0.40, 0.45)
+HAND_RADIUS_M = 0.06  # CORA.md: the hand segment's collision radius
+
+W_APPROACH = 0.3
+W_GRASP = 0.1
+MAX_APPROACH_DEG = 80.0
+MAX_GRASP_TILT_DEG = 30.0
+MIN_UPPER_ARM_DOWN_DEG = 15.0
+MIN_ELBOW_BEND_DEG = 30.0
+MIN_JOINT_HEIGHT_M = 0.09
+MIN_SELF_DISTANCE_M = 0.02
+MIN_CLEARANCE_M = 0.01
+MAX_TRUNK_TURN_DEG = 90.0
+RESTARTS = 40
+SEED = 2011
+
+# The arm as cylinders between joint frames (CORA.md radii): name, from frame, to frame, radius.
+CHAIN = (("trunk", "trunk_link", "shoulder_link", 0.08),
+         ("shoulder", "shoulder_link", "upper_arm_link", 0.08),
+         ("upper_arm", "upper_arm_link", "forearm_link", 0.06),
+         ("forearm", "forearm_link", "wrist_link", 0.06),
+         ("hand", "wrist_link", "tool", 0.06))
+SELF_PAIRS = ((0, 2), (0, 3), (0, 4), (1, 3), (1, 4), (2, 4))  # non-adjacent segments
+
+_EX = np.array([1.0, 0.0, 0.0])
+_EZ = np.array([0.0, 0.0, 1.0])
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def point_cylinder_distance(p, center, radius: float, length: float) -> float:
+    """Signed distance from point ``p`` to a vertical cylinder's surface (negative inside)."""
+    r = math.hypot(p[0] - center[0], p[1] - center[1]) - radius
+    h = abs(p[2] - center[2]) - 0.5 * length
+    if r <= 0.0 and h <= 0.0:
+        return max(r, h)
+    return math.hypot(max(r, 0.0), max(h, 0.0))
+
+
+def tool_ball_contacts(forward_distance_m: float) -> dict:
+    """Cases whose tool point, as a ball of the hand's radius, touches an obstacle at its start or target."""
+    from scenes import survey
+
+    at_start = at_target = either = 0
+    worst = math.inf
+    for s in range(survey.N_STARTS):
+        p0 = survey.start_position(s, forward_distance_m)
+        for t in range(survey.N_TARGETS):
+            g = np.array(survey.TARGETS[t])
+            for c in survey.obstacle_centres(p0, g):
+                d0 = point_cylinder_distance(p0, c, survey.OBSTACLE_RADIUS_M, survey.OBSTACLE_LENGTH_M)
+                dg = point_cylinder_distance(g, c, survey.OBSTACLE_RADIUS_M, survey.OBSTACLE_LENGTH_M)
+                worst = min(worst, d0 - HAND_RADIUS_M, dg - HAND_RADIUS_M)
+                touch0, touchg = d0 <= HAND_RADIUS_M + 1e-9, dg <= HAND_RADIUS_M + 1e-9  # contact counts
+                at_start += touch0
+                at_target += touchg
+                either += touch0 or touchg
+    return {"forward_distance_m": forward_distance_m, "touching_at_start": int(at_start),
+            "touching_at_target": int(at_target), "touching_cases": int(either),
+            "min_ball_clearance_m": round(float(worst), 5)}
+
+
+def _segment_distance(p0, p1, q0, q1) -> float:
+    """Distance between segments p0–p1 and q0–q1."""
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e, f = d1 @ d1, d2 @ d2, d2 @ r
+    c, b = d1 @ r, d1 @ d2
+    den = a * e - b * b
+    s = float(np.clip((b * f - c * e) / den, 0.0, 1.0)) if den > 1e-12 else 0.0
+    t = (b * s + f) / e
+    if t < 0.0:
+        t, s = 0.0, float(np.clip(-c / a, 0.0, 1.0))
+    elif t > 1.0:
+        t, s = 1.0, float(np.clip((b - c) / a, 0.0, 1.0))
+    return float(np.linalg.norm(p0 + s * d1 - (q0 + t * d2)))
+
+
+def posture(robot: robots.Robot, q) -> dict:
+    """The posture's geometry: joint points, tool position, approach and grasp axes, segment directions."""
+    frames = robot.link_placements(q)
+    names = {name for _, a, b, _ in CHAIN for name in (a, b)}
+    pts = {name: frames[name][:3, 3] for name in names}
+    R_tool = frames["tool"][:3, :3]
+    seg = [(pts[a], pts[b]) for _, a, b, _ in CHAIN]
+    upper = _unit(pts["forearm_link"] - pts["upper_arm_link"])
+    fore = _unit(pts["wrist_link"] - pts["forearm_link"])
+    return {"points": pts, "segments": seg, "tool": pts["tool"], "approach": R_tool[:, 0],
+            "grasp": R_tool @ robot.grasp_axis_in_tool, "upper_arm": upper, "forearm": fore}
+
+
+def joint_margins(robot: robots.Robot, q) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    return np.minimum(q - robot.lower_rad, robot.upper_rad - q)
+
+
+def _posture_constraints(robot: robots.Robot, q) -> np.ndarray:
+    """Every posture constraint as a value that must be ≥ 0."""
+    P = posture(robot, q)
+    seg = P["segments"]
+    self_gap = [_segment_distance(*seg[i], *seg[j]) - CHAIN[i][3] - CHAIN[j][3] - MIN_SELF_DISTANCE_M
+                for i, j in SELF_PAIRS]
+    bend = math.acos(float(np.clip(P["upper_arm"] @ P["forearm"], -1.0, 1.0)))
+    return np.array([
+        P["approach"] @ _EX - math.cos(math.radians(MAX_APPROACH_DEG)),
+        P["grasp"] @ _EZ - math.cos(math.radians(MAX_GRASP_TILT_DEG)),
+        -(P["upper_arm"] @ _EZ) - math.sin(math.radians(MIN_UPPER_ARM_DOWN_DEG)),
+        bend - math.radians(MIN_ELBOW_BEND_DEG),
+        P["forearm"] @ _EX,
+        P["points"]["forearm_link"][2] - MIN_JOINT_HEIGHT_M,
+        P["points"]["wrist_link"][2] - MIN_JOINT_HEIGHT_M,
+        math.radians(MAX_TRUNK_TURN_DEG) - abs(float(q[0])),
+        *self_gap,
+    ])
+
+
+def start_obstacles(p0: np.ndarray) -> list[robots.Cylinder]:
+    """The 27 obstacles of every target for the start at ``p0`` (28 · 27 = 756), target-major."""
+    from scenes import survey
+
+    return [survey.obstacle(c) for g in survey.TARGETS for c in survey.obstacle_centres(p0, np.array(g))]
+
+
+def _segments_distance(a0, a1, b0, b1) -> np.ndarray:
+    """Distances between segment a0–a1 and each segment b0[m]–b1[m] (arrays (M, 3)), vectorised."""
+    d1 = a1 - a0
+    d2 = b1 - b0
+    r = a0 - b0
+    a = float(d1 @ d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = r @ d1
+    b = d2 @ d1
+    den = a * e - b * b
+    s = np.where(den > 1e-12, np.clip((b * f - c * e) / np.where(den > 1e-12, den, 1.0), 0.0, 1.0), 0.0)
+    t = (b * s + f) / e
+    s = np.where(t < 0.0, np.clip(-c / a, 0.0, 1.0), np.where(t > 1.0, np.clip((b - c) / a, 0.0, 1.0), s))
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(a0 + s[:, None] * d1 - (b0 + t[:, None] * d2), axis=1)
+
+
+class _Clearance:
+    """min(cap, exact clearance of the arm to the obstacles), cheaply: the exact referee is asked
+    only about obstacles whose capsule distance to an arm segment (a lower bound) is below ``cap``
+    (the others cannot be nearer than ``cap``, so the value is exact and continuous)."""
+
+    ARM = (("upper_arm", ("upper_arm_roll_link",)), ("forearm", ("forearm_roll_link",)),
+           ("hand", ("wrist_link", "hand_link")))
+
+    def __init__(self, robot: robots.Robot, obstacles, cap: float):
+        self.robot, self.obstacles, self.cap = robot, list(obstacles), cap
+        centres = np.array([o.center for o in self.obstacles])
+        half = np.array([0.5 * o.length * o.axis for o in self.obstacles])
+        self.b0, self.b1 = centres - half, centres + half
+        self.radius = np.array([o.radius for o in self.obstacles])
+        seg_names = [s.link for s in robot.segments]
+        chain = [name for name, *_ in CHAIN]
+        self.arm = [chain.index(name) for name, _ in self.ARM]
+        self.robot_segments = [seg_names.index(link) for _, links in self.ARM for link in links]
+        self._referees: dict[tuple[int, ...], robots.CollisionReferee] = {}
+
+    def __call__(self, q) -> float:
+        seg = posture(self.robot, q)["segments"]
+        near = np.zeros(len(self.obstacles), dtype=bool)
+        for c in self.arm:
+            near |= _segments_distance(*seg[c], self.b0, self.b1) - CHAIN[c][3] - self.radius < self.cap
+        key = tuple(np.flatnonzero(near).tolist())
+        if not key:
+            return self.cap
+        referee = self._referees.get(key)
+        if referee is None:
+            if len(self._referees) > 512:
+                self._referees.clear()
+            referee = self._referees[key] = robots.CollisionReferee(self.robot, [self.obstacles[m] for m in key])
+        return min(self.cap, referee.check(q, segments=self.robot_segments).clearance_m)
+
+
+def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Robot | None = None) -> dict:
+    """The posture for the tool point at ``p0``: the best feasible optimum of the module's programme."""
+    robot = robot if robot is not None else robots.load("cora")
+    p0 = np.asarray(p0, dtype=float)
+    lo, hi = robot.lower_rad, robot.upper_rad
+    n = robot.n_joints
+    obstacles = start_obstacles(p0)
+    clearance = _Clearance(robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
+
+    def objective(x):
+        P = posture(robot, x[:n])
+        return -(x[n] + W_APPROACH * float(P["approach"] @ _EX) + W_GRASP * float(P["grasp"] @ _EZ))
+
+    def inequalities(x):
+        q, t = x[:n], x[n]
+        return np.concatenate([q - lo - t, hi - q - t, _posture_constraints(robot, q),
+                               [clearance(q) - MIN_CLEARANCE_M]])
+
+    constraints = [{"type": "eq", "fun": lambda x: robot.tool_pose(x[:n])[0] - p0},
+                   {"type": "ineq", "fun": inequalities}]
+    rng = np.random.default_rng(seed)
+    best, feasible = None, 0
+    for _ in range(restarts):
+        q_init = rng.uniform(lo, hi) * 0.9
+        q_init = least_squares(lambda q: robot.tool_pose(q)[0] - p0, q_init, bounds=(lo, hi)).x
+        res = minimize(objective, np.append(q_init, 0.0), method="SLSQP", constraints=constraints,
+                       options={"maxiter": 300, "ftol": 1e-9})
+        q = res.x[:n]
+        ok = (res.success and res.x[n] > 0.0 and np.abs(robot.tool_pose(q)[0] - p0).max() < 1e-6
+              and inequalities(res.x).min() > -1e-6)
+        if ok:
+            feasible += 1
+            if best is None or res.fun < best.fun:
+                best = res
+    if best is None:
+        raise RuntimeError(f"no feasible posture for the start at {p0.tolist()}")
+    return describe(robot, best.x[:n], p0, obstacles) | {"restarts": restarts, "feasible_optima": feasible}
+
+
+def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
+    """What a start posture achieved (the record stored in the starts file)."""
+    from scenes import survey
+
+    q = np.asarray(q, dtype=float)
+    p0 = np.asarray(p0, dtype=float)
+    obstacles = obstacles if obstacles is not None else start_obstacles(p0)
+    P = posture(robot, q)
+    margins = joint_margins(robot, q)
+    per_target = []
+    worst = (math.inf, "", -1)
+    for t in range(survey.N_TARGETS):
+        sub = robots.CollisionReferee(robot, obstacles[27 * t: 27 * (t + 1)]).check(q)
+        per_target.append(round(float(sub.clearance_m), 5))
+        if sub.clearance_m < worst[0]:
+            worst = (float(sub.clearance_m), sub.link, 27 * t + sub.obstacle_index)
+    tilt = math.degrees(math.acos(float(np.clip(P["grasp"] @ _EZ, -1.0, 1.0))))
+    off_forward = math.degrees(math.acos(float(np.clip(P["approach"] @ _EX, -1.0, 1.0))))
+    down = math.degrees(math.asin(float(np.clip(-P["upper_arm"] @ _EZ, -1.0, 1.0))))
+    bend = math.degrees(math.acos(float(np.clip(P["upper_arm"] @ P["forearm"], -1.0, 1.0))))
+    j_min = int(np.argmin(margins))
+    return {
+        "q_rad": [float(v) for v in q],
+        "tool_position_m": [round(float(v), 6) for v in p0],
+        "achieved_tool_position_m": [round(float(v), 9) for v in P["tool"]],
+        "tool_position_error_m": float(np.linalg.norm(P["tool"] - p0)),
+        "min_joint_margin_rad": round(float(margins.min()), 6),
+        "min_joint_margin_joint": robot.joint_names[j_min],
+        "joint_margins_rad": [round(float(v), 4) for v in margins],
+        "approach_axis": [round(float(v), 4) for v in P["approach"]],
+        "approach_off_forward_deg": round(off_forward, 2),
+        "grasp_axis": [round(float(v), 4) for v in P["grasp"]],
+        "grasp_axis_tilt_deg": round(tilt, 2),
+        "upper_arm_below_horizontal_deg": round(down, 2),
+        "elbow_bend_deg": round(bend, 2),
+        "min_clearance_m": round(worst[0], 5),
+        "min_clearance_link": worst[1],
+        "min_clearance_case": f"t{worst[2] // 27}-o{worst[2] % 27}",
+        "min_clearance_per_target_m": per_target,
+    }
+
+
+def _solve_indexed(args) -> dict:
+    s, restarts, seed = args
+    from scenes import survey
+
+    return solve_start(survey.start_position(s), restarts=restarts, seed=seed)
+
+
+def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = SEED, workers: int = 2,
+               log=print) -> dict:
+    """Solve the six starts again and write the starts file (``path``: default the bundled one)."""
+    from scenes import survey
+
+    path = Path(path) if path is not None else survey.STARTS_PATH
+    log(f"forward distance: tool-ball contacts per candidate distance (hand radius {HAND_RADIUS_M} m)")
+    table = []
+    for x in FORWARD_DISTANCE_GRID_M:
+        row = tool_ball_contacts(x)
+        table.append(row)
+        log(f"  x = {x:.2f} m: {row['touching_at_start']} starts, {row['touching_at_target']} targets touch "
+            f"(min ball clearance {row['min_ball_clearance_m']:+.4f} m)")
+    log(f"inverse kinematics of {survey.N_STARTS} starts, {restarts} restarts each ...")
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        solved = list(pool.map(_solve_indexed, [(s, restarts, seed) for s in range(survey.N_STARTS)]))
+    starts = []
+    for s, rec in enumerate(solved):
+        starts.append({"index": s, "name": survey.START_NAMES[s], **rec})
+        log(f"  s{s} {survey.START_NAMES[s]:<11} margin {rec['min_joint_margin_rad']:.3f} rad "
+            f"({rec['min_joint_margin_joint']}), hand {rec['approach_off_forward_deg']:.0f}° off forward, "
+            f"clearance {rec['min_clearance_m']:.4f} m")
+    data = {
+        "robot": "cora",
+        "generated": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "regenerate": "python -m scenes.survey --regenerate-starts",
+        "forward_distance_m": FORWARD_DISTANCE_M,
+        "forward_distance_reason": (
+            "The obstacle grid of a pair (p0, g) reaches |g - p0|/12 to either side of the midpoint, so "
+            "its first layer is only (5/12)|g - p0| from the start, and the hand is a 0.06 m-radius "
+            "cylinder ending at the tool point. 0.30 m is the largest forward distance on a 0.05 m grid at "
+            "which the tool point, taken as a ball of the hand's radius, touches none of the 27 obstacles of "
+            "any (start, target) pair, at the start nor (the grid being point symmetric about the midpoint) "
+            "at the target; see tool_ball_contacts. The postures found there are then checked with the "
+            "exact referee (min_clearance_m below). Not chosen by any success rate."),
+        "tool_ball_contacts": table,
+        "ik": {
+            "objective": ("maximise min_j margin_j + W_APPROACH * (approach . x) + W_GRASP * (grasp . z) "
+                          "over the 8 joints (margin_j: distance of joint j to its nearer limit, rad)"),
+            "W_APPROACH": W_APPROACH,
+            "W_GRASP": W_GRASP,
+            "constraints": {
+                "tool_point": "at the start position",
+                "approach_max_off_forward_deg": MAX_APPROACH_DEG,
+                "grasp_axis_max_tilt_deg": MAX_GRASP_TILT_DEG,
+                "upper_arm_min_below_horizontal_deg": MIN_UPPER_ARM_DOWN_DEG,
+                "elbow_min_bend_deg": MIN_ELBOW_BEND_DEG,
+                "forearm": "not pointing backward (forearm . x >= 0)",
+                "elbow_and_wrist_min_height_m": MIN_JOINT_HEIGHT_M,
+                "trunk_max_turn_deg": MAX_TRUNK_TURN_DEG,
+                "self_distance_min_m": MIN_SELF_DISTANCE_M,
+                "obstacle_clearance_min_m": MIN_CLEARANCE_M,
+            },
+            "solver": (f"scipy.optimize.minimize SLSQP with t <= margin_j; {restarts} restarts from "
+                       f"numpy default_rng({seed}) uniform in 0.9 x the limits, each first brought to the "
+                       "start position by scipy.optimize.least_squares; best feasible optimum kept"),
+        },
+        "starts": starts,
+    }
+    header = ("# The six initial configurations of the systematic survey (scenes/survey.py).\n"
+              "# Found by inverse kinematics, see scenes/survey_starts.py; regenerate with\n"
+              "#   python -m scenes.survey --regenerate-starts\n"
+              "# min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.\n")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(header + yaml.safe_dump(data, sort_keys=False, width=100, allow_unicode=True))
+    log(f"wrote {path}")
+    return data

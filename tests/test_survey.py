@@ -1,0 +1,336 @@
+"""The systematic survey: the case generator, its ids and geometry, the start postures, the runner."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import forcelets
+import robots
+import scenes
+from scenes import survey, survey_starts
+from workbench import cli
+
+ID_RE = re.compile(r"^s[0-5]-t([0-9]|1[0-9]|2[0-7])-o([0-9]|1[0-9]|2[0-6])$")
+KNOWN = set(forcelets.OUTCOMES)
+
+
+# ---------------------------------------------------------------------------- counts and ids
+
+
+def test_the_generator_yields_4536_cases_with_unique_stable_ids():
+    all_cases = list(survey.cases())
+    assert len(all_cases) == survey.N_CASES == 4536 == 6 * 28 * 27
+    assert [c.index for c in all_cases] == list(range(4536))
+    assert len({c.id for c in all_cases}) == 4536
+    assert all(ID_RE.match(c.id) for c in all_cases)
+    pairs = {}
+    for c in all_cases:
+        pairs.setdefault((c.start, c.target), []).append(c)
+    assert len(pairs) == 6 * 28
+    for group in pairs.values():
+        assert len(group) == 27
+        assert sorted(c.obstacle for c in group) == list(range(27))
+        assert len({c.obstacle_center for c in group}) == 27
+        assert sorted(c.ijk for c in group) == sorted((i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1)
+                                                      for k in (-1, 0, 1))
+
+
+def test_ids_and_indices_round_trip():
+    for index in (0, 13, 26, 27, 755, 2483, 4535):
+        rec = survey.case_record(index)
+        assert survey.case_record(rec.id) == rec
+        assert survey.parse_id(rec.id) == survey.parse_id(index) == (rec.start, rec.target, rec.obstacle)
+        assert rec.index == (rec.start * 28 + rec.target) * 27 + rec.obstacle
+    for bad in ("s6-t0-o0", "s0-t28-o0", "s0-t0-o27", "s0-t01-o0", "s0-t0", "S0-t0-o0", "", "s-1-t0-o0"):
+        with pytest.raises(ValueError):
+            survey.parse_id(bad)
+    for bad in (-1, 4536):
+        with pytest.raises(ValueError):
+            survey.case_record(bad)
+
+
+# pinned from the spec by hand (design/SURVEY.md and the numbering in scenes/survey.py):
+# start s: x = 0.30, y = (-0.4, 0, 0.4)[s // 2], z = (0.15, 0.35)[s % 2];
+# target t = 14 ix + 2 iy + iz; obstacle o = 9 (i+1) + 3 (j+1) + (k+1).
+# s3-t7: p0 = (0.3, 0, 0.35), g = (0.6, 0, 0.4), d = g - p0 = (0.3, 0, 0.05), so
+# (L/2) e1 = d/12 = (0.025, 0, 0.0041667), (L/2) e3 = (-0.0041667, 0, 0.025), e2 = +y with
+# L/2 = |d|/12 = 0.0253448, midpoint (0.45, 0, 0.375).
+PINNED = [
+    ("s0-t0-o13", 13, (0.3, -0.4, 0.15), (0.6, -0.6, 0.2), (0.45, -0.5, 0.175)),
+    ("s2-t17-o13", (2 * 28 + 17) * 27 + 13, (0.3, 0.0, 0.15), (0.7, -0.4, 0.4), (0.5, -0.2, 0.275)),
+    ("s3-t7-o26", 2483, (0.3, 0.0, 0.35), (0.6, 0.0, 0.4), (0.4708333, 0.0253448, 0.4041667)),
+    ("s3-t7-o0", 2457, (0.3, 0.0, 0.35), (0.6, 0.0, 0.4), (0.4291667, -0.0253448, 0.3458333)),
+    ("s3-t7-o21", 2478, (0.3, 0.0, 0.35), (0.6, 0.0, 0.4), (0.4791667, 0.0, 0.3541667)),
+    ("s3-t7-o16", 2473, (0.3, 0.0, 0.35), (0.6, 0.0, 0.4), (0.45, 0.0253448, 0.375)),
+    ("s5-t27-o13", 4535 - 13, (0.3, 0.4, 0.35), (0.7, 0.6, 0.4), (0.5, 0.5, 0.375)),
+]
+
+
+@pytest.mark.parametrize("cid, index, p0, g, centre", PINNED)
+def test_pinned_ids(cid, index, p0, g, centre):
+    rec = survey.case_record(cid)
+    assert rec.index == index
+    assert survey.case_record(index).id == cid
+    np.testing.assert_allclose(rec.start_position, p0, atol=1e-12)
+    np.testing.assert_allclose(rec.target_position, g, atol=1e-12)
+    np.testing.assert_allclose(rec.obstacle_center, centre, atol=1e-7)
+
+
+# ---------------------------------------------------------------------------- geometry
+
+
+def _o(i, j, k):
+    return 9 * (i + 1) + 3 * (j + 1) + (k + 1)
+
+
+def test_grid_geometry_of_every_pair():
+    for s in range(6):
+        for t in range(28):
+            p0 = np.array(survey.case_record(survey.case_id(s, t, 0)).start_position)
+            g = np.array(survey.TARGETS[t])
+            c = np.array([survey.case_record(survey.case_id(s, t, o)).obstacle_center for o in range(27)])
+            d = g - p0
+            half = np.linalg.norm(d) / 12.0  # L/2
+            e1 = d / np.linalg.norm(d)
+            np.testing.assert_allclose(c[_o(0, 0, 0)], 0.5 * (p0 + g), atol=1e-12)
+            s1 = c[_o(1, 0, 0)] - c[_o(0, 0, 0)]
+            s2 = c[_o(0, 1, 0)] - c[_o(0, 0, 0)]
+            s3 = c[_o(0, 0, 1)] - c[_o(0, 0, 0)]
+            for step in (s1, s2, s3):
+                assert np.linalg.norm(step) == pytest.approx(half, rel=1e-9)
+            np.testing.assert_allclose(s1 / half, e1, atol=1e-9)  # along g - p0
+            assert abs(s3 @ e1) < 1e-12 and s3[2] > 0.0  # e3: z made orthogonal to e1, pointing up
+            np.testing.assert_allclose(s3 / half, _unit(np.array([0, 0, 1.0]) - e1[2] * e1), atol=1e-9)
+            assert abs(s2 @ e1) < 1e-12 and abs(s2 @ s3) < 1e-12
+            np.testing.assert_allclose(s2 / half, np.cross(s3, s1) / half ** 2, atol=1e-9)  # e2 = e3 × e1
+            for i in (-1, 0, 1):
+                for j in (-1, 0, 1):
+                    for k in (-1, 0, 1):
+                        np.testing.assert_allclose(c[_o(i, j, k)], c[_o(0, 0, 0)] + i * s1 + j * s2 + k * s3,
+                                                   atol=1e-12)
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def test_grid_frame_is_orthonormal():
+    e1, e2, e3, L = survey.grid_frame([0.3, -0.4, 0.15], [0.7, 0.6, 0.4])
+    E = np.array([e1, e2, e3])
+    np.testing.assert_allclose(E @ E.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(E) == pytest.approx(1.0)
+    assert L == pytest.approx(np.linalg.norm([0.4, 1.0, 0.25]) / 6)
+
+
+def test_a_case_is_a_scene_with_the_survey_setup():
+    rec = survey.case_record("s2-t17-o13")
+    scene = survey.case("s2-t17-o13")
+    assert isinstance(scene, scenes.Scene)
+    assert scene.robot == "cora"
+    assert scene.duration_s == 60.0 and scene.dt_s == 0.025
+    assert scene.target_position == rec.target_position
+    np.testing.assert_allclose(scene.target_axis, (0, 0, 1))
+    assert scene.start == survey.start_configurations()[2]
+    assert len(scene.obstacles) == 1
+    (ob,) = scene.obstacles
+    assert isinstance(ob, robots.Cylinder)
+    np.testing.assert_allclose(ob.center, rec.obstacle_center)
+    np.testing.assert_allclose(ob.axis, (0, 0, 1))
+    assert ob.radius == pytest.approx(0.04) and ob.length == pytest.approx(0.30)
+    assert dict(scene.gain_overrides) == {} and scene.switches == forcelets.Switches()
+    assert survey.case(rec) == scene == survey.case(rec.index)
+    with pytest.raises(ValueError):
+        survey.case("s9-t0-o0")
+
+
+# ---------------------------------------------------------------------------- selection
+
+
+def test_sample_and_limit_are_deterministic():
+    a = survey.select(sample=50, seed=7)
+    b = survey.select(sample=50, seed=7)
+    c = survey.select(sample=50, seed=8)
+    assert [x.id for x in a] == [x.id for x in b]
+    assert [x.id for x in a] != [x.id for x in c]
+    assert len({x.id for x in a}) == 50
+    assert [x.index for x in a] == sorted(x.index for x in a)
+    # the sample is numpy's default_rng(seed).choice without replacement, sorted
+    expected = np.sort(np.random.default_rng(7).choice(4536, size=50, replace=False))
+    assert [x.index for x in a] == expected.tolist()
+    assert [x.index for x in survey.select(limit=5)] == [0, 1, 2, 3, 4]
+    assert len(survey.select()) == 4536
+    with pytest.raises(ValueError):
+        survey.select(limit=3, sample=3)
+
+
+# ---------------------------------------------------------------------------- the starts
+
+
+@pytest.fixture(scope="module")
+def starts_file():
+    return survey.starts_data()
+
+
+def test_the_starts_file_records_how_it_was_found(starts_file):
+    assert starts_file["forward_distance_m"] == survey.FORWARD_DISTANCE_M == survey_starts.FORWARD_DISTANCE_M
+    assert "python -m scenes.survey --regenerate-starts" in starts_file["regenerate"]
+    reason = starts_file["forward_distance_reason"]
+    assert "|g - p0|/12" in reason and "exact referee" in reason and "Not chosen by any success rate" in reason
+    table = {row["forward_distance_m"]: row for row in starts_file["tool_ball_contacts"]}
+    assert table[survey.FORWARD_DISTANCE_M]["touching_cases"] == 0
+    assert all(row["touching_cases"] > 0 for x, row in table.items() if x > survey.FORWARD_DISTANCE_M)
+    assert "maximise" in starts_file["ik"]["objective"]
+    assert [s["index"] for s in starts_file["starts"]] == list(range(6))
+    assert [s["name"] for s in starts_file["starts"]] == list(survey.START_NAMES)
+
+
+def test_the_forward_distance_reason_holds():
+    """At the chosen 0.30 m no tool point (as a ball of the hand's radius) touches an obstacle
+    at its start or its target; 5 cm further, some do (the reason in the starts file)."""
+    chosen = survey_starts.tool_ball_contacts(survey.FORWARD_DISTANCE_M)
+    assert chosen["touching_cases"] == 0 and chosen["min_ball_clearance_m"] > 0
+    further = survey_starts.tool_ball_contacts(survey.FORWARD_DISTANCE_M + 0.05)
+    assert further["touching_at_start"] > 0 and further["touching_at_target"] > 0
+
+
+@pytest.mark.parametrize("s", range(6))
+def test_a_stored_start_puts_the_tool_where_it_claims(cora, starts_file, s):
+    rec = starts_file["starts"][s]
+    q = np.array(rec["q_rad"])
+    p, grasp = cora.tool_pose(q)
+    np.testing.assert_allclose(rec["tool_position_m"], survey.start_position(s), atol=1e-9)
+    assert np.linalg.norm(p - np.array(rec["tool_position_m"])) < 1e-3
+    np.testing.assert_allclose(p, rec["achieved_tool_position_m"], atol=1e-6)
+    assert math.degrees(math.acos(grasp[2])) == pytest.approx(rec["grasp_axis_tilt_deg"], abs=0.05)
+    assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-6
+
+
+@pytest.mark.parametrize("s", range(6))
+def test_a_stored_start_keeps_its_stated_joint_margin(cora, starts_file, s):
+    rec = starts_file["starts"][s]
+    q = np.array(rec["q_rad"])
+    assert cora.within_limits(q)
+    margins = np.minimum(q - cora.lower_rad, cora.upper_rad - q)
+    assert margins.min() >= rec["min_joint_margin_rad"] - 1e-6
+    assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-5)
+    assert cora.joint_names[int(np.argmin(margins))] == rec["min_joint_margin_joint"]
+    assert rec["min_joint_margin_rad"] >= 0.1  # a real margin, not a touch
+
+
+@pytest.mark.parametrize("s", range(6))
+def test_no_start_touches_any_of_its_obstacles(cora, starts_file, s):
+    """The exact referee against the 27 obstacles of every one of the 28 targets."""
+    rec = starts_file["starts"][s]
+    q = np.array(rec["q_rad"])
+    obstacles = [survey.obstacle(c) for t in range(28) for c in survey.obstacle_centres(survey.start_position(s),
+                                                                                      survey.TARGETS[t])]
+    assert len(obstacles) == 756
+    report = robots.CollisionReferee(cora, obstacles).check(q)
+    assert not report.in_collision
+    assert report.clearance_m == pytest.approx(rec["min_clearance_m"], abs=1e-4)
+    assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-4
+    assert min(rec["min_clearance_per_target_m"]) == pytest.approx(rec["min_clearance_m"], abs=1e-5)
+
+
+def test_start_postures_are_human_like(cora, starts_file):
+    for s, rec in enumerate(starts_file["starts"]):
+        P = survey_starts.posture(cora, rec["q_rad"])
+        assert P["upper_arm"][2] < -math.sin(math.radians(survey_starts.MIN_UPPER_ARM_DOWN_DEG)) + 1e-6
+        assert P["forearm"][0] >= -1e-6  # the forearm does not point backward
+        assert P["approach"][0] >= math.cos(math.radians(survey_starts.MAX_APPROACH_DEG)) - 1e-6
+        assert P["points"]["forearm_link"][2] > 0.08 and P["points"]["wrist_link"][2] > 0.08  # above the table
+        assert P["approach"] @ [1, 0, 0] == pytest.approx(math.cos(math.radians(rec["approach_off_forward_deg"])),
+                                                          abs=1e-3)
+
+
+# ---------------------------------------------------------------------------- the runner and the report
+
+
+def test_simulate_case_reports_a_start_in_collision(monkeypatch):
+    rec = survey.case_record("s2-t17-o13")
+    scene = survey.case(rec)
+    tool, _ = scene.load_robot().tool_pose(np.array(scene.start))
+    blocked = scene.with_changes(obstacles=(survey.obstacle(tool),))
+    monkeypatch.setattr(survey, "case", lambda key: blocked)
+    r = survey.simulate_case(rec)
+    assert r["outcome"] == "collision" and r["start_in_collision"] is True
+    assert r["time_s"] == 0.0 and r["reached"] is False and r["collision_link"]
+    assert r["id"] == rec.id
+
+
+def test_summary_counts_and_headline():
+    ids = ["s0-t0-o0", "s0-t0-o13", "s1-t5-o26", "s5-t27-o13"]
+    outcomes = ["reached", "collision", "reached", "timeout"]
+    results = [{"id": i, "index": survey.case_record(i).index, "outcome": o, "time_s": 1.0, "reached": o == "reached",
+                "clamp_events": 0, "min_clearance_m": 0.1, "collision_link": "hand_link" if o == "collision" else "",
+                "start_in_collision": o == "collision"} for i, o in zip(ids, outcomes)]
+    summary = survey.summarize(results, elapsed_s=1.5, workers=2)
+    assert summary["cases"] == 4 and summary["reached"] == 2 and summary["success_rate"] == 0.5
+    assert summary["outcomes"]["collision"] == 1 and summary["outcomes"]["timeout"] == 1
+    assert summary["failures"] == {"collision": 1, "timeout": 1}
+    assert summary["start_in_collision"] == 1
+    assert summary["by_obstacle"]["o13"]["cases"] == 2 and summary["by_obstacle"]["o13"]["reached"] == 0
+    assert summary["by_start"]["s0"]["success_rate"] == 0.5
+    assert summary["by_target"]["t27"]["reached"] == 0
+    assert summary["collision_links"] == {"hand_link": 1}
+    assert survey.headline(summary) == "2/4 reached with all constraints met (50.0%)"
+    assert [row[0] for row in summary["case_results"]] == ids
+    json.dumps(summary, allow_nan=False)
+
+
+def test_the_runner_on_a_thread_pool_matches_in_process_runs():
+    picked = survey.select(sample=4, seed=11)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        got = survey.run_survey(picked, pool, chunk_size=3)
+    assert [r["id"] for r in got] == [c.id for c in picked]
+    direct = [survey.simulate_case(c) for c in picked]
+    for a, b in zip(got, direct):
+        assert a["outcome"] == b["outcome"] in KNOWN
+        assert a["time_s"] == b["time_s"]
+        assert a["clamp_events"] == b["clamp_events"]
+
+
+def test_cli_survey_on_a_sample_of_50_writes_json_and_png(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert cli.main(["survey", "--sample", "50", "--seed", "3", "--workers", "2", "--out", str(out),
+                     "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    m = re.search(r"^(\d+)/50 reached with all constraints met \((\d+\.\d)%\)$", text, re.M)
+    assert m, text
+    summary = json.loads((out / "survey.json").read_text())
+    assert summary["cases"] == 50 and summary["reached"] == int(m.group(1))
+    assert sum(summary["outcomes"].values()) == 50
+    assert set(k for k, v in summary["outcomes"].items() if v) <= KNOWN
+    rows = summary["case_results"]
+    assert [r[0] for r in rows] == [c.id for c in survey.select(sample=50, seed=3)]
+    for row in rows:
+        assert row[1] in KNOWN and 0.0 <= row[2] <= 60.0
+    assert summary["selection"] == {"kind": "sample", "n": 50, "seed": 3}
+    for key in ("machine", "date", "git", "elapsed_s", "setup"):
+        assert summary[key]
+    assert summary["setup"]["gains"] == forcelets.Gains().flat()
+    for name in summary["failures"]:
+        assert name in text
+    png = (out / "survey.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 50_000
+
+
+@pytest.mark.parametrize("processes", [False, True], ids=["threads", "processes"])
+def test_the_dask_path_gives_the_same_results(processes):
+    distributed = pytest.importorskip("distributed")
+    picked = survey.select(sample=6, seed=5)
+    local = [survey.simulate_case(c) for c in picked]
+    with distributed.LocalCluster(n_workers=1, processes=processes, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            got = survey.run_survey(picked, client.get_executor(), chunk_size=4)
+    assert [r["id"] for r in got] == [c.id for c in picked]
+    assert [r["outcome"] for r in got] == [r["outcome"] for r in local]
+    assert [r["time_s"] for r in got] == [r["time_s"] for r in local]
+    assert all(r["outcome"] in KNOWN for r in got)

@@ -1,0 +1,93 @@
+"""``workbench survey [--limit N | --sample N --seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]``.
+
+The paper's systematic survey (scenes/survey.py): 4536 movements, or the first N, or a random
+sample; on a local process pool or a Dask cluster. Writes DIR/survey.json and DIR/survey.png
+and prints e.g. ``4423/4536 reached with all constraints met (97.5%)`` and the failure classes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+
+def register(sub) -> None:
+    p = sub.add_parser("survey", help="run the systematic survey (4536 movements) and write its report",
+                       description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    sel = p.add_mutually_exclusive_group()
+    sel.add_argument("--limit", type=int, metavar="N", help="only the first N cases (in index order)")
+    sel.add_argument("--sample", type=int, metavar="N", help="a random sample of N cases (see --seed)")
+    p.add_argument("--seed", type=int, default=0, help="seed of --sample (default 0)")
+    p.add_argument("--workers", type=int, default=None, metavar="K",
+                   help="local worker processes (default: the CPU count); ignored with --scheduler")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a Dask scheduler address (e.g. tcp://10.0.0.5:8786): run on that cluster")
+    p.add_argument("--chunk-size", type=int, default=None, metavar="M",
+                   help="cases per task (default 50)")
+    p.add_argument("--out", default="survey-out", metavar="DIR",
+                   help="where survey.json and survey.png go (default ./survey-out)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_survey)
+
+
+def _survey(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from scenes import survey
+
+    if args.sample is not None and args.sample < 0 or args.limit is not None and args.limit < 0:
+        print("workbench survey: --limit and --sample need a number ≥ 0", file=sys.stderr)
+        return 2
+    if args.workers is not None and args.workers < 1:
+        print("workbench survey: --workers needs a number ≥ 1", file=sys.stderr)
+        return 2
+    chunk_size = args.chunk_size or survey.CHUNK_SIZE
+    try:
+        selection = survey.select(limit=args.limit, sample=args.sample, seed=args.seed)
+    except ValueError as exc:
+        print(f"workbench survey: {exc}", file=sys.stderr)
+        return 2
+    if args.sample is not None:
+        described = {"kind": "sample", "n": args.sample, "seed": args.seed}
+    elif args.limit is not None:
+        described = {"kind": "limit", "n": min(args.limit, survey.N_CASES)}
+    else:
+        described = {"kind": "all", "n": survey.N_CASES}
+
+    client = None
+    executor = None
+    workers = args.workers or os.cpu_count() or 1
+    if args.scheduler:
+        from distributed import Client
+
+        client = Client(args.scheduler)
+        executor = client.get_executor()
+        workers = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values())
+        where = f"Dask scheduler {args.scheduler} ({workers} worker threads)"
+    else:
+        where = f"{workers} local worker processes"
+    print(f"survey: {len(selection)} movements on {where} -> {args.out}", flush=True)
+    t0 = time.perf_counter()
+    try:
+        with tqdm(total=len(selection), unit="mvt", disable=args.no_progress, file=sys.stderr,
+                  smoothing=0.05) as bar:
+            results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
+                                        progress=bar.update)
+    except KeyboardInterrupt:
+        print("survey: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        if client is not None:
+            client.close()
+    elapsed = time.perf_counter() - t0
+    summary = survey.summarize(results, elapsed_s=elapsed, workers=workers, scheduler=args.scheduler or "",
+                               selection=described, chunk_size=chunk_size)
+    json_path, png_path = survey.write_report(args.out, summary)
+    print(survey.headline(summary))
+    print("failures by class:")
+    for line in survey.failure_lines(summary):
+        print(line)
+    print(f"wall time {elapsed:.1f} s; wrote {json_path} and {png_path}")
+    return 0
