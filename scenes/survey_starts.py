@@ -24,9 +24,9 @@ approach axis; a_eef: the grasp axis), subject to: the tool point at the start p
 the approach axis within MAX_APPROACH_DEG of forward (+x); the grasp axis within
 MAX_GRASP_TILT_DEG of vertical (+z); the upper arm (shoulder pivot → elbow) at least
 MIN_UPPER_ARM_DOWN_DEG below horizontal; the elbow bent by at least MIN_ELBOW_BEND_DEG;
-the forearm not pointing backward; the elbow and wrist MIN_JOINT_HEIGHT_M above the table; the trunk turned at most
-MAX_TRUNK_TURN_DEG (the right shoulder stays on the robot's right, y ≤ 0);
-the arm's segments (cylinders of CORA.md's radii between the joints) at least
+the forearm not pointing backward; the elbow and wrist MIN_JOINT_HEIGHT_M above the table;
+the trunk turned at most MAX_TRUNK_TURN_DEG (the right shoulder stays on the robot's right,
+y ≤ 0, as a person's torso turns at most that far); the arm's segments (cylinders of CORA.md's radii between the joints) at least
 MIN_SELF_DISTANCE_M from the trunk, the shoulder and each other (no self-contact); and the
 exact referee's clearance to the obstacles near the start at least MIN_CLEARANCE_M. The
 min-margin term is made smooth with an extra variable t ≤ margin_j (every j). SLSQP from
@@ -35,10 +35,14 @@ the best feasible optimum is kept.
 
 CoRA's segments are long for a start only 0.3 m in front of the trunk (forearm 0.31 m,
 wrist to tool point 0.342 m) and its pivots bend at most π/2, so the margin and a forward
-hand compete: at the side starts (y = ±0.4 m) the hand points 20–30° off forward with
-about 0.5 rad of margin; in front of the trunk (y = 0) a forward hand would leave under
-0.1 rad, and the optimum turns the hand inward (to the robot's left, as a person holds a
-tool in front of the belly) for about 0.2–0.35 rad. The file records what each start got.
+hand compete, and the trunk turns to the right to pull the shoulder back. What the six
+starts got (regenerated 2026-12): on the right (y = −0.4) the hand 21°/29° off forward with
+0.53/0.47 rad of margin; on the left (y = +0.4) the trunk is at its 90° bound (the arm comes
+round behind the trunk column), the hand 2°/10° off forward, 0.26/0.25 rad; in front of the
+trunk (y = 0) a forward hand would leave under 0.1 rad, and the optimum turns the hand to the
+robot's left (as a person holds a tool in front of the belly), 66°/80° off forward, for
+0.28/0.22 rad. Every start clears all 756 of its obstacles by at least 0.01 m (exact referee).
+The file records what each start got.
 """
 
 from __future__ import annotations
@@ -167,7 +171,8 @@ def _posture_constraints(robot: robots.Robot, q) -> np.ndarray:
         P["forearm"] @ _EX,
         P["points"]["forearm_link"][2] - MIN_JOINT_HEIGHT_M,
         P["points"]["wrist_link"][2] - MIN_JOINT_HEIGHT_M,
-        math.radians(MAX_TRUNK_TURN_DEG) - abs(float(q[0])),
+        math.radians(MAX_TRUNK_TURN_DEG) - float(q[0]),
+        math.radians(MAX_TRUNK_TURN_DEG) + float(q[0]),
         *self_gap,
     ])
 
@@ -292,14 +297,14 @@ def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
     off_forward = math.degrees(math.acos(float(np.clip(P["approach"] @ _EX, -1.0, 1.0))))
     down = math.degrees(math.asin(float(np.clip(-P["upper_arm"] @ _EZ, -1.0, 1.0))))
     bend = math.degrees(math.acos(float(np.clip(P["upper_arm"] @ P["forearm"], -1.0, 1.0))))
-    j_min = int(np.argmin(margins))
+    nearest = [robot.joint_names[j] for j in np.flatnonzero(margins <= margins.min() + 1e-3)]
     return {
         "q_rad": [float(v) for v in q],
         "tool_position_m": [round(float(v), 6) for v in p0],
         "achieved_tool_position_m": [round(float(v), 9) for v in P["tool"]],
         "tool_position_error_m": float(np.linalg.norm(P["tool"] - p0)),
         "min_joint_margin_rad": round(float(margins.min()), 6),
-        "min_joint_margin_joint": robot.joint_names[j_min],
+        "min_joint_margin_joints": nearest,  # every joint within 1 mrad of the minimum
         "joint_margins_rad": [round(float(v), 4) for v in margins],
         "approach_axis": [round(float(v), 4) for v in P["approach"]],
         "approach_off_forward_deg": round(off_forward, 2),
@@ -322,10 +327,11 @@ def _solve_indexed(args) -> dict:
 
 
 def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = SEED, workers: int = 2,
-               log=print) -> dict:
+               log=None) -> dict:
     """Solve the six starts again and write the starts file (``path``: default the bundled one)."""
     from scenes import survey
 
+    log = log if log is not None else (lambda text: print(text, flush=True))
     path = Path(path) if path is not None else survey.STARTS_PATH
     log(f"forward distance: tool-ball contacts per candidate distance (hand radius {HAND_RADIUS_M} m)")
     table = []
@@ -335,14 +341,13 @@ def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = S
         log(f"  x = {x:.2f} m: {row['touching_at_start']} starts, {row['touching_at_target']} targets touch "
             f"(min ball clearance {row['min_ball_clearance_m']:+.4f} m)")
     log(f"inverse kinematics of {survey.N_STARTS} starts, {restarts} restarts each ...")
-    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
-        solved = list(pool.map(_solve_indexed, [(s, restarts, seed) for s in range(survey.N_STARTS)]))
     starts = []
-    for s, rec in enumerate(solved):
-        starts.append({"index": s, "name": survey.START_NAMES[s], **rec})
-        log(f"  s{s} {survey.START_NAMES[s]:<11} margin {rec['min_joint_margin_rad']:.3f} rad "
-            f"({rec['min_joint_margin_joint']}), hand {rec['approach_off_forward_deg']:.0f}° off forward, "
-            f"clearance {rec['min_clearance_m']:.4f} m")
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        for s, rec in enumerate(pool.map(_solve_indexed, [(s, restarts, seed) for s in range(survey.N_STARTS)])):
+            starts.append({"index": s, "name": survey.START_NAMES[s], **rec})
+            log(f"  s{s} {survey.START_NAMES[s]:<11} margin {rec['min_joint_margin_rad']:.3f} rad "
+                f"({', '.join(rec['min_joint_margin_joints'])}), hand {rec['approach_off_forward_deg']:.0f}° off forward, "
+                f"clearance {rec['min_clearance_m']:.4f} m")
     data = {
         "robot": "cora",
         "generated": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -380,11 +385,16 @@ def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = S
         },
         "starts": starts,
     }
+    write_starts_file(path, data)
+    log(f"wrote {path}")
+    return data
+
+
+def write_starts_file(path: Path, data: dict) -> None:
     header = ("# The six initial configurations of the systematic survey (scenes/survey.py).\n"
               "# Found by inverse kinematics, see scenes/survey_starts.py; regenerate with\n"
               "#   python -m scenes.survey --regenerate-starts\n"
               "# min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.\n")
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, width=100, allow_unicode=True))
-    log(f"wrote {path}")
-    return data

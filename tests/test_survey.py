@@ -219,7 +219,7 @@ def test_a_stored_start_keeps_its_stated_joint_margin(cora, starts_file, s):
     margins = np.minimum(q - cora.lower_rad, cora.upper_rad - q)
     assert margins.min() >= rec["min_joint_margin_rad"] - 1e-6
     assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-5)
-    assert cora.joint_names[int(np.argmin(margins))] == rec["min_joint_margin_joint"]
+    assert cora.joint_names[int(np.argmin(margins))] in rec["min_joint_margin_joints"]
     assert rec["min_joint_margin_rad"] >= 0.1  # a real margin, not a touch
 
 
@@ -236,6 +236,20 @@ def test_no_start_touches_any_of_its_obstacles(cora, starts_file, s):
     assert report.clearance_m == pytest.approx(rec["min_clearance_m"], abs=1e-4)
     assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-4
     assert min(rec["min_clearance_per_target_m"]) == pytest.approx(rec["min_clearance_m"], abs=1e-5)
+
+
+@pytest.mark.parametrize("s", range(6))
+def test_a_stored_start_record_is_what_the_code_says_of_its_posture(cora, starts_file, s):
+    """Every number stored with a start is recomputed from its joint angles (scenes.survey_starts.describe)."""
+    rec = dict(starts_file["starts"][s])
+    fresh = survey_starts.describe(cora, rec["q_rad"], survey.start_position(s))
+    for key, value in fresh.items():
+        if key == "tool_position_error_m":
+            assert rec[key] < 1e-6 and value < 1e-6
+        elif isinstance(value, str) or key == "min_joint_margin_joints":
+            assert rec[key] == value, key
+        else:
+            np.testing.assert_allclose(rec[key], value, atol=2e-4, err_msg=key)
 
 
 def test_start_postures_are_human_like(cora, starts_file):

@@ -3,7 +3,7 @@
 #   python -m scenes.survey --regenerate-starts
 # min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.
 robot: cora
-generated: '2026-12-14T04:46:12Z'
+generated: '2026-12-14T04:55:56Z'
 regenerate: python -m scenes.survey --regenerate-starts
 forward_distance_m: 0.3
 forward_distance_reason: The obstacle grid of a pair (p0, g) reaches |g - p0|/12 to either side of the
@@ -35,9 +35,9 @@ tool_ball_contacts:
   touching_cases: 300
   min_ball_clearance_m: -0.0375
 - forward_distance_m: 0.45
-  touching_at_start: 374
+  touching_at_start: 381
   touching_at_target: 381
-  touching_cases: 464
+  touching_cases: 468
   min_ball_clearance_m: -0.05833
 ik:
   objective: 'maximise min_j margin_j + W_APPROACH * (approach . x) + W_GRASP * (grasp . z) over the 8
@@ -62,14 +62,14 @@ starts:
 - index: 0
   name: right-low
   q_rad:
-  - -1.1316807148956407
-  - 2.529347194881638
-  - -1.0409351177084438
-  - 0.07188619448996783
-  - -1.0409351177084454
-  - 0.06584794690579597
-  - -1.0409351177084456
-  - 2.5287164475272803
+  - -1.1316807142690302
+  - 2.529347182297132
+  - -1.0409351185593616
+  - 0.0718861833094045
+  - -1.0409351185593614
+  - 0.06584799236914743
+  - -1.040935118559362
+  - 2.52871634431853
   tool_position_m:
   - 0.3
   - -0.4
@@ -78,9 +78,12 @@ starts:
   - 0.3
   - -0.4
   - 0.15
-  tool_position_error_m: 1.1954955275079201e-11
+  tool_position_error_m: 1.1895449285839455e-11
   min_joint_margin_rad: 0.529861
-  min_joint_margin_joint: wrist_pivot
+  min_joint_margin_joints:
+  - shoulder_pivot
+  - elbow
+  - wrist_pivot
   joint_margins_rad:
   - 2.0099
   - 0.6122
@@ -139,14 +142,14 @@ starts:
 - index: 1
   name: right-high
   q_rad:
-  - -1.2259157495141864
-  - -0.2938319013971849
-  - 1.1054010519569084
-  - 0.15230252182636475
-  - 1.105401051956909
-  - -0.04212512854855526
-  - 1.1054010519569084
-  - -0.18182472267278302
+  - -1.225915749567813
+  - -0.29383190137667964
+  - 1.1054010520918318
+  - 0.15230252992248575
+  - 1.1054010520918303
+  - -0.04212514318755771
+  - 1.1054010520918303
+  - -0.1818246993965966
   tool_position_m:
   - 0.3
   - -0.4
@@ -155,9 +158,12 @@ starts:
   - 0.3
   - -0.4
   - 0.35
-  tool_position_error_m: 2.0873123123149301e-10
+  tool_position_error_m: 2.089334027727876e-10
   min_joint_margin_rad: 0.465395
-  min_joint_margin_joint: elbow
+  min_joint_margin_joints:
+  - shoulder_pivot
+  - elbow
+  - wrist_pivot
   joint_margins_rad:
   - 1.9157
   - 2.8478
@@ -216,14 +222,14 @@ starts:
 - index: 2
   name: front-low
   q_rad:
-  - -0.9356299826727733
-  - -0.7658688375351298
-  - 1.2912808740274104
-  - 4.1477927530791355e-07
-  - 1.2912808740274149
-  - -0.24037745662289434
-  - 1.0733238323905854
-  - -0.5487576993160849
+  - -0.935629982680503
+  - -0.7658674716776778
+  - 1.2912808740253
+  - -1.770821953737722e-06
+  - 1.2912808740253001
+  - -0.24037496979477482
+  - 1.0733235047114649
+  - -0.5487602169743805
   tool_position_m:
   - 0.3
   - 0.0
@@ -232,9 +238,11 @@ starts:
   - 0.3
   - -0.0
   - 0.15
-  tool_position_error_m: 9.858870531041494e-13
+  tool_position_error_m: 7.918528374751425e-12
   min_joint_margin_rad: 0.279515
-  min_joint_margin_joint: elbow
+  min_joint_margin_joints:
+  - shoulder_pivot
+  - elbow
   joint_margins_rad:
   - 2.206
   - 2.3757
@@ -289,18 +297,18 @@ starts:
   - 0.24246
   - 0.22934
   restarts: 40
-  feasible_optima: 18
+  feasible_optima: 17
 - index: 3
   name: front-high
   q_rad:
-  - -0.8428437358075466
-  - -0.5701407691408469
-  - 1.3540394324925513
-  - 2.2537344802395814e-07
-  - 1.3540394324925438
-  - 0.15055085609038393
-  - 1.2308484577154124
-  - -0.5028118974930469
+  - -0.8428437358075891
+  - -0.570140852471735
+  - 1.3540394324938256
+  - 3.4857967732009905e-07
+  - 1.354039432493827
+  - 0.15055072413628384
+  - 1.23084844491977
+  - -0.5028117927478833
   tool_position_m:
   - 0.3
   - 0.0
@@ -309,9 +317,11 @@ starts:
   - 0.3
   - -0.0
   - 0.35
-  tool_position_error_m: 8.054023350026375e-11
+  tool_position_error_m: 7.912929888869388e-11
   min_joint_margin_rad: 0.216757
-  min_joint_margin_joint: shoulder_pivot
+  min_joint_margin_joints:
+  - shoulder_pivot
+  - elbow
   joint_margins_rad:
   - 2.2987
   - 2.5715
@@ -371,13 +381,13 @@ starts:
   name: left-low
   q_rad:
   - -1.5707963267948963
-  - -2.5456533471924376
-  - 1.3069107930865602
-  - -3.866318428444217e-07
-  - 1.30691079308656
-  - -0.003992335004515022
-  - 0.4897519359173864
-  - -2.5424829815968377
+  - -2.545653365846334
+  - 1.30691079307773
+  - -3.6668921354602027e-07
+  - 1.3069107930777295
+  - -0.003992357441338372
+  - 0.48975193595524924
+  - -2.542482996352984
   tool_position_m:
   - 0.3
   - 0.4
@@ -386,9 +396,11 @@ starts:
   - 0.3
   - 0.4
   - 0.15
-  tool_position_error_m: 1.1070392775982964e-10
+  tool_position_error_m: 1.1158174598430278e-10
   min_joint_margin_rad: 0.263886
-  min_joint_margin_joint: shoulder_pivot
+  min_joint_margin_joints:
+  - shoulder_pivot
+  - elbow
   joint_margins_rad:
   - 1.5708
   - 0.5959
@@ -447,14 +459,14 @@ starts:
 - index: 5
   name: left-high
   q_rad:
-  - -1.5707963267948966
-  - 0.27064856629668244
-  - -1.3174030377267607
-  - -0.08861409838339142
-  - -1.317403037726761
-  - 0.06967870786998674
-  - -0.6859818935329983
-  - 0.17621775246248964
+  - -1.570796326794897
+  - 0.27064856632231343
+  - -1.317403037370184
+  - -0.08861407981303004
+  - -1.3174030373701837
+  - 0.06967865550849198
+  - -0.6859818924761222
+  - 0.1762178609068005
   tool_position_m:
   - 0.3
   - 0.4
@@ -463,9 +475,11 @@ starts:
   - 0.3
   - 0.4
   - 0.35
-  tool_position_error_m: 4.684342967289678e-10
+  tool_position_error_m: 4.67228900403341e-10
   min_joint_margin_rad: 0.253393
-  min_joint_margin_joint: elbow
+  min_joint_margin_joints:
+  - shoulder_pivot
+  - elbow
   joint_margins_rad:
   - 1.5708
   - 2.8709
@@ -520,4 +534,4 @@ starts:
   - 0.09875
   - 0.10718
   restarts: 40
-  feasible_optima: 15
+  feasible_optima: 16
