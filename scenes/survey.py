@@ -296,11 +296,12 @@ def _git_commit() -> dict:
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
                                 timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
-                               capture_output=True, text=True, timeout=10).stdout.strip() != ""
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                                capture_output=True, text=True, timeout=10).stdout
     except (OSError, subprocess.SubprocessError):
-        return {"commit": "", "dirty": None}
-    return {"commit": commit, "dirty": dirty}
+        return {"commit": "", "dirty": None, "modified": []}
+    modified = [line[3:] for line in status.splitlines() if line.strip()]
+    return {"commit": commit, "dirty": bool(modified), "modified": modified}
 
 
 def _machine() -> dict:
@@ -492,7 +493,8 @@ def write_figure(summary: dict, path: str | Path) -> Path:
     elif sel_text == "limit":
         sel_text = f"first {sel.get('n')} cases"
     fig.suptitle(f"CoRA systematic survey: {headline(summary)}  —  paper: 4423/4536 (97.5%)\n"
-                 f"{sel_text}; {summary['date']}; commit {summary['git'].get('commit', '')[:10]}; "
+                 f"{sel_text}; {summary['date']}; commit {summary['git'].get('commit', '')[:10]}"
+                 f"{' (modified)' if summary['git'].get('dirty') else ''}; "
                  f"{summary['elapsed_s']} s on {summary['machine']['cpu_count']} CPUs", fontsize=12)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
