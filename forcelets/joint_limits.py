@@ -15,6 +15,12 @@ With δ⁺ = θ⁺ − θ and δ⁻ = θ − θ⁻ per joint:
   the joint back; with a floor of 1e-3 rad alone a start on a limit moving in at
   0.5 rad/s left it at 22 rad/s (14 of 48 such starts failed, measured).
 
+c: the paper's 0.1 rad/s makes a joint resting within 0.1 rad of a limit a
+standing push, which the final approach's weak pull α_p k cannot overcome:
+survey cases ended 1–2 cm short (stuck) or ran out of time. With c = 0.05 a
+1200-case survey sample went from 73.8 % to 80.5 % reached (0.03–0.07 all
+79–81 %); the paper's value is in the ``paper`` preset.
+
 α_lim: the paper's 10 (simple) is kept; its 0.2 for combined is about ten times
 too weak against forcelets mapped through J⁺ (a prototype measured the clamp
 acting in a quarter of the survey's movements), so the combined default is 1.5
@@ -39,7 +45,7 @@ class JointLimitGains(NamedTuple):
     alpha_lim_combined: float = 1.5  # 1/s (rad/s² per rad/s per rad), combined (eq. 22); paper 0.2
     a_lim: float = 0.0  # rad, simple: full strength below (eq. 20)
     b_lim: float = 0.2  # rad, simple: no effect beyond (eq. 20)
-    c_lim: float = 0.1  # rad/s, safety offset c of ν (eq. 23)
+    c_lim: float = 0.05  # rad/s, safety offset c of ν (eq. 23); the paper: 0.1
     delta_floor_rad: float = 1e-3  # rad, guard of δ → 0 in eq. 22 (and at least α_lim Δt)
 
     META = {

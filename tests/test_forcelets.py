@@ -728,7 +728,7 @@ def test_combined_limit_zero_when_moving_away():
     assert np.all(out == 0.0)
 
 
-@pytest.mark.parametrize("delta, speed", [(0.3, 0.5), (0.05, 0.0), (0.5, 2.0), (0.01, 1.0)])
+@pytest.mark.parametrize("delta, speed", [(0.3, 0.5), (0.02, 0.0), (0.5, 2.0), (0.01, 1.0)])
 def test_combined_limit_pushes_away_when_approaching(delta, speed):
     g = forcelets.JointLimitGains()
     out, _, _ = call_limits([1.5 - delta, -1.5 + delta, 0.0], [speed, -speed, 0.0], "combined", g)
