@@ -43,6 +43,12 @@ class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
 
 - ``tau_contact_s`` > 0: the range grows with the time to contact; w_δ uses
   b_δ' = max(b_δ, τ · m), so a fast approach is seen earlier.
+- ``b_speed`` > 0: f_obs is scaled by σ(|u|, 0, b_speed), so that a segment
+  creeping at a few mm/s near a target beside the obstacle is not pushed
+  sideways by w_m's small but steady share (it held the tool 1–2 cm short of
+  the target). Measured at 0.01 m/s: the full survey 81.3 % → 82.0 %; left off
+  by default because it also shortens the permanent-damping run of the damping
+  showcase (Fig. 4) below the paper's ratio in some of its ±3 mm variants.
 - ``alpha_push`` > 0: a push straight away from O, α_push (1 − σ(δ, 0, b_push)),
   independent of motion: w_m needs m > 0, so a segment creeping sideways into
   an obstacle is otherwise never pushed away.
