@@ -21,6 +21,13 @@ survey cases ended 1–2 cm short (stuck) or ran out of time. With c = 0.05 a
 1200-case survey sample went from 73.8 % to 80.5 % reached (0.03–0.07 all
 79–81 %); the paper's value is in the ``paper`` preset.
 
+Measured and not adopted: evaluating the combined forcelet on the velocity the
+other forcelets are about to produce (θ̇ + Δt ΣF instead of θ̇) removed every
+joint-limit failure of the survey (312 → 0; the obstacle forcelet's bounce
+walks the elbow into its limit one kick at a time) and raised the full survey
+from 81.3 % to 82.8 %, but collisions tripled (76 → 204) and the coupling and
+joint-limits showcases (Figs. 5, 6) lost their claims.
+
 α_lim: the paper's 10 (simple) is kept; its 0.2 for combined is about ten times
 too weak against forcelets mapped through J⁺ (a prototype measured the clamp
 acting in a quarter of the survey's movements), so the combined default is 1.5
