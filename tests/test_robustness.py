@@ -363,8 +363,6 @@ def test_an_upload_over_the_size_limit_is_refused(upload_app, wire_client, size,
     _unchanged(app, scene, generation, edits, before)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="viser buffers a whole upload before the app's size check sees it: "
-                                       "a client can make the server hold any number of bytes")
 def test_an_oversized_upload_is_refused_before_it_is_buffered(upload_app, wire_client):
     app, client = upload_app, wire_client
     part = b"#" * (512 * 1024)
@@ -421,9 +419,6 @@ def test_malformed_uploads_in_a_real_browser(upload_app, tmp_path):
 
 
 @pytest.mark.browser
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="bug: App.show_error puts the message, with the file name and values from the "
-                          "file, into a markdown panel shared by every tab: HTML in it is rendered as markup")
 def test_an_error_message_is_shown_as_text_not_markup(upload_app):
     tb = _browser_helpers()
     app = upload_app

@@ -248,7 +248,7 @@ MALFORMED = [
     (b"robot: cora\nstart: [0,0,0,0,0,0,0,0]\ntarget: {position: [0.6, 0, 0.2]}\ngains: {v_dez: 1}\n",
      "gains.v_dez"),
     (b"robot: [cora\n", "YAML"),
-    (b"\xff\xfe\x00garbage", ""),
+    (b"\xff\xfe\x00garbage", "not UTF-8 text (byte 0)"),  # the scene reader's words, as `workbench run`
 ]
 
 
@@ -266,9 +266,32 @@ def test_a_malformed_upload_shows_the_error_and_changes_nothing(app, content, ke
 
 def test_an_oversized_upload_is_refused(app):
     scene = app.scene
-    big = b"# " + b"x" * (app_module.MAX_UPLOAD_BYTES + 10)
+    big = b"# " + b"x" * (scenes.MAX_FILE_BYTES + 10)
     assert app.upload("big.yaml", big) is None
-    assert app.scene is scene and "limit" in app.error_md.content
+    assert app.scene is scene and f"larger than {scenes.MAX_FILE_BYTES} bytes" in app.error_md.content
+
+
+def test_an_upload_that_sends_more_than_it_announced_is_dropped_at_the_limit(app):
+    """workbench.uploads: the parts, not only the announced size, are held to the limit."""
+    import asyncio
+
+    from viser import _messages
+
+    ws, states = app.server.gui._websock_interface, app.server.gui._current_file_upload_states
+    button, scene = app.upload_button._impl.uuid, app.scene
+
+    def receive(message):  # as viser dispatches a client's message
+        asyncio.run(ws._handle_incoming_message(0, message))
+
+    receive(_messages.FileTransferStartUpload(button, "liar", "liar.yaml", "text/yaml", 1000, 100))
+    part = b"#" * (64 * 1024)
+    for k in range(2 * scenes.MAX_FILE_BYTES // len(part)):
+        receive(_messages.FileTransferPart(button, "liar", k, part))
+        assert sum(len(p) for s in states.values() for p in s["parts"].values()) <= scenes.MAX_FILE_BYTES
+    assert "liar" not in states
+    assert wait_for(lambda: app.last_error.startswith("liar.yaml: ")
+                    and f"larger than {scenes.MAX_FILE_BYTES} bytes" in app.last_error), app.last_error
+    assert app.scene is scene
 
 
 def test_a_good_upload_replaces_the_scene_and_the_gui_follows(app, tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import threading
 import time
 
@@ -201,6 +202,15 @@ def test_collision_headline_names_the_link():
     md = verdict.markdown(v, elapsed_ms=12.0, scene_name="default")
     assert "collision at 3.25 s (hand_link)" in md
     assert "-2.0 mm" in md and "clamp events: **2**" in md and "integrated in 12 ms" in md
+
+
+@pytest.mark.parametrize("text", ["<b id=x>cora</b>", "a `b` c", "`x`", "``", "line\n\n<div>block</div>\n# h",
+                                  "*em* [link](http://e.org) &amp; \\*"])
+def test_literal_is_one_code_span_that_holds_the_text(text):
+    md = verdict.literal(text)
+    fence = re.match("`+", md).group()
+    assert md == f"{fence} {' '.join(text.splitlines())} {fence}" and "\n" not in md
+    assert fence not in md[len(fence):-len(fence)] and "`" * (len(fence) + 1) not in md
 
 
 def test_key_numbers_without_obstacles():

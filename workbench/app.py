@@ -31,12 +31,14 @@ from viser.extras import ViserUrdf
 import forcelets
 import robots
 from workbench import edits, engine, plots, verdict
+from workbench.engine import MAX_FILE_BYTES
 from workbench.poser import Poser
 from workbench.runner import Runner
 from workbench.saver import Saver
+from workbench.uploads import limit_uploads
 
 TEST_MODE_ENV = "WORKBENCH_TEST_MODE"
-MAX_UPLOAD_BYTES = 1024 * 1024
+MAX_UPLOAD_BYTES = MAX_FILE_BYTES  # the scene reader's limit (scenes.MAX_FILE_BYTES), by its older name here
 PLAYBACK_HZ = 30.0
 PLAYHEAD_HZ = 8.0  # plot marker updates while playing (each resends the plot arrays)
 
@@ -50,7 +52,7 @@ PATH_COLOR = (30, 110, 220)
 GROUP_TITLES = {"reaching": "Reaching", "orientation": "Orientation", "obstacles": "Obstacles",
                 "damping": "Damping", "joint_limits": "Joint limits"}
 
-HELP = """\
+HELP = f"""\
 **Drag** the red target (its gizmo moves it; the rings turn the orange object axis, which the
 gripper's green grasp axis aligns with) and every obstacle. Add and remove obstacles and change
 their sizes in *Scene*; tune gains and switch forcelets in *Gains*. Every edit re-runs the
@@ -68,8 +70,8 @@ The blue line is the tool's path. *Playback* animates the arm along the movement
 **Verdict**: reached / collision (with the link) / joint limit / timeout / stuck / diverged, with
 the minimum exact clearance, minimum joint margin, clamp events, final distance and γ.
 
-Scene files: *Download* saves the scene as YAML, *Open* loads one (≤ 1 MB). When the workbench
-serves a file, that file follows every edit.
+Scene files: *Download* saves the scene as YAML, *Open* loads one (at most {MAX_FILE_BYTES} bytes). When
+the workbench serves a file, that file follows every edit.
 """
 
 
@@ -319,11 +321,13 @@ class App:
             self.case_button.on_click(lambda ev: self._user(ev, self.load_case, self.case_text.value))
             self.upload_button = gui.add_upload_button("Open scene file…", icon=viser.Icon.UPLOAD,
                                                        mime_type=".yaml,.yml,.json,text/yaml,application/json",
-                                                       hint=f"a YAML scene file, at most {MAX_UPLOAD_BYTES // 1024} kB")
+                                                       hint=f"a YAML scene file, at most {MAX_FILE_BYTES} bytes")
             self.upload_button.on_upload(self._on_upload)
+            # refused as it arrives, not once viser holds all of it
+            limit_uploads(self.server, self.upload_button, MAX_FILE_BYTES, self._on_upload_refused)
             self.download_button = gui.add_button("Download scene", icon=viser.Icon.DOWNLOAD)
             self.download_button.on_click(lambda ev: self.download(ev.client))
-            where = f"editing `{self.scene_path}` (saved as you edit)" if self.scene_path else \
+            where = f"editing {verdict.literal(self.scene_path)} (saved as you edit)" if self.scene_path else \
                 "not saved to a file: download to keep it"
             self.file_md = gui.add_markdown(f"<small>{where}</small>")
             self.duration_slider = gui.add_slider("Time limit (s)", min=1.0,
@@ -576,19 +580,13 @@ class App:
         return self.replace_scene(scene)
 
     def upload(self, name: str, content: bytes, client=None) -> int | None:
-        """Load an uploaded scene file; a bad one shows its error and changes nothing."""
-        if len(content) > MAX_UPLOAD_BYTES:
-            self.show_error(f"{name}: {len(content) / 1024:.0f} kB is larger than the "
-                            f"{MAX_UPLOAD_BYTES // 1024} kB limit of a scene file", client)
-            return None
-        try:
-            text = content.decode("utf-8")
-        except UnicodeDecodeError:
-            self.show_error(f"{name}: not a text file (UTF-8)", client)
-            return None
+        """Load an uploaded scene file; a bad one shows its error and changes nothing.
+
+        The bytes go to the scene reader as they are: it refuses a file over MAX_FILE_BYTES and
+        one that is not UTF-8 text, in the words `workbench run` uses too."""
         fmt = "json" if name.lower().endswith(".json") else "yaml"
         try:
-            scene = engine.loads(text, fmt)
+            scene = engine.loads(content, fmt)
         except engine.SceneError as exc:
             self.show_error(f"{name}: {exc}", client)
             return None
@@ -678,12 +676,19 @@ class App:
         f = self.upload_button.value
         self.upload(f.name, f.content, getattr(event, "client", None))
 
+    def _on_upload_refused(self, client_id, name: str, size_bytes: int | None) -> None:
+        """An upload over MAX_FILE_BYTES, refused by :func:`limit_uploads` before it all arrived."""
+        self.show_error(f"{name}: {engine.file_too_large(size_bytes)}", self.server.get_clients().get(client_id))
+
     # ---- messages ------------------------------------------------------------------------------
 
     def show_error(self, message: str, client=None) -> None:
-        """Show an error in the page (an error field, and a notification to the client that caused it)."""
+        """Show an error in the page (an error field, and a notification to the client that caused it).
+
+        The message holds a file name and values from the file: the error field, which every tab
+        shows, puts it in a code span (shown as text, never as markup); a notification is text."""
         self.last_error = message
-        self.error_md.content = f"**Error:** {message}"
+        self.error_md.content = f"**Error:** {verdict.literal(message)}"
         self.error_md.visible = True
         targets = [client] if client is not None else list(self.server.get_clients().values())
         for c in targets:
@@ -698,7 +703,7 @@ class App:
             self.last_error = ""
 
     def _on_save_error(self, exc: BaseException) -> None:
-        self.file_md.content = f"<small>could not save `{self.scene_path}`: {exc}</small>"
+        self.file_md.content = f"<small>could not save {verdict.literal(f'{self.scene_path}: {exc}')}</small>"
 
     # ---- running and drawing -------------------------------------------------------------------
 

@@ -15,10 +15,16 @@ import robots
 import scenes
 from scenes import Scene, SceneError
 
-__all__ = ["Scene", "SceneError", "bundled_names", "default_scene", "dumps", "has_survey", "load",
-           "load_bundled", "loads", "robot_of", "save", "scene_gains", "simulate", "survey_case", "with_gains"]
+__all__ = ["MAX_FILE_BYTES", "Scene", "SceneError", "bundled_names", "default_scene", "dumps", "file_too_large",
+           "has_survey", "load", "load_bundled", "loads", "robot_of", "save", "scene_gains", "simulate",
+           "survey_case", "with_gains"]
 
-MAX_FILE_BYTES = getattr(scenes, "MAX_FILE_BYTES", 1_000_000)
+MAX_FILE_BYTES = scenes.MAX_FILE_BYTES  # the scene reader's limit, which every upload is held to
+
+
+def file_too_large(n_bytes: int | None = None) -> SceneError:
+    """The scene reader's own error for a file over :data:`MAX_FILE_BYTES` (one wording)."""
+    return scenes.io._too_large(n_bytes)
 
 
 def simulate(scene: Scene, should_stop: Callable[[], bool] | None = None) -> forcelets.Trajectory:
@@ -59,7 +65,9 @@ def load(path: str | Path) -> Scene:
 
 
 def loads(text: str | bytes, fmt: str = "yaml") -> Scene:
-    """Parse and validate scene text; raises ``SceneError`` with a message naming the key."""
+    """Parse and validate scene text; raises ``SceneError`` with a message naming the key.
+
+    Bytes are checked as a file is: the size limit and UTF-8, in the reader's words."""
     return scenes.loads(text, fmt)
 
 

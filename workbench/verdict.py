@@ -3,8 +3,20 @@
 from __future__ import annotations
 
 import math
+import re
 
 import forcelets
+
+
+def literal(text: str) -> str:
+    """``text`` as a markdown code span, shown verbatim whatever it holds (a file name, a value
+    from an uploaded file): inside a code span markdown interprets nothing, no HTML tag, entity,
+    emphasis, link or backslash escape. The fence is a backtick longer than the longest run of
+    backticks in the text, and line breaks become spaces (a line break could end the paragraph, or
+    start an HTML block or a heading, before the span closes)."""
+    text = " ".join(str(text).splitlines())
+    fence = "`" * (1 + max((len(run) for run in re.findall("`+", text)), default=0))
+    return f"{fence} {text} {fence}"  # one space each side is dropped: a backtick at either end is safe
 
 
 def headline(v: forcelets.Verdict) -> str:
@@ -52,7 +64,7 @@ def markdown(v: forcelets.Verdict, elapsed_ms: float | None = None, scene_name: 
     lines.append(" · ".join(f"{k}: **{val}**" for k, val in nums.items()))
     extra = []
     if scene_name:
-        extra.append(f"scene *{scene_name}*")
+        extra.append(f"scene {literal(scene_name)}")
     extra.append(f"{v.steps} steps")
     if elapsed_ms is not None:
         extra.append(f"integrated in {elapsed_ms:.0f} ms")
@@ -61,4 +73,4 @@ def markdown(v: forcelets.Verdict, elapsed_ms: float | None = None, scene_name: 
 
 
 def error_markdown(message: str) -> str:
-    return f"### the integration failed\n\n`{message}`"
+    return f"### the integration failed\n\n{literal(message)}"
