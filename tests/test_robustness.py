@@ -13,8 +13,9 @@
 3. The server listens on 127.0.0.1 unless ``--host`` says otherwise; uploads are size-limited.
 4. (slow) A short run of benchmarks/load_clients.py: five clients editing at once.
 
-Two xfail(strict=True) tests hold known weaknesses: viser buffers a whole upload before the
-app's size check, and an error message is rendered as markup in every tab.
+Two tests hold weaknesses found here and since fixed: an oversized upload is refused at its
+announced size, before viser buffers it (workbench/uploads.py), and an error message shows as
+text, not markup, in every tab.
 """
 
 from __future__ import annotations
@@ -248,10 +249,9 @@ def test_a_zero_divisor_gain_does_not_raise(gain, start):
 _CORPUS_TMP = Path(tempfile.mkdtemp(prefix="malformed-"))  # for the oversized case (not committed)
 atexit.register(shutil.rmtree, _CORPUS_TMP, ignore_errors=True)
 CASES = corpus.cases(_CORPUS_TMP)
-# The app checks two things itself before the scene reader sees the bytes, in its own words
-# (tests/test_cmd_run.py holds `workbench run` to the corpus's words for these two).
-UPLOAD_FRAGMENTS = {"not_utf8.yaml": "not a text file (UTF-8)",
-                    corpus.OVERSIZED_NAME: f"larger than the {app_module.MAX_UPLOAD_BYTES // 1024} kB limit"}
+# The upload goes through the scene reader, so every corpus file gets the corpus's own words
+# (the same as `workbench run`, tests/test_cmd_run.py); room for exceptions if that changes.
+UPLOAD_FRAGMENTS: dict[str, str] = {}
 IDS = [p.name for p, _ in CASES]
 
 
@@ -347,9 +347,8 @@ def test_the_server_lives_on_after_the_corpus(upload_app, wire_client):
 
 
 @pytest.mark.parametrize("size, fragment", [
-    (app_module.MAX_UPLOAD_BYTES + 1, f"larger than the {app_module.MAX_UPLOAD_BYTES // 1024} kB limit"),
-    (scenes.MAX_FILE_BYTES + 1, f"larger than {scenes.MAX_FILE_BYTES} bytes"),  # under the app's, over the reader's
-], ids=["over-the-app-limit", "over-the-reader-limit"])
+    (scenes.MAX_FILE_BYTES + 1, f"larger than {scenes.MAX_FILE_BYTES} bytes"),  # one limit for app and reader
+], ids=["over-the-limit"])
 def test_an_upload_over_the_size_limit_is_refused(upload_app, wire_client, size, fragment):
     app, client = upload_app, wire_client
     scene, generation, edits, before = app.scene, app.runner.generation, app.edits, snapshot(app)
