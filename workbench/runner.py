@@ -58,25 +58,14 @@ class Runner:
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
         """Block until every submitted job has finished (or been dropped); False on timeout."""
-        deadline = time.monotonic() + timeout
         with self._cond:
-            while self._pending is not None or self._busy or self._finished < self._generation:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    return False
-                self._cond.wait(remaining)
-            return True
+            return self._cond.wait_for(
+                lambda: self._pending is None and not self._busy and self._finished >= self._generation, timeout)
 
     def wait_delivered(self, generation: int, timeout: float = 10.0) -> bool:
         """Block until a result of ``generation`` or newer was delivered; False on timeout."""
-        deadline = time.monotonic() + timeout
         with self._cond:
-            while self._delivered < generation:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    return False
-                self._cond.wait(remaining)
-            return True
+            return self._cond.wait_for(lambda: self._delivered >= generation, timeout)
 
     def close(self, timeout: float = 5.0) -> None:
         with self._cond:

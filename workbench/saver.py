@@ -50,14 +50,8 @@ class Saver:
             self._cond.notify_all()
 
     def wait_saved(self, timeout: float = 5.0) -> bool:
-        deadline = time.monotonic() + timeout
         with self._cond:
-            while self._saved < self._marks:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    return False
-                self._cond.wait(remaining)
-            return True
+            return self._cond.wait_for(lambda: self._saved >= self._marks, timeout)
 
     def close(self, timeout: float = 5.0) -> None:
         """Write what is pending, then stop."""
