@@ -38,6 +38,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import polling
 import forcelets
 import robots
 import scenes
@@ -65,12 +66,7 @@ def load_clients():
 
 
 def wait_for(predicate, timeout=TIMEOUT, interval=0.005):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(interval)
-    return bool(predicate())
+    return polling.wait_for(predicate, timeout, interval)
 
 
 # =============================================================================== 1. random scenes

@@ -19,6 +19,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+import polling
 import forcelets
 import scenes
 from workbench import app as app_module
@@ -29,12 +30,7 @@ TIMEOUT = 30.0
 
 
 def wait_for(predicate, timeout=TIMEOUT, interval=0.005):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(interval)
-    return bool(predicate())
+    return polling.wait_for(predicate, timeout, interval)
 
 
 def snapshot(app):

@@ -13,6 +13,7 @@ import time
 import numpy as np
 import pytest
 
+import polling
 import scenes
 from workbench.app import App
 
@@ -26,12 +27,7 @@ TIMEOUT = 60.0
 
 
 def wait_for(predicate, timeout=TIMEOUT, interval=0.02):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(interval)
-    return bool(predicate())
+    return polling.wait_for(predicate, timeout, interval)
 
 
 @pytest.fixture(scope="module")

@@ -10,6 +10,7 @@ import time
 import numpy as np
 import pytest
 
+import polling
 import forcelets
 import robots
 import scenes
@@ -19,12 +20,7 @@ from workbench.saver import Saver
 
 
 def wait_for(predicate, timeout=10.0, interval=0.005):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(interval)
-    return bool(predicate())
+    return polling.wait_for(predicate, timeout, interval)
 
 
 @pytest.fixture(scope="module")
