@@ -340,12 +340,8 @@ def test_bundled_dropdown_and_survey_case(app):
 
 
 def test_a_survey_case_by_id(app):
-    try:
-        scene = engine.survey_case("s2-t17-o13")
-    except Exception as exc:  # noqa: BLE001 - the survey is another package's work in progress
-        pytest.skip(f"scenes.survey cannot build a case yet: {exc}")
-    if scene is None:
-        pytest.skip("no scenes.survey yet")
+    scene = engine.survey_case("s2-t17-o13")
+    assert scene is not None
     app.case_text.value = "s2-t17-o13"
     rerun(app, lambda: setattr(app.case_button, "value", True))
     assert app.scene == scene and app.shown.scene == scene

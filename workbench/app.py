@@ -572,11 +572,10 @@ class App:
         case_id = str(case_id).strip()
         if not case_id:
             raise ValueError("type a survey case id first")
-        if not engine.has_survey():
-            raise ValueError("survey cases need scenes.survey, which is not installed yet")
-        scene = engine.survey_case(case_id)
-        if scene is None:
-            raise ValueError(f"no survey case '{case_id}'")
+        try:
+            scene = engine.survey_case(case_id)
+        except (KeyError, ValueError) as exc:
+            raise ValueError(f"no survey case '{case_id}': {exc}") from None
         return self.replace_scene(scene)
 
     def upload(self, name: str, content: bytes, client=None) -> int | None:

@@ -6,7 +6,6 @@ change there touches one small module.
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 from typing import Callable
 
@@ -80,21 +79,8 @@ def save(scene: Scene, path: str | Path) -> None:
     scenes.save(scene, path)
 
 
-def _survey():
-    try:
-        return importlib.import_module("scenes.survey")
-    except ImportError:
-        return None
+def survey_case(case_id: str) -> Scene:
+    """A survey case by id (``scenes.survey.case``); ValueError names a bad id."""
+    from scenes import survey
 
-
-def has_survey() -> bool:
-    survey = _survey()
-    return survey is not None and hasattr(survey, "case")
-
-
-def survey_case(case_id: str) -> Scene | None:
-    """A survey case by id (``scenes.survey.case``); ``None`` when that module is not there."""
-    survey = _survey()
-    if survey is None or not hasattr(survey, "case"):
-        return None
     return survey.case(case_id)
