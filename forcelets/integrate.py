@@ -32,7 +32,7 @@ progress lost 7 % of a survey sample that would have reached);
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, NamedTuple
 
 import numpy as np

@@ -38,7 +38,7 @@ import math
 from typing import NamedTuple
 
 from forcelets._jit import njit
-from forcelets.common import dot3, norm3, sigmoid, solve_damped_3
+from forcelets.common import norm3, sigmoid, solve_damped_3
 
 
 class ReachingGains(NamedTuple):

@@ -10,7 +10,6 @@ in the world frame (``LOCAL_WORLD_ALIGNED``), metres and radians.
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path

@@ -22,7 +22,6 @@ from typing import Any
 
 import yaml
 
-import robots
 from scenes.scene import Scene, SceneError, from_dict
 
 __all__ = ["BUNDLED_DIR", "MAX_FILE_BYTES", "MAX_YAML_NODES", "atomic_write", "bundled_names", "bundled_path",

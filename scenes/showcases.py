@@ -51,7 +51,6 @@ from typing import Any, Callable
 
 import numpy as np
 
-import forcelets
 from scenes.io import atomic_write, load_bundled
 from scenes.scene import Scene
 from scenes.simulation import simulate

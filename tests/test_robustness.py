@@ -28,7 +28,6 @@ import os
 import shutil
 import socket
 import tempfile
-import time
 import urllib.request
 from pathlib import Path
 from types import SimpleNamespace

@@ -15,7 +15,7 @@ import scenes
 from scenes import Scene, SceneError
 
 __all__ = ["MAX_FILE_BYTES", "Scene", "SceneError", "bundled_names", "default_scene", "dumps", "file_too_large",
-           "has_survey", "load", "load_bundled", "loads", "robot_of", "save", "scene_gains", "simulate",
+           "load", "load_bundled", "loads", "robot_of", "save", "scene_gains", "simulate",
            "survey_case", "with_gains"]
 
 MAX_FILE_BYTES = scenes.MAX_FILE_BYTES  # the scene reader's limit, which every upload is held to
