@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: install run test test-quick browser bench survey clean
+.PHONY: install run test test-quick lint browser bench survey clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,7 +22,10 @@ run: $(STAMP)
 browser:
 	@sh scripts/ensure-chromium.sh
 
-test: $(STAMP) browser
+lint: $(STAMP)
+	$(BIN)/python -m pyflakes robots forcelets scenes workbench benchmarks tests
+
+test: $(STAMP) browser lint
 	$(BIN)/python -m pytest -q
 
 test-quick: $(STAMP)
