@@ -327,3 +327,47 @@ def test_rotation_from_z_is_a_rotation_with_that_axis(rng):
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
         assert np.linalg.det(R) == pytest.approx(1.0)
         np.testing.assert_allclose(R[:, 2], np.asarray(axis) / np.linalg.norm(axis), atol=1e-12)
+
+
+ARM3_URDF = """<?xml version="1.0"?>
+<robot name="arm3">
+  <link name="base"/>
+  <link name="l1"><collision><origin xyz="0 0 0.15"/><geometry><cylinder radius="0.04" length="0.3"/></geometry></collision></link>
+  <link name="l2"><collision><origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.03" length="0.3"/></geometry></collision></link>
+  <link name="l3"><collision><origin xyz="0.125 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.03" length="0.25"/></geometry></collision></link>
+  <link name="mount"/>
+  <link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="mount_joint" type="fixed"><parent link="l2"/><child link="mount"/><origin xyz="0.3 0 0" rpy="0.3 0 0"/></joint>
+  <joint name="j3" type="revolute"><parent link="mount"/><child link="l3"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="tip_joint" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.25 0 0"/></joint>
+</robot>
+"""
+
+
+def test_any_urdf_loads_and_both_kinematics_paths_agree(tmp_path, rng):
+    """A 3-DoF arm without a robot.yaml (the last link is the tool, its z the grasp axis), with a
+    rotated fixed joint in the chain: the compiled kinematics equal pinocchio's, and a movement
+    integrates the same on both paths."""
+    import forcelets
+    from robots.chain import CompiledKinematics
+
+    path = tmp_path / "arm3.urdf"
+    path.write_text(ARM3_URDF)
+    arm = robots.load(path)
+    assert arm.joint_names == ("j1", "j2", "j3") and arm.tool_frame == "tip"
+    assert [s.name for s in arm.segments] == ["l1", "l2", "l3"]
+    compiled = CompiledKinematics(arm)
+    for _ in range(10):
+        q, dq = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
+        ref, fast = arm.kinematics(q, dq), compiled(q, dq)
+        for name in ("p_world_tool", "J_tool", "dJdq_tool", "axis_world_grasp", "J_omega_tool",
+                     "dJdq_omega_tool", "points_world", "J_points", "dJdq_points"):
+            np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), atol=1e-12, err_msg=name)
+    task = forcelets.Task([0.3, 0.2, 0.4], [0, 0, 1], [robots.Sphere([0.6, 0.4, 0.9], 0.05)])
+    switches = forcelets.Switches(orientation=False)
+    a = forcelets.integrate(arm, task, [0.1, 0.3, 0.3], switches=switches)
+    b = forcelets.integrate(arm, task, [0.1, 0.3, 0.3], switches=switches, path="reference")
+    assert a.verdict.outcome == "reached" and len(a) == len(b)
+    np.testing.assert_allclose(a.q, b.q, atol=1e-9)
