@@ -41,8 +41,6 @@ against 78 % for the acceleration reading.
 Extensions (switchable; zero in the ``paper`` preset), each aimed at a failure
 class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
 
-- ``tau_contact_s`` > 0: the range grows with the time to contact; w_δ uses
-  b_δ' = max(b_δ, τ · m), so a fast approach is seen earlier.
 - ``b_speed`` > 0: f_obs is scaled by σ(|u|, 0, b_speed), so that a segment
   creeping at a few mm/s near a target beside the obstacle is not pushed
   sideways by w_m's small but steady share (it held the tool 1–2 cm short of
@@ -51,7 +49,9 @@ class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
   showcase (Fig. 4) below the paper's ratio in some of its ±3 mm variants.
 - ``alpha_push`` > 0: a push straight away from O, α_push (1 − σ(δ, 0, b_push)),
   independent of motion: w_m needs m > 0, so a segment creeping sideways into
-  an obstacle is otherwise never pushed away.
+  an obstacle is otherwise never pushed away. Measured (α_push 2–5 m/s²,
+  b_push 0.01–0.03 m): collisions fall by a factor of 5–8, but the push holds
+  the tool short of targets beside the obstacle (stuck), for no net gain; off.
 """
 
 from __future__ import annotations
@@ -66,7 +66,6 @@ from forcelets.common import sigmoid, solve_damped_3
 
 SHAPE_CAPSULE = 0  # cylinder (as the capsule around its axis) and sphere (a point core)
 SHAPE_BOX = 1
-MAX_APPROACH_M_S = 2.0  # caps the time-to-contact range: τ · min(m, this)
 
 
 class ObstacleGains(NamedTuple):
@@ -81,7 +80,6 @@ class ObstacleGains(NamedTuple):
     b_m: float = 0.03  # m/s, approach speed of full weight
     kappa_up: float = 0.2  # upward share of the direction
     damping_obs: float = 0.3  # λ of the damped pseudoinverse of J_q
-    tau_contact_s: float = 0.0  # s, extension: time-to-contact range (0 = off)
     alpha_push: float = 0.0  # m/s², extension: push-away of a close segment (0 = off)
     b_push: float = 0.02  # m, extension: range of the push-away
     b_speed: float = 0.0  # m/s, extension: full strength only above this segment speed (0 = off)
@@ -96,7 +94,6 @@ class ObstacleGains(NamedTuple):
         "b_m": ("m/s", 0.001, 0.5),
         "kappa_up": ("", 0.0, 2.0),
         "damping_obs": ("", 0.0, 1.0),
-        "tau_contact_s": ("s", 0.0, 5.0),
         "alpha_push": ("m/s²", 0.0, 100.0),
         "b_push": ("m", 0.001, 0.2),
         "b_speed": ("m/s", 0.0, 0.2),
@@ -271,8 +268,6 @@ def obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p
             reach = g.b_delta
             if g.b_push > reach and g.alpha_push > 0.0:
                 reach = g.b_push
-            if g.tau_contact_s * MAX_APPROACH_M_S > reach:
-                reach = g.tau_contact_s * MAX_APPROACH_M_S
             if delta >= reach:
                 continue
             if dist > 1e-12:
@@ -295,10 +290,7 @@ def obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p
                 uz += j2 * dq[j]
             speed = math.sqrt(ux * ux + uy * uy + uz * uz)
             m_app = ux * dhx + uy * dhy + uz * dhz
-            b_delta = g.b_delta
-            if g.tau_contact_s * min(m_app, MAX_APPROACH_M_S) > b_delta:
-                b_delta = g.tau_contact_s * min(m_app, MAX_APPROACH_M_S)
-            w_delta = 1.0 - sigmoid(delta, g.a_delta, b_delta)
+            w_delta = 1.0 - sigmoid(delta, g.a_delta, g.b_delta)
             fx = 0.0
             fy = 0.0
             fz = 0.0

@@ -29,7 +29,10 @@ is 0.05 m/s² at d = 1 cm, weak enough that another forcelet can hold the tool
 1–3 cm short of the target (a failure class the survey prototype measured).
 With the extension the position term is α_p k scaled up so that its magnitude
 is at least ``min_pull_m_s2`` · d / (d + ``min_pull_scale_m``): unchanged far
-away, a stiffer spring inside a few centimetres.
+away, a stiffer spring inside a few centimetres. Measured at 0.2–0.5 m/s²: fewer
+runs end stuck short of the target, but more time out (the stiffer spring
+pulls the hand against obstacles beside the target): the survey moved within
+±2 %, so it is off by default.
 """
 
 from __future__ import annotations
