@@ -271,6 +271,11 @@ def _time(traj) -> float:
     return float(traj.verdict.time_s)
 
 
+def _reaches(name: str, text: str, traj) -> "Claim":
+    """The claim that a variant reaches the target, judged on its verdict."""
+    return Claim(name, text, _reached(traj), {"outcome": traj.verdict.outcome, "time_s": _time(traj)})
+
+
 def _joint(traj, name: str = ELBOW) -> int:
     names_ = tuple(traj.joint_names)
     return names_.index(name) if name in names_ else 4
@@ -336,10 +341,8 @@ def _judge_damping(sc: Showcase, runs: dict) -> tuple[dict, list[Claim], str]:
     measured = {"state_time_s": _time(st), "permanent_time_s": _time(pm), "ratio": ratio,
                 "state_outcome": st.verdict.outcome, "permanent_outcome": pm.verdict.outcome}
     claims = [
-        Claim("state_reaches", "with state-dependent damping (eq. 18) the movement completes",
-              _reached(st), {"outcome": st.verdict.outcome, "time_s": _time(st)}),
-        Claim("permanent_reaches", "with permanent damping it completes as well",
-              _reached(pm), {"outcome": pm.verdict.outcome, "time_s": _time(pm)}),
+        _reaches("state_reaches", "with state-dependent damping (eq. 18) the movement completes", st),
+        _reaches("permanent_reaches", "with permanent damping it completes as well", pm),
         Claim("permanent_markedly_later",
               f"with permanent damping it completes markedly later: t_permanent / t_state >= "
               f"{DAMPING_MIN_RATIO:g} (the paper: about 3x)",
@@ -364,10 +367,8 @@ def _judge_coupling(sc: Showcase, runs: dict) -> tuple[dict, list[Claim], str]:
                 "coupled_outcome": on.verdict.outcome, "uncoupled_outcome": off.verdict.outcome,
                 "initial_gamma_rad": float(on.gamma[0]), **{f"w_gamma_{k}": v for k, v in dip.items()}}
     claims = [
-        Claim("coupled_reaches", "with the temporal coupling (eq. 13-15) the movement completes",
-              _reached(on), {"outcome": on.verdict.outcome, "time_s": _time(on)}),
-        Claim("uncoupled_reaches", "with the orientation forcelet always on it completes as well",
-              _reached(off), {"outcome": off.verdict.outcome, "time_s": _time(off)}),
+        _reaches("coupled_reaches", "with the temporal coupling (eq. 13-15) the movement completes", on),
+        _reaches("uncoupled_reaches", "with the orientation forcelet always on it completes as well", off),
         Claim("coupling_shortens",
               f"coupling the orientation to reaching shortens the movement by at least "
               f"{COUPLING_MIN_SAVING:.0%} (the paper: more than 20 %, almost 2 s)",
