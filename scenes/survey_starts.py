@@ -25,24 +25,33 @@ the approach axis within MAX_APPROACH_DEG of forward (+x); the grasp axis within
 MAX_GRASP_TILT_DEG of vertical (+z); the upper arm (shoulder pivot → elbow) at least
 MIN_UPPER_ARM_DOWN_DEG below horizontal; the elbow bent by at least MIN_ELBOW_BEND_DEG;
 the forearm not pointing backward; the elbow and wrist MIN_JOINT_HEIGHT_M above the table;
-the trunk turned at most MAX_TRUNK_TURN_DEG (the right shoulder stays on the robot's right,
-y ≤ 0, as a person's torso turns at most that far); the arm's segments (cylinders of CORA.md's radii between the joints) at least
+the trunk turned at most MAX_TRUNK_TURN_DEG; the hand in front of the torso (at most
+MAX_HAND_OFF_FRONT_DEG between the torso's front, (cos θ₁, sin θ₁, 0), and the horizontal direction
+from the trunk axis to the tool point: a person does not hold the hand behind the back to work at a
+table); the arm's segments (cylinders of CORA.md's radii between the joints) at least
 MIN_SELF_DISTANCE_M from the trunk, the shoulder and each other (no self-contact); and the
 exact referee's clearance to the obstacles near the start at least MIN_CLEARANCE_M. The
-min-margin term is made smooth with an extra variable t ≤ margin_j (every j). SLSQP from
-RESTARTS seeded random starts (each first brought to the start position by least squares);
-the best feasible optimum is kept.
+min-margin term is made smooth with an extra variable t ≤ margin_j (every j). SLSQP, bounded to the
+joint ranges and T_BOUNDS, from RESTARTS seeded random starts (each first brought to the start
+position by least squares); the best feasible optimum is kept.
 
 CoRA's segments are long for a start only 0.3 m in front of the trunk (forearm 0.31 m,
 wrist to tool point 0.342 m) and its pivots bend at most π/2, so the margin and a forward
 hand compete, and the trunk turns to the right to pull the shoulder back. What the six
-starts got (regenerated 2026-12): on the right (y = −0.4) the hand 21°/29° off forward with
-0.53/0.47 rad of margin; on the left (y = +0.4) the trunk is at its 90° bound (the arm comes
-round behind the trunk column), the hand 2°/10° off forward, 0.26/0.25 rad; in front of the
-trunk (y = 0) a forward hand would leave under 0.1 rad, and the optimum turns the hand to the
-robot's left (as a person holds a tool in front of the belly), 66°/80° off forward, for
-0.28/0.22 rad. Every start clears all 756 of its obstacles by at least 0.01 m (exact referee).
-The file records what each start got.
+starts got (regenerated 2026-12-15): on the right (y = −0.4) the hand 21°/29° off forward with
+0.53/0.47 rad of margin; in front of the trunk (y = 0) a forward hand would leave under 0.1 rad,
+and the optimum turns the hand to the robot's left (as a person holds a tool in front of the
+belly), 66°/80° off forward, for 0.28/0.22 rad; on the left (y = +0.4) the trunk turns 14°/10° to
+the left, the hand 66°/78° off forward, and the shoulder pivot and elbow are folded almost to
+their limits: 0.076/0.022 rad. Every start clears all 756 of its obstacles by at least 0.01 m
+(exact referee). The file records what each start got.
+
+History, measured: before the hand-in-front bound the left optimum had the trunk at −90° (its bound)
+and the arm coming round behind the trunk column, the hand behind the torso, with 0.26/0.25 rad.
+From there the targets on the robot's right needed the trunk past −π: the left starts reached
+55 %/59 % of their cases, against 94 %/98 % now. The bound is not active at any of the six optima
+(12°–54°); it only excludes that basin. Unbounded, SLSQP ran off to |θ| ~ 1e5 rad and beyond in
+most restarts; with the bound added it found no feasible left posture at all.
 """
 
 from __future__ import annotations
@@ -72,7 +81,10 @@ MIN_JOINT_HEIGHT_M = 0.09
 MIN_SELF_DISTANCE_M = 0.02
 MIN_CLEARANCE_M = 0.01
 MAX_TRUNK_TURN_DEG = 90.0
+MAX_HAND_OFF_FRONT_DEG = 90.0
 RESTARTS = 40
+T_BOUNDS = (-1.0, 2.0)  # rad, the bounds of the min-margin variable t (every margin is ≤ π/2 or π)
+T_INIT = -0.5  # rad, below every margin of the seed, so the margin rows start satisfied
 SEED = 2011
 
 # The arm as cylinders between joint frames (CORA.md radii): name, from frame, to frame, radius.
@@ -151,6 +163,14 @@ def posture(robot: robots.Robot, q) -> dict:
             "grasp": R_tool @ robot.grasp_axis_in_tool, "upper_arm": upper, "forearm": fore}
 
 
+def hand_off_front_cos(trunk_rad: float, p_world_tool) -> float:
+    """cos of the horizontal angle between the torso's front and the direction from the trunk axis to
+    the tool point. The torso faces +x at trunk angle 0 (CORA.md: the arm stretches to −y), so its
+    front is (cos θ₁, sin θ₁, 0)."""
+    h = np.array([p_world_tool[0], p_world_tool[1]], dtype=float)
+    return float((math.cos(trunk_rad) * h[0] + math.sin(trunk_rad) * h[1]) / np.linalg.norm(h))
+
+
 def joint_margins(robot: robots.Robot, q) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     return np.minimum(q - robot.lower_rad, robot.upper_rad - q)
@@ -173,6 +193,7 @@ def _posture_constraints(robot: robots.Robot, q) -> np.ndarray:
         P["points"]["wrist_link"][2] - MIN_JOINT_HEIGHT_M,
         math.radians(MAX_TRUNK_TURN_DEG) - float(q[0]),
         math.radians(MAX_TRUNK_TURN_DEG) + float(q[0]),
+        hand_off_front_cos(q[0], P["tool"]) - math.cos(math.radians(MAX_HAND_OFF_FRONT_DEG)),
         *self_gap,
     ])
 
@@ -258,13 +279,16 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
 
     constraints = [{"type": "eq", "fun": lambda x: robot.tool_pose(x[:n])[0] - p0},
                    {"type": "ineq", "fun": inequalities}]
+    # Bounds keep SLSQP inside the joint ranges and t finite: without them its line search
+    # could leave the box (t and θ ran off to 1e5–1e10 in most restarts) and lose feasible optima.
+    bounds = [(float(a), float(b)) for a, b in zip(lo, hi)] + [T_BOUNDS]
     rng = np.random.default_rng(seed)
     best, feasible = None, 0
     for _ in range(restarts):
         q_init = rng.uniform(lo, hi) * 0.9
         q_init = least_squares(lambda q: robot.tool_pose(q)[0] - p0, q_init, bounds=(lo, hi)).x
-        res = minimize(objective, np.append(q_init, 0.0), method="SLSQP", constraints=constraints,
-                       options={"maxiter": 300, "ftol": 1e-9})
+        res = minimize(objective, np.append(q_init, T_INIT), method="SLSQP", bounds=bounds,
+                       constraints=constraints, options={"maxiter": 300, "ftol": 1e-9})
         q = res.x[:n]
         ok = (res.success and res.x[n] > 0.0 and np.abs(robot.tool_pose(q)[0] - p0).max() < 1e-6
               and inequalities(res.x).min() > -1e-6)
@@ -311,6 +335,8 @@ def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
         "grasp_axis": [round(float(v), 4) for v in P["grasp"]],
         "grasp_axis_tilt_deg": round(tilt, 2),
         "upper_arm_below_horizontal_deg": round(down, 2),
+        "hand_off_torso_front_deg": round(math.degrees(math.acos(float(np.clip(
+            hand_off_front_cos(q[0], P["tool"]), -1.0, 1.0)))), 2),
         "elbow_bend_deg": round(bend, 2),
         "min_clearance_m": round(worst[0], 5),
         "min_clearance_link": worst[1],
@@ -376,10 +402,12 @@ def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = S
                 "forearm": "not pointing backward (forearm . x >= 0)",
                 "elbow_and_wrist_min_height_m": MIN_JOINT_HEIGHT_M,
                 "trunk_max_turn_deg": MAX_TRUNK_TURN_DEG,
+                "hand_max_off_torso_front_deg": MAX_HAND_OFF_FRONT_DEG,
                 "self_distance_min_m": MIN_SELF_DISTANCE_M,
                 "obstacle_clearance_min_m": MIN_CLEARANCE_M,
             },
-            "solver": (f"scipy.optimize.minimize SLSQP with t <= margin_j; {restarts} restarts from "
+            "solver": (f"scipy.optimize.minimize SLSQP with t <= margin_j, bounded to the joint ranges and "
+                       f"t in {list(T_BOUNDS)}; {restarts} restarts from "
                        f"numpy default_rng({seed}) uniform in 0.9 x the limits, each first brought to the "
                        "start position by scipy.optimize.least_squares; best feasible optimum kept"),
         },

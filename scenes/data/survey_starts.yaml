@@ -3,7 +3,7 @@
 #   python -m scenes.survey --regenerate-starts
 # min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.
 robot: cora
-generated: '2026-12-14T04:55:56Z'
+generated: '2026-12-15T10:37:26Z'
 regenerate: python -m scenes.survey --regenerate-starts
 forward_distance_m: 0.3
 forward_distance_reason: The obstacle grid of a pair (p0, g) reaches |g - p0|/12 to either side of the
@@ -53,23 +53,24 @@ ik:
     forearm: not pointing backward (forearm . x >= 0)
     elbow_and_wrist_min_height_m: 0.09
     trunk_max_turn_deg: 90.0
+    hand_max_off_torso_front_deg: 90.0
     self_distance_min_m: 0.02
     obstacle_clearance_min_m: 0.01
-  solver: scipy.optimize.minimize SLSQP with t <= margin_j; 40 restarts from numpy default_rng(2011) uniform
-    in 0.9 x the limits, each first brought to the start position by scipy.optimize.least_squares; best
-    feasible optimum kept
+  solver: scipy.optimize.minimize SLSQP with t <= margin_j, bounded to the joint ranges and t in [-1.0,
+    2.0]; 40 restarts from numpy default_rng(2011) uniform in 0.9 x the limits, each first brought to
+    the start position by scipy.optimize.least_squares; best feasible optimum kept
 starts:
 - index: 0
   name: right-low
   q_rad:
-  - -1.1316807142690302
-  - 2.529347182297132
-  - -1.0409351185593616
-  - 0.0718861833094045
-  - -1.0409351185593614
-  - 0.06584799236914743
-  - -1.040935118559362
-  - 2.52871634431853
+  - -1.131680701761802
+  - -0.612245759544477
+  - 1.0409351422630568
+  - 0.07188575517640887
+  - 1.040935142263058
+  - 0.0658493636218823
+  - 1.040935142263055
+  - -0.6128764868929397
   tool_position_m:
   - 0.3
   - -0.4
@@ -78,7 +79,7 @@ starts:
   - 0.3
   - -0.4
   - 0.15
-  tool_position_error_m: 1.1895449285839455e-11
+  tool_position_error_m: 1.2109732844551744e-10
   min_joint_margin_rad: 0.529861
   min_joint_margin_joints:
   - shoulder_pivot
@@ -86,13 +87,13 @@ starts:
   - wrist_pivot
   joint_margins_rad:
   - 2.0099
-  - 0.6122
+  - 2.5293
   - 0.5299
   - 3.0697
   - 0.5299
   - 3.0757
   - 0.5299
-  - 0.6129
+  - 2.5287
   approach_axis:
   - 0.9334
   - 0.3478
@@ -104,6 +105,7 @@ starts:
   - 0.9961
   grasp_axis_tilt_deg: 5.05
   upper_arm_below_horizontal_deg: 29.73
+  hand_off_torso_front_deg: 11.71
   elbow_bend_deg: 59.64
   min_clearance_m: 0.04071
   min_clearance_link: hand_link
@@ -138,18 +140,18 @@ starts:
   - 0.26448
   - 0.25471
   restarts: 40
-  feasible_optima: 19
+  feasible_optima: 20
 - index: 1
   name: right-high
   q_rad:
-  - -1.225915749567813
-  - -0.29383190137667964
-  - 1.1054010520918318
-  - 0.15230252992248575
-  - 1.1054010520918303
-  - -0.04212514318755771
-  - 1.1054010520918303
-  - -0.1818246993965966
+  - -1.2259157451854867
+  - -0.29383190306374507
+  - 1.1054010409899215
+  - 0.15230185436337376
+  - 1.1054010409899186
+  - -0.04212392167865431
+  - 1.1054010409899186
+  - -0.18182139258203137
   tool_position_m:
   - 0.3
   - -0.4
@@ -158,7 +160,7 @@ starts:
   - 0.3
   - -0.4
   - 0.35
-  tool_position_error_m: 2.089334027727876e-10
+  tool_position_error_m: 5.117355688502065e-12
   min_joint_margin_rad: 0.465395
   min_joint_margin_joints:
   - shoulder_pivot
@@ -184,6 +186,7 @@ starts:
   - 0.9913
   grasp_axis_tilt_deg: 7.55
   upper_arm_below_horizontal_deg: 15.0
+  hand_off_torso_front_deg: 17.11
   elbow_bend_deg: 63.33
   min_clearance_m: 0.04488
   min_clearance_link: hand_link
@@ -218,18 +221,18 @@ starts:
   - 0.25987
   - 0.26448
   restarts: 40
-  feasible_optima: 11
+  feasible_optima: 12
 - index: 2
   name: front-low
   q_rad:
-  - -0.935629982680503
-  - -0.7658674716776778
-  - 1.2912808740253
-  - -1.770821953737722e-06
-  - 1.2912808740253001
-  - -0.24037496979477482
-  - 1.0733235047114649
-  - -0.5487602169743805
+  - -0.9356299828677567
+  - -0.7658676246947391
+  - 1.291280873921255
+  - -1.5259692713855994e-06
+  - 1.2912808739212491
+  - -0.2403752485836954
+  - 1.0733235411920914
+  - -0.5487554758422982
   tool_position_m:
   - 0.3
   - 0.0
@@ -238,7 +241,7 @@ starts:
   - 0.3
   - -0.0
   - 0.15
-  tool_position_error_m: 7.918528374751425e-12
+  tool_position_error_m: 2.285785585033447e-10
   min_joint_margin_rad: 0.279515
   min_joint_margin_joints:
   - shoulder_pivot
@@ -263,6 +266,7 @@ starts:
   - 0.9845
   grasp_axis_tilt_deg: 10.1
   upper_arm_below_horizontal_deg: 41.78
+  hand_off_torso_front_deg: 53.61
   elbow_bend_deg: 73.98
   min_clearance_m: 0.01
   min_clearance_link: hand_link
@@ -297,18 +301,18 @@ starts:
   - 0.24246
   - 0.22934
   restarts: 40
-  feasible_optima: 17
+  feasible_optima: 20
 - index: 3
   name: front-high
   q_rad:
-  - -0.8428437358075891
-  - -0.570140852471735
-  - 1.3540394324938256
-  - 3.4857967732009905e-07
-  - 1.354039432493827
-  - 0.15055072413628384
-  - 1.23084844491977
-  - -0.5028117927478833
+  - -0.8428437353494521
+  - -0.5701395885706307
+  - 1.3540394323753862
+  - -1.521256728069055e-06
+  - 1.3540394323753853
+  - 0.15055272740001233
+  - 1.2308486393852798
+  - -0.5028103879587289
   tool_position_m:
   - 0.3
   - 0.0
@@ -317,7 +321,7 @@ starts:
   - 0.3
   - -0.0
   - 0.35
-  tool_position_error_m: 7.912929888869388e-11
+  tool_position_error_m: 1.1267132044233953e-10
   min_joint_margin_rad: 0.216757
   min_joint_margin_joints:
   - shoulder_pivot
@@ -342,6 +346,7 @@ starts:
   - 0.866
   grasp_axis_tilt_deg: 30.0
   upper_arm_below_horizontal_deg: 31.81
+  hand_off_torso_front_deg: 48.29
   elbow_bend_deg: 77.58
   min_clearance_m: 0.01399
   min_clearance_link: hand_link
@@ -376,18 +381,18 @@ starts:
   - 0.2132
   - 0.22151
   restarts: 40
-  feasible_optima: 12
+  feasible_optima: 13
 - index: 4
   name: left-low
   q_rad:
-  - -1.5707963267948963
-  - -2.545653365846334
-  - 1.30691079307773
-  - -3.6668921354602027e-07
-  - 1.3069107930777295
-  - -0.003992357441338372
-  - 0.48975193595524924
-  - -2.542482996352984
+  - 0.24913645673834547
+  - 1.8967561418221042
+  - -1.4943666690442077
+  - -2.930800278211809
+  - 1.4943666690441535
+  - 1.3635109497828046
+  - 0.4897549471507875
+  - -2.6204625407972797
   tool_position_m:
   - 0.3
   - 0.4
@@ -396,77 +401,78 @@ starts:
   - 0.3
   - 0.4
   - 0.15
-  tool_position_error_m: 1.1158174598430278e-10
-  min_joint_margin_rad: 0.263886
+  tool_position_error_m: 1.3662404552314429e-12
+  min_joint_margin_rad: 0.07643
   min_joint_margin_joints:
   - shoulder_pivot
   - elbow
   joint_margins_rad:
-  - 1.5708
-  - 0.5959
-  - 0.2639
-  - 3.1416
-  - 0.2639
-  - 3.1376
+  - 2.8925
+  - 1.2448
+  - 0.0764
+  - 0.2108
+  - 0.0764
+  - 1.7781
   - 1.081
-  - 0.5991
+  - 0.5211
   approach_axis:
-  - 0.9993
-  - 0.0325
-  - -0.0198
-  approach_off_forward_deg: 2.18
+  - 0.4028
+  - 0.8983
+  - 0.1753
+  approach_off_forward_deg: 66.25
   grasp_axis:
-  - 0.0198
-  - 0.0006
-  - 0.9998
-  grasp_axis_tilt_deg: 1.13
-  upper_arm_below_horizontal_deg: 32.81
-  elbow_bend_deg: 74.88
-  min_clearance_m: 0.05528
+  - -0.0717
+  - -0.16
+  - 0.9845
+  grasp_axis_tilt_deg: 10.1
+  upper_arm_below_horizontal_deg: 70.84
+  hand_off_torso_front_deg: 38.86
+  elbow_bend_deg: 85.62
+  min_clearance_m: 0.01
   min_clearance_link: hand_link
-  min_clearance_case: t9-o2
+  min_clearance_case: t11-o2
   min_clearance_per_target_m:
-  - 0.22246
-  - 0.21408
-  - 0.23965
-  - 0.23338
-  - 0.18225
-  - 0.16588
-  - 0.1152
-  - 0.09889
-  - 0.07268
-  - 0.05528
-  - 0.0789
-  - 0.06209
-  - 0.07624
-  - 0.0588
-  - 0.26448
-  - 0.25471
-  - 0.275
-  - 0.25959
-  - 0.20698
-  - 0.19115
-  - 0.14785
-  - 0.1314
-  - 0.11434
-  - 0.09729
-  - 0.1204
-  - 0.10365
-  - 0.11798
-  - 0.10091
+  - 0.07844
+  - 0.07721
+  - 0.0946
+  - 0.09372
+  - 0.07763
+  - 0.07098
+  - 0.05832
+  - 0.04319
+  - 0.03902
+  - 0.02155
+  - 0.02594
+  - 0.01
+  - 0.07406
+  - 0.05683
+  - 0.11981
+  - 0.11899
+  - 0.13588
+  - 0.13552
+  - 0.11877
+  - 0.1102
+  - 0.09953
+  - 0.08431
+  - 0.08043
+  - 0.06356
+  - 0.06803
+  - 0.05221
+  - 0.10346
+  - 0.08671
   restarts: 40
-  feasible_optima: 17
+  feasible_optima: 6
 - index: 5
   name: left-high
   q_rad:
-  - -1.570796326794897
-  - 0.27064856632231343
-  - -1.317403037370184
-  - -0.08861407981303004
-  - -1.3174030373701837
-  - 0.06967865550849198
-  - -0.6859818924761222
-  - 0.1762178609068005
+  - 0.16942387512670729
+  - 2.198510159319808
+  - -1.5491397736031844
+  - -2.963959072239248
+  - 1.5491397736031844
+  - 1.0713100525080295
+  - 0.5115354722617957
+  - -2.094966440339945
   tool_position_m:
   - 0.3
   - 0.4
@@ -475,63 +481,64 @@ starts:
   - 0.3
   - 0.4
   - 0.35
-  tool_position_error_m: 4.67228900403341e-10
-  min_joint_margin_rad: 0.253393
+  tool_position_error_m: 4.312158038463616e-11
+  min_joint_margin_rad: 0.021657
   min_joint_margin_joints:
   - shoulder_pivot
   - elbow
   joint_margins_rad:
-  - 1.5708
-  - 2.8709
-  - 0.2534
-  - 3.053
-  - 0.2534
-  - 3.0719
-  - 0.8848
-  - 2.9654
+  - 2.9722
+  - 0.9431
+  - 0.0217
+  - 0.1776
+  - 0.0217
+  - 2.0703
+  - 1.0593
+  - 1.0466
   approach_axis:
-  - 0.9836
-  - -0.1606
-  - 0.0823
-  approach_off_forward_deg: 10.4
+  - 0.2127
+  - 0.8395
+  - 0.5
+  approach_off_forward_deg: 77.72
   grasp_axis:
-  - -0.0813
-  - 0.0133
-  - 0.9966
-  grasp_axis_tilt_deg: 4.72
-  upper_arm_below_horizontal_deg: 15.0
-  elbow_bend_deg: 75.48
-  min_clearance_m: 0.05728
-  min_clearance_link: hand_link
-  min_clearance_case: t12-o6
+  - -0.1228
+  - -0.4847
+  - 0.866
+  grasp_axis_tilt_deg: 30.0
+  upper_arm_below_horizontal_deg: 54.02
+  hand_off_torso_front_deg: 43.42
+  elbow_bend_deg: 88.76
+  min_clearance_m: 0.01
+  min_clearance_link: forearm_roll_link
+  min_clearance_case: t0-o0
   min_clearance_per_target_m:
-  - 0.21855
-  - 0.22246
-  - 0.23688
-  - 0.23965
-  - 0.17943
-  - 0.18761
-  - 0.11411
-  - 0.12245
-  - 0.07431
-  - 0.0829
-  - 0.06299
-  - 0.07153
-  - 0.05728
-  - 0.06582
-  - 0.25987
-  - 0.26448
-  - 0.27339
-  - 0.27975
-  - 0.20482
-  - 0.21303
-  - 0.14794
-  - 0.15628
-  - 0.1161
-  - 0.12456
-  - 0.10392
-  - 0.11237
-  - 0.09875
-  - 0.10718
+  - 0.01
+  - 0.01555
+  - 0.02571
+  - 0.03246
+  - 0.03103
+  - 0.0408
+  - 0.02505
+  - 0.03266
+  - 0.019
+  - 0.0276
+  - 0.01472
+  - 0.02297
+  - 0.05181
+  - 0.0601
+  - 0.05067
+  - 0.05757
+  - 0.06626
+  - 0.07454
+  - 0.07254
+  - 0.08299
+  - 0.06679
+  - 0.07495
+  - 0.06141
+  - 0.06994
+  - 0.05608
+  - 0.06437
+  - 0.08487
+  - 0.09304
   restarts: 40
-  feasible_optima: 16
+  feasible_optima: 6
