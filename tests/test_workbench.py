@@ -435,3 +435,35 @@ def test_workbench_serve_command_prints_the_url_and_serves(tmp_path):
     finally:
         proc.terminate()
         proc.wait(10)
+
+
+def test_browser_edits_apply_in_arrival_order_with_their_own_values(app, monkeypatch):
+    """viser hands plain callbacks to a thread pool, where they may run in any order. Three edits
+    arrive (v_des, alpha_phi, v_des again) and their pooled callbacks run last-first: the scene still
+    goes through exactly the states the user made, in order, never v_des's newest value with
+    alpha_phi's old one."""
+    import asyncio
+
+    committed = []
+    real_commit = app._commit
+
+    def commit(new, sync_parts=()):
+        flat = new.gains().flat()
+        committed.append((flat["v_des"], flat["alpha_phi"]))
+        return real_commit(new, sync_parts)
+
+    monkeypatch.setattr(app, "_commit", commit)
+    v_des, alpha_phi = app.gain_sliders["v_des"], app.gain_sliders["alpha_phi"]
+    base = app.scene.gains().flat()
+    arrivals = [(v_des, 0.11), (alpha_phi, 7.0), (v_des, 0.19)]
+    pooled = []
+    for handle, value in arrivals:  # what viser does on its event loop for each message
+        handle._impl.value = value
+        record, run = handle._impl.update_cb[-2:]
+        event = SimpleNamespace(client_id=1, client=None, target=handle)
+        asyncio.run(record(event))
+        pooled.append((run, event))
+    for run, event in reversed(pooled):  # the pool runs them last-first
+        run(event)
+    assert committed == [(0.11, base["alpha_phi"]), (0.11, 7.0), (0.19, 7.0)]
+    assert app.scene.gains().flat()["v_des"] == 0.19

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import collections
 import threading
 import time
 from pathlib import Path
@@ -96,6 +97,11 @@ class Shown:
     elapsed_s: float
 
 
+def _gizmo_pose(gizmo) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(position, wxyz) of a transform-controls handle, as plain tuples."""
+    return tuple(float(v) for v in gizmo.position), tuple(float(v) for v in gizmo.wxyz)
+
+
 class App:
     def __init__(self, scene=None, scene_path: str | Path | None = None, host: str = "127.0.0.1",
                  port: int = 8080, light: bool | None = None, verbose: bool = False,
@@ -109,6 +115,8 @@ class App:
         self._lock = threading.RLock()  # the scene and the GUI's mirror of it
         self._draw_lock = threading.Lock()
         self._local = threading.local()  # .syncing: programmatic GUI updates, not edits
+        self._arrived: collections.deque = collections.deque()  # user edits in arrival order, see _on_change
+        self._arrived_lock = threading.Lock()
         self._result_cond = threading.Condition()
         self.results = 0  # results drawn
         self.edits = 0
@@ -219,7 +227,7 @@ class App:
                             thickness=0.007)
         s.add_arrows("/target/axis_head", np.array([[[0, 0, 0.07], [0, 0, 0.11]]]), AXIS_COLOR,
                      shaft_radius=0.004, head_radius=0.01, head_length=0.025)
-        self.target_gizmo.on_update(self._on_target_gizmo)
+        self._on_change(self.target_gizmo, self._on_target_gizmo, _gizmo_pose)
         self.path_line = s.add_line_segments("/path", np.zeros((1, 2, 3)), PATH_COLOR, thickness=0.006)
         self.obstacle_gizmos: list = []
         self.obstacle_shapes: list = []
@@ -264,7 +272,8 @@ class App:
             else:
                 shape = s.add_box(name, color=OBSTACLE_COLOR, dimensions=tuple(obs.size), cast_shadow=shadows,
                                   receive_shadow=shadows)
-            gizmo.on_update(lambda event, i=i, v=version: self._on_obstacle_gizmo(i, v, event))
+            self._on_change(gizmo, lambda event, pose, i=i, v=version: self._on_obstacle_gizmo(i, v, event, pose),
+                            _gizmo_pose)
             self.obstacle_gizmos.append(gizmo)
             self.obstacle_shapes.append(shape)
 
@@ -310,7 +319,7 @@ class App:
             self.scene_dropdown = gui.add_dropdown("Bundled", tuple(names),
                                                    initial_value=self.scene.name if self.scene.name in names
                                                    else names[0])
-            self.scene_dropdown.on_update(lambda ev: self._user(ev, self.load_bundled, self.scene_dropdown.value))
+            self._on_change(self.scene_dropdown, lambda ev, value: self._user(ev, self.load_bundled, value))
             self.reload_button = gui.add_button("Load bundled scene", icon=viser.Icon.REFRESH,
                                                 hint="load the selected bundled scene again (drops your edits)")
             self.reload_button.on_click(lambda ev: self._user(ev, self.load_bundled, self.scene_dropdown.value))
@@ -333,18 +342,16 @@ class App:
             self.duration_slider = gui.add_slider("Time limit (s)", min=1.0,
                                                   max=max(120.0, float(self.scene.duration_s)), step=1.0,
                                                   initial_value=float(self.scene.duration_s))
-            self.duration_slider.on_update(
-                lambda ev: self._user(ev, self.edit, lambda s: edits.set_duration(s, self.duration_slider.value)))
+            self._on_change(self.duration_slider, lambda ev, value: self._user(
+                ev, self.edit, lambda s: edits.set_duration(s, value)))
 
         with gui.add_folder("Target"):
             self.target_pos = gui.add_vector3("Position (m)", tuple(self.scene.target_position), step=0.01)
-            self.target_pos.on_update(
-                lambda ev: self._user(ev, self.edit, lambda s: edits.move_target(s, position=self.target_pos.value),
-                                      "target", "target_gizmo"))
+            self._on_change(self.target_pos, lambda ev, value: self._user(
+                ev, self.edit, lambda s: edits.move_target(s, position=value), "target", "target_gizmo"))
             self.target_axis = gui.add_vector3("Object axis", tuple(self.scene.target_axis), step=0.01)
-            self.target_axis.on_update(
-                lambda ev: self._user(ev, self.edit, lambda s: edits.move_target(s, axis=self.target_axis.value),
-                                      "target", "target_gizmo"))
+            self._on_change(self.target_axis, lambda ev, value: self._user(
+                ev, self.edit, lambda s: edits.move_target(s, axis=value), "target", "target_gizmo"))
 
         self.obstacles_folder = gui.add_folder("Obstacles")
         with self.obstacles_folder:
@@ -366,25 +373,27 @@ class App:
                 inputs: dict[str, Any] = {}
                 with folder:
                     inputs["center"] = gui.add_vector3("Centre (m)", tuple(obs.center), step=0.01)
-                    inputs["center"].on_update(lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "center"))
+                    self._on_change(inputs["center"], lambda ev, x, i=i, v=version: self._obstacle_input(
+                        ev, i, v, "center", x))
                     if hasattr(obs, "axis"):
                         inputs["axis"] = gui.add_vector3("Axis", tuple(obs.axis), step=0.01)
-                        inputs["axis"].on_update(lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "axis"))
+                        self._on_change(inputs["axis"], lambda ev, x, i=i, v=version: self._obstacle_input(
+                            ev, i, v, "axis", x))
                     if hasattr(obs, "radius"):
                         inputs["radius"] = self._slider("Radius (m)", 0.005, 0.4, 0.005, float(obs.radius))
-                        inputs["radius"].on_update(
-                            lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "radius"))
+                        self._on_change(inputs["radius"], lambda ev, x, i=i, v=version: self._obstacle_input(
+                            ev, i, v, "radius", x))
                     if hasattr(obs, "length"):
                         inputs["length"] = self._slider("Length (m)", 0.01, 1.5, 0.01, float(obs.length))
-                        inputs["length"].on_update(
-                            lambda ev, i=i, v=version: self._obstacle_input(ev, i, v, "length"))
+                        self._on_change(inputs["length"], lambda ev, x, i=i, v=version: self._obstacle_input(
+                            ev, i, v, "length", x))
                     if hasattr(obs, "size"):
                         for k, axis_name in enumerate("xyz"):
                             key = f"size_{axis_name}"
                             inputs[key] = self._slider(f"Size {axis_name} (m)", 0.01, 1.5, 0.01,
                                                        float(obs.size[k]))
-                            inputs[key].on_update(lambda ev, i=i, v=version, key=key:
-                                                  self._obstacle_input(ev, i, v, key))
+                            self._on_change(inputs[key], lambda ev, x, i=i, v=version, key=key:
+                                            self._obstacle_input(ev, i, v, key, x))
                     inputs["remove"] = remove = gui.add_button("Remove", icon=viser.Icon.TRASH, color="red")
                     remove.on_click(lambda ev, i=i, v=version: self._user(
                         ev, self.remove_obstacle, i) if v == self._obstacle_version else None)
@@ -403,17 +412,17 @@ class App:
                                 ("coupling", "Coupling (orientation waits for reaching)"),
                                 ("obstacles", "Obstacle avoidance")):
                 box = gui.add_checkbox(label, bool(getattr(self.scene.switches, name)))
-                box.on_update(lambda ev, name=name, box=box: self._user(
-                    ev, self.edit, lambda s: edits.set_switch(s, name, bool(box.value))))
+                self._on_change(box, lambda ev, value, name=name: self._user(
+                    ev, self.edit, lambda s: edits.set_switch(s, name, bool(value))))
                 self.switch_boxes[name] = box
             self.damping_dropdown = gui.add_dropdown("Damping", tuple(forcelets.DAMPING_MODES),
                                                      initial_value=self.scene.switches.damping)
-            self.damping_dropdown.on_update(lambda ev: self._user(
-                ev, self.edit, lambda s: edits.set_switch(s, "damping", self.damping_dropdown.value)))
+            self._on_change(self.damping_dropdown, lambda ev, value: self._user(
+                ev, self.edit, lambda s: edits.set_switch(s, "damping", value)))
             self.limits_dropdown = gui.add_dropdown("Joint limits", ("combined", "simple", "clip"),
                                                     initial_value=self.scene.switches.joint_limits)
-            self.limits_dropdown.on_update(lambda ev: self._user(
-                ev, self.edit, lambda s: edits.set_switch(s, "joint_limits", self.limits_dropdown.value)))
+            self._on_change(self.limits_dropdown, lambda ev, value: self._user(
+                ev, self.edit, lambda s: edits.set_switch(s, "joint_limits", value)))
         self.presets = presets = gui.add_button_group("Gains", ("Defaults", "Paper values"))
         presets.on_click(lambda ev: self._user(
             ev, self.set_all_gains, forcelets.Gains() if ev.target.value == "Defaults" else forcelets.PAPER))
@@ -428,8 +437,8 @@ class App:
                     slider = gui.add_slider(label, min=min(lo, value), max=max(hi, value), step=_step_for(lo, hi),
                                             initial_value=value, hint=f"{group}: {name}" + (f" in {unit}" if unit
                                                                                              else ""))
-                    slider.on_update(lambda ev, name=name, slider=slider: self._user(
-                        ev, self.edit, lambda s: edits.set_gain(s, name, slider.value)))
+                    self._on_change(slider, lambda ev, value, name=name: self._user(
+                        ev, self.edit, lambda s: edits.set_gain(s, name, value)))
                     self.gain_sliders[name] = slider
 
     # ---- GUI mirror of the scene ---------------------------------------------------------------
@@ -514,6 +523,41 @@ class App:
             shape.dimensions = tuple(float(v) for v in obs.size)
 
     # ---- edits ---------------------------------------------------------------------------------
+
+    def _on_change(self, handle, apply: Callable[[Any, Any], None],
+                   snapshot: Callable[[Any], Any] = lambda handle: handle.value) -> None:
+        """Call ``apply(event, value)`` when the user changes ``handle``, in the order the changes
+        arrived and each with its own value.
+
+        viser runs plain callbacks on a 32-thread pool, so two edits in quick succession (a dragged
+        slider, a burst over the websocket) may run in either order, and a callback that reads
+        ``handle.value`` sees the newest value, not its own. The scene could then hold, for a while,
+        a mix that the user never had (one control's newest value, another's older one), and a
+        SIGKILL could leave that mix in the file. So an ``async`` recorder, which viser awaits on
+        its event loop as each message arrives, notes (apply, event, value) in a queue; the pooled
+        callback then applies everything queued so far, oldest first, under one lock. A value set
+        by the app or a test (``client_id`` None: viser calls the callbacks at once in the setting
+        thread) is applied at once.
+        """
+
+        async def record(event) -> None:
+            if event.client_id is not None:
+                self._arrived.append((apply, event, snapshot(handle)))
+
+        def run(event) -> None:
+            if event.client_id is None:
+                apply(event, snapshot(handle))
+                return
+            with self._arrived_lock:
+                while self._arrived:
+                    fn, ev, value = self._arrived.popleft()
+                    try:
+                        fn(ev, value)
+                    except Exception as exc:  # noqa: BLE001 - shown; the edits queued after it still apply
+                        self.show_error(str(exc), getattr(ev, "client", None))
+
+        handle.on_update(record)  # first: viser awaits it before it hands `run` to the pool
+        handle.on_update(run)
 
     def _user(self, event, fn, *args):
         """A GUI callback: ignored while the app itself is updating the GUI."""
@@ -627,40 +671,40 @@ class App:
 
     # ---- callbacks (thin) ----------------------------------------------------------------------
 
-    def _on_target_gizmo(self, event) -> None:
+    def _on_target_gizmo(self, event, pose=None) -> None:
         if self._syncing():
             return
-        g = self.target_gizmo  # read the handle, not the event: thread-pool callbacks may run out of order
+        position, wxyz = pose if pose is not None else _gizmo_pose(self.target_gizmo)
         with self._lock:
-            self.edit(lambda s: edits.move_target(s, position=g.position, axis=edits.axis_from_wxyz(g.wxyz)),
+            self.edit(lambda s: edits.move_target(s, position=position, axis=edits.axis_from_wxyz(wxyz)),
                       "target")
 
-    def _on_obstacle_gizmo(self, i: int, version: int, event) -> None:
+    def _on_obstacle_gizmo(self, i: int, version: int, event, pose=None) -> None:
         if self._syncing() or version != self._obstacle_version:
             return
         with self._lock:
             if i >= len(self.obstacle_gizmos) or version != self._obstacle_version:
                 return
             g = self.obstacle_gizmos[i]
-            self.edit(lambda s: edits.move_obstacle(s, i, g.position, g.wxyz), "obstacle_inputs")
+            position, wxyz = pose if pose is not None else _gizmo_pose(g)
+            self.edit(lambda s: edits.move_obstacle(s, i, position, wxyz), "obstacle_inputs")
             if getattr(event, "phase", "") == "end":  # a box or cylinder keeps only its axis: snap to it
                 obs = self.scene.obstacles[i]
                 self._quietly(lambda: setattr(g, "wxyz", tuple(edits.obstacle_wxyz(obs))))
 
-    def _obstacle_input(self, event, i: int, version: int, key: str) -> None:
+    def _obstacle_input(self, event, i: int, version: int, key: str, value) -> None:
         if self._syncing() or version != self._obstacle_version:
             return
 
         def fn(s):
-            inputs = self.obstacle_inputs[i]
-            value = inputs[key].value
             if key == "center":
                 return edits.move_obstacle(s, i, position=value)
             if key == "axis":
                 axis = np.asarray(value, dtype=float)
                 return edits.move_obstacle(s, i, wxyz=edits.wxyz_from_axis(axis))
-            if key.startswith("size_"):
-                size = np.array([inputs[f"size_{a}"].value for a in "xyz"], dtype=float)
+            if key.startswith("size_"):  # this side's new value, the others as the scene has them
+                size = np.array(s.obstacles[i].size, dtype=float)
+                size["xyz".index(key[-1])] = float(value)
                 return edits.resize_obstacle(s, i, size=size)
             return edits.resize_obstacle(s, i, **{key: float(value)})
 
