@@ -61,7 +61,7 @@ GAIN_GROUPS = {
 assert len(Gains.names()) == sum(len(c._fields) for c in GAIN_GROUPS.values()), "gain names must be unique"
 
 # The paper's values where the defaults differ (section V and the extensions off):
-PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0)
+PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0, b_speed=0.0)
 
 
 def gain_meta(name: str) -> tuple[str, float, float]:

@@ -15,11 +15,13 @@ With δ⁺ = θ⁺ − θ and δ⁻ = θ − θ⁻ per joint:
   the joint back; with a floor of 1e-3 rad alone a start on a limit moving in at
   0.5 rad/s left it at 22 rad/s (14 of 48 such starts failed, measured).
 
-c: the paper's 0.1 rad/s makes a joint resting within 0.1 rad of a limit a
-standing push, which the final approach's weak pull α_p k cannot overcome:
-survey cases ended 1–2 cm short (stuck) or ran out of time. With c = 0.05 a
-1200-case survey sample went from 73.8 % to 80.5 % reached (0.03–0.07 all
-79–81 %); the paper's value is in the ``paper`` preset.
+c: the paper's 0.1 rad/s. With the survey's earlier left start postures (the arm
+behind the trunk column, see scenes/survey_starts.py) c = 0.05 had measured
+better (a joint resting within 0.1 rad of a limit is a standing push that the
+final approach's weak pull α_p k cannot overcome; full survey 74.1 % → 81.3 %);
+with the starts of now the paper's value is the better one, full survey with
+b_speed 0: 94.0 % (c = 0.05), 95.0 % (0.1), 94.2 % (0.15); joint-limit failures
+99 → 34 → 4, at the price of timeouts and collisions at 0.15.
 
 Measured and not adopted: evaluating the combined forcelet on the velocity the
 other forcelets are about to produce (θ̇ + Δt ΣF instead of θ̇) removed every
@@ -52,7 +54,7 @@ class JointLimitGains(NamedTuple):
     alpha_lim_combined: float = 1.5  # 1/s (rad/s² per rad/s per rad), combined (eq. 22); paper 0.2
     a_lim: float = 0.0  # rad, simple: full strength below (eq. 20)
     b_lim: float = 0.2  # rad, simple: no effect beyond (eq. 20)
-    c_lim: float = 0.05  # rad/s, safety offset c of ν (eq. 23); the paper: 0.1
+    c_lim: float = 0.1  # rad/s, safety offset c of ν (eq. 23), the paper's value
     delta_floor_rad: float = 1e-3  # rad, guard of δ → 0 in eq. 22 (and at least α_lim Δt)
 
     META = {

@@ -44,9 +44,11 @@ class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
 - ``b_speed`` > 0: f_obs is scaled by σ(|u|, 0, b_speed), so that a segment
   creeping at a few mm/s near a target beside the obstacle is not pushed
   sideways by w_m's small but steady share (it held the tool 1–2 cm short of
-  the target). Measured at 0.01 m/s: the full survey 81.3 % → 82.0 %; left off
-  by default because it also shortens the permanent-damping run of the damping
-  showcase (Fig. 4) below the paper's ratio in some of its ±3 mm variants.
+  the target). On by default at 0.01 m/s: the full survey 95.0 % → 95.8 %
+  (stuck 41 → 22, timeouts 82 → 60; with the earlier starts 81.3 % → 82.0 %).
+  The damping showcase (Fig. 4) pins b_speed 0, the value it was designed with:
+  the gate also shortens its permanent-damping run, to 1.9× in two of its
+  ±6 mm variants.
 - ``alpha_push`` > 0: a push straight away from O, α_push (1 − σ(δ, 0, b_push)),
   independent of motion: w_m needs m > 0, so a segment creeping sideways into
   an obstacle is otherwise never pushed away. Measured (α_push 2–5 m/s²,
@@ -82,7 +84,7 @@ class ObstacleGains(NamedTuple):
     damping_obs: float = 0.3  # λ of the damped pseudoinverse of J_q
     alpha_push: float = 0.0  # m/s², extension: push-away of a close segment (0 = off)
     b_push: float = 0.02  # m, extension: range of the push-away
-    b_speed: float = 0.0  # m/s, extension: full strength only above this segment speed (0 = off)
+    b_speed: float = 0.01  # m/s, extension: full strength only above this segment speed (0 = off, the paper)
 
     META = {
         "alpha_obs": ("m/s²", 0.0, 200.0),

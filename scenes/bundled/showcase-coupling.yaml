@@ -23,10 +23,8 @@ forcelets:
   obstacles: true
   damping: state
   joint_limits: combined
-# The joint-limit forcelet keeps the paper's safety offset c = 0.1 rad/s here, as the scene was
-# designed with it (the default is 0.05 since the survey measured it better; see
-# forcelets/joint_limits.py). With c = 0.05 the claims hold at this scene but one of the twelve
-# +-3/+-6 mm obstacle moves saves only 6 % instead of at least 10 %.
-gains: {c_lim: 0.1}
+# Designed with the paper's safety offset c = 0.1 rad/s, now the default (with c = 0.05 one of
+# the twelve +-3/+-6 mm obstacle moves saves only 6 % instead of at least 10 %).
+gains: {}
 duration: 60.0
 dt: 0.025

@@ -7,7 +7,9 @@
 # on (the showcase's other variant) the wrist stops half way and the hand creeps along the
 # cylinder, 3-4 cm from it, for most of the movement.
 # Found by the seeded search of scenes/_showcase_design.py (damping, seed 2760); the claims hold
-# with the cylinder moved by +-3 and +-6 mm along x, y and z.
+# with the cylinder moved by +-3 and +-6 mm along x, y and z. It was designed with the obstacle
+# speed gate off and keeps it off (b_speed 0): the gate shortens the permanent run to 1.9x in two
+# of the +-6 mm variants.
 name: showcase-damping
 description: "Fig. 4: the same movement with state-dependent and with permanent damping."
 robot: cora
@@ -24,6 +26,6 @@ forcelets:
   obstacles: true
   damping: state
   joint_limits: combined
-gains: {}
+gains: {b_speed: 0.0}
 duration: 60.0
 dt: 0.025

@@ -8,9 +8,8 @@
 # simple (eq. 19-21: pushed back and forth, never arriving) and combined (this file, eq. 22-24).
 # Found by the seeded search of scenes/_showcase_design.py (joint-limits, seed 2258); the claims
 # hold with the cylinder moved by +-3 and +-6 mm along x, y and z.
-# The joint-limit forcelet keeps the paper's safety offset c = 0.1 rad/s here (the default is
-# 0.05 since the survey measured it better; see forcelets/joint_limits.py): with c = 0.05 the
-# combined mode still reaches without a clamp event, but less smoothly near the limit.
+# Designed with the paper's safety offset c = 0.1 rad/s, now the default (with c = 0.05 the
+# combined mode still reaches without a clamp event, but less smoothly near the limit).
 name: showcase-joint-limits
 description: "Fig. 6: a final configuration near the elbow's limit, in the three joint-limit modes."
 robot: cora
@@ -27,6 +26,6 @@ forcelets:
   obstacles: true
   damping: permanent
   joint_limits: combined
-gains: {c_lim: 0.1}
+gains: {}
 duration: 60.0
 dt: 0.025
