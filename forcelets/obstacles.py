@@ -18,6 +18,16 @@ Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
   (the turn that increases ψ), plus κ_up ẑ, normalised.
 - F_obs^S = J_q⁺ (f_obs ê), J_q⁺ damped with λ_obs.
 
+Values: α_obs, b_δ, a_ψ, b_ψ, b_m and λ_obs are the prototype's (design/EQUATIONS.md);
+κ_up = 0.1 was chosen on the full survey (all other gains default; 2026-12-15):
+κ_up 0 → 95.9 %, 0.05 → 96.1 %, 0.1 → 96.5 %, 0.2 → 95.8 %, 0.35 → 94.8 %. The
+same survey with every start nudged by 1e-7 rad moves by 3–9 cases (±0.2 %), the
+bounce below, so differences of that size mean nothing. Around κ_up = 0.1, each
+alone: α_obs 45 → 96.6 %, b_δ 0.09 → 96.5 %, b_δ 0.07 → 95.7 %, b_m 0.025 → 96.1 %;
+at κ_up = 0.2: α_obs 30 → 93.5 % (collisions ×2.6), 55 → 95.7 %; b_δ 0.06 → 94.4 %,
+0.10 → 94.7 %; λ_obs 0.2 → 95.1 %, 0.45 → 94.4 %; b_m 0.02 → 95.3 %, 0.05 → 93.4 %;
+a_ψ 0.6 → 91.7 %; b_speed 0.02 → 95.8 %.
+
 f_obs is an acceleration (m/s²). Measured alternatives, each dropped (survey
 sample of 988 cases, the same starts and gains otherwise):
 
@@ -80,7 +90,7 @@ class ObstacleGains(NamedTuple):
     b_psi: float = math.pi / 2  # rad, no effect when heading away beyond this
     a_m: float = 0.0  # m/s, approach speed where the weight starts
     b_m: float = 0.03  # m/s, approach speed of full weight
-    kappa_up: float = 0.2  # upward share of the direction
+    kappa_up: float = 0.1  # upward share of the direction
     damping_obs: float = 0.3  # λ of the damped pseudoinverse of J_q
     alpha_push: float = 0.0  # m/s², extension: push-away of a close segment (0 = off)
     b_push: float = 0.02  # m, extension: range of the push-away
