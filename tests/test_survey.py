@@ -220,9 +220,10 @@ def test_a_stored_start_keeps_its_stated_joint_margin(cora, starts_file, s):
     assert margins.min() >= rec["min_joint_margin_rad"] - 1e-6
     assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-5)
     assert cora.joint_names[int(np.argmin(margins))] in rec["min_joint_margin_joints"]
-    # Strictly inside every range. The left starts keep the least (0.076 and 0.022 rad): with the hand
-    # in front of the torso, CoRA's ±π/2 shoulder pivot and elbow are folded almost fully there.
-    assert rec["min_joint_margin_rad"] >= 0.02
+    # A real margin, not a touch: 0.1 rad on the right and in front. The left starts keep less (0.076
+    # and 0.022 rad): with the hand in front of the torso, CoRA's ±π/2 shoulder pivot and elbow are
+    # folded almost fully there.
+    assert rec["min_joint_margin_rad"] >= (0.02 if survey.START_NAMES[s].startswith("left") else 0.1)
 
 
 @pytest.mark.parametrize("s", range(6))
