@@ -140,3 +140,55 @@ def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
         out[j] = Jrow[j] * y
 
 
+
+
+@njit
+def project_null_space(T, x, damping: float, G, y) -> None:
+    """x ← (I − T⁺ T) x in place: remove what x would do to the task rates T θ̇.
+
+    T (r, n) stacks the task Jacobians; T⁺ = Tᵀ (T Tᵀ + λ² I)⁻¹ is damped by λ,
+    so that a task losing rank does not blow the projection up. ``G`` (r, r) and
+    ``y`` (r,) are scratch. The r × r system is solved by Cholesky (T Tᵀ + λ² I
+    is symmetric positive definite for λ > 0, or T of full row rank).
+    """
+    r = T.shape[0]
+    n = T.shape[1]
+    lam2 = damping * damping
+    for a in range(r):
+        acc = 0.0
+        for j in range(n):
+            acc += T[a, j] * x[j]
+        y[a] = acc
+        for b in range(a + 1):
+            s = lam2 if a == b else 0.0
+            for j in range(n):
+                s += T[a, j] * T[b, j]
+            G[a, b] = s
+    # Cholesky G = L Lᵀ in the lower triangle
+    for a in range(r):
+        s = G[a, a]
+        for k in range(a):
+            s -= G[a, k] * G[a, k]
+        if s <= 1e-300:  # rank-deficient without damping: leave x unchanged
+            return
+        G[a, a] = math.sqrt(s)
+        for b in range(a + 1, r):
+            s = G[b, a]
+            for k in range(a):
+                s -= G[b, k] * G[a, k]
+            G[b, a] = s / G[a, a]
+    for a in range(r):  # L z = y
+        s = y[a]
+        for k in range(a):
+            s -= G[a, k] * y[k]
+        y[a] = s / G[a, a]
+    for a in range(r - 1, -1, -1):  # Lᵀ w = z
+        s = y[a]
+        for k in range(a + 1, r):
+            s -= G[k, a] * y[k]
+        y[a] = s / G[a, a]
+    for j in range(n):
+        acc = 0.0
+        for a in range(r):
+            acc += T[a, j] * y[a]
+        x[j] -= acc

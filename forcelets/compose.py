@@ -18,7 +18,7 @@ import numpy as np
 from forcelets._jit import njit
 from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
-from forcelets.obstacles import ObstacleGains, obstacle_avoidance
+from forcelets.obstacles import ObstacleGains, keep_off_tool_task, obstacle_avoidance
 from forcelets.orientation import OrientationGains, orientation
 from forcelets.reaching import ReachingGains, reaching
 
@@ -61,7 +61,8 @@ GAIN_GROUPS = {
 assert len(Gains.names()) == sum(len(c._fields) for c in GAIN_GROUPS.values()), "gain names must be unique"
 
 # The paper's values where the defaults differ (section V and the extensions off):
-PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0, b_speed=0.0)
+PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0, b_speed=0.0,
+                        min_pull_m_s2=0.0, alpha_push=0.0, task_null_share=0.0)
 
 
 def gain_meta(name: str) -> tuple[str, float, float]:
@@ -118,10 +119,14 @@ class Scratch(NamedTuple):
     work_n: np.ndarray  # (n,)
     work3: np.ndarray  # (3,)
     Jq: np.ndarray  # (3, n)
+    task_T: np.ndarray  # (5, n)
+    task_G: np.ndarray  # (5, 5)
+    task_y: np.ndarray  # (5,)
 
     @classmethod
     def new(cls, n: int) -> "Scratch":
-        return cls(np.zeros(n), np.zeros(n), np.zeros(3), np.zeros((3, n)))
+        return cls(np.zeros(n), np.zeros(n), np.zeros(3), np.zeros((3, n)), np.zeros((5, n)), np.zeros((5, 5)),
+                   np.zeros(5))
 
 
 @njit
@@ -168,6 +173,9 @@ def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_
                                    obs_center, obs_R, obs_half, gains.obstacles, f, clearance,
                                    scratch.Jq, scratch.work_n, scratch.work3)
     if sw.obstacles:
+        if obs_total > 0.0:
+            keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, gains.obstacles, scratch.task_T, scratch.task_G,
+                               scratch.task_y, scratch.work_n)
         _add_norm(ddq, f)
         scalars[S_MAG_OBS] = obs_total
     else:

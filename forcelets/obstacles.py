@@ -74,7 +74,7 @@ from typing import NamedTuple
 import numpy as np
 
 from forcelets._jit import njit
-from forcelets.common import sigmoid, solve_damped_3
+from forcelets.common import project_null_space, sigmoid, solve_damped_3
 
 SHAPE_CAPSULE = 0  # cylinder (as the capsule around its axis) and sphere (a point core)
 SHAPE_BOX = 1
@@ -92,9 +92,12 @@ class ObstacleGains(NamedTuple):
     b_m: float = 0.03  # m/s, approach speed of full weight
     kappa_up: float = 0.1  # upward share of the direction
     damping_obs: float = 0.3  # λ of the damped pseudoinverse of J_q
-    alpha_push: float = 0.0  # m/s², extension: push-away of a close segment (0 = off)
-    b_push: float = 0.02  # m, extension: range of the push-away
+    alpha_push: float = 1.0  # m/s², extension: push-away of a close segment (0 = off, the paper)
+    b_push: float = 0.01  # m, extension: range of the push-away
     b_speed: float = 0.01  # m/s, extension: full strength only above this segment speed (0 = off, the paper)
+    task_null_share: float = 1.0  # extension: share of F_obs kept out of the tool's task at the target (0 = off, the paper)
+    b_task_null: float = 0.05  # m, extension: tool–target distance below which that share fades in
+    damping_task_null: float = 0.01  # λ of the pseudoinverse of the tool's task in that projection
 
     META = {
         "alpha_obs": ("m/s²", 0.0, 200.0),
@@ -109,6 +112,9 @@ class ObstacleGains(NamedTuple):
         "alpha_push": ("m/s²", 0.0, 100.0),
         "b_push": ("m", 0.001, 0.2),
         "b_speed": ("m/s", 0.0, 0.2),
+        "task_null_share": ("", 0.0, 1.0),
+        "b_task_null": ("m", 0.001, 0.5),
+        "damping_task_null": ("", 0.0, 0.2),
     }
 
 
@@ -346,6 +352,45 @@ def obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p
                 out[j] += work_n[j]
         clearance_out[k] = best
     return total
+
+
+@njit
+def tool_task_rows(J_tool, J_omega, axis_obj, T) -> None:
+    """T (5, n): the rows of the tool's task, its position (3) and the two angular rates that
+    tilt the grasp axis off the object axis a_obj (a turn about a_obj leaves γ alone)."""
+    ax, ay, az = axis_obj[0], axis_obj[1], axis_obj[2]
+    if abs(ax) < 0.9:  # e ⊥ a_obj, b = a_obj × e
+        ex, ey, ez = 0.0, -az, ay
+    else:
+        ex, ey, ez = az, 0.0, -ax
+    en = math.sqrt(ex * ex + ey * ey + ez * ez)
+    ex, ey, ez = ex / en, ey / en, ez / en
+    bx, by, bz = ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex
+    for j in range(T.shape[1]):
+        T[0, j] = J_tool[0, j]
+        T[1, j] = J_tool[1, j]
+        T[2, j] = J_tool[2, j]
+        T[3, j] = ex * J_omega[0, j] + ey * J_omega[1, j] + ez * J_omega[2, j]
+        T[4, j] = bx * J_omega[0, j] + by * J_omega[1, j] + bz * J_omega[2, j]
+
+
+@njit
+def keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g, T, G, y, work_n) -> None:
+    """Near the target, move the obstacle forcelet's F_obs (``f``, in place) into the tool task's null space.
+
+    f ← (1 − s) f + s (I − T⁺ T) f with s = ``task_null_share`` · (1 − σ(d, 0, ``b_task_null``)),
+    T the tool's task (:func:`tool_task_rows`). An extension **[E]**: see the module docstring.
+    ``T`` (5, n), ``G`` (5, 5), ``y`` (5,), ``work_n`` (n,) are scratch.
+    """
+    share = g.task_null_share * (1.0 - sigmoid(d, 0.0, g.b_task_null))
+    if share <= 0.0:
+        return
+    tool_task_rows(J_tool, J_omega, axis_obj, T)
+    for j in range(f.shape[0]):
+        work_n[j] = f[j]
+    project_null_space(T, work_n, g.damping_task_null, G, y)
+    for j in range(f.shape[0]):
+        f[j] += share * (work_n[j] - f[j])
 
 
 def obstacle_arrays(obstacles) -> tuple[np.ndarray, ...]:

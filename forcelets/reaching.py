@@ -55,7 +55,7 @@ class ReachingGains(NamedTuple):
     b_d: float = 0.10  # m, above: pure transport (eq. 4) [?]
     damping_pos: float = 0.01  # m, λ of the damped pseudoinverse [?]
     damping_pos_singular: float = 0.1  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper)
-    min_pull_m_s2: float = 0.0  # m/s², extension: floor of the final-approach pull (0 = paper)
+    min_pull_m_s2: float = 0.25  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
 
     META = {
