@@ -30,6 +30,14 @@ walks the elbow into its limit one kick at a time) and raised the full survey
 from 81.3 % to 82.8 %, but collisions tripled (76 → 204) and the coupling and
 joint-limits showcases (Figs. 5, 6) lost their claims.
 
+Measured and not adopted (2026-12-15): weighting every forcelet's pseudoinverse
+by the joints' margins, in the manner of the weighted least-norm solution (Chan
+& Dubey 1995: a joint heading toward a limit closer than b takes a share of the
+task that falls to 0.05–0.2 at the limit). Full survey 96.5 % → 95.6 % (b 0.2
+rad) and 94.6 % (0.4 rad), joint-limit failures 20 → 53–85: the forcelets here
+set accelerations, and a joint that takes no part in them can no longer be
+braked by them either, so it coasts into its limit.
+
 α_lim: the paper's 10 (simple) is kept; its 0.2 for combined is about ten times
 too weak against forcelets mapped through J⁺ (a prototype measured the clamp
 acting in a quarter of the survey's movements), so the combined default is 1.5

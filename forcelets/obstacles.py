@@ -48,8 +48,9 @@ at up to α_φ = 10 rad/s, and a turning rate that beats it needs α Δt > 1 rad
 step; on a survey sample it reached 28 % (α = 40/s) and 54 % (α = 100/s)
 against 78 % for the acceleration reading.
 
-Extensions (switchable; zero in the ``paper`` preset), each aimed at a failure
-class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
+Extensions (switchable; zero in the ``paper`` preset), each aimed at a
+failure class the survey prototype measured (EQUATIONS.md, "What a prototype
+measured"):
 
 - ``b_speed`` > 0: f_obs is scaled by σ(|u|, 0, b_speed), so that a segment
   creeping at a few mm/s near a target beside the obstacle is not pushed
@@ -61,9 +62,39 @@ class the survey prototype measured (EQUATIONS.md, "What a prototype measured"):
   ±6 mm variants.
 - ``alpha_push`` > 0: a push straight away from O, α_push (1 − σ(δ, 0, b_push)),
   independent of motion: w_m needs m > 0, so a segment creeping sideways into
-  an obstacle is otherwise never pushed away. Measured (α_push 2–5 m/s²,
-  b_push 0.01–0.03 m): collisions fall by a factor of 5–8, but the push holds
-  the tool short of targets beside the obstacle (stuck), for no net gain; off.
+  an obstacle is otherwise never pushed away (the hand, late in the movement,
+  at a few mm/s: most of the survey's collisions). Alone it trades collisions
+  for tools held short of targets beside the obstacle (α_push 2–5 m/s², b_push
+  0.01–0.03 m: collisions ÷5–8, stuck as many more, no net gain); together with
+  the next two it is what removes those collisions. Default α_push = 1 m/s²,
+  b_push = 0.01 m.
+- ``task_null_share`` > 0 (:func:`keep_off_tool_task`): within ``b_task_null``
+  of the target, F_obs (eq. 16 and the push) is moved, by that share, into the
+  null space of the tool's task, its position and the tilt of its grasp axis
+  (the 5 rows of :func:`tool_task_rows`; a turn about the object axis stays
+  free): s = share · (1 − σ(d, 0, b_task_null)), F_obs ← (1 − s) F_obs +
+  s (I − T⁺T) F_obs. Near the target the segments that approach the obstacle
+  are the hand's and forearm's, and eq. 16 turns them by turning the tool: the
+  tool was held or tossed about short of the target (the timeouts). In the null
+  space the arm reconfigures around the tool instead (CoRA has 8 joints for a
+  5-D task). Far from the target the forcelet acts as the paper's. Default
+  share 1 within b_task_null = 0.05 m, λ = 0.01.
+
+The last two and reaching's ``min_pull_m_s2`` (a final-approach pull that does
+not fade, forcelets/reaching.py) work as one: measured on the full survey
+(2026-12-15, 2 cores; the second figure with every start nudged by 1e-7 rad):
+none 4376 / 4379; all three (the defaults) **4432 / 4431 (97.7 %)**; all but the
+push 4411 / 4412; all but the projection 4391; all but min_pull 4397.
+Neighbours of the defaults: α_push 0.5 → 4423 / 4420, 2 → 4431 / 4427; b_push
+0.015 → 4427 / 4426; min_pull 0.2 → 4425; a projection of the position rows
+only → 4426. Without the push, b_task_null 0.08 → 4400 / 4389, and 0.2 (with
+min_pull 0) cut timeouts 52 → 11 but collisions rose 71 → 164: in the null
+space alone the forcelet avoids less, which the push makes up for near the
+obstacle. Measured and dropped: the push acting only in the tool's null space
+everywhere (the joint-limit forcelet's standing push at rest, δ < c_lim, then
+balances it and the tool stops 1–2 cm short: stuck 16 → 49–97, 95.5–96.6 %);
+a range that grows with the approach speed, b_δ ← max(b_δ, τ m) (τ 0.3 s →
+4376, 0.6 s → 4351).
 """
 
 from __future__ import annotations
@@ -379,7 +410,7 @@ def keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g, T, G, y, work_n) -> N
     """Near the target, move the obstacle forcelet's F_obs (``f``, in place) into the tool task's null space.
 
     f ← (1 − s) f + s (I − T⁺ T) f with s = ``task_null_share`` · (1 − σ(d, 0, ``b_task_null``)),
-    T the tool's task (:func:`tool_task_rows`). An extension **[E]**: see the module docstring.
+    T the tool's task (:func:`tool_task_rows`). An extension: see the module docstring.
     ``T`` (5, n), ``G`` (5, 5), ``y`` (5,), ``work_n`` (n,) are scratch.
     """
     share = g.task_null_share * (1.0 - sigmoid(d, 0.0, g.b_task_null))

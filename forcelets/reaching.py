@@ -29,10 +29,15 @@ is 0.05 m/s² at d = 1 cm, weak enough that another forcelet can hold the tool
 1–3 cm short of the target (a failure class the survey prototype measured).
 With the extension the position term is α_p k scaled up so that its magnitude
 is at least ``min_pull_m_s2`` · d / (d + ``min_pull_scale_m``): unchanged far
-away, a stiffer spring inside a few centimetres. Measured at 0.2–0.5 m/s²: fewer
-runs end stuck short of the target, but more time out (the stiffer spring
-pulls the hand against obstacles beside the target): the survey moved within
-±2 %, so it is off by default.
+away, a stiffer spring inside a few centimetres (0.25 m/s²: from d ≈ 4 cm in;
+about 3× α_p at 1 cm). Alone, on the full survey (2026-12-15; the second figure
+with every start nudged by 1e-7 rad), against 4376 / 4379 without: 0.15 →
+4384 / 4395, 0.2 → 4391 / 4400, 0.25 → 4391 / 4398, 0.3 → 4366, 0.4 → 4311,
+1.0 → 4176; the stiffer the spring, the more often it pulls the hand against an
+obstacle beside the target, where the obstacle forcelet bounces it (timeouts
+52 → 260). With the obstacle forcelet kept off the tool's task near the target
+and the push-away (forcelets/obstacles.py) it is on by default at 0.25 m/s²:
+the three together give 97.7 %.
 """
 
 from __future__ import annotations

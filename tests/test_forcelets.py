@@ -19,12 +19,12 @@ from hypothesis import strategies as st
 
 import forcelets
 import scenes
-from forcelets.common import sigmoid, solve_damped_1, solve_damped_3
+from forcelets.common import project_null_space, sigmoid, solve_damped_1, solve_damped_3
 from forcelets.compose import SCALARS, Scratch, Switches, compose
 from forcelets.damping import DAMPING_MODES, damping
 from forcelets.joint_limits import LIMIT_MODES, joint_limits
-from forcelets.obstacles import (closest_segment_obstacle, closest_segment_segment, obstacle_arrays,
-                                 obstacle_avoidance)
+from forcelets.obstacles import (closest_segment_obstacle, closest_segment_segment, keep_off_tool_task,
+                                 obstacle_arrays, obstacle_avoidance, tool_task_rows)
 from forcelets.orientation import orientation
 from forcelets.reaching import reaching
 from robots.geometry import Box, Cylinder, Sphere
@@ -164,6 +164,31 @@ def test_damped_pseudoinverse_solves_match_the_formula(seed, lam):
     np.testing.assert_allclose(out1, row * 0.7 / (row @ row + lam**2), rtol=1e-12)
 
 
+@settings(deadline=None, max_examples=30)
+@given(seed=st.integers(0, 2**32 - 1), lam=st.floats(0.0, 0.5), rows=st.integers(1, 5))
+def test_null_space_projection_matches_the_formula(seed, lam, rows):
+    rng = np.random.default_rng(seed)
+    T = rng.normal(size=(rows, 8))
+    x = rng.normal(size=8)
+    out = x.copy()
+    project_null_space(T, out, lam, np.zeros((rows, rows)), np.zeros(rows))
+    expected = x - T.T @ np.linalg.solve(T @ T.T + lam**2 * np.eye(rows), T @ x)
+    np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-12)
+
+
+def test_undamped_null_space_projection_removes_exactly_the_task_part():
+    rng = np.random.default_rng(8)
+    T = rng.normal(size=(5, 8))
+    x = rng.normal(size=8)
+    out = x.copy()
+    project_null_space(T, out, 0.0, np.zeros((5, 5)), np.zeros(5))
+    np.testing.assert_allclose(T @ out, 0.0, atol=1e-12)  # no task rate left
+    np.testing.assert_allclose(out, (np.eye(8) - np.linalg.pinv(T) @ T) @ x, atol=1e-12)
+    again = out.copy()
+    project_null_space(T, again, 0.0, np.zeros((5, 5)), np.zeros(5))
+    np.testing.assert_allclose(again, out, atol=1e-12)  # a projection: idempotent
+
+
 def test_undamped_solve_is_exact_and_in_row_space():
     rng = np.random.default_rng(3)
     J = rng.normal(size=(3, 8))
@@ -294,11 +319,15 @@ def test_reaching_heading_and_speed_rates_by_finite_differences(cora, q_start, p
     assert (frozen[1] - frozen[0]) / (2 * H_T) == pytest.approx(-g.alpha_phi * math.sin(phi), abs=1e-6)
 
 
+@pytest.mark.parametrize("min_pull", [0.0, forcelets.ReachingGains().min_pull_m_s2])
 @pytest.mark.parametrize("d0", [0.005, 0.015])
-def test_reaching_stabilization_realises_the_damped_oscillator(cora, q_start, d0):
-    """d < a_d: a = −α_v v + α_p k exactly (λ_pos = 0), which pulls toward the target at rest."""
+def test_reaching_stabilization_realises_the_damped_oscillator(cora, q_start, d0, min_pull):
+    """d < a_d: a = −α_v v + κ k exactly (λ_pos = 0), which pulls toward the target at rest.
+
+    κ = α_p in the paper (min_pull 0); with the extension κ = max(α_p, min_pull / (d + scale)),
+    stiffer than α_p at both distances here."""
     rng = np.random.default_rng(5)
-    g = forcelets.ReachingGains(damping_pos=0.0)
+    g = forcelets.ReachingGains(damping_pos=0.0, min_pull_m_s2=min_pull)
     kin0 = cora.kinematics(q_start, np.zeros(8))
     k = d0 * unit([0.2, -1.0, 0.5])
     target = kin0.p_world_tool + k
@@ -306,7 +335,10 @@ def test_reaching_stabilization_realises_the_damped_oscillator(cora, q_start, d0
     kin = cora.kinematics(q_start, dq)
     F, (_, _, _, iota) = call_reaching(kin, target, g)
     assert iota == 0.0
-    expected = -g.alpha_v * kin.v_world_tool + g.alpha_p * (target - kin.p_world_tool)
+    d = np.linalg.norm(target - kin.p_world_tool)
+    stiffness = max(g.alpha_p, min_pull / (d + g.min_pull_scale_m))
+    assert (stiffness > g.alpha_p) == (min_pull > 0)
+    expected = -g.alpha_v * kin.v_world_tool + stiffness * (target - kin.p_world_tool)
     np.testing.assert_allclose(kin.J_tool @ F + kin.dJdq_tool, expected, atol=1e-9)
 
 
@@ -576,6 +608,70 @@ def test_obstacle_forcelet_sums_over_obstacles(cora, q_start):
     np.testing.assert_allclose(clearance, np.minimum.reduce([p[2] for p in parts]))
 
 
+@pytest.mark.parametrize("shape", ["sphere", "cylinder", "box"])
+def test_push_away_acts_on_a_resting_segment_only_within_b_push(cora, q_start, shape):
+    """The push-away extension: a segment at rest (w_m = 0, so eq. 16 is zero) closer than b_push is
+    pushed straight away, α_push (1 − σ(δ, 0, b_push)) along −d̂; beyond b_push, and with α_push = 0
+    (the paper), nothing acts."""
+    g = forcelets.ObstacleGains()
+    assert g.alpha_push > 0
+    at_rest = cora.kinematics(q_start, np.zeros(8))
+    delta = 0.4 * g.b_push
+    obs, mid, J_q, d_hat = obstacle_beside(cora, q_start, shape, delta)
+    g0 = g._replace(damping_obs=0.0)
+    F, total, _ = call_obstacles(cora, at_rest, obs, g0)
+    push = g.alpha_push * (1 - sigmoid(delta, 0.0, g.b_push))
+    assert total == pytest.approx(push, rel=1e-9)
+    np.testing.assert_allclose(J_q @ F, -push * d_hat, atol=1e-6 * push)
+    F, _, _ = call_obstacles(cora, at_rest, obs, g)
+    assert (J_q @ F) @ d_hat < 0  # with λ_obs too: away from the obstacle
+    F, total, _ = call_obstacles(cora, at_rest, obs, g._replace(alpha_push=0.0))
+    assert total == 0.0 and np.all(F == 0.0)
+    obs, _, _, _ = obstacle_beside(cora, q_start, shape, g.b_push + 0.002)
+    F, total, _ = call_obstacles(cora, at_rest, obs, g)
+    assert total == 0.0 and np.all(F == 0.0)
+
+
+def test_tool_task_rows_are_position_and_the_two_tilt_rates():
+    """With J_ω = [I 0] the tilt rows are the unit vectors e_a, e_b: orthonormal and ⊥ a_obj, so a turn
+    about a_obj is not part of the task."""
+    rng = np.random.default_rng(11)
+    for axis in ([0, 0, 1.0], [1.0, 0, 0], unit(rng.normal(size=3)), unit([0.95, 0.1, 0.3])):
+        axis = np.asarray(axis)
+        J_tool = rng.normal(size=(3, 8))
+        J_omega = np.hstack([np.eye(3), np.zeros((3, 5))])
+        T = np.zeros((5, 8))
+        tool_task_rows(J_tool, J_omega, axis, T)
+        np.testing.assert_array_equal(T[:3], J_tool)
+        E = T[3:, :3]
+        np.testing.assert_allclose(E @ E.T, np.eye(2), atol=1e-12)
+        np.testing.assert_allclose(E @ axis, 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("d", [0.0, 0.02, 0.2])
+def test_obstacle_forcelet_keeps_off_the_tool_task_near_the_target(cora, q_start, d):
+    """keep_off_tool_task: at the target (d = 0) F_obs moves the tool neither in position nor in γ
+    (to the damping λ); far from it (d ≥ b_task_null) F_obs is untouched; between, the blend."""
+    g = forcelets.ObstacleGains()
+    kin = cora.kinematics(q_start, np.zeros(8))
+    axis_obj = unit([0.1, 0.2, 1.0])
+    f0 = np.random.default_rng(12).normal(size=8)
+    T = np.zeros((5, 8))
+    tool_task_rows(kin.J_tool, kin.J_omega_tool, axis_obj, T)
+    f = f0.copy()
+    keep_off_tool_task(f, d, kin.J_tool, kin.J_omega_tool, axis_obj, g, np.zeros((5, 8)), np.zeros((5, 5)),
+                       np.zeros(5), np.zeros(8))
+    share = g.task_null_share * (1 - sigmoid(d, 0.0, g.b_task_null))
+    lam = g.damping_task_null
+    null_f = f0 - T.T @ np.linalg.solve(T @ T.T + lam**2 * np.eye(5), T @ f0)
+    np.testing.assert_allclose(f, (1 - share) * f0 + share * null_f, atol=1e-12)
+    if d == 0.0:
+        assert np.linalg.norm(T @ f) < 1e-3 * np.linalg.norm(T @ f0)
+        assert np.linalg.norm(f) > 0.1 * np.linalg.norm(f0)  # the null-space part stays
+    if d >= g.b_task_null:
+        np.testing.assert_array_equal(f, f0)
+
+
 def _brute_segment_segment(p0, p1, q0, q1, n=401):
     s = np.linspace(0, 1, n)
     P = p0 + s[:, None] * (p1 - p0)
@@ -785,6 +881,11 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     F_pos, (d, _, _, iota_d) = call_reaching(kin, target, gains.reaching)
     F_ori, (gamma, _, _, iota_g) = call_orientation(kin, a_obj, gains.orientation, d=d, coupling_on=True)
     F_obs, total, _ = call_obstacles(cora, kin, obs, gains.obstacles)
+    assert 0 < d < gains.obstacles.b_task_null  # near the target: F_obs is kept partly off the tool's task
+    F_obs_alone = F_obs.copy()
+    keep_off_tool_task(F_obs, d, kin.J_tool, kin.J_omega_tool, a_obj, gains.obstacles, np.zeros((5, 8)),
+                       np.zeros((5, 5)), np.zeros(5), np.zeros(8))
+    assert np.linalg.norm(F_obs - F_obs_alone) > 1e-3 * np.linalg.norm(F_obs_alone)
     F_damp = np.zeros(8)
     w = damping(dq, DAMPING_MODES["state"], 1 - iota_d, 1 - iota_g, gains.damping, F_damp)
     F_lim = np.zeros(8)

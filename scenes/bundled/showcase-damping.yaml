@@ -9,7 +9,10 @@
 # Found by the seeded search of scenes/_showcase_design.py (damping, seed 2760); the claims hold
 # with the cylinder moved by +-3 and +-6 mm along x, y and z. It was designed with the obstacle
 # speed gate off and keeps it off (b_speed 0): the gate shortens the permanent run to 1.9x in two
-# of the +-6 mm variants.
+# of the +-6 mm variants. It also keeps the paper's obstacle forcelet near the target
+# (task_null_share 0): the figure is about the hand held against the cylinder there, which that
+# extension (the forcelet moved into the tool task's null space) removes; with it the permanent
+# run is 1.9-2.0x in two of the +-3 mm variants.
 name: showcase-damping
 description: "Fig. 4: the same movement with state-dependent and with permanent damping."
 robot: cora
@@ -26,6 +29,6 @@ forcelets:
   obstacles: true
   damping: state
   joint_limits: combined
-gains: {b_speed: 0.0}
+gains: {b_speed: 0.0, task_null_share: 0.0}
 duration: 60.0
 dt: 0.025

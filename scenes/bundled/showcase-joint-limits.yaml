@@ -10,6 +10,9 @@
 # hold with the cylinder moved by +-3 and +-6 mm along x, y and z.
 # Designed with the paper's safety offset c = 0.1 rad/s, now the default (with c = 0.05 the
 # combined mode still reaches without a clamp event, but less smoothly near the limit).
+# It keeps the paper's obstacle forcelet near the target (task_null_share 0): with the extension
+# that moves it into the tool task's null space there, simple mode comes to rest 2.4 cm short of the
+# target in one of the +-6 mm variants instead of cycling.
 name: showcase-joint-limits
 description: "Fig. 6: a final configuration near the elbow's limit, in the three joint-limit modes."
 robot: cora
@@ -26,6 +29,6 @@ forcelets:
   obstacles: true
   damping: permanent
   joint_limits: combined
-gains: {}
+gains: {task_null_share: 0.0}
 duration: 60.0
 dt: 0.025
