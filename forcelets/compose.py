@@ -62,7 +62,7 @@ assert len(Gains.names()) == sum(len(c._fields) for c in GAIN_GROUPS.values()), 
 
 # The paper's values where the defaults differ (section V and the extensions off):
 PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0, b_speed=0.0,
-                        min_pull_m_s2=0.0, alpha_push=0.0, task_null_share=0.0)
+                        min_pull_m_s2=0.0, alpha_push=0.0, task_null_share=0.0, lookahead_steps=0.0)
 
 
 def gain_meta(name: str) -> tuple[str, float, float]:
@@ -187,5 +187,10 @@ def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_
     scalars[S_DAMP_W] = damping(dq, sw.damping, iota_st_d, iota_st_g, gains.damping, f)
     scalars[S_MAG_DAMP] = _add_norm(ddq, f)
 
-    joint_limits(q, dq, lower, upper, sw.joint_limits, gains.joint_limits, f, margin_upper, margin_lower, dt)
+    # the combined forcelet's ν is taken at θ̇ + lookahead Δt ΣF_others (forcelets/joint_limits.py)
+    dq_lim = scratch.work_n
+    ahead = gains.joint_limits.lookahead_steps * dt
+    for j in range(dq.shape[0]):
+        dq_lim[j] = dq[j] + ahead * ddq[j]
+    joint_limits(q, dq_lim, lower, upper, sw.joint_limits, gains.joint_limits, f, margin_upper, margin_lower, dt)
     scalars[S_MAG_LIM] = _add_norm(ddq, f)

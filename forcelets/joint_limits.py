@@ -23,12 +23,21 @@ with the starts of now the paper's value is the better one, full survey with
 b_speed 0: 94.0 % (c = 0.05), 95.0 % (0.1), 94.2 % (0.15); joint-limit failures
 99 → 34 → 4, at the price of timeouts and collisions at 0.15.
 
-Measured and not adopted: evaluating the combined forcelet on the velocity the
-other forcelets are about to produce (θ̇ + Δt ΣF instead of θ̇) removed every
-joint-limit failure of the survey (312 → 0; the obstacle forcelet's bounce
-walks the elbow into its limit one kick at a time) and raised the full survey
-from 81.3 % to 82.8 %, but collisions tripled (76 → 204) and the coupling and
-joint-limits showcases (Figs. 5, 6) lost their claims.
+Extension (``lookahead_steps``, 0 in the ``paper`` preset): the combined
+forcelet's ν is evaluated on θ̇ + k Δt ΣF_others instead of θ̇, ΣF_others the
+other forcelets' sum at this state (forcelets/compose.py computes it before the
+limits): the velocity they are about to give the joint. Eq. 22–24 on θ̇ alone
+do not see an obstacle forcelet's kick (up to α_obs = 40 m/s² through J_q⁺) that
+throws a joint resting near its limit over it within a step: the survey's
+joint-limit failures were elbow and shoulder pivots (joints 3, 5, ±π/2) kicked
+over that way. Measured on the full survey with the other extensions on
+(2026-12-15; the defaults then and every start nudged by ±1e-7 and ±1e-6 rad,
+five runs): k = 0 → 4432, 4431, 4425, 4424, 4421 (joint-limit failures 20–28);
+k = 0.5 (the midpoint velocity of the coming step) → 4435, 4436, 4432, 4432,
+4436 (3–4); k = 1 → 4422 (none, but collisions 23 → 42: the limit forcelet then
+cancels whole obstacle kicks). With the earlier starts and gains k = 1 had
+removed every joint-limit failure too (312 → 0; 81.3 % → 82.8 %) but tripled
+collisions and cost the coupling and joint-limits showcases their claims.
 
 Measured and not adopted (2026-12-15): weighting every forcelet's pseudoinverse
 by the joints' margins, in the manner of the weighted least-norm solution (Chan
@@ -64,6 +73,7 @@ class JointLimitGains(NamedTuple):
     b_lim: float = 0.2  # rad, simple: no effect beyond (eq. 20)
     c_lim: float = 0.1  # rad/s, safety offset c of ν (eq. 23), the paper's value
     delta_floor_rad: float = 1e-3  # rad, guard of δ → 0 in eq. 22 (and at least α_lim Δt)
+    lookahead_steps: float = 0.5  # extension: combined ν on θ̇ + this · Δt · ΣF_others (0 = the paper's θ̇)
 
     META = {
         "alpha_lim_simple": ("rad/s²", 0.0, 50.0),
@@ -72,6 +82,7 @@ class JointLimitGains(NamedTuple):
         "b_lim": ("rad", 0.01, 1.0),
         "c_lim": ("rad/s", 0.0, 1.0),
         "delta_floor_rad": ("rad", 1e-6, 0.1),
+        "lookahead_steps": ("", 0.0, 1.0),
     }
 
 

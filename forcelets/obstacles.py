@@ -83,8 +83,8 @@ measured"):
 The last two and reaching's ``min_pull_m_s2`` (a final-approach pull that does
 not fade, forcelets/reaching.py) work as one: measured on the full survey
 (2026-12-15, 2 cores; the second figure with every start nudged by 1e-7 rad):
-none 4376 / 4379; all three (the defaults) **4432 / 4431 (97.7 %)**; all but the
-push 4411 / 4412; all but the projection 4391; all but min_pull 4397.
+none 4376 / 4379; all three **4432 / 4431 (97.7 %)**; all but the push 4411 /
+4412; all but the projection 4391; all but min_pull 4397.
 Neighbours of the defaults: α_push 0.5 → 4423 / 4420, 2 → 4431 / 4427; b_push
 0.015 → 4427 / 4426; min_pull 0.2 → 4425; a projection of the position rows
 only → 4426. Without the push, b_task_null 0.08 → 4400 / 4389, and 0.2 (with
@@ -94,7 +94,8 @@ obstacle. Measured and dropped: the push acting only in the tool's null space
 everywhere (the joint-limit forcelet's standing push at rest, δ < c_lim, then
 balances it and the tool stops 1–2 cm short: stuck 16 → 49–97, 95.5–96.6 %);
 a range that grows with the approach speed, b_δ ← max(b_δ, τ m) (τ 0.3 s →
-4376, 0.6 s → 4351).
+4376, 0.6 s → 4351). These figures are from before the joint-limit lookahead
+(forcelets/joint_limits.py); with it the defaults give 4435.
 """
 
 from __future__ import annotations

@@ -846,6 +846,53 @@ def test_combined_limit_is_finite_at_the_limit():
     assert np.all(np.isfinite(out)) and out[0] < 0 and out[1] > 0
 
 
+def test_combined_limit_at_the_velocity_the_other_forcelets_are_about_to_give():
+    """At rest 0.15 rad from the upper limit (beyond ν = c) eq. 22–24 are silent; at the lookahead
+    velocity (what compose passes: the other forcelets' 20 rad/s² over half a 25 ms step) they act
+    when that throws the joint toward the limit, and stay silent when it moves the joint away."""
+    g = forcelets.JointLimitGains()
+    assert g.lookahead_steps > 0
+    q = [UPPER[0] - 0.15, 0.0, 0.0]
+    F_rest, _, _ = call_limits(q, [0.0, 0.0, 0.0], "combined", g)
+    assert F_rest[0] == 0.0
+    ahead = g.lookahead_steps * 0.025 * 20.0
+    F_toward, _, _ = call_limits(q, [ahead, 0.0, 0.0], "combined", g)
+    assert F_toward[0] < 0.0  # pushed back from the upper limit
+    F_away, _, _ = call_limits(q, [-ahead, 0.0, 0.0], "combined", g)
+    assert F_away[0] == 0.0
+    assert forcelets.PAPER.joint_limits.lookahead_steps == 0.0
+
+
+def _compose_at(cora, q, target, limits, dt):
+    kin = cora.kinematics(q, np.zeros(8))
+    ddq = np.zeros(8)
+    far = obstacle_arrays([Sphere([3.0, 3.0, 3.0], 0.1)])
+    compose(q, np.zeros(8), kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool, kin.axis_world_grasp,
+            kin.omega_world_tool, kin.J_omega_tool, kin.dJdq_omega_tool, kin.points_world, kin.J_points,
+            cora.lower_rad, cora.upper_rad, cora.segment_radii_m, target, kin.axis_world_grasp, *far,
+            forcelets.Gains(), Switches(joint_limits=limits).codes(), ddq, np.zeros(len(SCALARS)), np.zeros(8),
+            np.zeros(8), np.zeros(len(cora.segments)), Scratch.new(8), dt)
+    return ddq
+
+
+def test_compose_gives_the_combined_limit_the_lookahead_velocity(cora, q_start):
+    """A joint at rest 0.12 rad from a limit (beyond ν = c: eq. 22–24 silent on θ̇ = 0) that the reaching
+    forcelet is about to accelerate toward it: with the Euler step given, compose evaluates the limit
+    forcelet on θ̇ + k Δt ΣF_others and it brakes the joint; without (dt = 0), it does not act."""
+    target = cora.kinematics(q_start, np.zeros(8)).p_world_tool + np.array([0.0, 0.3, 0.2])
+    others = _compose_at(cora, q_start, target, "clip", 0.025)  # clip: no limit forcelet
+    j = int(np.argmax(np.abs(others[[2, 4, 6]]))) * 2 + 2  # a ±π/2 pivot
+    q = q_start.copy()
+    toward_upper = others[j] > 0
+    q[j] = cora.upper_rad[j] - 0.12 if toward_upper else cora.lower_rad[j] + 0.12
+    others = _compose_at(cora, q, target, "clip", 0.025)
+    assert (others[j] > 0) == toward_upper and abs(others[j]) > 2.0, others  # still thrown at that limit
+    lim_now = _compose_at(cora, q, target, "combined", 0.0) - others
+    lim_ahead = _compose_at(cora, q, target, "combined", 0.025) - others
+    assert abs(lim_now[j]) < 1e-9
+    assert (lim_ahead[j] < 0) == toward_upper and abs(lim_ahead[j]) > 1e-3
+
+
 def test_simple_limit_pushes_away_within_b_lim():
     g = forcelets.JointLimitGains()
     for delta in (0.0, 0.05, 0.1, 0.19):
@@ -898,6 +945,17 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     assert row["mag_orientation"] == pytest.approx(np.linalg.norm(F_ori))
     assert row["mag_obstacles"] == pytest.approx(total)
     assert row["damping_weight"] == pytest.approx((1 - iota_d) * (1 - iota_g))
+    # with the Euler step given, the combined limit forcelet sees the velocity the others are about to give
+    dt = 0.025
+    compose(q, dq, kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool, kin.axis_world_grasp,
+            kin.omega_world_tool, kin.J_omega_tool, kin.dJdq_omega_tool, kin.points_world, kin.J_points,
+            cora.lower_rad, cora.upper_rad, cora.segment_radii_m, target, a_obj, *obstacle_arrays([obs]),
+            gains, sw.codes(), ddq, scalars, mu, ml, clear, Scratch.new(8), dt)
+    others = F_pos + F_ori + F_obs + F_damp
+    F_lim_ahead = np.zeros(8)
+    joint_limits(q, dq + gains.joint_limits.lookahead_steps * dt * others, cora.lower_rad, cora.upper_rad,
+                 LIMIT_MODES["combined"], gains.joint_limits, F_lim_ahead, np.zeros(8), np.zeros(8), dt)
+    np.testing.assert_allclose(ddq, others + F_lim_ahead, atol=1e-12)
     # a forcelet switched off contributes nothing
     compose(q, dq, kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool, kin.axis_world_grasp,
             kin.omega_world_tool, kin.J_omega_tool, kin.dJdq_omega_tool, kin.points_world, kin.J_points,
