@@ -140,8 +140,6 @@ def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
         out[j] = Jrow[j] * y
 
 
-
-
 @njit
 def project_null_space(T, x, damping: float, G, y) -> None:
     """x ← (I − T⁺ T) x in place: remove what x would do to the task rates T θ̇.

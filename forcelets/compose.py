@@ -149,7 +149,10 @@ def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_
     the joint-limit margins δ⁺, δ⁻ and every segment's clearance (capsule model).
     The magnitude of each forcelet's contribution is ‖F_x‖ in rad/s²; for the
     obstacle forcelet it is Σ f_obs (m/s²), so that it reads as the paper's f_obs.
-    ``dt``: the Euler step (s) that will follow (the joint-limit guard uses it).
+    ``dt``: the Euler step (s) that will follow: the joint-limit guard uses it, and
+    the combined limit forcelet is evaluated on θ̇ + ``lookahead_steps`` · dt · ΣF of
+    the forcelets before it (forcelets/joint_limits.py; dt = 0: on θ̇). Near the
+    target F_obs is kept off the tool's task (:func:`forcelets.obstacles.keep_off_tool_task`).
     """
     f = scratch.f_part
     for j in range(ddq.shape[0]):
