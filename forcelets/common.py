@@ -141,8 +141,8 @@ def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
 
 
 @njit
-def project_null_space(T, x, damping: float, G, y) -> None:
-    """x ← (I − T⁺ T) x in place: remove what x would do to the task rates T θ̇.
+def project_null_space(T, x, damping: float, share: float, G, y) -> None:
+    """x ← (I − s T⁺ T) x in place, s = ``share``: remove (s = 1) what x would do to the task rates T θ̇.
 
     T (r, n) stacks the task Jacobians; T⁺ = Tᵀ (T Tᵀ + λ² I)⁻¹ is damped by λ,
     so that a task losing rank does not blow the projection up. ``G`` (r, r) and
@@ -189,4 +189,4 @@ def project_null_space(T, x, damping: float, G, y) -> None:
         acc = 0.0
         for a in range(r):
             acc += T[a, j] * y[a]
-        x[j] -= acc
+        x[j] -= share * acc

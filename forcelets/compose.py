@@ -178,7 +178,7 @@ def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_
     if sw.obstacles:
         if obs_total > 0.0:
             keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, gains.obstacles, scratch.task_T, scratch.task_G,
-                               scratch.task_y, scratch.work_n)
+                               scratch.task_y)
         _add_norm(ddq, f)
         scalars[S_MAG_OBS] = obs_total
     else:

@@ -407,22 +407,19 @@ def tool_task_rows(J_tool, J_omega, axis_obj, T) -> None:
 
 
 @njit
-def keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g, T, G, y, work_n) -> None:
-    """Near the target, move the obstacle forcelet's F_obs (``f``, in place) into the tool task's null space.
+def keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g, T, G, y) -> None:
+    """Near the target, move the obstacle forcelet's F_obs (eq. 16 and the push; ``f``, in place) into the
+    null space of the tool's task.
 
-    f ← (1 − s) f + s (I − T⁺ T) f with s = ``task_null_share`` · (1 − σ(d, 0, ``b_task_null``)),
-    T the tool's task (:func:`tool_task_rows`). An extension: see the module docstring.
-    ``T`` (5, n), ``G`` (5, 5), ``y`` (5,), ``work_n`` (n,) are scratch.
+    f ← (1 − s) f + s (I − T⁺ T) f = (I − s T⁺ T) f with s = ``task_null_share`` · (1 − σ(d, 0,
+    ``b_task_null``)), T the tool's task (:func:`tool_task_rows`). An extension: see the module
+    docstring. ``T`` (5, n), ``G`` (5, 5), ``y`` (5,) are scratch.
     """
     share = g.task_null_share * (1.0 - sigmoid(d, 0.0, g.b_task_null))
     if share <= 0.0:
         return
     tool_task_rows(J_tool, J_omega, axis_obj, T)
-    for j in range(f.shape[0]):
-        work_n[j] = f[j]
-    project_null_space(T, work_n, g.damping_task_null, G, y)
-    for j in range(f.shape[0]):
-        f[j] += share * (work_n[j] - f[j])
+    project_null_space(T, f, g.damping_task_null, share, G, y)
 
 
 def obstacle_arrays(obstacles) -> tuple[np.ndarray, ...]:

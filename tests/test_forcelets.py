@@ -165,15 +165,19 @@ def test_damped_pseudoinverse_solves_match_the_formula(seed, lam):
 
 
 @settings(deadline=None, max_examples=30)
-@given(seed=st.integers(0, 2**32 - 1), lam=st.floats(0.0, 0.5), rows=st.integers(1, 5))
-def test_null_space_projection_matches_the_formula(seed, lam, rows):
+@given(seed=st.integers(0, 2**32 - 1), lam=st.floats(0.0, 0.5), rows=st.integers(1, 5),
+       share=st.floats(0.0, 1.0))
+def test_null_space_projection_matches_the_formula(seed, lam, rows, share):
     rng = np.random.default_rng(seed)
     T = rng.normal(size=(rows, 8))
     x = rng.normal(size=8)
     out = x.copy()
-    project_null_space(T, out, lam, np.zeros((rows, rows)), np.zeros(rows))
+    project_null_space(T, out, lam, 1.0, np.zeros((rows, rows)), np.zeros(rows))
     expected = x - T.T @ np.linalg.solve(T @ T.T + lam**2 * np.eye(rows), T @ x)
     np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-12)
+    blended = x.copy()
+    project_null_space(T, blended, lam, share, np.zeros((rows, rows)), np.zeros(rows))
+    np.testing.assert_allclose(blended, (1 - share) * x + share * expected, rtol=1e-9, atol=1e-12)
 
 
 def test_undamped_null_space_projection_removes_exactly_the_task_part():
@@ -181,11 +185,11 @@ def test_undamped_null_space_projection_removes_exactly_the_task_part():
     T = rng.normal(size=(5, 8))
     x = rng.normal(size=8)
     out = x.copy()
-    project_null_space(T, out, 0.0, np.zeros((5, 5)), np.zeros(5))
+    project_null_space(T, out, 0.0, 1.0, np.zeros((5, 5)), np.zeros(5))
     np.testing.assert_allclose(T @ out, 0.0, atol=1e-12)  # no task rate left
     np.testing.assert_allclose(out, (np.eye(8) - np.linalg.pinv(T) @ T) @ x, atol=1e-12)
     again = out.copy()
-    project_null_space(T, again, 0.0, np.zeros((5, 5)), np.zeros(5))
+    project_null_space(T, again, 0.0, 1.0, np.zeros((5, 5)), np.zeros(5))
     np.testing.assert_allclose(again, out, atol=1e-12)  # a projection: idempotent
 
 
@@ -660,7 +664,7 @@ def test_obstacle_forcelet_keeps_off_the_tool_task_near_the_target(cora, q_start
     tool_task_rows(kin.J_tool, kin.J_omega_tool, axis_obj, T)
     f = f0.copy()
     keep_off_tool_task(f, d, kin.J_tool, kin.J_omega_tool, axis_obj, g, np.zeros((5, 8)), np.zeros((5, 5)),
-                       np.zeros(5), np.zeros(8))
+                       np.zeros(5))
     share = g.task_null_share * (1 - sigmoid(d, 0.0, g.b_task_null))
     lam = g.damping_task_null
     null_f = f0 - T.T @ np.linalg.solve(T @ T.T + lam**2 * np.eye(5), T @ f0)
@@ -931,7 +935,7 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     assert 0 < d < gains.obstacles.b_task_null  # near the target: F_obs is kept partly off the tool's task
     F_obs_alone = F_obs.copy()
     keep_off_tool_task(F_obs, d, kin.J_tool, kin.J_omega_tool, a_obj, gains.obstacles, np.zeros((5, 8)),
-                       np.zeros((5, 5)), np.zeros(5), np.zeros(8))
+                       np.zeros((5, 5)), np.zeros(5))
     assert np.linalg.norm(F_obs - F_obs_alone) > 1e-3 * np.linalg.norm(F_obs_alone)
     F_damp = np.zeros(8)
     w = damping(dq, DAMPING_MODES["state"], 1 - iota_d, 1 - iota_g, gains.damping, F_damp)
