@@ -23,7 +23,7 @@ browser:
 	@sh scripts/ensure-chromium.sh
 
 lint: $(STAMP)
-	$(BIN)/python -m pyflakes robots forcelets scenes workbench benchmarks tests
+	$(BIN)/ruff check robots forcelets scenes workbench benchmarks tests
 
 test: $(STAMP) browser lint
 	$(BIN)/python -m pytest -q

@@ -99,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     result = {
         "machine": {"host": platform.node(), "cpu_count": os.cpu_count(), "python": platform.python_version(),
                     "platform": platform.platform(), "processor": platform.processor()},
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "commit": _commit(),
         "figures": figures,
         "targets": TARGETS,

@@ -74,7 +74,7 @@ def _loop_kinematics(n_iter, a, q, dq, scratch, kin):
     R, o, z, w, odot, wpar, M = scratch
     (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega, points, J_points,
      dJdq_points) = kin
-    for k in range(n_iter):
+    for _ in range(n_iter):
         q[0] += 1e-9
         chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
                          tool_joint, tool_R, tool_p, grasp, q, dq, R, o, z, w, odot, wpar, M,
@@ -88,7 +88,7 @@ def _loop_compose(n_iter, q, dq, kin, lower, upper, seg_radius, target, axis_obj
     (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega, points, J_points,
      dJdq_points) = kin
     obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half = obs
-    for k in range(n_iter):
+    for _ in range(n_iter):
         dq[0] += 1e-12
         compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
                 points, J_points, lower, upper, seg_radius, target, axis_obj, obs_kind, obs_p0, obs_p1,

@@ -37,8 +37,9 @@ import threading
 import time
 import urllib.request
 import uuid as uuid_module
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 if __package__ in (None, ""):  # run as a script from anywhere
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -170,7 +171,7 @@ class ViserClient:
             pass
         self._reader.join(5.0)
 
-    def __enter__(self) -> "ViserClient":
+    def __enter__(self) -> ViserClient:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -323,7 +324,7 @@ class ServerProcess:
             self.proc.kill()
             self.proc.wait(10)
 
-    def __enter__(self) -> "ServerProcess":
+    def __enter__(self) -> ServerProcess:
         return self
 
     def __exit__(self, *exc) -> None:

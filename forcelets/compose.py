@@ -40,7 +40,7 @@ class Gains(NamedTuple):
     def flat(self) -> dict[str, float]:
         return {name: float(value) for group in self for name, value in group._asdict().items()}
 
-    def replace(self, **flat: float) -> "Gains":
+    def replace(self, **flat: float) -> Gains:
         """A copy with the named gains changed, e.g. ``gains.replace(alpha_phi=5.0)``."""
         groups = self.names()
         changes: dict[str, dict[str, float]] = {}
@@ -87,7 +87,7 @@ class Switches:
         if self.joint_limits not in LIMIT_MODES:
             raise ValueError(f"joint_limits must be one of {', '.join(LIMIT_MODES)}, got {self.joint_limits!r}")
 
-    def codes(self) -> "SwitchCodes":
+    def codes(self) -> SwitchCodes:
         return SwitchCodes(int(self.reaching), int(self.orientation), int(self.coupling),
                            int(self.obstacles), DAMPING_MODES[self.damping], LIMIT_MODES[self.joint_limits])
 
@@ -124,7 +124,7 @@ class Scratch(NamedTuple):
     task_y: np.ndarray  # (5,)
 
     @classmethod
-    def new(cls, n: int) -> "Scratch":
+    def new(cls, n: int) -> Scratch:
         return cls(np.zeros(n), np.zeros(n), np.zeros(3), np.zeros((3, n)), np.zeros((5, n)), np.zeros((5, 5)),
                    np.zeros(5))
 

@@ -32,15 +32,15 @@ progress lost 7 % of a survey sample that would have reached);
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
 import robots
 from forcelets._jit import njit
-from forcelets.compose import (PAPER, S_D, S_GAMMA, S_SPEED, SCALARS, Gains, Scratch, Switches,
-                               compose)
+from forcelets.compose import PAPER, S_D, S_GAMMA, S_SPEED, SCALARS, Gains, Scratch, Switches, compose
 from forcelets.joint_limits import LIMITS_CLIP, clamp
 from forcelets.obstacles import obstacle_arrays
 from robots.chain import CompiledKinematics, UnsupportedChain, chain_kinematics

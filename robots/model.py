@@ -63,7 +63,7 @@ class KinematicState:
     dJdq_points: np.ndarray  # (2S, 3)
 
     @classmethod
-    def empty(cls, n_joints: int, n_segments: int) -> "KinematicState":
+    def empty(cls, n_joints: int, n_segments: int) -> KinematicState:
         z = np.zeros
         return cls(z(n_joints), z(n_joints), z(3), z(3), z((3, n_joints)), z(3), z(3), z(3),
                    z((3, n_joints)), z(3), z((2 * n_segments, 3)),

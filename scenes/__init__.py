@@ -14,8 +14,18 @@ start_velocity, name and description are optional. Problems raise :class:`SceneE
 message names the key path, e.g. ``obstacles[1].radius: must be a positive number, got -0.1``.
 """
 
-from scenes.io import (BUNDLED_DIR, MAX_FILE_BYTES, atomic_write, bundled_names, bundled_path, dumps, load,
-                       load_bundled, loads, save)
+from scenes.io import (
+                       BUNDLED_DIR,
+                       MAX_FILE_BYTES,
+                       atomic_write,
+                       bundled_names,
+                       bundled_path,
+                       dumps,
+                       load,
+                       load_bundled,
+                       loads,
+                       save,
+)
 from scenes.scene import MAX_DURATION_S, MAX_STEPS, Scene, SceneError, from_dict
 from scenes.simulation import simulate
 

@@ -45,7 +45,7 @@ import argparse
 import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from scipy.optimize import minimize
@@ -84,7 +84,7 @@ def _key(tool) -> str:
 KEYS = sorted(_key(t) for t in TOOL_GRID_M)  # the order the seeds index
 
 
-@lru_cache(maxsize=None)
+@cache
 def _robot() -> robots.Robot:
     return robots.load("cora")
 

@@ -15,9 +15,10 @@ import difflib
 import json
 import math
 import numbers
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -62,7 +63,7 @@ class SceneError(ValueError):
     def __reduce__(self):
         return (SceneError, (self.problem, self.key, self.source))
 
-    def with_source(self, source: str) -> "SceneError":
+    def with_source(self, source: str) -> SceneError:
         return SceneError(self.problem, self.key, source)
 
 
@@ -409,11 +410,11 @@ class Scene:
 
     # -- changes
 
-    def with_changes(self, **changes: Any) -> "Scene":
+    def with_changes(self, **changes: Any) -> Scene:
         """A validated copy with fields replaced, e.g. ``scene.with_changes(target_position=(0.6, 0.1, 0.2))``."""
         return dataclasses.replace(self, **changes)
 
-    def with_gains(self, **gains: float | None) -> "Scene":
+    def with_gains(self, **gains: float | None) -> Scene:
         """A copy with these gain overrides added or changed; ``None`` removes one (back to its default)."""
         merged = dict(self.gain_overrides)
         for name, value in gains.items():

@@ -45,9 +45,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -95,8 +96,8 @@ class Showcase:
     figure: str  # the paper's figure
     title: str
     variants: dict  # variant name → {Switches field: value}
-    judge: Callable[["Showcase", dict], tuple[dict, list[Claim], str]]  # runs → (measured, claims, summary)
-    plot: Callable[[Any, "Result"], None]  # (matplotlib Figure, result) → draws
+    judge: Callable[[Showcase, dict], tuple[dict, list[Claim], str]]  # runs → (measured, claims, summary)
+    plot: Callable[[Any, Result], None]  # (matplotlib Figure, result) → draws
 
 
 @dataclass
@@ -271,7 +272,7 @@ def _time(traj) -> float:
     return float(traj.verdict.time_s)
 
 
-def _reaches(name: str, text: str, traj) -> "Claim":
+def _reaches(name: str, text: str, traj) -> Claim:
     """The claim that a variant reaches the target, judged on its verdict."""
     return Claim(name, text, _reached(traj), {"outcome": traj.verdict.outcome, "time_s": _time(traj)})
 

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 __all__ = ["cached_robot", "simulate"]
 
 _CACHE_SIZE = 32
-_cache: "OrderedDict[tuple, robots.Robot]" = OrderedDict()
+_cache: OrderedDict[tuple, robots.Robot] = OrderedDict()
 _lock = threading.Lock()
 
 
@@ -46,7 +46,7 @@ def cached_robot(ref: str) -> robots.Robot:
     return robot
 
 
-def simulate(scene: "Scene", **kwargs: Any) -> forcelets.Trajectory:
+def simulate(scene: Scene, **kwargs: Any) -> forcelets.Trajectory:
     """Integrate the scene's movement: ``forcelets.integrate`` with the scene's robot, task, start,
     gains, switches, duration and dt. Keyword arguments go through to it (``should_stop``,
     ``path``, ``criteria``, ``chunk_steps``); a ``should_stop`` that fires raises

@@ -38,10 +38,11 @@ import subprocess
 import sys
 import time
 from collections import Counter
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
-from typing import Callable, Iterable, Iterator, NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
 import yaml
@@ -147,7 +148,7 @@ def parse_id(key: str | int) -> tuple[int, int, int]:
     return s, t, o
 
 
-@lru_cache(maxsize=None)
+@cache
 def _centres(s: int, t: int) -> np.ndarray:
     return obstacle_centres(start_position(s), TARGETS[t])
 
@@ -350,7 +351,7 @@ def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, worker
         "paper": PAPER,
         "selection": selection or {"kind": "given"},
         "machine": _machine(),
-        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "git": _git_commit(),
         "elapsed_s": None if elapsed_s is None else round(float(elapsed_s), 2),
         "workers": workers,

@@ -376,7 +376,7 @@ def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = S
                 f"clearance {rec['min_clearance_m']:.4f} m")
     data = {
         "robot": "cora",
-        "generated": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "generated": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "regenerate": "python -m scenes.survey --regenerate-starts",
         "forward_distance_m": FORWARD_DISTANCE_M,
         "forward_distance_reason": (

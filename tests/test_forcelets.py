@@ -23,8 +23,14 @@ from forcelets.common import project_null_space, sigmoid, solve_damped_1, solve_
 from forcelets.compose import SCALARS, Scratch, Switches, compose
 from forcelets.damping import DAMPING_MODES, damping
 from forcelets.joint_limits import LIMIT_MODES, joint_limits
-from forcelets.obstacles import (closest_segment_obstacle, closest_segment_segment, keep_off_tool_task,
-                                 obstacle_arrays, obstacle_avoidance, tool_task_rows)
+from forcelets.obstacles import (
+    closest_segment_obstacle,
+    closest_segment_segment,
+    keep_off_tool_task,
+    obstacle_arrays,
+    obstacle_avoidance,
+    tool_task_rows,
+)
 from forcelets.orientation import orientation
 from forcelets.reaching import reaching
 from robots.geometry import Box, Cylinder, Sphere

@@ -216,7 +216,7 @@ axis3 = st.tuples(st.floats(0.0, math.pi), st.floats(0.0, 2 * math.pi)).map(
     lambda a: (math.sin(a[0]) * math.cos(a[1]), math.sin(a[0]) * math.sin(a[1]), math.cos(a[0])))
 obstacle = st.one_of(
     st.builds(lambda c, r: Sphere(np.array(c) * [0.8, 0.8, 0.5] + [0.2, 0, 0.3], r), vec3, st.floats(0.01, 0.15)),
-    st.builds(lambda c, a, r, l: Cylinder(np.array(c) * [0.8, 0.8, 0.5] + [0.2, 0, 0.3], a, r, l),
+    st.builds(lambda c, a, r, length: Cylinder(np.array(c) * [0.8, 0.8, 0.5] + [0.2, 0, 0.3], a, r, length),
               vec3, axis3, st.floats(0.01, 0.1), st.floats(0.05, 0.5)),
     st.builds(lambda c, s, a: Box(np.array(c) * [0.8, 0.8, 0.5] + [0.2, 0, 0.3], s, a),
               vec3, st.tuples(*[st.floats(0.02, 0.4)] * 3), axis3),

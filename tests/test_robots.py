@@ -195,10 +195,10 @@ def test_drift_terms(cora, rng):
         dJdq_tool = st.dJdq_tool.copy()
         dJdq_omega = st.dJdq_omega_tool.copy()
         dJdq_points = st.dJdq_points.copy()
-        np.testing.assert_allclose(dJdq_tool, _drift_fd(cora, q, dq, lambda s: s.J_tool @ dq), atol=1e-6)
-        np.testing.assert_allclose(dJdq_omega, _drift_fd(cora, q, dq, lambda s: s.J_omega_tool @ dq),
+        np.testing.assert_allclose(dJdq_tool, _drift_fd(cora, q, dq, lambda s, dq=dq: s.J_tool @ dq), atol=1e-6)
+        np.testing.assert_allclose(dJdq_omega, _drift_fd(cora, q, dq, lambda s, dq=dq: s.J_omega_tool @ dq),
                                    atol=1e-6)
-        np.testing.assert_allclose(dJdq_points, _drift_fd(cora, q, dq, lambda s: s.J_points @ dq),
+        np.testing.assert_allclose(dJdq_points, _drift_fd(cora, q, dq, lambda s, dq=dq: s.J_points @ dq),
                                    atol=1e-6)
 
 

@@ -33,11 +33,11 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+import polling
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import polling
 import forcelets
 import robots
 import scenes
@@ -398,7 +398,7 @@ def test_malformed_uploads_in_a_real_browser(upload_app, tmp_path):
             for path, fragment in cases:
                 scene, generation, edits, before = app.scene, app.runner.generation, app.edits, snapshot(app)
                 page.locator("input[type=file]").set_input_files(str(path))
-                assert wait_for(lambda: app.last_error.startswith(f"{path.name}: "), tb.TIMEOUT), app.last_error
+                assert wait_for(lambda path=path: app.last_error.startswith(f"{path.name}: "), tb.TIMEOUT), app.last_error
                 shown = page.locator("p", has_text=f"{path.name}:").filter(has_text=_fragment(path, fragment))
                 shown.first.wait_for(timeout=20000)
                 _unchanged(app, scene, generation, edits, before)

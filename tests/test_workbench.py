@@ -17,9 +17,9 @@ import urllib.request
 from types import SimpleNamespace
 
 import numpy as np
+import polling
 import pytest
 
-import polling
 import forcelets
 import scenes
 from workbench import app as app_module

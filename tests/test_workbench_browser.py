@@ -10,9 +10,9 @@ import os
 import shutil
 
 import numpy as np
+import polling
 import pytest
 
-import polling
 import scenes
 from workbench.app import App
 
@@ -97,7 +97,7 @@ def test_two_tabs_share_one_scene(browser, app):
     try:
         for page in (p1, p2):
             page.get_by_role("tab", name="Gains").click()
-            assert wait_for(lambda: page.evaluate(
+            assert wait_for(lambda page=page: page.evaluate(
                 "Object.keys((window.__viserTestpoints||{}).uplots||{}).length") == 5)
         before = uplot_series(p2, "Distance to target", 1)
         box = slider_number_box(p1, "v_des (m/s)")

@@ -8,9 +8,9 @@ import threading
 import time
 
 import numpy as np
+import polling
 import pytest
 
-import polling
 import forcelets
 import robots
 import scenes

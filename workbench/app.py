@@ -15,14 +15,15 @@ environment map, for software WebGL in headless browsers.
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 import os
-import collections
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import viser
@@ -170,7 +171,7 @@ class App:
         self._player.join(2.0)
         self.server.stop()
 
-    def __enter__(self) -> "App":
+    def __enter__(self) -> App:
         return self
 
     def __exit__(self, *exc) -> None:

@@ -6,8 +6,8 @@ change there touches one small module.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import forcelets
 import robots

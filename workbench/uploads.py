@@ -28,7 +28,8 @@ checks that they are there and returns False (the app then still refuses an over
 from __future__ import annotations
 
 import warnings
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from viser import _messages
 
