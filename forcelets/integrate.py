@@ -13,7 +13,7 @@ reference path steps in Python with pinocchio's kinematics
 numba with :func:`robots.chain.chain_kinematics`. Both call the same
 :func:`forcelets.compose.compose` and :func:`_advance`.
 
-The verdict (design/SURVEY.md): *reached* when the tool point is within
+The verdict (docs/SURVEY.md, "Success of one movement"): *reached* when the tool point is within
 ``reach_tol_m`` of the target, γ ≤ ``gamma_tol_rad`` (when orientation is on) and
 the tool speed ≤ ``speed_tol_m_s``; a *collision* when the python-fcl referee finds
 the URDF collision geometry touching an obstacle (it is asked only when the
@@ -24,9 +24,8 @@ mode; *diverged* on a non-finite value or |θ̇| > ``max_joint_speed_rad_s``;
 ``progress_window_s`` while the tool rested (the run stops there: at rest it
 stays at rest); a *cycle* when the time limit came and the arm had kept moving
 (faster than ``cycle_speed_m_s``) without progress for ``cycle_window_s`` (a
-moving arm is never stopped early: a prototype that stopped after 5 s without
-progress lost 7 % of a survey sample that would have reached);
-*timeout* at the time limit.
+moving arm is never stopped early, since stopping it lost movements that would
+have reached: docs/MEASUREMENTS.md § verdict-progress); *timeout* at the time limit.
 """
 
 from __future__ import annotations
@@ -78,7 +77,7 @@ class Task:
 
 
 class Criteria(NamedTuple):
-    """Thresholds of the verdict (design/SURVEY.md)."""
+    """Thresholds of the verdict (docs/SURVEY.md, "Success of one movement")."""
 
     reach_tol_m: float = 0.01
     gamma_tol_rad: float = 0.05

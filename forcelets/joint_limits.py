@@ -12,45 +12,25 @@ With δ⁺ = θ⁺ − θ and δ⁻ = θ − θ⁻ per joint:
   w⁻ = 1 − σ(δ⁻, ν⁻/2, ν⁻), f⁻ = +α_lim w⁻ ν⁻ / δ⁻. Moving away (ν ≤ 0) gives
   w = 0. δ is floored at max(``delta_floor_rad``, α_lim Δt) **[R]**: then one
   Euler step at most cancels the approach speed (Δt f ≤ ν) instead of throwing
-  the joint back; with a floor of 1e-3 rad alone a start on a limit moving in at
-  0.5 rad/s left it at 22 rad/s (14 of 48 such starts failed, measured).
+  the joint back (docs/MEASUREMENTS.md § joint-limit-delta-floor).
 
-c: the paper's 0.1 rad/s. With the survey's earlier left start postures (the arm
-behind the trunk column, see scenes/survey_starts.py) c = 0.05 had measured
-better (a joint resting within 0.1 rad of a limit is a standing push that the
-final approach's weak pull α_p k cannot overcome; full survey 74.1 % → 81.3 %);
-with the starts of now the paper's value is the better one, full survey with
-b_speed 0: 94.0 % (c = 0.05), 95.0 % (0.1), 94.2 % (0.15); joint-limit failures
-99 → 34 → 4, at the price of timeouts and collisions at 0.15.
+c: the paper's 0.1 rad/s, which measured better than 0.05 and 0.15 with the
+survey's start postures (docs/MEASUREMENTS.md § joint-limit-safety-offset).
 
 Extension (``lookahead_steps``, 0 in the ``paper`` preset): the combined
 forcelet's ν is evaluated on θ̇ + k Δt ΣF_others instead of θ̇, ΣF_others the
 other forcelets' sum at this state (forcelets/compose.py computes it before the
 limits): the velocity they are about to give the joint. Eq. 22–24 on θ̇ alone
 do not see an obstacle forcelet's kick (up to α_obs = 40 m/s² through J_q⁺) that
-throws a joint resting near its limit over it within a step: the survey's
-joint-limit failures were elbow and shoulder pivots (joints 3, 5, ±π/2) kicked
-over that way. Measured on the full survey with the other extensions on
-(2026-12-15; the defaults then and every start nudged by ±1e-7 and ±1e-6 rad,
-five runs): k = 0 → 4432, 4431, 4425, 4424, 4421 (joint-limit failures 20–28);
-k = 0.5 (the midpoint velocity of the coming step) → 4435, 4436, 4432, 4432,
-4436 (3–4); k = 1 → 4422 (none, but collisions 23 → 42: the limit forcelet then
-cancels whole obstacle kicks). With the earlier starts and gains k = 1 had
-removed every joint-limit failure too (312 → 0; 81.3 % → 82.8 %) but tripled
-collisions and cost the coupling and joint-limits showcases their claims.
-
-Measured and not adopted (2026-12-15): weighting every forcelet's pseudoinverse
-by the joints' margins, in the manner of the weighted least-norm solution (Chan
-& Dubey 1995: a joint heading toward a limit closer than b takes a share of the
-task that falls to 0.05–0.2 at the limit). Full survey 96.5 % → 95.6 % (b 0.2
-rad) and 94.6 % (0.4 rad), joint-limit failures 20 → 53–85: the forcelets here
-set accelerations, and a joint that takes no part in them can no longer be
-braked by them either, so it coasts into its limit.
+throws a joint resting near its limit over it within a step. k = 0.5, the
+midpoint velocity of the coming step: k = 1 cancels whole obstacle kicks and
+collides more (docs/MEASUREMENTS.md § joint-limit-lookahead). Weighting the
+pseudoinverses by the joints' margins instead was measured and dropped
+(docs/MEASUREMENTS.md § joint-limit-weighted-least-norm).
 
 α_lim: the paper's 10 (simple) is kept; its 0.2 for combined is about ten times
-too weak against forcelets mapped through J⁺ (a prototype measured the clamp
-acting in a quarter of the survey's movements), so the combined default is 1.5
-with 0.2 in the ``paper`` preset.
+too weak against forcelets mapped through J⁺, so the combined default is 1.5
+with 0.2 in the ``paper`` preset (docs/MEASUREMENTS.md § joint-limit-gain).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 The paper gives only the structure, f_obs = α_obs · w_δ · w_ψ · w_m, and defers
 the rest to [1], which is not available: everything below is a reconstruction
-**[R]** with values chosen by measurement **[?]** (design/EQUATIONS.md).
+**[R]** with values chosen by measurement **[?]** (docs/EQUATIONS.md, eq. 16).
 
 Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
 
@@ -18,56 +18,34 @@ Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
   (the turn that increases ψ), plus κ_up ẑ, normalised.
 - F_obs^S = J_q⁺ (f_obs ê), J_q⁺ damped with λ_obs.
 
-Values: α_obs, b_δ, a_ψ, b_ψ, b_m and λ_obs are the prototype's (design/EQUATIONS.md);
-κ_up = 0.1 was chosen on the full survey (all other gains default; 2026-12-15):
-κ_up 0 → 95.9 %, 0.05 → 96.1 %, 0.1 → 96.5 %, 0.2 → 95.8 %, 0.35 → 94.8 %. The
-same survey with every start nudged by 1e-7 rad moves by 3–9 cases (±0.2 %), the
-bounce below, so differences of that size mean nothing. Around κ_up = 0.1, each
-alone: α_obs 45 → 96.6 %, b_δ 0.09 → 96.5 %, b_δ 0.07 → 95.7 %, b_m 0.025 → 96.1 %;
-at κ_up = 0.2: α_obs 30 → 93.5 % (collisions ×2.6), 55 → 95.7 %; b_δ 0.06 → 94.4 %,
-0.10 → 94.7 %; λ_obs 0.2 → 95.1 %, 0.45 → 94.4 %; b_m 0.02 → 95.3 %, 0.05 → 93.4 %;
-a_ψ 0.6 → 91.7 %; b_speed 0.02 → 95.8 %.
+Values: α_obs, b_δ, a_ψ, b_ψ, b_m and λ_obs are a prototype's, and none of their
+neighbours measured better on the full survey (docs/MEASUREMENTS.md
+§ obstacle-prototype-gains); κ_up = 0.1 was chosen on the full survey
+(docs/MEASUREMENTS.md § obstacle-kappa-up).
 
-f_obs is an acceleration (m/s²). Measured alternatives, each dropped (survey
-sample of 988 cases, the same starts and gains otherwise):
+f_obs is an acceleration (m/s²). w_m switches it on and off from one 25 ms step
+to the next, so a segment near an obstacle bounces and single movements are
+sensitive to tiny perturbations; smoother forms, and a reading of f_obs as a
+turning rate of u, avoided less: in this reconstruction the bounce is what
+avoids obstacles (docs/MEASUREMENTS.md § obstacle-force-law).
 
-- The approach-speed weight w_m switches f_obs fully on and off from one 25 ms
-  step to the next (α_obs Δt / b_m ≈ 33: the loop u → m → f → u is unstable
-  in discrete time), so a segment near an obstacle bounces, and the trajectory
-  depends on 1e-16 perturbations (two runs from starts 1e-12 rad apart part by
-  up to 0.1 rad). Smoother forms avoid less: b_m = 0.3 m/s collides in most
-  cases; solving for f implicitly in m (backward Euler of the m loop) removes
-  the sensitivity but the segment then creeps into the obstacle at m ≈ a_m
-  (53–57 % reached, against 78 %); capping f to remove at most the approach
-  speed within a step: 31–61 %. The bounce is, in this reconstruction, what
-  avoids obstacles.
-- A reading of it as a turning rate of u
-(acceleration |u| · α w_δ w_ψ w_m, the way reaching's heading dynamics turns v)
-was measured and dropped: the reaching forcelet turns v back toward the target
-at up to α_φ = 10 rad/s, and a turning rate that beats it needs α Δt > 1 rad a
-step; on a survey sample it reached 28 % (α = 40/s) and 54 % (α = 100/s)
-against 78 % for the acceleration reading.
-
-Extensions (switchable; zero in the ``paper`` preset), each aimed at a
-failure class the survey prototype measured (EQUATIONS.md, "What a prototype
-measured"):
+Extensions (switchable; zero in the ``paper`` preset), each aimed at a failure
+class a prototype of this reconstruction showed on the survey
+(docs/MEASUREMENTS.md § prototype-survey):
 
 - ``b_speed`` > 0: f_obs is scaled by σ(|u|, 0, b_speed), so that a segment
   creeping at a few mm/s near a target beside the obstacle is not pushed
   sideways by w_m's small but steady share (it held the tool 1–2 cm short of
-  the target). On by default at 0.01 m/s: the full survey 95.0 % → 95.8 %
-  (stuck 41 → 22, timeouts 82 → 60; with the earlier starts 81.3 % → 82.0 %).
-  The damping showcase (Fig. 4) pins b_speed 0, the value it was designed with:
-  the gate also shortens its permanent-damping run, to 1.9× in two of its
-  ±6 mm variants.
+  the target). On by default at 0.01 m/s; the damping showcase (Fig. 4) pins
+  b_speed 0, the value it was designed with (docs/MEASUREMENTS.md
+  § obstacle-speed-gate).
 - ``alpha_push`` > 0: a push straight away from O, α_push (1 − σ(δ, 0, b_push)),
   independent of motion: w_m needs m > 0, so a segment creeping sideways into
   an obstacle is otherwise never pushed away (the hand, late in the movement,
   at a few mm/s: most of the survey's collisions). Alone it trades collisions
-  for tools held short of targets beside the obstacle (α_push 2–5 m/s², b_push
-  0.01–0.03 m: collisions ÷5–8, stuck as many more, no net gain); together with
-  the next two it is what removes those collisions. Default α_push = 1 m/s²,
-  b_push = 0.01 m.
+  for tools held short of targets beside the obstacle; together with the next
+  one and reaching's final-approach pull it removes those collisions. Default
+  α_push = 1 m/s², b_push = 0.01 m (docs/MEASUREMENTS.md § obstacle-push-away).
 - ``task_null_share`` > 0 (:func:`keep_off_tool_task`): within ``b_task_null``
   of the target, F_obs (eq. 16 and the push) is moved, by that share, into the
   null space of the tool's task, its position and the tilt of its grasp axis
@@ -78,24 +56,13 @@ measured"):
   tool was held or tossed about short of the target (the timeouts). In the null
   space the arm reconfigures around the tool instead (CoRA has 8 joints for a
   5-D task). Far from the target the forcelet acts as the paper's. Default
-  share 1 within b_task_null = 0.05 m, λ = 0.01.
+  share 1 within b_task_null = 0.05 m, λ = 0.01 (docs/MEASUREMENTS.md
+  § obstacle-task-null-space).
 
-The last two and reaching's ``min_pull_m_s2`` (a final-approach pull that does
-not fade, forcelets/reaching.py) work as one: measured on the full survey
-(2026-12-15, 2 cores; the second figure with every start nudged by 1e-7 rad):
-none 4376 / 4379; all three **4432 / 4431 (97.7 %)**; all but the push 4411 /
-4412; all but the projection 4391; all but min_pull 4397.
-Neighbours of the defaults: α_push 0.5 → 4423 / 4420, 2 → 4431 / 4427; b_push
-0.015 → 4427 / 4426; min_pull 0.2 → 4425; a projection of the position rows
-only → 4426. Without the push, b_task_null 0.08 → 4400 / 4389, and 0.2 (with
-min_pull 0) cut timeouts 52 → 11 but collisions rose 71 → 164: in the null
-space alone the forcelet avoids less, which the push makes up for near the
-obstacle. Measured and dropped: the push acting only in the tool's null space
-everywhere (the joint-limit forcelet's standing push at rest, δ < c_lim, then
-balances it and the tool stops 1–2 cm short: stuck 16 → 49–97, 95.5–96.6 %);
-a range that grows with the approach speed, b_δ ← max(b_δ, τ m) (τ 0.3 s →
-4376, 0.6 s → 4351). These figures are from before the joint-limit lookahead
-(forcelets/joint_limits.py); with it the defaults give 4435.
+The last two and reaching's ``min_pull_m_s2`` (forcelets/reaching.py) work as
+one; their ablations are in docs/MEASUREMENTS.md § near-target-extensions. A
+range that grows with the time to contact was measured and dropped
+(docs/MEASUREMENTS.md § obstacle-time-to-contact).
 """
 
 from __future__ import annotations

@@ -19,10 +19,12 @@ the direction n is undefined and the forcelet is zero (the goal is met).
 Temporal coupling (eq. 13–14, argument order as the text says **[R]**):
 T_d = d / v_des, T_γ = γ / |ρ_des|, w_γ = σ(T_γ − T_d, −ε, ε): the orientation
 forcelet is on when orienting would take longer than reaching. Eq. 15:
-F_γ = w_γ · (the whole mapped forcelet, the drift term included: a prototype
-that left −J̇_γθ̇ unweighted diverged in a fifth of the movements).
+F_γ = w_γ · (the whole mapped forcelet, the drift term included **[R]**; with
+the drift unweighted it diverged: docs/MEASUREMENTS.md § coupling-weights-drift).
 ε = 0.01 s (the paper) makes w_γ a bang-bang switch that flips within a few
-steps; the default is 0.5 s, with the paper's value in the ``paper`` preset.
+steps; the default is 0.5 s, with the paper's value in the ``paper`` preset
+(docs/MEASUREMENTS.md § coupling-slope). Thresholds a_γ, b_γ:
+docs/MEASUREMENTS.md § regime-thresholds.
 """
 
 from __future__ import annotations

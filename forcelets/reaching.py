@@ -18,26 +18,21 @@ oscillator with its attractor at k = 0, v = 0.
 The regimes are blended by ι_tr(d) = σ(d, a_d, b_d) (eq. 4–6; a_d, b_d are not
 given by the paper **[?]**), and the blend is mapped into joint space with the
 second-order term (eq. 1–3, **[R]**): F_pos = J⁺ (a − J̇θ̇), J⁺ damped by λ_pos.
-With the paper's λ_pos = 0.01 m alone, a target out of reach stretches the arm
-into its singularity and θ̇ diverges within 5 s (measured); the damping
-therefore grows where J loses rank (``damping_pos_singular``, see
-:func:`forcelets.common.solve_damped_3`).
+With λ_pos = 0.01 m alone θ̇ diverges where a target out of reach
+stretches the arm into its singularity, so the damping grows where J loses rank
+(``damping_pos_singular``, see :func:`forcelets.common.solve_damped_3`;
+docs/MEASUREMENTS.md § reaching-singular-damping).
 
 Extension (switchable, off in the ``paper`` preset): ``min_pull_m_s2`` keeps
 the pull toward the target from fading as d → 0. The paper's a_st = α_p k
 is 0.05 m/s² at d = 1 cm, weak enough that another forcelet can hold the tool
-1–3 cm short of the target (a failure class the survey prototype measured).
-With the extension the position term is α_p k scaled up so that its magnitude
-is at least ``min_pull_m_s2`` · d / (d + ``min_pull_scale_m``): unchanged far
-away, a stiffer spring inside a few centimetres (0.25 m/s²: from d ≈ 4 cm in;
-about 3× α_p at 1 cm). Alone, on the full survey (2026-12-15; the second figure
-with every start nudged by 1e-7 rad), against 4376 / 4379 without: 0.15 →
-4384 / 4395, 0.2 → 4391 / 4400, 0.25 → 4391 / 4398, 0.3 → 4366, 0.4 → 4311,
-1.0 → 4176; the stiffer the spring, the more often it pulls the hand against an
-obstacle beside the target, where the obstacle forcelet bounces it (timeouts
-52 → 260). With the obstacle forcelet kept off the tool's task near the target
-and the push-away (forcelets/obstacles.py) it is on by default at 0.25 m/s²:
-the three together give 97.7 %.
+1–3 cm short of the target. With the extension the position term is α_p k
+scaled up so that its magnitude is at least ``min_pull_m_s2`` · d / (d +
+``min_pull_scale_m``): unchanged far away, a stiffer spring inside a few
+centimetres (0.25 m/s²: from d ≈ 4 cm in; about 3× α_p at 1 cm). A stiffer one
+pulls the hand against obstacles beside the target; 0.25 m/s² works together
+with the obstacle forcelet's push-away and its keep-off of the tool's task
+(forcelets/obstacles.py; docs/MEASUREMENTS.md § final-pull-floor).
 """
 
 from __future__ import annotations

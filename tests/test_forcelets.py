@@ -4,7 +4,7 @@ variables (analytically and by finite differences in time along the flow θ̈ = 
 
 Each forcelet is called directly (they are numba functions, callable with numpy arrays and the
 NamedTuple gains) on kinematic states from :meth:`robots.Robot.kinematics`. The expected values are
-computed here, independently of the forcelet's code, from the formulas of design/EQUATIONS.md and
+computed here, independently of the forcelet's code, from the formulas of docs/EQUATIONS.md and
 the module docstrings.
 """
 
@@ -520,7 +520,7 @@ def obstacle_beside(cora, q, shape, delta):
 
 
 def expected_obstacle_push(u, d_hat, delta, g):
-    """f_obs ê from EQUATIONS.md, computed here: the magnitude and the Cartesian direction."""
+    """f_obs ê from docs/EQUATIONS.md (eq. 16), computed here: the magnitude and the Cartesian direction."""
     speed = np.linalg.norm(u)
     m = u @ d_hat
     psi = math.acos(np.clip(m / speed, -1, 1))
@@ -573,7 +573,7 @@ def test_obstacle_is_exactly_zero_when_the_segment_moves_away(cora, q_start, sha
 @pytest.mark.parametrize("shape", ["sphere", "cylinder", "box"])
 @pytest.mark.parametrize("psi", [0.3, 0.6, 1.0])
 def test_obstacle_pushes_an_approaching_segment_away(cora, q_start, shape, psi):
-    """Approaching within range: f_obs as in EQUATIONS.md; J_q F = f ê exactly with λ_obs = 0, and
+    """Approaching within range: f_obs as in docs/EQUATIONS.md; J_q F = f ê exactly with λ_obs = 0, and
     with the default λ_obs the realised acceleration of the closest point still reduces the approach
     speed (a component away from the obstacle) and turns u away from it."""
     rng = np.random.default_rng(2)

@@ -112,7 +112,7 @@ def test_segments_from_collision_cylinders(cora):
     assert names == ["trunk_link", "shoulder_link", "upper_arm_roll_link", "forearm_roll_link",
                      "wrist_link", "hand_link"]
     np.testing.assert_allclose(cora.segment_radii_m, [0.08, 0.08, 0.06, 0.06, 0.06, 0.06])
-    # the URDF cylinders span the CORA.md segments (zero pose, along -y at shoulder height)
+    # the URDF cylinders span the docs/CORA.md segments (zero pose, along -y at shoulder height)
     expected_y = [(-0.0, -0.225), (-0.225, -0.55), (-0.55, -0.86), (-0.86, -0.9445), (-0.9445, -1.2022)]
     poses_ = cora.segment_link_poses(np.zeros(8))
     pts = cora.segment_points(np.zeros(8))

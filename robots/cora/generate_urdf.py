@@ -1,4 +1,4 @@
-"""Generate ``cora.urdf`` from the kinematic table of CoRA (design/CORA.md).
+"""Generate ``cora.urdf`` from the kinematic table of CoRA (docs/CORA.md).
 
 The URDF is the asset; this script is how it was made, kept so that a change
 of a length or a colour is one edit here and one run::
@@ -8,11 +8,11 @@ of a length or a colour is one edit here and one run::
 ``tests/test_robots.py`` checks that the committed URDF equals this output.
 
 Kinematics (REP-103 world frame, z = 0 the table, zero pose = arm stretched
-to the robot's right along -y): the joint origins and axes of CORA.md.
+to the robot's right along -y): the joint origins and axes of docs/CORA.md.
 Visual geometry is made of primitives in the look of the real robot: a
 column trunk, grey/blue cubic joint modules joined by tubes, a two-finger
 gripper and a pan-tilt head with two cameras. Collision geometry is one
-cylinder per segment with the radii of CORA.md (0.08 m trunk/shoulder,
+cylinder per segment with the radii of docs/CORA.md (0.08 m trunk/shoulder,
 0.06 m upper arm, forearm, wrist, hand).
 """
 

@@ -1,0 +1,234 @@
+"""The repository's references to its own documents hold.
+
+Every tracked text file is scanned (``git ls-files``: Python, Markdown, YAML, TOML, shell, the
+Makefile). A failure names the file and line of each bad reference:
+
+- a relative path to a Markdown file (``docs/SURVEY.md``, ``README.md``, a link target) must name a
+  file that exists, relative to the repository root or to the referring file's folder;
+- nothing may point outside the repository: not to the design-notes folder nor the notes file
+  the project was started from, nor to the shared folder of the machine it was built on;
+- a citation of the lab notebook (the section sign after ``MEASUREMENTS.md``, or a link anchor into
+  it) must name a section heading that docs/MEASUREMENTS.md has.
+
+The patterns are assembled from pieces, so that this file's own text does not match them.
+Further: the notebook's sections follow its convention, and the kinematic table of docs/CORA.md is
+the one robots/cora/generate_urdf.py builds the URDF from.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOK = ROOT / "docs/MEASUREMENTS.md"
+TEXT_SUFFIXES = {".py", ".md", ".yaml", ".yml", ".toml", ".sh", ".cfg", ".txt"}
+TEXT_NAMES = {"Makefile"}
+MD = r"\.md"
+
+# a relative path ending in .md: not part of a URL or an absolute path (no ':' '/' '~' before it)
+MD_PATH = re.compile(r"(?<![\w./:~-])((?:\.\.?/)?(?:[\w.-]+/)*[\w.-]*\w" + MD + r")(?![\w-])")
+# references that leave the repository
+OUTSIDE = [
+    (re.compile(r"(?<![\w-])" + "design" + "/"), "the design-notes folder is not part of the repository"),
+    (re.compile(r"(?<![\w-])" + "NOTES" + MD), "the notes file is not part of the repository"),
+    (re.compile("/work" + "/shared"), "a path outside the repository"),
+]
+SLUG = r"[a-z0-9]+(?:-[a-z0-9]+)*"
+# a citation: the notebook's file name, the section sign and a section name, also across a line break and
+# after a link's closing bracket
+CITATION = re.compile("MEASUREMENTS" + MD + r"[)\]`]?\s*§\s*(" + SLUG + ")")
+ANCHOR = re.compile("MEASUREMENTS" + MD + r"#([\w-]+)")
+LOCAL_ANCHOR = re.compile(r"\]\(#([\w-]+)\)")  # [§ name](#name) inside the notebook
+HEADING = re.compile(r"^## (.*)$", re.MULTILINE)
+FIELD = re.compile(r"^\*\*(Decision|Asked|Measured|When):\*\*", re.MULTILINE)
+DATE = re.compile(r"\b20\d\d-\d\d-\d\d\b")
+COMMIT = re.compile(r"`([0-9a-f]{7,40})`")
+
+
+# ------------------------------------------------------------------------------------------ scanning
+
+
+def tracked_text_files() -> list[Path]:
+    """The repository's tracked text files (every file under the root when git is not there)."""
+    try:
+        out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True,
+                             timeout=30).stdout.decode()
+        paths = [ROOT / p for p in out.split("\0") if p]
+    except (OSError, subprocess.SubprocessError):
+        skip = {".git", ".venv", "build", "__pycache__", ".pytest_cache", ".hypothesis", "survey-out"}
+        paths = [p for p in ROOT.rglob("*") if not skip.intersection(p.relative_to(ROOT).parts)]
+    return sorted(p for p in paths if p.is_file() and (p.suffix in TEXT_SUFFIXES or p.name in TEXT_NAMES))
+
+
+def _line(text: str, pos: int) -> int:
+    return text.count("\n", 0, pos) + 1
+
+
+def missing_markdown_paths(path: Path, text: str, root: Path = ROOT) -> list[tuple[int, str]]:
+    """(line, path) of every relative .md path in ``text`` that names no file."""
+    bad = []
+    for m in MD_PATH.finditer(text):
+        ref = m.group(1)
+        if not ((root / ref).is_file() or (path.parent / ref).is_file()):
+            bad.append((_line(text, m.start(1)), ref))
+    return bad
+
+
+def outside_references(text: str) -> list[tuple[int, str]]:
+    """(line, why) of every reference that leaves the repository."""
+    return [(_line(text, m.start()), f"{m.group(0)!r}: {why}")
+            for pattern, why in OUTSIDE for m in pattern.finditer(text)]
+
+
+def notebook_sections(text: str) -> list[str]:
+    return [h.strip() for h in HEADING.findall(text)]
+
+
+def unknown_citations(path: Path, text: str, sections: set[str]) -> list[tuple[int, str]]:
+    """(line, name) of every notebook citation or anchor in ``text`` that names no section."""
+    found = [(m.start(1), m.group(1)) for pattern in (CITATION, ANCHOR) for m in pattern.finditer(text)]
+    if path.name == NOTEBOOK.name:
+        found += [(m.start(1), m.group(1)) for m in LOCAL_ANCHOR.finditer(text)]
+    return [(_line(text, pos), name) for pos, name in found if name not in sections]
+
+
+def _report(problems: list[str]) -> str:
+    return f"{len(problems)} bad reference(s):\n" + "\n".join(problems)
+
+
+@pytest.fixture(scope="module")
+def files() -> dict[Path, str]:
+    texts = {p: p.read_text(encoding="utf-8", errors="replace") for p in tracked_text_files()}
+    return texts
+
+
+@pytest.fixture(scope="module")
+def sections() -> set[str]:
+    return set(notebook_sections(NOTEBOOK.read_text(encoding="utf-8")))
+
+
+# ------------------------------------------------------------------------------------------ the scan
+
+
+def test_the_scan_sees_the_repository(files):
+    names = {p.relative_to(ROOT).as_posix() for p in files}
+    for expected in ("README.md", "Makefile", "pyproject.toml", "forcelets/obstacles.py", "docs/EQUATIONS.md",
+                     "docs/MEASUREMENTS.md", "scenes/bundled/default.yaml"):
+        assert expected in names, expected
+
+
+def test_every_markdown_path_names_a_file(files):
+    problems = [f"{p.relative_to(ROOT)}:{line}: {ref} does not exist"
+                for p, text in files.items() for line, ref in missing_markdown_paths(p, text)]
+    assert not problems, _report(problems)
+
+
+def test_nothing_refers_outside_the_repository(files):
+    problems = [f"{p.relative_to(ROOT)}:{line}: {why}"
+                for p, text in files.items() for line, why in outside_references(text)]
+    assert not problems, _report(problems)
+
+
+def test_every_cited_notebook_section_exists(files, sections):
+    problems = [f"{p.relative_to(ROOT)}:{line}: docs/MEASUREMENTS.md has no section '{name}'"
+                for p, text in files.items() for line, name in unknown_citations(p, text, sections)]
+    assert not problems, _report(problems)
+
+
+def test_the_checks_catch_planted_references(tmp_path):
+    """Each check flags a bad reference of its kind and passes the good one next to it."""
+    md = ".md"
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / ("REAL" + md)).write_text("x")
+    here = tmp_path / "a.py"
+    text = ("see docs/REAL" + md + " and [x](docs/REAL" + md + "#top)\n"
+            "see docs/MISSING" + md + "\nhttps://example.org/FAR" + md + " and /abs/FAR" + md + "\n")
+    assert missing_markdown_paths(here, text, root=tmp_path) == [(2, "docs/MISSING" + md)]
+    planted = "ok\n" + "design" + "/SURVEY" + md + "\nthe " + "NOTES" + md + "\n" + "/work" + "/shared/x\n"
+    assert [line for line, _ in outside_references(planted)] == [2, 3, 4]
+    assert outside_references("scenes/_showcase_design.py, designed, docs/SURVEY" + md) == []
+    cite = ("(docs/MEASUREMENTS" + md + " § known-one) (docs/MEASUREMENTS" + md + "\n§ not-there)\n"
+            "[MEASUREMENTS" + md + " § known-one](MEASUREMENTS" + md + "#gone)\n")
+    assert unknown_citations(here, cite, {"known-one"}) == [(2, "not-there"), (3, "gone")]
+
+
+# ------------------------------------------------------------------------------------------ the notebook
+
+
+def test_notebook_sections_follow_the_convention(sections):
+    text = NOTEBOOK.read_text(encoding="utf-8")
+    headings = notebook_sections(text)
+    assert len(headings) >= 20, headings
+    assert [h for h in headings if not re.fullmatch(SLUG, h)] == [], "every '## ' heading is a slug"
+    assert len(set(headings)) == len(headings), "section names are unique"
+    bodies = re.split(r"^## .*$", text, flags=re.MULTILINE)[1:]
+    for name, body in zip(headings, bodies):
+        fields = FIELD.findall(body)
+        assert fields[:1] == ["Decision"] and "When" in fields, f"§ {name}: needs **Decision:** … **When:**"
+        when = body[body.index("**When:**"):]
+        assert DATE.search(when) and COMMIT.search(when), f"§ {name}: **When:** needs a date and a commit"
+
+
+def _is_shallow() -> bool:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--is-shallow-repository"], cwd=ROOT, capture_output=True,
+                             text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return True
+    return out.returncode != 0 or out.stdout.strip() != "false"
+
+
+def test_notebook_commits_exist():
+    if _is_shallow():
+        pytest.skip("no full git history here (a shallow clone or no git)")
+    hashes = sorted(set(COMMIT.findall(NOTEBOOK.read_text(encoding="utf-8"))))
+    assert len(hashes) >= 10, hashes
+    missing = [h for h in hashes if subprocess.run(["git", "cat-file", "-e", f"{h}^{{commit}}"], cwd=ROOT,
+                                                    capture_output=True, timeout=30).returncode != 0]
+    assert not missing, f"docs/MEASUREMENTS.md names commits this repository does not have: {missing}"
+
+
+# ------------------------------------------------------------------------------------------ docs/CORA.md
+
+
+def _number(s: str) -> float:
+    s = s.strip().replace("−", "-")
+    sign = -1.0 if s.startswith("-") else 1.0
+    s = s.lstrip("+-±")
+    if "π" in s:
+        num, _, den = s.partition("/")
+        return sign * math.pi / (float(den) if den else 1.0) * (float(num.replace("π", "")) if num != "π" else 1.0)
+    return sign * float(s)
+
+
+def _vector(cell: str) -> tuple[float, ...]:
+    return tuple(_number(v) for v in cell.strip().split("rpy")[0].strip(" ,()").split(","))
+
+
+def test_cora_kinematic_table_is_the_urdf_generators():
+    from robots.cora import generate_urdf
+
+    rows = [[c.strip() for c in line.strip().strip("|").split("|")]
+            for line in (ROOT / "docs/CORA.md").read_text(encoding="utf-8").splitlines()
+            if re.match(r"^\| \d \| `", line)]
+    assert len(rows) == len(generate_urdf.JOINTS)
+    axes = {"+x": (1, 0, 0), "+y": (0, 1, 0), "+z": (0, 0, 1), "−x": (-1, 0, 0), "−y": (0, -1, 0), "−z": (0, 0, -1)}
+    world = [0.0, 0.0, 0.0]
+    for row, (name, parent, child, xyz, axis, lower, upper) in zip(rows, generate_urdf.JOINTS):
+        number, joint, links, origin, axis_cell, point, limits = row
+        assert joint == f"`{name}`" and links == f"{parent} → {child}", row
+        assert _vector(origin) == pytest.approx(xyz, abs=1e-12), row
+        assert axes[axis_cell] == tuple(axis), row
+        world = [w + o for w, o in zip(world, xyz)]
+        assert _vector(point) == pytest.approx(world, abs=1e-12), row
+        assert limits.startswith("±") and _number(limits) == pytest.approx(upper) and lower == -upper, row
+    tool = next(line for line in (ROOT / "docs/CORA.md").read_text(encoding="utf-8").splitlines()
+                if line.startswith("| — | `tool_joint`"))
+    cells = [c.strip() for c in tool.strip().strip("|").split("|")]
+    assert _vector(cells[3]) == pytest.approx(generate_urdf.TOOL_OFFSET_M, abs=1e-12)
+    assert _vector(cells[5]) == pytest.approx([w + o for w, o in zip(world, generate_urdf.TOOL_OFFSET_M)], abs=1e-12)
