@@ -178,7 +178,8 @@ def _parse_capsules(urdf_path: Path, fit: str = "enclosing") -> list[Capsule]:
     ``fit="enclosing"``: the capsule's axis is the cylinder's (the capsule contains
     it, and reaches r beyond each flat end). ``fit="inscribed"``: the axis is
     shortened by r at each end, so the capsule spans the cylinder's length and its
-    rims stick out by at most r(√2 − 1).
+    rims stick out by at most r(√2 − 1). CoRA uses enclosing capsules
+    (docs/MEASUREMENTS.md § capsule-fit).
     """
     root = ET.parse(urdf_path).getroot()
     capsules = []
