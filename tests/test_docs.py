@@ -7,7 +7,7 @@ Makefile). A failure names the file and line of each bad reference:
   file that exists, relative to the repository root or to the referring file's folder;
 - nothing may point outside the repository: not to the design-notes folder nor the notes file
   the project was started from, nor to the shared folder of the machine it was built on;
-- a citation of the lab notebook (the section sign after ``MEASUREMENTS.md``, or a link anchor into
+- a citation of the lab notebook (the section sign after ``docs/MEASUREMENTS.md``, or a link anchor into
   it) must name a section heading that docs/MEASUREMENTS.md has.
 
 The patterns are assembled from pieces, so that this file's own text does not match them.
