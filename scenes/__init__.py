@@ -7,6 +7,7 @@
 'reached'
 >>> moved = scene.with_changes(target_position=(0.6, 0.1, 0.2)).with_gains(v_des=0.2)
 >>> scenes.save(moved, "moved.yaml")                    # doctest: +SKIP
+>>> robot = scenes.load_robot(scene.robot_ref)          # = scene.load_robot(): cached, one per thread
 
 A scene file (YAML; JSON is read too) — see scenes/bundled/default.yaml and README.md:
 robot, start and target.position are required; obstacles, forcelets, gains, duration, dt,
@@ -26,9 +27,9 @@ from scenes.io import (
                        loads,
                        save,
 )
-from scenes.scene import MAX_DURATION_S, MAX_STEPS, Scene, SceneError, from_dict
+from scenes.scene import MAX_DURATION_S, MAX_STEPS, Scene, SceneError, from_dict, load_robot
 from scenes.simulation import simulate
 
 __all__ = ["BUNDLED_DIR", "MAX_DURATION_S", "MAX_FILE_BYTES", "MAX_STEPS", "Scene", "SceneError", "atomic_write",
-           "bundled_names", "bundled_path", "dumps", "from_dict", "load", "load_bundled", "loads", "save",
+           "bundled_names", "bundled_path", "dumps", "from_dict", "load", "load_bundled", "load_robot", "loads", "save",
            "simulate"]

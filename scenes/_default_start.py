@@ -14,6 +14,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 import robots
+from scenes.io import load_bundled
 
 TOOL_M = np.array([0.40, -0.20, 0.25])  # m, world
 MARGIN_RAD = 0.4  # rad, wanted distance from every joint limit
@@ -65,9 +66,7 @@ def find_start(robot: robots.Robot, obstacles=(), tool_m: np.ndarray = TOOL_M) -
 
 
 def main() -> None:
-    import scenes
-
-    scene = scenes.load_bundled("default")
+    scene = load_bundled("default")
     robot = scene.load_robot()
     q = find_start(robot, scene.obstacles)
     p, axis = robot.tool_pose(q)

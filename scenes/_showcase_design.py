@@ -50,9 +50,13 @@ from functools import cache
 import numpy as np
 from scipy.optimize import minimize
 
+import forcelets
 import robots
+from scenes import showcases
 from scenes._default_start import posture_cost
 from scenes.scene import Scene, SceneError
+from scenes.showcases.joint_limits import elbow_index, limit_margin
+from scenes.simulation import simulate
 
 TOOL_GRID_M = [(x, y, z) for x in (0.35, 0.45) for y in (-0.4, -0.2, 0.0, 0.2) for z in (0.15, 0.3)]
 RESTARTS = 8
@@ -116,8 +120,6 @@ def _solve_posture(key: str) -> tuple[float, ...]:
 
 def candidate(name: str, seed: int) -> Scene | None:
     """The candidate scene of ``seed`` for showcase ``name``, or None when it is skipped."""
-    import forcelets
-
     spec = DESIGN[name]
     rng = np.random.default_rng(seed)
     key = KEYS[rng.integers(len(KEYS))]
@@ -154,9 +156,6 @@ def candidate(name: str, seed: int) -> Scene | None:
 
 def _notes(name: str, result, scene: Scene) -> str:
     """The columns the stored scene was picked by (see the module docstring)."""
-    from scenes import showcases
-    from scenes.simulation import simulate
-
     if name == "damping":
         st, pm = result.runs["state"], result.runs["permanent"]
         window = (pm.t >= st.verdict.time_s) & (pm.t <= pm.verdict.time_s)
@@ -168,15 +167,13 @@ def _notes(name: str, result, scene: Scene) -> str:
         return f"gamma(0) {m['initial_gamma_rad']:.2f} rad, obstacle met at {met:.1f} s"
     free = scene.with_changes(obstacles=[])
     clip = simulate(showcases.variant_scenes(name, free)["clip"])
-    j = showcases._joint(clip)
-    return f"without the cylinder the elbow stays {showcases._margin(clip, j).min():.3f} rad from its limit"
+    j = elbow_index(clip)
+    return f"without the cylinder the elbow stays {limit_margin(clip, j).min():.3f} rad from its limit"
 
 
 def screen(name: str, seed: int, robust: bool = False) -> str | None:
     """One line for a candidate where every claim holds (and, with ``robust``, under every obstacle
     move), else None."""
-    from scenes import showcases
-
     scene = candidate(name, seed)
     if scene is None:
         return None
@@ -202,8 +199,6 @@ def _init_worker(postures: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from scenes import showcases
-
     p = argparse.ArgumentParser(prog="python -m scenes._showcase_design", description=__doc__.split("\n\n")[0])
     p.add_argument("name", choices=showcases.names())
     p.add_argument("--seeds", default="0:200", metavar="A:B", help="seeds A … B−1 (default 0:200)")

@@ -15,6 +15,9 @@ import difflib
 import json
 import math
 import numbers
+import os
+import threading
+from collections import OrderedDict
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -490,8 +493,34 @@ def _or_empty(value: Any) -> Any:
     return {} if value is None else value
 
 
-def load_robot(ref: str) -> robots.Robot:
-    """``robots.load(ref)``, cached (see :mod:`scenes.simulation`)."""
-    from scenes.simulation import cached_robot
+# ---------------------------------------------------------------------------- the robot of a scene
 
-    return cached_robot(ref)
+_ROBOT_CACHE_SIZE = 32
+_robot_cache: OrderedDict[tuple, robots.Robot] = OrderedDict()
+_robot_cache_lock = threading.Lock()
+
+
+def load_robot(ref: str) -> robots.Robot:
+    """``robots.load(ref)``, cached by name or path (and the file's modification time).
+
+    A Robot holds pinocchio work data and is not safe to share between threads, so each
+    thread gets its own copy. Raises :class:`robots.RobotError`.
+    """
+    stamp = 0
+    if ref not in robots.BUNDLED:
+        try:
+            stamp = os.stat(ref).st_mtime_ns
+        except OSError:
+            stamp = -1  # let robots.load give its message
+    key = (ref, stamp, threading.get_ident())
+    with _robot_cache_lock:
+        robot = _robot_cache.get(key)
+        if robot is not None:
+            _robot_cache.move_to_end(key)
+            return robot
+    robot = robots.load(ref)
+    with _robot_cache_lock:
+        _robot_cache[key] = robot
+        while len(_robot_cache) > _ROBOT_CACHE_SIZE:
+            _robot_cache.popitem(last=False)
+    return robot

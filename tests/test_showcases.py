@@ -14,6 +14,7 @@ import pytest
 import robots
 import scenes
 from scenes import showcases
+from scenes.showcases import coupling, damping, joint_limits
 from workbench import cli
 
 
@@ -49,7 +50,7 @@ def test_damping_fig4(results):
     m = r.measured
     assert m["state_outcome"] == "reached"
     assert m["permanent_outcome"] == "reached"
-    assert m["ratio"] >= showcases.DAMPING_MIN_RATIO, r.summary()
+    assert m["ratio"] >= damping.DAMPING_MIN_RATIO, r.summary()
     assert r.ok, _failed(r)
 
 
@@ -58,10 +59,10 @@ def test_coupling_fig5(results):
     r = _run(results, "coupling")
     m = r.measured
     assert m["coupled_outcome"] == "reached" and m["uncoupled_outcome"] == "reached"
-    assert m["saving"] >= showcases.COUPLING_MIN_SAVING, r.summary()
-    assert m["w_gamma_w_before"] >= showcases.W_HIGH
-    assert m["w_gamma_w_min_evading"] <= showcases.W_LOW
-    assert m["w_gamma_gamma_at_dip_rad"] > showcases.GAMMA_LEFT_RAD
+    assert m["saving"] >= coupling.COUPLING_MIN_SAVING, r.summary()
+    assert m["w_gamma_w_before"] >= coupling.W_HIGH
+    assert m["w_gamma_w_min_evading"] <= coupling.W_LOW
+    assert m["w_gamma_gamma_at_dip_rad"] > coupling.GAMMA_LEFT_RAD
     assert m["w_gamma_dip_s"] > m["w_gamma_obstacle_met_s"]
     assert r.ok, _failed(r)
 
@@ -76,15 +77,15 @@ def test_joint_limits_fig6(results):
     assert m["clip_outcome"] == "reached"
     assert m["clip_min_margin_rad"] == 0.0 and m["clip_clamp_events"] > 0
     assert abs(abs(m["clip_final_angle_rad"]) - np.pi / 2) < 1e-9
-    assert m["clip_drop_rad_s"] >= showcases.SHARP_DROP_RAD_S
+    assert m["clip_drop_rad_s"] >= joint_limits.SHARP_DROP_RAD_S
     # simple
     assert m["simple_outcome"] in ("cycle", "timeout")
-    assert m["simple_excursions"] >= showcases.CYCLE_MIN_EXCURSIONS
+    assert m["simple_excursions"] >= joint_limits.CYCLE_MIN_EXCURSIONS
     assert m["simple_min_margin_rad"] > 0.0  # it is the forcelet that pushes back, not the clamp
     # combined
     assert m["combined_outcome"] == "reached" and m["combined_clamp_events"] == 0
     assert m["combined_min_margin_rad"] > 0.0
-    assert m["combined_largest_step_near_limit_rad_s"] <= showcases.SMOOTH_FRACTION * m["clip_drop_rad_s"]
+    assert m["combined_largest_step_near_limit_rad_s"] <= joint_limits.SMOOTH_FRACTION * m["clip_drop_rad_s"]
     assert r.ok, _failed(r)
 
 
@@ -101,7 +102,7 @@ def test_command_writes_png_and_json(tmp_path, capsys):
     assert set(data["variants"]) == {"state", "permanent"}
     assert data["variants"]["permanent"]["switches"]["damping"] == "permanent"
     assert data["variants"]["state"]["verdict"]["outcome"] == "reached"
-    assert data["measured"]["ratio"] >= showcases.DAMPING_MIN_RATIO
+    assert data["measured"]["ratio"] >= damping.DAMPING_MIN_RATIO
     assert {c["name"] for c in data["claims"]} >= {"state_reaches", "permanent_markedly_later"}
     assert all(c["holds"] for c in data["claims"])
 

@@ -13,7 +13,8 @@ import pytest
 import forcelets
 import robots
 import scenes
-from scenes import survey, survey_starts
+from scenes import survey
+from scenes.survey import starts as survey_starts
 from workbench import cli
 
 ID_RE = re.compile(r"^s[0-5]-t([0-9]|1[0-9]|2[0-7])-o([0-9]|1[0-9]|2[0-6])$")
@@ -55,7 +56,7 @@ def test_ids_and_indices_round_trip():
             survey.case_record(bad)
 
 
-# pinned from the spec by hand (design/SURVEY.md and the numbering in scenes/survey.py):
+# pinned from the spec by hand (docs/SURVEY.md and the numbering in scenes/survey/design.py):
 # start s: x = 0.30, y = (-0.4, 0, 0.4)[s // 2], z = (0.15, 0.35)[s % 2];
 # target t = 14 ix + 2 iy + iz; obstacle o = 9 (i+1) + 3 (j+1) + (k+1).
 # s3-t7: p0 = (0.3, 0, 0.35), g = (0.6, 0, 0.4), d = g - p0 = (0.3, 0, 0.05), so
@@ -243,7 +244,7 @@ def test_no_start_touches_any_of_its_obstacles(cora, starts_file, s):
 
 @pytest.mark.parametrize("s", range(6))
 def test_a_stored_start_record_is_what_the_code_says_of_its_posture(cora, starts_file, s):
-    """Every number stored with a start is recomputed from its joint angles (scenes.survey_starts.describe)."""
+    """Every number stored with a start is recomputed from its joint angles (scenes.survey.starts.describe)."""
     rec = dict(starts_file["starts"][s])
     fresh = survey_starts.describe(cora, rec["q_rad"], survey.start_position(s))
     for key, value in fresh.items():
@@ -295,7 +296,7 @@ def test_simulate_case_reports_a_start_in_collision(monkeypatch):
     scene = survey.case(rec)
     tool, _ = scene.load_robot().tool_pose(np.array(scene.start))
     blocked = scene.with_changes(obstacles=(survey.obstacle(tool),))
-    monkeypatch.setattr(survey, "case", lambda key: blocked)
+    monkeypatch.setattr(survey.design, "case", lambda key: blocked)
     r = survey.simulate_case(rec)
     assert r["outcome"] == "collision" and r["start_in_collision"] is True
     assert r["time_s"] == 0.0 and r["reached"] is False and r["collision_link"]

@@ -1,10 +1,10 @@
 """``workbench showcase NAME [--out DIR] [--scene FILE]`` and ``workbench showcase --list``.
 
-The paper's three showcase experiments (scenes/showcases.py): ``damping`` (Fig. 4),
-``coupling`` (Fig. 5) and ``joint-limits`` (Fig. 6). Runs the showcase's variants on its
-bundled scene, writes DIR/NAME.png (the figure) and DIR/NAME.json (every variant's verdict,
-the measured numbers and each claim), and prints e.g.
-``damping: state 6.7 s, permanent 20.2 s (3.0x)`` with one line per claim.
+The paper's three showcase experiments (scenes/showcases/, one module each): ``damping``
+(Fig. 4), ``coupling`` (Fig. 5) and ``joint-limits`` (Fig. 6). Runs the showcase's variants on
+its bundled scene, writes DIR/NAME.png (the figure) and DIR/NAME.json (every variant's verdict,
+the measured numbers and each claim, with the date and git commit), and prints its summary line
+(e.g. ``damping: state T1 s, permanent T2 s (RATIOx)``) with one line per claim.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """``workbench survey [--limit N | --sample N --seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]``.
 
-The paper's systematic survey (scenes/survey.py): 4536 movements, or the first N, or a random
+The paper's systematic survey (scenes/survey/): 4536 movements, or the first N, or a random
 sample; on a local process pool or a Dask cluster. Writes DIR/survey.json and DIR/survey.png
-and prints e.g. ``4423/4536 reached with all constraints met (97.5%)`` and the failure classes.
+and prints the headline (``N/4536 reached with all constraints met (P%)``) and the failure classes.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-# The six initial configurations of the systematic survey (scenes/survey.py).
-# Found by inverse kinematics, see scenes/survey_starts.py; regenerate with
+# The six initial configurations of the systematic survey (scenes/survey/).
+# Found by inverse kinematics, see scenes/survey/starts.py; regenerate with
 #   python -m scenes.survey --regenerate-starts
 # min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.
 robot: cora

@@ -1,9 +1,9 @@
 """How the survey's six initial configurations were found: inverse kinematics with a posture.
 
 ``python -m scenes.survey --regenerate-starts`` runs :func:`regenerate` and rewrites
-``scenes/data/survey_starts.yaml``; ``scenes.survey`` only reads that file.
+``scenes/data/survey_starts.yaml``; the survey itself (:mod:`scenes.survey.design`) only reads that file.
 
-**The forward distance** (design/SURVEY.md leaves it open). The obstacle grid of a pair
+**The forward distance** (docs/SURVEY.md leaves it open). The obstacle grid of a pair
 (p0, g) reaches |g − p0|/12 to either side of the midpoint, so its first layer sits only
 (5/12)|g − p0| from the start, and the hand (a 0.06 m-radius cylinder ending at the tool
 point) is thick. :func:`tool_ball_contacts` counts the cases whose tool point, taken as a
@@ -28,7 +28,7 @@ the forearm not pointing backward; the elbow and wrist MIN_JOINT_HEIGHT_M above 
 the trunk turned at most MAX_TRUNK_TURN_DEG; the hand in front of the torso (at most
 MAX_HAND_OFF_FRONT_DEG between the torso's front, (cos θ₁, sin θ₁, 0), and the horizontal direction
 from the trunk axis to the tool point: a person does not hold the hand behind the back to work at a
-table); the arm's segments (cylinders of CORA.md's radii between the joints) at least
+table); the arm's segments (cylinders of docs/CORA.md's radii between the joints) at least
 MIN_SELF_DISTANCE_M from the trunk, the shoulder and each other (no self-contact); and the
 exact referee's clearance to the obstacles near the start at least MIN_CLEARANCE_M. The
 min-margin term is made smooth with an extra variable t ≤ margin_j (every j). SLSQP, bounded to the
@@ -66,10 +66,11 @@ import yaml
 from scipy.optimize import least_squares, minimize
 
 import robots
+from scenes.survey import design
 
 FORWARD_DISTANCE_M = 0.30
 FORWARD_DISTANCE_GRID_M = (0.25, 0.30, 0.35, 0.40, 0.45)
-HAND_RADIUS_M = 0.06  # CORA.md: the hand segment's collision radius
+HAND_RADIUS_M = 0.06  # docs/CORA.md: the hand segment's collision radius
 
 W_APPROACH = 0.3
 W_GRASP = 0.1
@@ -87,7 +88,7 @@ T_BOUNDS = (-1.0, 2.0)  # rad, the bounds of the min-margin variable t (every ma
 T_INIT = -0.5  # rad, below every margin of the seed, so the margin rows start satisfied
 SEED = 2011
 
-# The arm as cylinders between joint frames (CORA.md radii): name, from frame, to frame, radius.
+# The arm as cylinders between joint frames (docs/CORA.md radii): name, from frame, to frame, radius.
 CHAIN = (("trunk", "trunk_link", "shoulder_link", 0.08),
          ("shoulder", "shoulder_link", "upper_arm_link", 0.08),
          ("upper_arm", "upper_arm_link", "forearm_link", 0.06),
@@ -114,17 +115,15 @@ def point_cylinder_distance(p, center, radius: float, length: float) -> float:
 
 def tool_ball_contacts(forward_distance_m: float) -> dict:
     """Cases whose tool point, as a ball of the hand's radius, touches an obstacle at its start or target."""
-    from scenes import survey
-
     at_start = at_target = either = 0
     worst = math.inf
-    for s in range(survey.N_STARTS):
-        p0 = survey.start_position(s, forward_distance_m)
-        for t in range(survey.N_TARGETS):
-            g = np.array(survey.TARGETS[t])
-            for c in survey.obstacle_centres(p0, g):
-                d0 = point_cylinder_distance(p0, c, survey.OBSTACLE_RADIUS_M, survey.OBSTACLE_LENGTH_M)
-                dg = point_cylinder_distance(g, c, survey.OBSTACLE_RADIUS_M, survey.OBSTACLE_LENGTH_M)
+    for s in range(design.N_STARTS):
+        p0 = design.start_position(s, forward_distance_m)
+        for t in range(design.N_TARGETS):
+            g = np.array(design.TARGETS[t])
+            for c in design.obstacle_centres(p0, g):
+                d0 = point_cylinder_distance(p0, c, design.OBSTACLE_RADIUS_M, design.OBSTACLE_LENGTH_M)
+                dg = point_cylinder_distance(g, c, design.OBSTACLE_RADIUS_M, design.OBSTACLE_LENGTH_M)
                 worst = min(worst, d0 - HAND_RADIUS_M, dg - HAND_RADIUS_M)
                 touch0, touchg = d0 <= HAND_RADIUS_M + 1e-9, dg <= HAND_RADIUS_M + 1e-9  # contact counts
                 at_start += touch0
@@ -165,7 +164,7 @@ def posture(robot: robots.Robot, q) -> dict:
 
 def hand_off_front_cos(trunk_rad: float, p_world_tool) -> float:
     """cos of the horizontal angle between the torso's front and the direction from the trunk axis to
-    the tool point. The torso faces +x at trunk angle 0 (CORA.md: the arm stretches to −y), so its
+    the tool point. The torso faces +x at trunk angle 0 (docs/CORA.md: the arm stretches to −y), so its
     front is (cos θ₁, sin θ₁, 0)."""
     h = np.array([p_world_tool[0], p_world_tool[1]], dtype=float)
     return float((math.cos(trunk_rad) * h[0] + math.sin(trunk_rad) * h[1]) / np.linalg.norm(h))
@@ -200,9 +199,7 @@ def _posture_constraints(robot: robots.Robot, q) -> np.ndarray:
 
 def start_obstacles(p0: np.ndarray) -> list[robots.Cylinder]:
     """The 27 obstacles of every target for the start at ``p0`` (28 · 27 = 756), target-major."""
-    from scenes import survey
-
-    return [survey.obstacle(c) for g in survey.TARGETS for c in survey.obstacle_centres(p0, np.array(g))]
+    return [design.obstacle(c) for g in design.TARGETS for c in design.obstacle_centres(p0, np.array(g))]
 
 
 def _segments_distance(a0, a1, b0, b1) -> np.ndarray:
@@ -303,8 +300,6 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
 
 def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
     """What a start posture achieved (the record stored in the starts file)."""
-    from scenes import survey
-
     q = np.asarray(q, dtype=float)
     p0 = np.asarray(p0, dtype=float)
     obstacles = obstacles if obstacles is not None else start_obstacles(p0)
@@ -312,7 +307,7 @@ def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
     margins = joint_margins(robot, q)
     per_target = []
     worst = (math.inf, "", -1)
-    for t in range(survey.N_TARGETS):
+    for t in range(design.N_TARGETS):
         sub = robots.CollisionReferee(robot, obstacles[27 * t: 27 * (t + 1)]).check(q)
         per_target.append(round(float(sub.clearance_m), 5))
         if sub.clearance_m < worst[0]:
@@ -347,18 +342,14 @@ def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
 
 def _solve_indexed(args) -> dict:
     s, restarts, seed = args
-    from scenes import survey
-
-    return solve_start(survey.start_position(s), restarts=restarts, seed=seed)
+    return solve_start(design.start_position(s), restarts=restarts, seed=seed)
 
 
 def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = SEED, workers: int = 2,
                log=None) -> dict:
     """Solve the six starts again and write the starts file (``path``: default the bundled one)."""
-    from scenes import survey
-
     log = log if log is not None else (lambda text: print(text, flush=True))
-    path = Path(path) if path is not None else survey.STARTS_PATH
+    path = Path(path) if path is not None else design.STARTS_PATH
     log(f"forward distance: tool-ball contacts per candidate distance (hand radius {HAND_RADIUS_M} m)")
     table = []
     for x in FORWARD_DISTANCE_GRID_M:
@@ -366,12 +357,12 @@ def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = S
         table.append(row)
         log(f"  x = {x:.2f} m: {row['touching_at_start']} starts, {row['touching_at_target']} targets touch "
             f"(min ball clearance {row['min_ball_clearance_m']:+.4f} m)")
-    log(f"inverse kinematics of {survey.N_STARTS} starts, {restarts} restarts each ...")
+    log(f"inverse kinematics of {design.N_STARTS} starts, {restarts} restarts each ...")
     starts = []
     with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
-        for s, rec in enumerate(pool.map(_solve_indexed, [(s, restarts, seed) for s in range(survey.N_STARTS)])):
-            starts.append({"index": s, "name": survey.START_NAMES[s], **rec})
-            log(f"  s{s} {survey.START_NAMES[s]:<11} margin {rec['min_joint_margin_rad']:.3f} rad "
+        for s, rec in enumerate(pool.map(_solve_indexed, [(s, restarts, seed) for s in range(design.N_STARTS)])):
+            starts.append({"index": s, "name": design.START_NAMES[s], **rec})
+            log(f"  s{s} {design.START_NAMES[s]:<11} margin {rec['min_joint_margin_rad']:.3f} rad "
                 f"({', '.join(rec['min_joint_margin_joints'])}), hand {rec['approach_off_forward_deg']:.0f}° off forward, "
                 f"clearance {rec['min_clearance_m']:.4f} m")
     data = {
@@ -419,8 +410,8 @@ def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = S
 
 
 def write_starts_file(path: Path, data: dict) -> None:
-    header = ("# The six initial configurations of the systematic survey (scenes/survey.py).\n"
-              "# Found by inverse kinematics, see scenes/survey_starts.py; regenerate with\n"
+    header = ("# The six initial configurations of the systematic survey (scenes/survey/).\n"
+              "# Found by inverse kinematics, see scenes/survey/starts.py; regenerate with\n"
               "#   python -m scenes.survey --regenerate-starts\n"
               "# min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.\n")
     path = Path(path)

@@ -1,0 +1,29 @@
+"""``python -m scenes.survey --regenerate-starts``: solve the six start postures again."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from scenes.survey import starts
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m scenes.survey",
+                                description="The survey's start postures (run the survey with `workbench survey`).")
+    p.add_argument("--regenerate-starts", action="store_true",
+                   help="solve the six start postures again and rewrite scenes/data/survey_starts.yaml")
+    p.add_argument("--out", type=Path, default=None, help="write the starts file here instead")
+    p.add_argument("--restarts", type=int, default=None, help="inverse-kinematics restarts per start")
+    p.add_argument("--workers", type=int, default=2)
+    args = p.parse_args(argv)
+    if not args.regenerate_starts:
+        p.print_help()
+        return 2
+    starts.regenerate(args.out, restarts=args.restarts or starts.RESTARTS, workers=args.workers)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

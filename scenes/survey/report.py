@@ -1,0 +1,303 @@
+"""The survey's report: the summary (survey.json), the headline, the figure (survey.png), and the
+compact results record that README.md quotes (docs/results/survey.json)."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+import forcelets
+from scenes import provenance
+from scenes.io import atomic_write
+from scenes.survey.design import (
+    DT_S,
+    DURATION_S,
+    FORWARD_DISTANCE_M,
+    GRID,
+    N_OBSTACLES,
+    N_STARTS,
+    N_TARGETS,
+    OBSTACLE_LENGTH_M,
+    OBSTACLE_RADIUS_M,
+    PAPER,
+    START_NAMES,
+    TARGET_AXIS,
+    TARGET_X_M,
+    TARGET_Y_M,
+    TARGET_Z_M,
+    TARGETS,
+    case,
+    case_record,
+    starts_data,
+)
+from scenes.survey.run import ERROR
+
+__all__ = ["RESULTS_FIELDS", "failure_lines", "headline", "outcome_counts", "read_results", "results_record",
+           "summarize", "write_figure", "write_report", "write_results"]
+
+
+def _rate(rows: list[dict]) -> dict:
+    n = len(rows)
+    ok = sum(r["outcome"] == "reached" for r in rows)
+    return {"cases": n, "reached": ok, "success_rate": (ok / n) if n else None}
+
+
+def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, workers: int | None = None,
+              scheduler: str = "", selection: dict | None = None, chunk_size: int | None = None) -> dict:
+    """The survey's summary (survey.json): counts, rates by start, target and grid position, setup."""
+    outcomes = Counter(r["outcome"] for r in results)
+    classes = list(forcelets.OUTCOMES) + ([ERROR] if outcomes.get(ERROR) else [])
+    classes += sorted(k for k in outcomes if k not in classes)
+    n = len(results)
+    reached = outcomes.get("reached", 0)
+    recs = [case_record(r["id"]) for r in results]
+    by = lambda key, keys: {  # noqa: E731
+        k: _rate([r for r, c in zip(results, recs) if key(c) == k]) for k in keys}
+    sample_scene = case(recs[0]) if recs else case(0)
+    starts = starts_data()
+    return {
+        "title": "Systematic survey (Reimann, Iossifidis, Schöner, ICRA 2011, section III.A)",
+        "cases": n,
+        "reached": reached,
+        "success_rate": reached / n if n else None,
+        "outcomes": {k: outcomes.get(k, 0) for k in classes},
+        "failures": {k: outcomes[k] for k in classes if k != "reached" and outcomes.get(k)},
+        "start_in_collision": sum(bool(r.get("start_in_collision")) for r in results),
+        "collision_links": dict(Counter(r["collision_link"] for r in results
+                                        if r["outcome"] == "collision" and r["collision_link"]).most_common()),
+        "errors": [{"id": r["id"], "error": r.get("error", "")} for r in results if r["outcome"] == ERROR][:20],
+        "failures_by_start": {f"s{s}": dict(Counter(r["outcome"] for r, c in zip(results, recs)
+                                                    if c.start == s and r["outcome"] != "reached"))
+                              for s in range(N_STARTS)},
+        "by_start": {f"s{s}": by(lambda c: c.start, [s])[s] | {"name": START_NAMES[s]} for s in range(N_STARTS)},
+        "by_target": {f"t{t}": by(lambda c: c.target, [t])[t] | {"position_m": list(TARGETS[t])}
+                      for t in range(N_TARGETS)},
+        "by_obstacle": {f"o{o}": by(lambda c: c.obstacle, [o])[o] | {"ijk": list(GRID[o])}
+                        for o in range(N_OBSTACLES)},
+        "paper": PAPER,
+        "selection": selection or {"kind": "given"},
+        "machine": provenance.machine(),
+        "date": provenance.utc_now(),
+        "git": provenance.git_commit(),
+        "elapsed_s": None if elapsed_s is None else round(float(elapsed_s), 2),
+        "workers": workers,
+        "scheduler": scheduler or "local process pool",
+        "chunk_size": chunk_size,
+        "setup": {
+            "forward_distance_m": starts.get("forward_distance_m", FORWARD_DISTANCE_M),
+            "starts_file": "scenes/data/survey_starts.yaml",
+            "duration_s": DURATION_S,
+            "dt_s": DT_S,
+            "obstacle": {"shape": "cylinder", "axis": list(TARGET_AXIS), "radius_m": OBSTACLE_RADIUS_M,
+                         "length_m": OBSTACLE_LENGTH_M},
+            "gains": sample_scene.gains().flat(),
+            "switches": sample_scene.switches.as_dict(),
+            "criteria": forcelets.Criteria()._asdict(),
+        },
+        "case_fields": ["id", "outcome", "time_s", "reached", "clamp_events", "min_clearance_m",
+                        "collision_link", "start_in_collision"],
+        "case_results": [[r["id"], r["outcome"], r["time_s"], r["reached"], r["clamp_events"],
+                          None if r["min_clearance_m"] is None else round(r["min_clearance_m"], 5),
+                          r["collision_link"], r["start_in_collision"]] for r in results],
+    }
+
+
+def headline(summary: dict) -> str:
+    """E.g. ``4423/4536 reached with all constraints met (97.5%)``."""
+    n, ok = summary["cases"], summary["reached"]
+    rate = f"{100.0 * ok / n:.1f}%" if n else "n/a"
+    return f"{ok}/{n} reached with all constraints met ({rate})"
+
+
+def failure_lines(summary: dict) -> list[str]:
+    lines = []
+    for k, v in summary["failures"].items():
+        extra = ""
+        if k == "collision" and summary["start_in_collision"]:
+            extra = f" ({summary['start_in_collision']} already at the start)"
+        lines.append(f"  {k:<12} {v:5d}{extra}")
+    return lines or ["  (no failures)"]
+
+
+def write_figure(summary: dict, path: str | Path) -> Path:
+    """The survey figure (PNG): success by grid position, by target, by start; failures by class.
+
+    Drawn on a ``matplotlib.figure.Figure`` of its own: no pyplot, no change of the backend."""
+    # imported here, not at the top: matplotlib takes a while to import, and most users of
+    # scenes.survey (the workbench's case loader, the workers) never draw
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    path = Path(path)
+    cmap = matplotlib.colormaps["RdYlGn"].with_extremes(bad="#dddddd")
+    fig = Figure(figsize=(16, 12.5), layout="constrained")
+    gs = fig.add_gridspec(3, 6, height_ratios=[1.0, 1.0, 0.9])
+
+    def cell(ax, m, text, xt, yt, title):
+        im = ax.imshow(np.ma.masked_invalid(m), cmap=cmap, vmin=0.0, vmax=1.0, aspect="auto")
+        for (r, c), s in np.ndenumerate(text):
+            ax.text(c, r, s, ha="center", va="center", fontsize=8)
+        ax.set_xticks(range(len(xt)), xt)
+        ax.set_yticks(range(len(yt)), yt)
+        ax.set_title(title, fontsize=10)
+        return im
+
+    def label(rate: dict) -> tuple[float, str]:
+        if not rate["cases"]:
+            return math.nan, "–"
+        return rate["success_rate"], f"{100 * rate['success_rate']:.0f}%\n{rate['reached']}/{rate['cases']}"
+
+    im = None
+    for col, k in enumerate((-1, 0, 1)):
+        ax = fig.add_subplot(gs[0, 2 * col:2 * col + 2])
+        m = np.full((3, 3), math.nan)
+        text = np.full((3, 3), "", dtype=object)
+        for o, (i, j, kk) in enumerate(GRID):
+            if kk == k:
+                m[1 - j, i + 1], text[1 - j, i + 1] = label(summary["by_obstacle"][f"o{o}"])
+        im = cell(ax, m, text, ["i=−1\n(near start)", "i=0", "i=+1\n(near target)"], ["j=+1", "j=0", "j=−1"],
+                  f"success by obstacle grid position, k = {k:+d} (along e3)" if k else
+                  "success by obstacle grid position, k = 0 (along e3)")
+    fig.colorbar(im, ax=fig.axes, shrink=0.6, label="success rate", location="right")
+
+    ax = fig.add_subplot(gs[1, 0:4])
+    rows = [(x, z) for x in TARGET_X_M for z in TARGET_Z_M[::-1]]
+    m = np.full((len(rows), len(TARGET_Y_M)), math.nan)
+    text = np.full(m.shape, "", dtype=object)
+    for t, (x, y, z) in enumerate(TARGETS):
+        m[rows.index((x, z)), TARGET_Y_M.index(y)], text[rows.index((x, z)), TARGET_Y_M.index(y)] = \
+            label(summary["by_target"][f"t{t}"])
+    cell(ax, m, text, [f"y={y:+.1f}" for y in TARGET_Y_M], [f"x={x:.1f} z={z:.1f}" for x, z in rows],
+         "success by target (m; y > 0 is the robot's left)")
+
+    ax = fig.add_subplot(gs[1, 4:6])
+    names = [f"s{s}\n{START_NAMES[s]}" for s in range(N_STARTS)]
+    vals = [summary["by_start"][f"s{s}"]["success_rate"] or 0.0 for s in range(N_STARTS)]
+    bars = ax.bar(range(N_STARTS), vals, color="#4c9a5b")
+    for b, s in zip(bars, range(N_STARTS)):
+        r = summary["by_start"][f"s{s}"]
+        ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 0.01, f"{r['reached']}/{r['cases']}",
+                ha="center", va="bottom", fontsize=8)
+    ax.set_xticks(range(N_STARTS), names, fontsize=8)
+    ax.set_ylim(0, 1.12)
+    ax.set_ylabel("success rate")
+    ax.set_title("success by start", fontsize=10)
+
+    ax = fig.add_subplot(gs[2, 0:3])
+    classes = [k for k in summary["outcomes"] if k != "reached"]
+    counts = [summary["outcomes"][k] for k in classes]
+    bars = ax.bar(classes, counts, color="#c0504d")
+    for b, v in zip(bars, counts):
+        ax.text(b.get_x() + b.get_width() / 2, b.get_height(), str(v), ha="center", va="bottom", fontsize=9)
+    ax.set_ylabel("cases")
+    ax.set_title(f"failures by class ({summary['cases'] - summary['reached']} of {summary['cases']}; "
+                 f"{summary['start_in_collision']} in collision at the start)", fontsize=10)
+
+    links = summary["collision_links"]
+    if links:
+        ax.text(0.99, 0.97, "collisions by link:\n" + "\n".join(f"{k}: {v}" for k, v in links.items()),
+                transform=ax.transAxes, ha="right", va="top", fontsize=8,
+                bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8})
+
+    ax = fig.add_subplot(gs[2, 3:6])
+    per_start = summary.get("failures_by_start", {})
+    bottom = np.zeros(N_STARTS)
+    colours = matplotlib.colormaps["tab10"]
+    for n_class, k in enumerate(classes):
+        vals = np.array([per_start.get(f"s{s}", {}).get(k, 0) for s in range(N_STARTS)], dtype=float)
+        if vals.any():
+            ax.bar(range(N_STARTS), vals, bottom=bottom, label=k, color=colours(n_class))
+            bottom += vals
+    ax.set_xticks(range(N_STARTS), names, fontsize=8)
+    ax.set_ylabel("cases")
+    if bottom.any():
+        ax.legend(fontsize=8)
+    ax.set_title("failures by start and class", fontsize=10)
+
+    sel = summary.get("selection", {})
+    sel_text = sel.get("kind", "")
+    if sel_text == "sample":
+        sel_text = f"random sample of {sel.get('n')} (seed {sel.get('seed')})"
+    elif sel_text == "limit":
+        sel_text = f"first {sel.get('n')} cases"
+    fig.suptitle(f"CoRA systematic survey: {headline(summary)}  —  paper: 4423/4536 (97.5%)\n"
+                 f"{sel_text}; {summary['date']}; commit {summary['git'].get('commit', '')[:10]}"
+                 f"{' (modified)' if summary['git'].get('dirty') else ''}; "
+                 f"{summary['elapsed_s']} s on {summary['machine']['cpu_count']} CPUs", fontsize=12)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, buf.getvalue())
+    return path
+
+
+def write_report(out_dir: str | Path, summary: dict) -> tuple[Path, Path]:
+    """Write ``survey.json`` and ``survey.png`` into ``out_dir``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    json_path = out / "survey.json"
+    atomic_write(json_path, (json.dumps(summary, indent=1, allow_nan=False) + "\n").encode())
+    return json_path, write_figure(summary, out / "survey.png")
+
+
+# ---------------------------------------------------------------------------- the results record
+
+RESULTS_FIELDS = ("id", "outcome", "time_s", "clamp_events")  # a case of the results record
+
+
+def results_record(summary: dict) -> dict:
+    """The compact record of a survey run that README.md quotes (docs/results/survey.json): counts,
+    rates by start, where and on what code it ran, and every case's outcome and time."""
+    fields = summary["case_fields"]
+    keep = [fields.index(f) for f in RESULTS_FIELDS]
+    git = summary.get("git", {})
+    return {
+        "title": summary["title"],
+        "regenerate": "make results (runs `workbench survey --workers 2`, then `python -m scripts.readme results`)",
+        "date": summary["date"],
+        "git": {"commit": git.get("commit", ""), "dirty": git.get("dirty"), "modified": git.get("modified", [])},
+        "machine": {k: summary["machine"].get(k) for k in ("cpu_count", "platform", "python", "numpy")},
+        "workers": summary.get("workers"),
+        "elapsed_s": summary.get("elapsed_s"),
+        "selection": summary.get("selection"),
+        "cases": summary["cases"],
+        "reached": summary["reached"],
+        "success_rate": summary["success_rate"],
+        "outcomes": summary["outcomes"],
+        "start_in_collision": summary["start_in_collision"],
+        "collision_links": summary["collision_links"],
+        "by_start": summary["by_start"],
+        "paper": summary["paper"],
+        "case_fields": list(RESULTS_FIELDS),
+        "case_results": [[row[k] for k in keep] for row in summary["case_results"]],
+    }
+
+
+def outcome_counts(record: dict) -> dict[str, int]:
+    """Cases per outcome, counted from a record's (or a summary's) per-case list."""
+    k = record["case_fields"].index("outcome")
+    return dict(Counter(row[k] for row in record["case_results"]))
+
+
+def write_results(summary_or_record: dict, path: str | Path) -> Path:
+    """Write the results record (one case a line, so that a re-run's diff shows the cases that changed)."""
+    record = summary_or_record if "regenerate" in summary_or_record else results_record(summary_or_record)
+    head = {k: v for k, v in record.items() if k != "case_results"}
+    text = json.dumps(head, indent=1, allow_nan=False)[:-2]
+    rows = ",\n".join("  " + json.dumps(row, allow_nan=False) for row in record["case_results"])
+    text += f',\n "case_results": [\n{rows}\n ]\n}}\n'
+    json.loads(text)  # the hand-joined text is JSON
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, text.encode())
+    return path
+
+
+def read_results(path: str | Path) -> dict:
+    return json.loads(Path(path).read_text())

@@ -1,0 +1,102 @@
+"""Running the survey: one case in this process, a chunk of cases (one task), every case on an executor.
+
+:func:`run_survey` maps :func:`simulate_chunk` over any ``concurrent.futures.Executor`` (a local
+process pool by default, or ``distributed.Client(address).get_executor()``), chunks of case ids
+per task. Success is the engine's verdict "reached" (within the time limit, no collision by the
+exact referee, the clamp never acted, nothing non-finite). A start already in collision is
+reported as "collision" with ``start_in_collision`` true and counts in the denominator.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+
+import numpy as np
+
+import robots
+from scenes.simulation import simulate
+from scenes.survey import design
+from scenes.survey.design import SurveyCase, case_record
+
+__all__ = ["CHUNK_SIZE", "ERROR", "run_survey", "simulate_case", "simulate_chunk"]
+
+CHUNK_SIZE = 50
+ERROR = "error"  # a case whose simulation raised (a bug, not a verdict); counts as a failure
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def simulate_case(key: str | int | SurveyCase) -> dict:
+    """Simulate one case in this process and return its small result record."""
+    rec = key if isinstance(key, SurveyCase) else case_record(key)
+    t0 = time.perf_counter()
+    out = {"id": rec.id, "index": rec.index}
+    try:
+        scene = design.case(rec)  # looked up on the module, so that a test can substitute the scene
+        robot = scene.load_robot()  # cached per worker (scenes.scene.load_robot)
+        start = robots.CollisionReferee(robot, scene.obstacles).check(np.array(scene.start))
+        if start.in_collision:
+            out.update(outcome="collision", time_s=0.0, reached=False, clamp_events=0,
+                       min_clearance_m=_finite(start.clearance_m), collision_link=start.link,
+                       start_in_collision=True, final_distance_m=None, steps=0)
+        else:
+            v = simulate(scene).verdict
+            out.update(outcome=v.outcome, time_s=float(v.time_s), reached=bool(v.reached),
+                       clamp_events=int(v.clamp_events), min_clearance_m=_finite(v.min_clearance_m),
+                       collision_link=v.collision_link, start_in_collision=False,
+                       final_distance_m=_finite(v.final_distance_m), steps=int(v.steps))
+    except Exception as exc:  # a bug, not a verdict: reported as its own class
+        out.update(outcome=ERROR, time_s=0.0, reached=False, clamp_events=0, min_clearance_m=None,
+                   collision_link="", start_in_collision=False, final_distance_m=None, steps=0,
+                   error=f"{type(exc).__name__}: {exc}")
+    out["wall_s"] = round(time.perf_counter() - t0, 4)
+    return out
+
+
+def simulate_chunk(keys: Sequence[str | int]) -> list[dict]:
+    """One task of the runner: simulate a chunk of cases (given by id or index)."""
+    return [simulate_case(k) for k in keys]
+
+
+def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor | None = None, *,
+               workers: int | None = None, chunk_size: int = CHUNK_SIZE,
+               progress: Callable[[int], object] | None = None) -> list[dict]:
+    """Simulate every case of ``selection`` and return their results in the selection's order.
+
+    ``executor``: any ``concurrent.futures.Executor`` (e.g. ``distributed.Client(addr).get_executor()``);
+    None makes a local process pool of ``workers`` processes (default: the CPU count) for the call.
+    Each task is a chunk of ``chunk_size`` case ids. ``progress(n)`` is called with the number of
+    cases each finished chunk held (e.g. a tqdm bar's ``update``).
+    """
+    ids = [c.id if isinstance(c, SurveyCase) else case_record(c).id for c in selection]
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be at least 1, got {chunk_size}")
+    chunks = [ids[i:i + chunk_size] for i in range(0, len(ids), chunk_size)]
+    own = executor is None
+    if own:
+        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
+                                       mp_context=multiprocessing.get_context("spawn"))
+    results: dict[str, dict] = {}
+    futures = []
+    try:
+        futures = {executor.submit(simulate_chunk, chunk): len(chunk) for chunk in chunks}
+        for future in as_completed(futures):
+            for r in future.result():
+                results[r["id"]] = r
+            if progress is not None:
+                progress(futures[future])
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
+    finally:
+        if own:
+            executor.shutdown(wait=True, cancel_futures=True)
+    return [results[i] for i in ids]
