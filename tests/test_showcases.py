@@ -154,3 +154,32 @@ def test_design_search_reproduces_the_stored_scenes():
         assert drawn.target_axis == stored.target_axis, name
         assert [obstacle_to_dict(o) for o in drawn.obstacles] == [obstacle_to_dict(o) for o in stored.obstacles]
         assert drawn.switches == stored.switches, name
+
+
+FIGURES_IN_A_FRESH_PROCESS = """
+import sys
+import matplotlib
+matplotlib.use("svg")  # a user's choice (a notebook's inline backend, say): the figures must leave it alone
+from scenes import showcases, survey
+
+rows = [{"id": i, "outcome": o, "time_s": 1.0, "reached": o == "reached", "clamp_events": 0, "min_clearance_m": 0.1,
+         "collision_link": "hand_link" if o == "collision" else "", "start_in_collision": False}
+        for i, o in (("s0-t0-o0", "reached"), ("s1-t5-o26", "collision"), ("s5-t27-o13", "timeout"))]
+survey.write_figure(survey.summarize(rows), sys.argv[1] + "/survey.png")
+showcases.write_figure(showcases.run("damping"), sys.argv[1] + "/damping.png")
+print(matplotlib.get_backend(), "matplotlib.pyplot" in sys.modules)
+"""
+
+
+def test_writing_the_figures_leaves_matplotlibs_backend_alone(tmp_path):
+    """The survey's and a showcase's figure are drawn on Figure objects: the backend a user chose stays,
+    and pyplot (with its global state) is never imported."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", FIGURES_IN_A_FRESH_PROCESS, str(tmp_path)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["svg", "False"]
+    for name in ("survey.png", "damping.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
