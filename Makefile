@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: install run test test-quick lint browser bench survey clean
+.PHONY: install run test test-quick lint browser bench survey results readme clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,7 +23,7 @@ browser:
 	@sh scripts/ensure-chromium.sh
 
 lint: $(STAMP)
-	$(BIN)/ruff check robots forcelets scenes workbench benchmarks tests
+	$(BIN)/ruff check robots forcelets scenes workbench benchmarks tests scripts
 
 test: $(STAMP) browser lint
 	$(BIN)/python -m pytest -q
@@ -36,6 +36,16 @@ bench: $(STAMP)
 
 survey: $(STAMP)
 	$(BIN)/workbench survey --workers 2 --out survey-out
+
+# the results files README.md quotes (docs/results/), then README.md itself; see scripts/readme.py
+results: survey
+	$(BIN)/workbench showcase all --out showcase-out
+	$(BIN)/python -m scripts.readme results --survey survey-out/survey.json --showcases showcase-out
+	$(BIN)/python -m scripts.readme
+
+# README.md's measured figures from the results files as they are (benchmarks/results.json: make bench)
+readme: $(STAMP)
+	$(BIN)/python -m scripts.readme
 
 clean:
 	rm -rf $(VENV) .pytest_cache build *.egg-info
