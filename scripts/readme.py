@@ -110,7 +110,7 @@ def showcases_block(record: dict) -> str:
 
 
 def survey_block(record: dict) -> str:
-    outcomes = {k: v for k, v in record["outcomes"].items() if k != "reached"}
+    outcomes = {k: v for k, v in record["outcomes"].items() if k != "reached" and v}
     failures = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in sorted(outcomes.items(), key=lambda kv: -kv[1]))
     paper = record["paper"]
     by_start = "; ".join(f"{s['name']} {_pct(s['success_rate'])}" for s in record["by_start"].values())
