@@ -7,6 +7,7 @@ default gains that loses one of the paper's effects fails here, which is the poi
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -183,3 +184,19 @@ def test_writing_the_figures_leaves_matplotlibs_backend_alone(tmp_path):
     assert done.stdout.split() == ["svg", "False"]
     for name in ("survey.png", "damping.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+STORED = Path(__file__).resolve().parent.parent / "docs" / "results" / "showcases.json"
+
+
+@pytest.mark.parametrize("name", showcases.names())
+def test_the_stored_figures_are_what_the_engine_gives_now(results, name):
+    """docs/results/showcases.json (make results), which README.md's table quotes, agrees with a run
+    now at the precision the README shows, and in its summary line and verdict on the claims."""
+    stored = json.loads(STORED.read_text())["showcases"][name]
+    fresh = _run(results, name)
+    sc = showcases.get(name)
+    assert sc.measured_text(stored["measured"]) == sc.measured_text(fresh.to_dict()["measured"])
+    assert stored["summary"] == fresh.summary()
+    assert stored["all_claims_hold"] is fresh.ok
+    assert stored["claims"] == {c.name: c.holds for c in fresh.claims}

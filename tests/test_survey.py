@@ -6,6 +6,7 @@ import json
 import math
 import re
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -373,3 +374,51 @@ def test_the_dask_path_gives_the_same_results(processes):
     assert [r["outcome"] for r in got] == [r["outcome"] for r in local]
     assert [r["time_s"] for r in got] == [r["time_s"] for r in local]
     assert all(r["outcome"] in KNOWN for r in got)
+
+
+# ---------------------------------------------------------------------------- the stored results (README.md)
+
+RESULTS = Path(__file__).resolve().parent.parent / "docs" / "results" / "survey.json"
+
+
+@pytest.fixture(scope="module")
+def stored():
+    return survey.read_results(RESULTS)
+
+
+def test_the_stored_survey_is_whole_and_its_counts_are_its_cases(stored):
+    """docs/results/survey.json (make results): every case once, in index order, and every count
+    README.md quotes is what its per-case list gives."""
+    rows = stored["case_results"]
+    fields = stored["case_fields"]
+    assert [r[fields.index("id")] for r in rows] == [c.id for c in survey.cases()]
+    assert stored["cases"] == len(rows) == survey.N_CASES
+    counts = survey.outcome_counts(stored)
+    assert counts == {k: v for k, v in stored["outcomes"].items() if v}
+    assert stored["reached"] == counts.get("reached", 0)
+    assert stored["success_rate"] == pytest.approx(stored["reached"] / stored["cases"], abs=1e-15)
+    outcome = fields.index("outcome")
+    for s, rate in enumerate(stored["by_start"].values()):
+        mine = [r for r in rows if survey.case_record(r[0]).start == s]
+        assert rate["cases"] == len(mine) and rate["reached"] == sum(r[outcome] == "reached" for r in mine)
+    assert stored["git"]["commit"] and stored["date"]
+    assert set(counts) <= KNOWN | {survey.ERROR}
+
+
+def test_a_sample_of_the_stored_cases_gives_the_same_outcome_now(stored):
+    """Re-simulate a deterministic sample of the stored cases, every failure class among them: the
+    engine gives the same outcome and time (the integration is deterministic: the same code on the
+    same kind of CPU gives bit-identical trajectories)."""
+    fields = stored["case_fields"]
+    rows = {r[0]: dict(zip(fields, r)) for r in stored["case_results"]}
+    rng = np.random.default_rng(2011)
+    by_outcome: dict[str, list[str]] = {}
+    for cid, row in rows.items():
+        by_outcome.setdefault(row["outcome"], []).append(cid)
+    picked = [cid for outcome, ids in sorted(by_outcome.items())
+              for cid in rng.choice(ids, size=min(len(ids), 10 if outcome == "reached" else 3), replace=False)]
+    assert len({rows[c]["outcome"] for c in picked}) == len(by_outcome) >= 2  # failures among them
+    for cid in picked:
+        now = survey.simulate_case(cid)
+        assert (now["outcome"], now["time_s"], now["clamp_events"]) == \
+            (rows[cid]["outcome"], rows[cid]["time_s"], rows[cid]["clamp_events"]), cid
