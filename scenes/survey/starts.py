@@ -37,21 +37,14 @@ position by least squares); the best feasible optimum is kept.
 
 CoRA's segments are long for a start only 0.3 m in front of the trunk (forearm 0.31 m,
 wrist to tool point 0.342 m) and its pivots bend at most π/2, so the margin and a forward
-hand compete, and the trunk turns to the right to pull the shoulder back. What the six
-starts got (regenerated 2026-12-15): on the right (y = −0.4) the hand 21°/29° off forward with
-0.53/0.47 rad of margin; in front of the trunk (y = 0) a forward hand would leave under 0.1 rad,
-and the optimum turns the hand to the robot's left (as a person holds a tool in front of the
-belly), 66°/80° off forward, for 0.28/0.22 rad; on the left (y = +0.4) the trunk turns 14°/10° to
-the left, the hand 66°/78° off forward, and the shoulder pivot and elbow are folded almost to
-their limits: 0.076/0.022 rad. Every start clears all 756 of its obstacles by at least 0.01 m
-(exact referee). The file records what each start got.
+hand compete, and the trunk turns to the right to pull the shoulder back. On the right the hand
+stays near forward with a wide margin; in front of the trunk a forward hand would leave almost no
+margin, and the optimum turns the hand to the robot's left (as a person holds a tool in front of the
+belly); on the left the trunk turns left and the shoulder pivot and elbow are folded almost to their
+limits. The starts file records what each start got (README.md quotes it, generated from the file).
 
-History, measured: before the hand-in-front bound the left optimum had the trunk at −90° (its bound)
-and the arm coming round behind the trunk column, the hand behind the torso, with 0.26/0.25 rad.
-From there the targets on the robot's right needed the trunk past −π: the left starts reached
-55 %/59 % of their cases, against 94 %/98 % now. The bound is not active at any of the six optima
-(12°–54°); it only excludes that basin. Unbounded, SLSQP ran off to |θ| ~ 1e5 rad and beyond in
-most restarts; with the bound added it found no feasible left posture at all.
+Why the hand-in-front bound and the bounded SLSQP (the left starts' earlier behind-the-back basin,
+and what it cost the survey) is measured in docs/MEASUREMENTS.md.
 """
 
 from __future__ import annotations
