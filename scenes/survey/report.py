@@ -226,7 +226,9 @@ def write_figure(summary: dict, path: str | Path) -> Path:
         sel_text = f"random sample of {sel.get('n')} (seed {sel.get('seed')})"
     elif sel_text == "limit":
         sel_text = f"first {sel.get('n')} cases"
-    fig.suptitle(f"CoRA systematic survey: {headline(summary)}  —  paper: 4423/4536 (97.5%)\n"
+    paper = summary["paper"]
+    fig.suptitle(f"CoRA systematic survey: {headline(summary)}  —  paper: {paper['reached']}/{paper['cases']} "
+                 f"({100 * paper['success_rate']:.1f}%)\n"
                  f"{sel_text}; {summary['date']}; commit {summary['git'].get('commit', '')[:10]}"
                  f"{' (modified)' if summary['git'].get('dirty') else ''}; "
                  f"{summary['elapsed_s']} s on {summary['machine']['cpu_count']} CPUs", fontsize=12)
