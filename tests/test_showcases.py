@@ -7,6 +7,7 @@ default gains that loses one of the paper's effects fails here, which is the poi
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ import pytest
 import robots
 import scenes
 from scenes import showcases
+from scenes.showcases import coupling, damping, joint_limits
 from workbench import cli
 
 
@@ -49,7 +51,7 @@ def test_damping_fig4(results):
     m = r.measured
     assert m["state_outcome"] == "reached"
     assert m["permanent_outcome"] == "reached"
-    assert m["ratio"] >= showcases.DAMPING_MIN_RATIO, r.summary()
+    assert m["ratio"] >= damping.DAMPING_MIN_RATIO, r.summary()
     assert r.ok, _failed(r)
 
 
@@ -58,10 +60,10 @@ def test_coupling_fig5(results):
     r = _run(results, "coupling")
     m = r.measured
     assert m["coupled_outcome"] == "reached" and m["uncoupled_outcome"] == "reached"
-    assert m["saving"] >= showcases.COUPLING_MIN_SAVING, r.summary()
-    assert m["w_gamma_w_before"] >= showcases.W_HIGH
-    assert m["w_gamma_w_min_evading"] <= showcases.W_LOW
-    assert m["w_gamma_gamma_at_dip_rad"] > showcases.GAMMA_LEFT_RAD
+    assert m["saving"] >= coupling.COUPLING_MIN_SAVING, r.summary()
+    assert m["w_gamma_w_before"] >= coupling.W_HIGH
+    assert m["w_gamma_w_min_evading"] <= coupling.W_LOW
+    assert m["w_gamma_gamma_at_dip_rad"] > coupling.GAMMA_LEFT_RAD
     assert m["w_gamma_dip_s"] > m["w_gamma_obstacle_met_s"]
     assert r.ok, _failed(r)
 
@@ -76,15 +78,15 @@ def test_joint_limits_fig6(results):
     assert m["clip_outcome"] == "reached"
     assert m["clip_min_margin_rad"] == 0.0 and m["clip_clamp_events"] > 0
     assert abs(abs(m["clip_final_angle_rad"]) - np.pi / 2) < 1e-9
-    assert m["clip_drop_rad_s"] >= showcases.SHARP_DROP_RAD_S
+    assert m["clip_drop_rad_s"] >= joint_limits.SHARP_DROP_RAD_S
     # simple
     assert m["simple_outcome"] in ("cycle", "timeout")
-    assert m["simple_excursions"] >= showcases.CYCLE_MIN_EXCURSIONS
+    assert m["simple_excursions"] >= joint_limits.CYCLE_MIN_EXCURSIONS
     assert m["simple_min_margin_rad"] > 0.0  # it is the forcelet that pushes back, not the clamp
     # combined
     assert m["combined_outcome"] == "reached" and m["combined_clamp_events"] == 0
     assert m["combined_min_margin_rad"] > 0.0
-    assert m["combined_largest_step_near_limit_rad_s"] <= showcases.SMOOTH_FRACTION * m["clip_drop_rad_s"]
+    assert m["combined_largest_step_near_limit_rad_s"] <= joint_limits.SMOOTH_FRACTION * m["clip_drop_rad_s"]
     assert r.ok, _failed(r)
 
 
@@ -101,7 +103,7 @@ def test_command_writes_png_and_json(tmp_path, capsys):
     assert set(data["variants"]) == {"state", "permanent"}
     assert data["variants"]["permanent"]["switches"]["damping"] == "permanent"
     assert data["variants"]["state"]["verdict"]["outcome"] == "reached"
-    assert data["measured"]["ratio"] >= showcases.DAMPING_MIN_RATIO
+    assert data["measured"]["ratio"] >= damping.DAMPING_MIN_RATIO
     assert {c["name"] for c in data["claims"]} >= {"state_reaches", "permanent_markedly_later"}
     assert all(c["holds"] for c in data["claims"])
 
@@ -153,3 +155,48 @@ def test_design_search_reproduces_the_stored_scenes():
         assert drawn.target_axis == stored.target_axis, name
         assert [obstacle_to_dict(o) for o in drawn.obstacles] == [obstacle_to_dict(o) for o in stored.obstacles]
         assert drawn.switches == stored.switches, name
+
+
+FIGURES_IN_A_FRESH_PROCESS = """
+import sys
+import matplotlib
+matplotlib.use("svg")  # a user's choice (a notebook's inline backend, say): the figures must leave it alone
+from scenes import showcases, survey
+
+rows = [{"id": i, "outcome": o, "time_s": 1.0, "reached": o == "reached", "clamp_events": 0, "min_clearance_m": 0.1,
+         "collision_link": "hand_link" if o == "collision" else "", "start_in_collision": False}
+        for i, o in (("s0-t0-o0", "reached"), ("s1-t5-o26", "collision"), ("s5-t27-o13", "timeout"))]
+survey.write_figure(survey.summarize(rows), sys.argv[1] + "/survey.png")
+showcases.write_figure(showcases.run("damping"), sys.argv[1] + "/damping.png")
+print(matplotlib.get_backend(), "matplotlib.pyplot" in sys.modules)
+"""
+
+
+def test_writing_the_figures_leaves_matplotlibs_backend_alone(tmp_path):
+    """The survey's and a showcase's figure are drawn on Figure objects: the backend a user chose stays,
+    and pyplot (with its global state) is never imported."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", FIGURES_IN_A_FRESH_PROCESS, str(tmp_path)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["svg", "False"]
+    for name in ("survey.png", "damping.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+STORED = Path(__file__).resolve().parent.parent / "docs" / "results" / "showcases.json"
+
+
+@pytest.mark.parametrize("name", showcases.names())
+def test_the_stored_figures_are_what_the_engine_gives_now(results, name):
+    """docs/results/showcases.json (make results), which README.md's table quotes, agrees with a run
+    now at the precision the README shows, and in its summary line and verdict on the claims."""
+    stored = json.loads(STORED.read_text())["showcases"][name]
+    fresh = _run(results, name)
+    sc = showcases.get(name)
+    assert sc.measured_text(stored["measured"]) == sc.measured_text(fresh.to_dict()["measured"])
+    assert stored["summary"] == fresh.summary()
+    assert stored["all_claims_hold"] is fresh.ok
+    assert stored["claims"] == {c.name: c.holds for c in fresh.claims}

@@ -6,6 +6,7 @@ import json
 import math
 import re
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,7 +14,8 @@ import pytest
 import forcelets
 import robots
 import scenes
-from scenes import survey, survey_starts
+from scenes import survey
+from scenes.survey import starts as survey_starts
 from workbench import cli
 
 ID_RE = re.compile(r"^s[0-5]-t([0-9]|1[0-9]|2[0-7])-o([0-9]|1[0-9]|2[0-6])$")
@@ -55,7 +57,7 @@ def test_ids_and_indices_round_trip():
             survey.case_record(bad)
 
 
-# pinned from the spec by hand (design/SURVEY.md and the numbering in scenes/survey.py):
+# pinned from the spec by hand (docs/SURVEY.md and the numbering in scenes/survey/design.py):
 # start s: x = 0.30, y = (-0.4, 0, 0.4)[s // 2], z = (0.15, 0.35)[s % 2];
 # target t = 14 ix + 2 iy + iz; obstacle o = 9 (i+1) + 3 (j+1) + (k+1).
 # s3-t7: p0 = (0.3, 0, 0.35), g = (0.6, 0, 0.4), d = g - p0 = (0.3, 0, 0.05), so
@@ -243,7 +245,7 @@ def test_no_start_touches_any_of_its_obstacles(cora, starts_file, s):
 
 @pytest.mark.parametrize("s", range(6))
 def test_a_stored_start_record_is_what_the_code_says_of_its_posture(cora, starts_file, s):
-    """Every number stored with a start is recomputed from its joint angles (scenes.survey_starts.describe)."""
+    """Every number stored with a start is recomputed from its joint angles (scenes.survey.starts.describe)."""
     rec = dict(starts_file["starts"][s])
     fresh = survey_starts.describe(cora, rec["q_rad"], survey.start_position(s))
     for key, value in fresh.items():
@@ -295,7 +297,7 @@ def test_simulate_case_reports_a_start_in_collision(monkeypatch):
     scene = survey.case(rec)
     tool, _ = scene.load_robot().tool_pose(np.array(scene.start))
     blocked = scene.with_changes(obstacles=(survey.obstacle(tool),))
-    monkeypatch.setattr(survey, "case", lambda key: blocked)
+    monkeypatch.setattr(survey.design, "case", lambda key: blocked)
     r = survey.simulate_case(rec)
     assert r["outcome"] == "collision" and r["start_in_collision"] is True
     assert r["time_s"] == 0.0 and r["reached"] is False and r["collision_link"]
@@ -372,3 +374,51 @@ def test_the_dask_path_gives_the_same_results(processes):
     assert [r["outcome"] for r in got] == [r["outcome"] for r in local]
     assert [r["time_s"] for r in got] == [r["time_s"] for r in local]
     assert all(r["outcome"] in KNOWN for r in got)
+
+
+# ---------------------------------------------------------------------------- the stored results (README.md)
+
+RESULTS = Path(__file__).resolve().parent.parent / "docs" / "results" / "survey.json"
+
+
+@pytest.fixture(scope="module")
+def stored():
+    return survey.read_results(RESULTS)
+
+
+def test_the_stored_survey_is_whole_and_its_counts_are_its_cases(stored):
+    """docs/results/survey.json (make results): every case once, in index order, and every count
+    README.md quotes is what its per-case list gives."""
+    rows = stored["case_results"]
+    fields = stored["case_fields"]
+    assert [r[fields.index("id")] for r in rows] == [c.id for c in survey.cases()]
+    assert stored["cases"] == len(rows) == survey.N_CASES
+    counts = survey.outcome_counts(stored)
+    assert counts == {k: v for k, v in stored["outcomes"].items() if v}
+    assert stored["reached"] == counts.get("reached", 0)
+    assert stored["success_rate"] == pytest.approx(stored["reached"] / stored["cases"], abs=1e-15)
+    outcome = fields.index("outcome")
+    for s, rate in enumerate(stored["by_start"].values()):
+        mine = [r for r in rows if survey.case_record(r[0]).start == s]
+        assert rate["cases"] == len(mine) and rate["reached"] == sum(r[outcome] == "reached" for r in mine)
+    assert stored["git"]["commit"] and stored["date"]
+    assert set(counts) <= KNOWN | {survey.ERROR}
+
+
+def test_a_sample_of_the_stored_cases_gives_the_same_outcome_now(stored):
+    """Re-simulate a deterministic sample of the stored cases, every failure class among them: the
+    engine gives the same outcome and time (the integration is deterministic: the same code on the
+    same kind of CPU gives bit-identical trajectories)."""
+    fields = stored["case_fields"]
+    rows = {r[0]: dict(zip(fields, r)) for r in stored["case_results"]}
+    rng = np.random.default_rng(2011)
+    by_outcome: dict[str, list[str]] = {}
+    for cid, row in rows.items():
+        by_outcome.setdefault(row["outcome"], []).append(cid)
+    picked = [cid for outcome, ids in sorted(by_outcome.items())
+              for cid in rng.choice(ids, size=min(len(ids), 10 if outcome == "reached" else 3), replace=False)]
+    assert len({rows[c]["outcome"] for c in picked}) == len(by_outcome) >= 2  # failures among them
+    for cid in picked:
+        now = survey.simulate_case(cid)
+        assert (now["outcome"], now["time_s"], now["clamp_events"]) == \
+            (rows[cid]["outcome"], rows[cid]["time_s"], rows[cid]["clamp_events"]), cid
