@@ -27,8 +27,7 @@ if __package__ in (None, ""):
 import forcelets  # noqa: E402
 import robots  # noqa: E402
 from forcelets._jit import njit  # noqa: E402
-from forcelets.compose import SCALARS, Scratch, compose  # noqa: E402
-from forcelets.obstacles import obstacle_arrays  # noqa: E402
+from forcelets.compose import RecordRow, RobotArrays, Scratch, compose  # noqa: E402
 from robots.chain import CompiledKinematics, chain_kinematics  # noqa: E402
 
 NO_EARLY_STOP = forcelets.Criteria(progress_window_s=1e9)  # run to the time limit
@@ -68,58 +67,38 @@ def rerun_ms(robot, repeats: int = 30) -> dict:
 
 
 @njit
-def _loop_kinematics(n_iter, a, q, dq, scratch, kin):
-    (parent, placement_R, placement_p, axis, support, point_joint, point_offset, tool_joint, tool_R,
-     tool_p, grasp) = a
-    R, o, z, w, odot, wpar, M = scratch
-    (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega, points, J_points,
-     dJdq_points) = kin
+def _loop_kinematics(n_iter, chain, kin, scratch):
     for _ in range(n_iter):
-        q[0] += 1e-9
-        chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
-                         tool_joint, tool_R, tool_p, grasp, q, dq, R, o, z, w, odot, wpar, M,
-                         p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
-                         points, J_points, dJdq_points)
+        kin.q[0] += 1e-9
+        chain_kinematics(chain, kin, scratch)
 
 
 @njit
-def _loop_compose(n_iter, q, dq, kin, lower, upper, seg_radius, target, axis_obj, obs, gains, sw,
-                  ddq, scalars, mu, ml, clear, scratch):
-    (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega, points, J_points,
-     dJdq_points) = kin
-    obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half = obs
+def _loop_compose(n_iter, kin, arm, task, gains, sw, ddq, row, scratch):
     for _ in range(n_iter):
-        dq[0] += 1e-12
-        compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
-                points, J_points, lower, upper, seg_radius, target, axis_obj, obs_kind, obs_p0, obs_p1,
-                obs_radius, obs_center, obs_R, obs_half, gains, sw, ddq, scalars, mu, ml, clear, scratch)
+        kin.dq[0] += 1e-12
+        compose(kin, arm, task, gains, sw, ddq, row, scratch)
 
 
 def profile(robot, n_iter: int = 20_000) -> dict:
     """µs per call of each part of a step, in compiled loops (no Python overhead)."""
     ck = CompiledKinematics(robot)
-    a = ck.arrays
-    chain = (a.parent, a.placement_R, a.placement_p, a.axis, a.support, a.point_joint, a.point_offset,
-             a.tool_joint, a.tool_R, a.tool_p, a.grasp_axis_in_tool)
     st = robot.new_state()
     # a state near the obstacle, moving toward it, so that the obstacle forcelet computes in full
     q = START.copy()
     dq = np.full(robot.n_joints, 0.2)
     ck(q, dq, st)
-    kin = (st.p_world_tool, st.v_world_tool, st.J_tool, st.dJdq_tool, st.axis_world_grasp,
-           st.omega_world_tool, st.J_omega_tool, st.dJdq_omega_tool, st.points_world, st.J_points,
-           st.dJdq_points)
     center = st.points_world[-1] + np.array([0.0, 0.0, 0.06 + 0.04 + 0.03])
     task = forcelets.Task((0.6, 0, 0.2), (0, 0, 1), [robots.Cylinder(center, (1, 0, 0), 0.04, 0.3)])
-    obs = obstacle_arrays(task.obstacles)
     n = robot.n_joints
-    args = (q, dq, kin, robot.lower_rad, robot.upper_rad, robot.segment_radii_m, task.target_position,
-            task.target_axis, obs, forcelets.Gains(), forcelets.Switches().codes(), np.zeros(n),
-            np.zeros(len(SCALARS)), np.zeros(n), np.zeros(n), np.zeros(len(robot.segments)), Scratch.new(n))
-    _loop_kinematics(10, chain, q.copy(), dq, ck._scratch, kin)
+    args = (st, RobotArrays.of(robot), task.arrays(), forcelets.Gains(), forcelets.Switches().codes(), np.zeros(n),
+            RecordRow.new(n, len(robot.segments)), Scratch.new(n))
+    moving = robot.new_state()  # the kinematics loop nudges its own copy of the state
+    ck(q, dq, moving)
+    _loop_kinematics(10, ck.arrays, moving, ck.scratch)
     _loop_compose(10, *args)
     t0 = time.perf_counter()
-    _loop_kinematics(n_iter, chain, q.copy(), dq, ck._scratch, kin)
+    _loop_kinematics(n_iter, ck.arrays, moving, ck.scratch)
     t_kin = (time.perf_counter() - t0) / n_iter * 1e6
     t0 = time.perf_counter()
     _loop_compose(n_iter, *args)

@@ -1,5 +1,15 @@
-"""The hot path's compiler, shared with robots.chain (see robots/_jit.py)."""
+"""The hot path's compiler for forcelets (see robots/_jit.py).
 
-from robots._jit import njit
+Compiled forcelets code calls robots' compiled kinematics and geometry, so its
+cache folder is named by the sources of both packages.
+"""
 
-__all__ = ["njit"]
+from pathlib import Path
+
+from robots._jit import SOURCES as ROBOTS_SOURCES
+from robots._jit import compiler
+
+SOURCES = (*ROBOTS_SOURCES, Path(__file__).resolve().parent)
+njit = compiler(SOURCES)
+
+__all__ = ["SOURCES", "njit"]

@@ -1,4 +1,4 @@
-"""Shared pieces of the forcelets: the sigmoid (eq. 5), vector helpers, damped pseudoinverses (eq. 1–3)."""
+"""Shared pieces of the forcelets: the sigmoid (eq. 5), the regime blend (eq. 4, 6), damped pseudoinverses (eq. 1–3)."""
 
 from __future__ import annotations
 
@@ -22,34 +22,18 @@ def sigmoid(x: float, a: float, b: float) -> float:
 
 
 @njit
-def dot3(a, b) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+def regime_blend(iota_tr: float, f_tr: float, f_st: float) -> float:
+    """Eq. 4 and 6: f = ι_tr f_tr + ι_st f_st with ι_st = 1 − ι_tr.
+
+    ι_tr = σ(χ, a_χ, b_χ) of the behavioural variable χ (eq. 4) shares a
+    forcelet between its transport (f_tr) and its stabilization (f_st) regime.
+    """
+    return iota_tr * f_tr + (1.0 - iota_tr) * f_st
 
 
 @njit
 def norm3(a) -> float:
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-
-
-@njit
-def cross3(a, b, out) -> None:
-    x = a[1] * b[2] - a[2] * b[1]
-    y = a[2] * b[0] - a[0] * b[2]
-    z = a[0] * b[1] - a[1] * b[0]
-    out[0] = x
-    out[1] = y
-    out[2] = z
-
-
-@njit
-def angle3(a, b) -> float:
-    """The angle between two vectors in [0, π] (0 if either is zero)."""
-    na = norm3(a)
-    nb = norm3(b)
-    if na < 1e-12 or nb < 1e-12:
-        return 0.0
-    c = dot3(a, b) / (na * nb)
-    return math.acos(min(1.0, max(-1.0, c)))
 
 
 @njit

@@ -4,7 +4,10 @@
 field named uniquely so that a scene file can give them flat), :class:`Switches`
 which forcelets act. :func:`compose` evaluates all enabled forcelets for one
 kinematic state into θ̈ and writes the behavioural variables of that state into
-one row of the trajectory record.
+one row of the trajectory record (:class:`RecordRow`). Its inputs are packed
+into NamedTuples that compiled code takes whole: the state
+(:class:`robots.KinematicState`), the robot's limits and segment radii
+(:class:`RobotArrays`), the task (:class:`TaskArrays`).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
 from forcelets.obstacles import ObstacleGains, keep_off_tool_task, obstacle_avoidance
 from forcelets.orientation import OrientationGains, orientation
 from forcelets.reaching import ReachingGains, reaching
+from robots.distance import ObstacleArrays
 
 
 class Gains(NamedTuple):
@@ -58,7 +62,6 @@ GAIN_GROUPS = {
     "damping": DampingGains,
     "joint_limits": JointLimitGains,
 }
-assert len(Gains.names()) == sum(len(c._fields) for c in GAIN_GROUPS.values()), "gain names must be unique"
 
 # The paper's values where the defaults differ (section V and the extensions off):
 PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0, b_speed=0.0,
@@ -112,6 +115,40 @@ S_D, S_PHI, S_SPEED, S_GAMMA, S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W
     S_MAG_POS, S_MAG_ORI, S_MAG_OBS, S_MAG_DAMP, S_MAG_LIM = range(len(SCALARS))
 
 
+class RobotArrays(NamedTuple):
+    """The robot's constant arrays that a step reads."""
+
+    lower_rad: np.ndarray  # (n,) joint limits
+    upper_rad: np.ndarray  # (n,)
+    segment_radius_m: np.ndarray  # (S,) capsule radii
+    segment_slack_m: np.ndarray  # (S,) how far each URDF cylinder can stick out of its capsule
+
+    @classmethod
+    def of(cls, robot) -> RobotArrays:
+        return cls(robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m)
+
+
+class TaskArrays(NamedTuple):
+    """A task as arrays (world frame): the target point (m), the unit object axis, the obstacles."""
+
+    target_position: np.ndarray  # (3,)
+    target_axis: np.ndarray  # (3,)
+    obstacles: ObstacleArrays
+
+
+class RecordRow(NamedTuple):
+    """What :func:`compose` writes for one state: its row of the trajectory record."""
+
+    scalars: np.ndarray  # (len(SCALARS),), see SCALARS
+    margin_upper: np.ndarray  # (n,) rad, δ⁺
+    margin_lower: np.ndarray  # (n,) rad, δ⁻
+    clearance: np.ndarray  # (S,) m, each segment to its nearest obstacle (capsule model)
+
+    @classmethod
+    def new(cls, n: int, n_segments: int) -> RecordRow:
+        return cls(np.zeros(len(SCALARS)), np.zeros(n), np.zeros(n), np.zeros(n_segments))
+
+
 class Scratch(NamedTuple):
     """Preallocated work arrays of :func:`compose` (no allocation in the step)."""
 
@@ -139,13 +176,12 @@ def _add_norm(total, part) -> float:
 
 
 @njit
-def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
-            points, J_points, lower, upper, seg_radius,
-            target, axis_obj, obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half,
-            gains, sw, ddq, scalars, margin_upper, margin_lower, clearance, scratch, dt=0.0):
+def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
 
-    Writes the state's behavioural variables into ``scalars`` (see ``SCALARS``),
+    ``kin``: the state and its kinematics (:class:`robots.KinematicState`); ``arm``:
+    :class:`RobotArrays`; ``task``: :class:`TaskArrays`; ``sw``: :class:`SwitchCodes`.
+    Writes the state's behavioural variables into ``row.scalars`` (see ``SCALARS``),
     the joint-limit margins δ⁺, δ⁻ and every segment's clearance (capsule model).
     The magnitude of each forcelet's contribution is ‖F_x‖ in rad/s²; for the
     obstacle forcelet it is Σ f_obs (m/s²), so that it reads as the paper's f_obs.
@@ -154,27 +190,34 @@ def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_
     the forcelets before it (forcelets/joint_limits.py; dt = 0: on θ̇). Near the
     target F_obs is kept off the tool's task (:func:`forcelets.obstacles.keep_off_tool_task`).
     """
+    q = kin.q
+    dq = kin.dq
+    J_tool = kin.J_tool
+    J_omega = kin.J_omega_tool
+    axis_obj = task.target_axis
+    scalars = row.scalars
     f = scratch.f_part
     for j in range(ddq.shape[0]):
         ddq[j] = 0.0
-    d, phi, speed, iota_d = reaching(p_tool, v_tool, J_tool, dJdq_tool, target, gains.reaching, f, scratch.work3)
+    d, phi, speed, iota_d = reaching(kin.p_world_tool, kin.v_world_tool, J_tool, kin.dJdq_tool, task.target_position,
+                                     gains.reaching, f, scratch.work3)
     scalars[S_D] = d
     scalars[S_PHI] = phi
     scalars[S_SPEED] = speed
     scalars[S_IOTA_D] = iota_d
     scalars[S_MAG_POS] = _add_norm(ddq, f) if sw.reaching else 0.0
 
-    gamma, rho, w_gamma, iota_g = orientation(axis_grasp, omega_tool, J_omega, dJdq_omega, axis_obj, d,
-                                              gains.reaching.v_des, sw.coupling != 0, gains.orientation, f)
+    gamma, rho, w_gamma, iota_g = orientation(kin.axis_world_grasp, kin.omega_world_tool, J_omega,
+                                              kin.dJdq_omega_tool, axis_obj, d, gains.reaching.v_des,
+                                              sw.coupling != 0, gains.orientation, f)
     scalars[S_GAMMA] = gamma
     scalars[S_RHO] = rho
     scalars[S_W_GAMMA] = w_gamma
     scalars[S_IOTA_GAMMA] = iota_g
     scalars[S_MAG_ORI] = _add_norm(ddq, f) if sw.orientation else 0.0
 
-    obs_total = obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p1, obs_radius,
-                                   obs_center, obs_R, obs_half, gains.obstacles, f, clearance,
-                                   scratch.Jq, scratch.work_n, scratch.work3)
+    obs_total = obstacle_avoidance(kin.points_world, kin.J_points, dq, arm.segment_radius_m, task.obstacles,
+                                   gains.obstacles, f, row.clearance, scratch.Jq, scratch.work_n, scratch.work3)
     if sw.obstacles:
         if obs_total > 0.0:
             keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, gains.obstacles, scratch.task_T, scratch.task_G,
@@ -195,5 +238,6 @@ def compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_
     ahead = gains.joint_limits.lookahead_steps * dt
     for j in range(dq.shape[0]):
         dq_lim[j] = dq[j] + ahead * ddq[j]
-    joint_limits(q, dq_lim, lower, upper, sw.joint_limits, gains.joint_limits, f, margin_upper, margin_lower, dt)
+    joint_limits(q, dq_lim, arm.lower_rad, arm.upper_rad, sw.joint_limits, gains.joint_limits, f, row.margin_upper,
+                 row.margin_lower, dt)
     scalars[S_MAG_LIM] = _add_norm(ddq, f)

@@ -9,9 +9,10 @@ limits and counts each time it acts.
 
 Two paths give the same trajectory (a test holds them to 1e-9 rad): the
 reference path steps in Python with pinocchio's kinematics
-(:meth:`robots.Robot.kinematics`); the default compiled path runs the loop in
-numba with :func:`robots.chain.chain_kinematics`. Both call the same
-:func:`forcelets.compose.compose` and :func:`_advance`.
+(:meth:`robots.Robot.kinematics`, :func:`_run_reference`); the default compiled
+path runs the loop in numba with :func:`robots.chain.chain_kinematics`
+(:func:`_run_compiled`). Both call the same :func:`_step`:
+:func:`forcelets.compose.compose`, then :func:`_advance`.
 
 The verdict (design/SURVEY.md): *reached* when the tool point is within
 ``reach_tol_m`` of the target, γ ≤ ``gamma_tol_rad`` (when orientation is on) and
@@ -40,10 +41,25 @@ import numpy as np
 
 import robots
 from forcelets._jit import njit
-from forcelets.compose import PAPER, S_D, S_GAMMA, S_SPEED, SCALARS, Gains, Scratch, Switches, compose
+from forcelets.compose import (
+    PAPER,
+    S_D,
+    S_GAMMA,
+    S_SPEED,
+    SCALARS,
+    Gains,
+    RecordRow,
+    RobotArrays,
+    Scratch,
+    SwitchCodes,
+    Switches,
+    TaskArrays,
+    compose,
+)
 from forcelets.joint_limits import LIMITS_CLIP, clamp
-from forcelets.obstacles import obstacle_arrays
-from robots.chain import CompiledKinematics, UnsupportedChain, chain_kinematics
+from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_arrays, chain_kinematics
+from robots.distance import obstacle_arrays
+from robots.records import record_eq, record_hash
 
 __all__ = ["Criteria", "PAPER", "Task", "Trajectory", "Verdict", "integrate", "OUTCOMES"]
 
@@ -57,13 +73,19 @@ C_CLAMP, C_NO_PROGRESS, C_LIMIT_PENDING, C_CHECKED = range(4)
 P_REF_D, P_REF_GAMMA, P_MAX_SPEED = range(3)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Task:
-    """What the movement is for: a target point (m, world), an object axis, obstacles."""
+    """What the movement is for: a target point (m, world), an object axis, obstacles.
+
+    Compares and hashes by value (robots/records.py).
+    """
 
     target_position: np.ndarray
     target_axis: np.ndarray = (0.0, 0.0, 1.0)
     obstacles: tuple = ()
+
+    __eq__ = record_eq
+    __hash__ = record_hash
 
     def __post_init__(self) -> None:
         p = np.asarray(self.target_position, dtype=float).reshape(-1)
@@ -75,6 +97,10 @@ class Task:
         object.__setattr__(self, "target_position", p)
         object.__setattr__(self, "target_axis", a / np.linalg.norm(a))
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
+
+    def arrays(self) -> TaskArrays:
+        """The task as the arrays compiled code reads."""
+        return TaskArrays(self.target_position, self.target_axis, obstacle_arrays(self.obstacles))
 
 
 class Criteria(NamedTuple):
@@ -161,16 +187,57 @@ class Trajectory:
         return cols
 
 
+class Record(NamedTuple):
+    """The trajectory record being written: row i is the state at t = i Δt (see :class:`Trajectory`)."""
+
+    q: np.ndarray  # (N, n) rad
+    dq: np.ndarray  # (N, n) rad/s
+    p_tool: np.ndarray  # (N, 3) m
+    scalars: np.ndarray  # (N, len(SCALARS))
+    margin_upper: np.ndarray  # (N, n) rad
+    margin_lower: np.ndarray  # (N, n) rad
+    clearance: np.ndarray  # (N, S) m
+
+    @classmethod
+    def new(cls, rows: int, n: int, n_segments: int) -> Record:
+        return cls(np.zeros((rows, n)), np.zeros((rows, n)), np.zeros((rows, 3)), np.zeros((rows, len(SCALARS))),
+                   np.zeros((rows, n)), np.zeros((rows, n)), np.full((rows, n_segments), np.inf))
+
+
+class Run(NamedTuple):
+    """Everything a movement's loop reads and writes; both loops (compiled, reference) take it whole."""
+
+    dt: float  # s, the Euler step
+    i_max: int  # the last step (the time limit)
+    kin: robots.KinematicState  # θ, θ̇ (integrated in place) and their kinematics
+    arm: RobotArrays
+    task: TaskArrays
+    gains: Gains
+    sw: SwitchCodes
+    crit: Criteria
+    ddq: np.ndarray  # (n,) θ̈ of the current state
+    scratch: Scratch
+    record: Record
+    counters: np.ndarray  # (4,) int64, see C_*
+    progress: np.ndarray  # (3,) float, see P_*
+
+
 @njit
-def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance, slack, sw, crit,
-             orientation_on, counters, progress, rec_q, rec_dq, rec_p):
+def _advance(run, row, i):
     """Record state i, judge it, and (unless the run ends here) take one Euler step. Returns a status."""
+    q = run.kin.q
+    dq = run.kin.dq
+    ddq = run.ddq
+    crit = run.crit
+    counters = run.counters
+    progress = run.progress
+    scalars = row.scalars
     n = q.shape[0]
     for j in range(n):
-        rec_q[i, j] = q[j]
-        rec_dq[i, j] = dq[j]
+        run.record.q[i, j] = q[j]
+        run.record.dq[i, j] = dq[j]
     for r in range(3):
-        rec_p[i, r] = p_tool[r]
+        run.record.p_tool[i, r] = run.kin.p_world_tool[r]
     finite = True
     fastest = 0.0
     for j in range(n):
@@ -183,13 +250,14 @@ def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance,
         if not math.isfinite(scalars[j]):
             return DIVERGED
     if counters[C_CHECKED] < i:
-        for k in range(clearance.shape[0]):
-            if clearance[k] <= crit.referee_margin_m + slack[k]:
+        for k in range(row.clearance.shape[0]):
+            if row.clearance[k] <= crit.referee_margin_m + run.arm.segment_slack_m[k]:
                 return CHECK_COLLISION
     if counters[C_LIMIT_PENDING] != 0:
         return JOINT_LIMIT
     d = scalars[S_D]
     speed = scalars[S_SPEED]
+    orientation_on = run.sw.orientation != 0
     if d <= crit.reach_tol_m and speed <= crit.speed_tol_m_s and (
             not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad):
         return REACHED
@@ -202,43 +270,50 @@ def _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, scalars, clearance,
     else:
         counters[C_NO_PROGRESS] += 1
         progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
-        if counters[C_NO_PROGRESS] * dt >= crit.progress_window_s and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s:
+        if counters[C_NO_PROGRESS] * run.dt >= crit.progress_window_s and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s:
             return STUCK
-    if i >= i_max:
+    if i >= run.i_max:
         return TIMEOUT
     for j in range(n):
-        dq[j] += dt * ddq[j]
-        q[j] += dt * dq[j]
-    events = clamp(q, dq, lower, upper)
+        dq[j] += run.dt * ddq[j]
+        q[j] += run.dt * dq[j]
+    events = clamp(q, dq, run.arm.lower_rad, run.arm.upper_rad)
     if events > 0:
         counters[C_CLAMP] += events
-        if sw.joint_limits != LIMITS_CLIP:
+        if run.sw.joint_limits != LIMITS_CLIP:
             counters[C_LIMIT_PENDING] = 1
     return CONTINUE
 
 
 @njit
-def _run_compiled(i, i_max, i_pause, dt, q, dq, lower, upper, seg_radius, seg_slack, target, axis_obj,
-                  obs_kind, obs_p0, obs_p1, obs_radius, obs_center, obs_R, obs_half, gains, sw, crit,
-                  counters, progress, chain, kin, kscratch, scratch, ddq,
-                  rec_q, rec_dq, rec_p, rec_scalars, rec_mu, rec_ml, rec_clear):
-    """The compiled loop: kinematics, compose, advance, from step i until a status other than CONTINUE."""
-    (parent, placement_R, placement_p, axis, support, point_joint, point_offset, tool_joint, tool_R,
-     tool_p, grasp) = chain
-    (p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
-     points, J_points, dJdq_points) = kin
-    R, o, z, w, odot, wpar, M = kscratch
+def _step(run, i):
+    """State i (its kinematics filled in ``run.kin``): compose θ̈ into its record row, then advance."""
+    rec = run.record
+    row = RecordRow(rec.scalars[i], rec.margin_upper[i], rec.margin_lower[i], rec.clearance[i])
+    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
+    return _advance(run, row, i)
+
+
+@njit
+def _run_compiled(run, chain, chain_scratch, i, i_pause):
+    """The compiled loop (:func:`robots.chain.chain_kinematics`), from step i until a status other
+    than CONTINUE, or PAUSE at step ``i_pause``. Returns (step, status)."""
     while True:
-        chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
-                         tool_joint, tool_R, tool_p, grasp, q, dq, R, o, z, w, odot, wpar, M,
-                         p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
-                         points, J_points, dJdq_points)
-        compose(q, dq, p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
-                points, J_points, lower, upper, seg_radius, target, axis_obj, obs_kind, obs_p0, obs_p1,
-                obs_radius, obs_center, obs_R, obs_half, gains, sw, ddq, rec_scalars[i], rec_mu[i],
-                rec_ml[i], rec_clear[i], scratch, dt)
-        status = _advance(i, i_max, dt, q, dq, ddq, p_tool, lower, upper, rec_scalars[i], rec_clear[i],
-                          seg_slack, sw, crit, sw.orientation != 0, counters, progress, rec_q, rec_dq, rec_p)
+        chain_kinematics(chain, run.kin, chain_scratch)
+        status = _step(run, i)
+        if status != CONTINUE:
+            return i, status
+        i += 1
+        if i >= i_pause:
+            return i, PAUSE
+
+
+def _run_reference(run: Run, robot: robots.Robot, i: int, i_pause: int) -> tuple[int, int]:
+    """The reference loop: :func:`_run_compiled` in Python, with pinocchio's kinematics
+    (:meth:`robots.Robot.kinematics`)."""
+    while True:
+        robot.kinematics(run.kin.q, run.kin.dq, out=run.kin)
+        status = _step(run, i)
         if status != CONTINUE:
             return i, status
         i += 1
@@ -272,92 +347,58 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
         raise ValueError("start state must be finite")
     i_max = int(round(duration_s / dt_s))
-    rows = i_max + 1
     n_seg = len(robot.segments)
-    rec_q = np.zeros((rows, n))
-    rec_dq = np.zeros((rows, n))
-    rec_p = np.zeros((rows, 3))
-    rec_scalars = np.zeros((rows, len(SCALARS)))
-    rec_mu = np.zeros((rows, n))
-    rec_ml = np.zeros((rows, n))
-    rec_clear = np.full((rows, n_seg), np.inf)
-    counters = np.zeros(4, dtype=np.int64)
-    counters[C_CHECKED] = -1
-    progress = np.zeros(3)
-    obs = obstacle_arrays(task.obstacles)
-    seg_radius = robot.segment_radii_m
-    seg_slack = robot.segment_slack_m
-    lower, upper = robot.lower_rad, robot.upper_rad
-    sw = switches.codes()
+    kin = robot.new_state()
+    kin.q[:] = q
+    kin.dq[:] = dq
     crit = Criteria(*map(float, criteria))
-    scratch = Scratch.new(n)
-    ddq = np.zeros(n)
+    run = Run(float(dt_s), i_max, kin, RobotArrays.of(robot), task.arrays(), gains, switches.codes(), crit,
+              np.zeros(n), Scratch.new(n), Record.new(i_max + 1, n, n_seg), np.zeros(4, dtype=np.int64),
+              np.zeros(3))
+    run.counters[C_CHECKED] = -1
     referee = robots.CollisionReferee(robot, task.obstacles)
-    state = robot.new_state()
+    chain: ChainArrays | None = None
     if path == "compiled":
         try:
-            compiled = CompiledKinematics(robot)
+            chain = chain_arrays(robot)
         except UnsupportedChain:
             path = "reference"
     if path not in ("compiled", "reference"):
         raise ValueError(f"path must be 'compiled' or 'reference', got {path!r}")
+    chain_scratch = ChainScratch.new(n)
 
+    rec = run.record
     i = 0
     collision_link = ""
-    status = CONTINUE
     while True:
-        if path == "compiled":
-            a = compiled.arrays
-            chain = (a.parent, a.placement_R, a.placement_p, a.axis, a.support, a.point_joint,
-                     a.point_offset, a.tool_joint, a.tool_R, a.tool_p, a.grasp_axis_in_tool)
-            kin = (state.p_world_tool, state.v_world_tool, state.J_tool, state.dJdq_tool,
-                   state.axis_world_grasp, state.omega_world_tool, state.J_omega_tool,
-                   state.dJdq_omega_tool, state.points_world, state.J_points, state.dJdq_points)
-            i, status = _run_compiled(i, i_max, i + chunk_steps, dt_s, q, dq, lower, upper, seg_radius, seg_slack,
-                                      task.target_position, task.target_axis, *obs, gains, sw, crit,
-                                      counters, progress, chain, kin, compiled._scratch, scratch, ddq,
-                                      rec_q, rec_dq, rec_p, rec_scalars, rec_mu, rec_ml, rec_clear)
+        if chain is not None:
+            i, status = _run_compiled(run, chain, chain_scratch, i, i + chunk_steps)
         else:
-            i_pause = i + chunk_steps
-            while True:
-                st = robot.kinematics(q, dq, out=state)
-                compose(q, dq, st.p_world_tool, st.v_world_tool, st.J_tool, st.dJdq_tool, st.axis_world_grasp,
-                        st.omega_world_tool, st.J_omega_tool, st.dJdq_omega_tool, st.points_world, st.J_points,
-                        lower, upper, seg_radius, task.target_position, task.target_axis, *obs, gains, sw,
-                        ddq, rec_scalars[i], rec_mu[i], rec_ml[i], rec_clear[i], scratch, dt_s)
-                status = _advance(i, i_max, dt_s, q, dq, ddq, st.p_world_tool, lower, upper, rec_scalars[i],
-                                  rec_clear[i], seg_slack, sw, crit, switches.orientation, counters, progress,
-                                  rec_q, rec_dq, rec_p)
-                if status != CONTINUE:
-                    break
-                i += 1
-                if i >= i_pause:
-                    status = PAUSE
-                    break
+            i, status = _run_reference(run, robot, i, i + chunk_steps)
         if status == PAUSE:
             if should_stop is not None and should_stop():
                 raise Cancelled()
             continue
         if status == CHECK_COLLISION:
-            close = [k for k in range(n_seg) if rec_clear[i, k] <= crit.referee_margin_m + seg_slack[k]]
-            report = referee.check(rec_q[i], segments=close)
+            close = [k for k in range(n_seg) if rec.clearance[i, k] <= crit.referee_margin_m + run.arm.segment_slack_m[k]]
+            report = referee.check(rec.q[i], segments=close)
             if report.in_collision:
                 collision_link = report.link
                 break
-            counters[C_CHECKED] = i  # judged clear: re-enter at the same step without asking again
+            run.counters[C_CHECKED] = i  # judged clear: re-enter at the same step without asking again
             continue
         break
 
     rows = i + 1
     outcome = "collision" if collision_link else _STATUS_OUTCOME[status]
-    if status == TIMEOUT and counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
-            and progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
+    if status == TIMEOUT and run.counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
+            and run.progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
         outcome = "cycle"
     t = np.arange(rows) * dt_s
-    traj = Trajectory(t, rec_q[:rows], rec_dq[:rows], rec_p[:rows], rec_scalars[:rows], rec_mu[:rows],
-                      rec_ml[:rows], rec_clear[:rows], None, tuple(s.name for s in robot.segments),
+    traj = Trajectory(t, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows], rec.margin_upper[:rows],
+                      rec.margin_lower[:rows], rec.clearance[:rows], None, tuple(s.name for s in robot.segments),
                       robot.joint_names)
-    traj.verdict = _verdict(traj, outcome, status, int(counters[C_CLAMP]), collision_link, referee, dt_s)
+    traj.verdict = _verdict(traj, outcome, status, int(run.counters[C_CLAMP]), collision_link, referee, dt_s)
     return traj
 
 

@@ -107,9 +107,7 @@ import numpy as np
 
 from forcelets._jit import njit
 from forcelets.common import project_null_space, sigmoid, solve_damped_3
-
-SHAPE_CAPSULE = 0  # cylinder (as the capsule around its axis) and sphere (a point core)
-SHAPE_BOX = 1
+from robots.distance import SHAPE_CAPSULE, closest_segment_obstacle
 
 
 class ObstacleGains(NamedTuple):
@@ -151,148 +149,19 @@ class ObstacleGains(NamedTuple):
 
 
 @njit
-def closest_segment_segment(p0, p1, q0, q1):
-    """(s, t) ∈ [0, 1]² of the closest points of segments p0p1 and q0q1 (Ericson 5.1.9)."""
-    d1x, d1y, d1z = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
-    d2x, d2y, d2z = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]
-    rx, ry, rz = p0[0] - q0[0], p0[1] - q0[1], p0[2] - q0[2]
-    a = d1x * d1x + d1y * d1y + d1z * d1z
-    e = d2x * d2x + d2y * d2y + d2z * d2z
-    f = d2x * rx + d2y * ry + d2z * rz
-    eps = 1e-18
-    if a <= eps and e <= eps:
-        return 0.0, 0.0
-    if a <= eps:
-        return 0.0, min(1.0, max(0.0, f / e))
-    c = d1x * rx + d1y * ry + d1z * rz
-    if e <= eps:
-        return min(1.0, max(0.0, -c / a)), 0.0
-    b = d1x * d2x + d1y * d2y + d1z * d2z
-    denom = a * e - b * b
-    s = min(1.0, max(0.0, (b * f - c * e) / denom)) if denom > 1e-18 else 0.0
-    t = (b * s + f) / e
-    if t < 0.0:
-        t = 0.0
-        s = min(1.0, max(0.0, -c / a))
-    elif t > 1.0:
-        t = 1.0
-        s = min(1.0, max(0.0, (b - c) / a))
-    return s, t
-
-
-@njit
-def _clamp_to_box(px, py, pz, center, R, half):
-    """The point of an oriented box nearest to P (world frame)."""
-    rx, ry, rz = px - center[0], py - center[1], pz - center[2]
-    ox, oy, oz = center[0], center[1], center[2]
-    for i in range(3):
-        c = rx * R[0, i] + ry * R[1, i] + rz * R[2, i]
-        c = min(half[i], max(-half[i], c))
-        ox += c * R[0, i]
-        oy += c * R[1, i]
-        oz += c * R[2, i]
-    return ox, oy, oz
-
-
-@njit
-def _box_dist2(s, al, dl, half) -> float:
-    """Squared distance of the point al + s dl (box frame) to the box [−half, half]."""
-    total = 0.0
-    for i in range(3):
-        p = al[i] + s * dl[i]
-        excess = abs(p) - half[i]
-        if excess > 0.0:
-            total += excess * excess
-    return total
-
-
-@njit
-def closest_segment_box(a, b, center, R, half) -> float:
-    """Parameter s ∈ [0, 1] of the point of segment ab nearest to an oriented box.
-
-    In the box frame the squared distance Σ_i max(|a_i + s d_i| − h_i, 0)² is a
-    convex piecewise quadratic of s whose pieces meet where a coordinate crosses
-    a face plane (a_i + s d_i = ±h_i); each piece is minimised in closed form, so
-    the result is exact (an iteration of alternating projections converged at
-    rate cos² of the angle to a face and stopped centimetres short).
-    """
-    al = np.empty(3)
-    dl = np.empty(3)
-    for i in range(3):
-        al[i] = (a[0] - center[0]) * R[0, i] + (a[1] - center[1]) * R[1, i] + (a[2] - center[2]) * R[2, i]
-        dl[i] = (b[0] - a[0]) * R[0, i] + (b[1] - a[1]) * R[1, i] + (b[2] - a[2]) * R[2, i]
-    knots = np.empty(8)
-    knots[0] = 0.0
-    knots[1] = 1.0
-    m = 2
-    for i in range(3):
-        if abs(dl[i]) > 1e-15:
-            for sign in (-1.0, 1.0):
-                s = (sign * half[i] - al[i]) / dl[i]
-                if 0.0 < s < 1.0:
-                    knots[m] = s
-                    m += 1
-    knots[:m].sort()
-    best_s = 0.0
-    best = _box_dist2(0.0, al, dl, half)
-    for k in range(m):
-        f = _box_dist2(knots[k], al, dl, half)
-        if f < best:
-            best, best_s = f, knots[k]
-        if k + 1 < m:
-            lo, hi = knots[k], knots[k + 1]
-            mid = 0.5 * (lo + hi)
-            num = 0.0
-            den = 0.0
-            for i in range(3):
-                p = al[i] + mid * dl[i]
-                if p > half[i]:
-                    num += dl[i] * (al[i] - half[i])
-                    den += dl[i] * dl[i]
-                elif p < -half[i]:
-                    num += dl[i] * (al[i] + half[i])
-                    den += dl[i] * dl[i]
-            if den > 0.0:
-                s = min(hi, max(lo, -num / den))
-                f = _box_dist2(s, al, dl, half)
-                if f < best:
-                    best, best_s = f, s
-    return best_s
-
-
-@njit
-def closest_segment_obstacle(a, b, kind, o0, o1, center, R, half):
-    """Closest points of segment ab and an obstacle core: (s on ab, ox, oy, oz).
-
-    Capsule cores are segments o0o1 (a sphere's is a point); a box is its volume
-    (:func:`closest_segment_box`).
-    """
-    if kind == SHAPE_CAPSULE:
-        s, t = closest_segment_segment(a, b, o0, o1)
-        return (s, o0[0] + t * (o1[0] - o0[0]), o0[1] + t * (o1[1] - o0[1]),
-                o0[2] + t * (o1[2] - o0[2]))
-    s = closest_segment_box(a, b, center, R, half)
-    ox, oy, oz = _clamp_to_box(a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]),
-                               center, R, half)
-    return s, ox, oy, oz
-
-
-@njit
-def obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p1, obs_radius,
-                       obs_center, obs_R, obs_half, g, out, clearance_out, Jq, work_n, work3):
+def obstacle_avoidance(points, J_points, dq, seg_radius, obstacles, g, out, clearance_out, Jq, work_n, work3):
     """Eq. 16 summed over every segment and obstacle: joint accelerations ``out`` (n,).
 
     ``points`` (2S, 3) and ``J_points`` (2S, 3, n): the segment end points and their
-    Jacobians (segment k runs from point 2k to 2k+1); ``seg_radius`` (S,).
-    Obstacles: ``obs_kind`` (M,), capsule cores ``obs_p0``/``obs_p1`` (M, 3) with
-    ``obs_radius`` (M,), box ``obs_center`` (M, 3), ``obs_R`` (M, 3, 3), ``obs_half``
-    (M, 3). Writes each segment's clearance to its nearest obstacle (capsule model,
-    m) into ``clearance_out`` (S,). ``Jq`` (3, n), ``work_n`` (n,), ``work3`` (3,) are
+    Jacobians (segment k runs from point 2k to 2k+1); ``seg_radius`` (S,);
+    ``obstacles``: :class:`robots.distance.ObstacleArrays` (M obstacles). Writes each
+    segment's clearance to its nearest obstacle (capsule model, m) into
+    ``clearance_out`` (S,). ``Jq`` (3, n), ``work_n`` (n,), ``work3`` (3,) are
     scratch. Returns the magnitude Σ f_obs (m/s²).
     """
     n = out.shape[0]
     n_seg = seg_radius.shape[0]
-    n_obs = obs_kind.shape[0]
+    n_obs = obstacles.kind.shape[0]
     for j in range(n):
         out[j] = 0.0
     total = 0.0
@@ -303,10 +172,8 @@ def obstacle_avoidance(points, J_points, dq, seg_radius, obs_kind, obs_p0, obs_p
         b = points[ib]
         best = np.inf
         for m_i in range(n_obs):
-            kind = obs_kind[m_i]
-            r_o = obs_radius[m_i] if kind == SHAPE_CAPSULE else 0.0
-            s, ox, oy, oz = closest_segment_obstacle(a, b, kind, obs_p0[m_i], obs_p1[m_i],
-                                                     obs_center[m_i], obs_R[m_i], obs_half[m_i])
+            r_o = obstacles.radius[m_i] if obstacles.kind[m_i] == SHAPE_CAPSULE else 0.0
+            s, ox, oy, oz = closest_segment_obstacle(a, b, obstacles, m_i)
             qx = a[0] + s * (b[0] - a[0])
             qy = a[1] + s * (b[1] - a[1])
             qz = a[2] + s * (b[2] - a[2])
@@ -420,32 +287,3 @@ def keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g, T, G, y) -> None:
         return
     tool_task_rows(J_tool, J_omega, axis_obj, T)
     project_null_space(T, f, g.damping_task_null, share, G, y)
-
-
-def obstacle_arrays(obstacles) -> tuple[np.ndarray, ...]:
-    """Pack robots.geometry shapes into the arrays :func:`obstacle_avoidance` reads."""
-    from robots.geometry import Box, Cylinder, Sphere
-
-    m = len(obstacles)
-    kind = np.zeros(m, dtype=np.int64)
-    p0 = np.zeros((m, 3))
-    p1 = np.zeros((m, 3))
-    radius = np.zeros(m)
-    center = np.zeros((m, 3))
-    R = np.tile(np.eye(3), (m, 1, 1))
-    half = np.zeros((m, 3))
-    for i, obs in enumerate(obstacles):
-        center[i] = obs.center
-        if isinstance(obs, Cylinder):
-            p0[i], p1[i] = obs.segment
-            radius[i] = obs.radius
-        elif isinstance(obs, Sphere):
-            p0[i] = p1[i] = obs.center
-            radius[i] = obs.radius
-        elif isinstance(obs, Box):
-            kind[i] = SHAPE_BOX
-            R[i] = obs.rotation
-            half[i] = 0.5 * obs.size
-        else:
-            raise TypeError(f"unsupported obstacle shape: {type(obs).__name__}")
-    return kind, p0, p1, radius, center, R, half

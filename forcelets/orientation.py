@@ -31,7 +31,7 @@ import math
 from typing import NamedTuple
 
 from forcelets._jit import njit
-from forcelets.common import sigmoid, solve_damped_1
+from forcelets.common import regime_blend, sigmoid, solve_damped_1
 
 
 class OrientationGains(NamedTuple):
@@ -107,7 +107,7 @@ def orientation(axis_eef, omega, J_omega, dJdq_omega, axis_obj, d, v_des, coupli
 
     f_tr = -g.alpha_rho * (rho - g.rho_des)
     f_st = -g.alpha_rho * rho - g.alpha_gamma * gamma
-    f = iota_tr * f_tr + (1.0 - iota_tr) * f_st
+    f = regime_blend(iota_tr, f_tr, f_st)
     # J_γ = nᵀ J_ω, written into out, then scaled in place into J_γ⁺ (w_γ (f − drift))
     for j in range(n_joints):
         out[j] = nx * J_omega[0, j] + ny * J_omega[1, j] + nz * J_omega[2, j]

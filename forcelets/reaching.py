@@ -46,7 +46,7 @@ import math
 from typing import NamedTuple
 
 from forcelets._jit import njit
-from forcelets.common import norm3, sigmoid, solve_damped_3
+from forcelets.common import norm3, regime_blend, sigmoid, solve_damped_3
 
 
 class ReachingGains(NamedTuple):
@@ -121,15 +121,15 @@ def reaching(p, v, J, dJdq, target, g, out, work3):
     f_v = -g.alpha_v * (speed - g.v_des)
     turn = g.alpha_phi * sin_phi * speed
     iota_tr = sigmoid(d, g.a_d, g.b_d)
-    iota_st = 1.0 - iota_tr
 
     pull = g.alpha_p
     if g.min_pull_m_s2 > 0.0 and d > 1e-12:
         floor = g.min_pull_m_s2 / (d + g.min_pull_scale_m)
         if floor > pull:
             pull = floor
-    work3[0] = iota_tr * (f_v * vh0 + turn * n0) + iota_st * (-g.alpha_v * v[0] + pull * k0) - dJdq[0]
-    work3[1] = iota_tr * (f_v * vh1 + turn * n1) + iota_st * (-g.alpha_v * v[1] + pull * k1) - dJdq[1]
-    work3[2] = iota_tr * (f_v * vh2 + turn * n2) + iota_st * (-g.alpha_v * v[2] + pull * k2) - dJdq[2]
+    # a = ι_tr a_tr + ι_st a_st (eq. 4, 6), less the drift J̇θ̇
+    work3[0] = regime_blend(iota_tr, f_v * vh0 + turn * n0, -g.alpha_v * v[0] + pull * k0) - dJdq[0]
+    work3[1] = regime_blend(iota_tr, f_v * vh1 + turn * n1, -g.alpha_v * v[1] + pull * k1) - dJdq[1]
+    work3[2] = regime_blend(iota_tr, f_v * vh2 + turn * n2, -g.alpha_v * v[2] + pull * k2) - dJdq[2]
     solve_damped_3(J, work3, g.damping_pos, out, g.damping_pos_singular)
     return d, phi, speed, iota_tr

@@ -19,16 +19,16 @@ with ω_{p(j)} the angular velocity of joint j's parent.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from robots._jit import njit
+from robots.records import record_eq, record_hash, record_ne
 
 
-@dataclass(frozen=True)
-class ChainArrays:
-    """A robot's chain as arrays for :func:`chain_kinematics`."""
+class ChainArrays(NamedTuple):
+    """A robot's chain as arrays for :func:`chain_kinematics`; compares and hashes by value."""
 
     parent: np.ndarray  # (n,) int, index of the parent joint, −1 for the base
     placement_R: np.ndarray  # (n, 3, 3) joint placement in its parent joint frame
@@ -41,6 +41,28 @@ class ChainArrays:
     tool_R: np.ndarray  # (3, 3) tool frame in its joint's frame
     tool_p: np.ndarray  # (3,)
     grasp_axis_in_tool: np.ndarray  # (3,)
+
+    __eq__ = record_eq
+    __ne__ = record_ne
+    __hash__ = record_hash
+
+
+class ChainScratch(NamedTuple):
+    """Work arrays of :func:`chain_kinematics`, per joint: world rotation, origin, axis, angular
+    velocity, origin velocity, and the angular velocity of its parent; ``M`` (3, 3) too."""
+
+    R: np.ndarray  # (n, 3, 3)
+    o: np.ndarray  # (n, 3)
+    z: np.ndarray  # (n, 3)
+    w: np.ndarray  # (n, 3)
+    odot: np.ndarray  # (n, 3)
+    wpar: np.ndarray  # (n, 3)
+    M: np.ndarray  # (3, 3)
+
+    @classmethod
+    def new(cls, n: int) -> ChainScratch:
+        return cls(np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
+                   np.zeros((n, 3)), np.zeros((3, 3)))
 
 
 class UnsupportedChain(ValueError):
@@ -129,17 +151,14 @@ def _point_terms(i, x, z, o, odot, wpar, support, dq, J_out, dJdq_out):
 
 
 @njit
-def chain_kinematics(parent, placement_R, placement_p, axis, support, point_joint, point_offset,
-                     tool_joint, tool_R, tool_p, grasp_axis_in_tool, q, dq,
-                     R, o, z, w, odot, wpar, M,
-                     p_tool, v_tool, J_tool, dJdq_tool, axis_grasp, omega_tool, J_omega, dJdq_omega,
-                     points, J_points, dJdq_points):
-    """Fill the kinematic arrays (the fields of :class:`robots.KinematicState`) for (q, dq).
-
-    ``R`` (n, 3, 3), ``o``, ``z``, ``w``, ``odot``, ``wpar`` (n, 3) are scratch:
-    world rotation, origin, axis, angular velocity, origin velocity of every joint,
-    and the angular velocity of its parent; ``M`` (3, 3) too.
-    """
+def chain_kinematics(chain, kin, scratch):
+    """Fill ``kin`` (a :class:`robots.KinematicState`) for its own (q, dq) from ``chain``
+    (:class:`ChainArrays`); ``scratch``: :class:`ChainScratch`."""
+    (parent, placement_R, placement_p, axis, support, point_joint, point_offset, tool_joint, tool_R, tool_p,
+     grasp_axis_in_tool) = chain
+    R, o, z, w, odot, wpar, M = scratch
+    q = kin.q
+    dq = kin.dq
     n = q.shape[0]
     for i in range(n):
         par = parent[i]
@@ -197,26 +216,30 @@ def chain_kinematics(parent, placement_R, placement_p, axis, support, point_join
         w[i, 0], w[i, 1], w[i, 2] = wp0 + z0 * dq[i], wp1 + z1 * dq[i], wp2 + z2 * dq[i]
 
     # segment end points
+    points = kin.points_world
     for k in range(point_joint.shape[0]):
         i = point_joint[k]
         off = point_offset[k]
         for r in range(3):
             points[k, r] = o[i, r] + R[i, r, 0] * off[0] + R[i, r, 1] * off[1] + R[i, r, 2] * off[2]
-        _point_terms(i, points[k], z, o, odot, wpar, support, dq, J_points[k], dJdq_points[k])
+        _point_terms(i, points[k], z, o, odot, wpar, support, dq, kin.J_points[k], kin.dJdq_points[k])
 
     # tool point, tool rotation, grasp axis
     i = tool_joint
+    p_tool = kin.p_world_tool
     for r in range(3):
         p_tool[r] = o[i, r] + R[i, r, 0] * tool_p[0] + R[i, r, 1] * tool_p[1] + R[i, r, 2] * tool_p[2]
-    vx, vy, vz = _point_terms(i, p_tool, z, o, odot, wpar, support, dq, J_tool, dJdq_tool)
+    vx, vy, vz = _point_terms(i, p_tool, z, o, odot, wpar, support, dq, kin.J_tool, kin.dJdq_tool)
+    v_tool = kin.v_world_tool
     v_tool[0], v_tool[1], v_tool[2] = vx, vy, vz
     # grasp axis = R_i · tool_R · a_tool
     g0 = tool_R[0, 0] * grasp_axis_in_tool[0] + tool_R[0, 1] * grasp_axis_in_tool[1] + tool_R[0, 2] * grasp_axis_in_tool[2]
     g1 = tool_R[1, 0] * grasp_axis_in_tool[0] + tool_R[1, 1] * grasp_axis_in_tool[1] + tool_R[1, 2] * grasp_axis_in_tool[2]
     g2 = tool_R[2, 0] * grasp_axis_in_tool[0] + tool_R[2, 1] * grasp_axis_in_tool[1] + tool_R[2, 2] * grasp_axis_in_tool[2]
     for r in range(3):
-        axis_grasp[r] = R[i, r, 0] * g0 + R[i, r, 1] * g1 + R[i, r, 2] * g2
-        omega_tool[r] = w[i, r]
+        kin.axis_world_grasp[r] = R[i, r, 0] * g0 + R[i, r, 1] * g1 + R[i, r, 2] * g2
+        kin.omega_world_tool[r] = w[i, r]
+    J_omega = kin.J_omega_tool
     a0 = 0.0
     a1 = 0.0
     a2 = 0.0
@@ -233,6 +256,7 @@ def chain_kinematics(parent, placement_R, placement_p, axis, support, point_join
             J_omega[0, j] = 0.0
             J_omega[1, j] = 0.0
             J_omega[2, j] = 0.0
+    dJdq_omega = kin.dJdq_omega_tool
     dJdq_omega[0] = a0
     dJdq_omega[1] = a1
     dJdq_omega[2] = a2
@@ -244,19 +268,11 @@ class CompiledKinematics:
     def __init__(self, robot):
         self.robot = robot
         self.arrays = chain_arrays(robot)
-        n = robot.n_joints
-        self._scratch = (np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
-                         np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((3, 3)))
+        self.scratch = ChainScratch.new(robot.n_joints)
 
     def __call__(self, q, dq, out=None):
         st = out if out is not None else self.robot.new_state()
         st.q[:] = q
         st.dq[:] = dq
-        a = self.arrays
-        chain_kinematics(a.parent, a.placement_R, a.placement_p, a.axis, a.support, a.point_joint,
-                         a.point_offset, a.tool_joint, a.tool_R, a.tool_p, a.grasp_axis_in_tool,
-                         st.q, st.dq, *self._scratch,
-                         st.p_world_tool, st.v_world_tool, st.J_tool, st.dJdq_tool, st.axis_world_grasp,
-                         st.omega_world_tool, st.J_omega_tool, st.dJdq_omega_tool,
-                         st.points_world, st.J_points, st.dJdq_points)
+        chain_kinematics(self.arrays, st, self.scratch)
         return st

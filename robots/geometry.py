@@ -1,7 +1,10 @@
-"""Obstacle shapes and the small geometry the forcelets and the referee share.
+"""Obstacle shapes, and the rotation that orients a cylinder or box by its axis.
 
 Shapes are given in the world frame (metres). A cylinder or box is oriented
 by ``axis``: the direction of its local z axis (a cylinder's symmetry axis).
+Shapes are values: equal when of the same kind with the same numbers
+(robots/records.py). The closest points of a segment and a shape are in
+robots/distance.py.
 """
 
 from __future__ import annotations
@@ -10,6 +13,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from robots.records import record_eq, record_hash
 
 
 def _vec3(name: str, value) -> np.ndarray:
@@ -62,6 +67,8 @@ class Cylinder:
     radius: float
     length: float
     kind = "cylinder"
+    __eq__ = record_eq
+    __hash__ = record_hash
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", _vec3("center", self.center))
@@ -82,6 +89,8 @@ class Sphere:
     center: np.ndarray
     radius: float
     kind = "sphere"
+    __eq__ = record_eq
+    __hash__ = record_hash
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", _vec3("center", self.center))
@@ -96,6 +105,8 @@ class Box:
     size: np.ndarray
     axis: np.ndarray = (0.0, 0.0, 1.0)
     kind = "box"
+    __eq__ = record_eq
+    __hash__ = record_hash
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", _vec3("center", self.center))
@@ -112,35 +123,3 @@ class Box:
 
 Obstacle = Cylinder | Sphere | Box
 
-
-def closest_points_segment_segment(p0, p1, q0, q1) -> tuple[float, float]:
-    """Parameters (s, t) in [0, 1]² of the closest points p0 + s(p1-p0), q0 + t(q1-q0).
-
-    The standard clamped solution (Ericson, Real-Time Collision Detection, 5.1.9),
-    with degenerate (point) segments handled.
-    """
-    d1 = p1 - p0
-    d2 = q1 - q0
-    r = p0 - q0
-    a = float(d1 @ d1)
-    e = float(d2 @ d2)
-    f = float(d2 @ r)
-    eps = 1e-12
-    if a <= eps and e <= eps:
-        return 0.0, 0.0
-    if a <= eps:
-        return 0.0, min(max(f / e, 0.0), 1.0)
-    c = float(d1 @ r)
-    if e <= eps:
-        return min(max(-c / a, 0.0), 1.0), 0.0
-    b = float(d1 @ d2)
-    denom = a * e - b * b
-    s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > eps else 0.0
-    t = (b * s + f) / e
-    if t < 0.0:
-        t = 0.0
-        s = min(max(-c / a, 0.0), 1.0)
-    elif t > 1.0:
-        t = 1.0
-        s = min(max((b - c) / a, 0.0), 1.0)
-    return s, t

@@ -13,10 +13,13 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 import yaml
+
+from robots.records import record_eq, record_hash
 
 ROBOTS_DIR = Path(__file__).resolve().parent
 BUNDLED = {"cora": ROBOTS_DIR / "cora" / "robot.yaml"}
@@ -26,9 +29,12 @@ class RobotError(ValueError):
     """A robot could not be loaded: unknown name, missing or malformed URDF or description."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Capsule:
-    """A link segment: the axis from ``a_link_m`` to ``b_link_m`` (link frame, m), and a radius (m)."""
+    """A link segment: the axis from ``a_link_m`` to ``b_link_m`` (link frame, m), and a radius (m).
+
+    Compares and hashes by value (robots/records.py).
+    """
 
     name: str
     link: str
@@ -39,13 +45,17 @@ class Capsule:
     cylinder_center_link_m: np.ndarray  # the URDF cylinder's centre, link frame
     cylinder_axis_link: np.ndarray  # its unit axis, link frame
 
+    __eq__ = record_eq
+    __hash__ = record_hash
 
-@dataclass
-class KinematicState:
+
+class KinematicState(NamedTuple):
     """What the forcelets read for one state (θ, θ̇); world frame, SI units.
 
-    ``points_*`` hold the end points of every segment: segment ``k`` runs from
-    point ``2k`` to point ``2k + 1``.
+    The arrays are filled in place (:meth:`Robot.kinematics`,
+    :func:`robots.chain.chain_kinematics`); a NamedTuple, so that compiled code
+    takes it as one argument. ``points_*`` hold the end points of every segment:
+    segment ``k`` runs from point ``2k`` to point ``2k + 1``.
     """
 
     q: np.ndarray

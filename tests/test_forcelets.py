@@ -19,20 +19,24 @@ from hypothesis import strategies as st
 
 import forcelets
 import scenes
-from forcelets.common import project_null_space, sigmoid, solve_damped_1, solve_damped_3
-from forcelets.compose import SCALARS, Scratch, Switches, compose
+from forcelets.common import project_null_space, regime_blend, sigmoid, solve_damped_1, solve_damped_3
+from forcelets.compose import (
+    GAIN_GROUPS,
+    SCALARS,
+    Gains,
+    RecordRow,
+    RobotArrays,
+    Scratch,
+    Switches,
+    TaskArrays,
+    compose,
+)
 from forcelets.damping import DAMPING_MODES, damping
 from forcelets.joint_limits import LIMIT_MODES, joint_limits
-from forcelets.obstacles import (
-    closest_segment_obstacle,
-    closest_segment_segment,
-    keep_off_tool_task,
-    obstacle_arrays,
-    obstacle_avoidance,
-    tool_task_rows,
-)
+from forcelets.obstacles import keep_off_tool_task, obstacle_avoidance, tool_task_rows
 from forcelets.orientation import orientation
 from forcelets.reaching import reaching
+from robots.distance import closest_segment_obstacle, closest_segment_segment, obstacle_arrays
 from robots.geometry import Box, Cylinder, Sphere
 
 H_T = 1e-6  # s, time step of the central differences along the flow (error ∝ H_T², checked to converge)
@@ -151,6 +155,16 @@ def test_sigmoid_with_a_above_b_tests_x_le_a_first():
     assert sigmoid(-0.2, a, b) == 0.0  # x ≤ a is tested first
     assert sigmoid(-0.3, a, b) == 0.0  # between b and a: still x ≤ a
     assert sigmoid(-1.0, a, b) == 0.0
+
+
+@settings(deadline=None, max_examples=40)
+@given(iota=st.floats(0, 1), f_tr=st.floats(-1e3, 1e3), f_st=st.floats(-1e3, 1e3))
+def test_regime_blend_shares_the_forcelet_between_transport_and_stabilization(iota, f_tr, f_st):
+    """Eq. 4 and 6: f = ι_tr f_tr + ι_st f_st with ι_st = 1 − ι_tr; ι_tr = 1 is pure transport, 0 pure
+    stabilization."""
+    assert regime_blend(iota, f_tr, f_st) == pytest.approx(iota * f_tr + (1 - iota) * f_st, abs=1e-9)
+    assert regime_blend(1.0, f_tr, f_st) == f_tr
+    assert regime_blend(0.0, f_tr, f_st) == f_st
 
 
 # ------------------------------------------------------------------------------- damped solves
@@ -471,7 +485,7 @@ def call_obstacles(cora, kin, obstacle, g=forcelets.ObstacleGains()):
     out = np.zeros(8)
     clearance = np.full(n_seg, np.inf)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m,
-                               *obstacle_arrays([obstacle]), g, out, clearance, np.zeros((3, 8)),
+                               obstacle_arrays([obstacle]), g, out, clearance, np.zeros((3, 8)),
                                np.zeros(8), np.zeros(3))
     return out, total, clearance
 
@@ -502,9 +516,7 @@ def obstacle_beside(cora, q, shape, delta):
         obs = Box(mid + (r_s + delta + h) * side, (2 * h, 2 * h, 2 * h), axis=side)
     # the closest point the forcelet uses: S_ALONG for the sphere and the cylinder; for the cube, whose
     # face is parallel to the segment, any point facing it is nearest, so take the one it finds
-    arrays = obstacle_arrays([obs])
-    s_q, ox, oy, oz = closest_segment_obstacle(A, B, arrays[0][0], *(x[0] for x in arrays[1:3]),
-                                               *(x[0] for x in arrays[4:]))
+    s_q, ox, oy, oz = closest_segment_obstacle(A, B, obstacle_arrays([obs]), 0)
     if shape != "box":
         assert s_q == pytest.approx(S_ALONG, abs=1e-9)
     else:
@@ -611,7 +623,7 @@ def test_obstacle_forcelet_sums_over_obstacles(cora, q_start):
     out = np.zeros(8)
     clearance = np.zeros(len(cora.segments))
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m,
-                               *obstacle_arrays([o1, o2, o3]), g, out, clearance, np.zeros((3, 8)),
+                               obstacle_arrays([o1, o2, o3]), g, out, clearance, np.zeros((3, 8)),
                                np.zeros(8), np.zeros(3))
     np.testing.assert_allclose(out, sum(p[0] for p in parts), atol=1e-12)
     assert total == pytest.approx(sum(p[1] for p in parts))
@@ -723,11 +735,10 @@ def segment_box_distance(p0, p1, box, n=4001):
 
 
 def code_segment_box(p0, p1, box):
-    kind, o0, o1, _, center, R, half = obstacle_arrays([box])
-    s, ox, oy, oz = closest_segment_obstacle(np.asarray(p0, float), np.asarray(p1, float), kind[0], o0[0], o1[0],
-                                             center[0], R[0], half[0])
+    arrays = obstacle_arrays([box])
+    s, ox, oy, oz = closest_segment_obstacle(np.asarray(p0, float), np.asarray(p1, float), arrays, 0)
     o = np.array([ox, oy, oz])
-    assert np.all(np.abs(R[0].T @ (o - center[0])) <= half[0] + 1e-9)  # o lies in the box
+    assert np.all(np.abs(arrays.R[0].T @ (o - arrays.center[0])) <= arrays.half[0] + 1e-9)  # o lies in the box
     return float(np.linalg.norm(p0 + s * (np.asarray(p1) - p0) - o))
 
 
@@ -876,12 +887,9 @@ def test_combined_limit_at_the_velocity_the_other_forcelets_are_about_to_give():
 def _compose_at(cora, q, target, limits, dt):
     kin = cora.kinematics(q, np.zeros(8))
     ddq = np.zeros(8)
-    far = obstacle_arrays([Sphere([3.0, 3.0, 3.0], 0.1)])
-    compose(q, np.zeros(8), kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool, kin.axis_world_grasp,
-            kin.omega_world_tool, kin.J_omega_tool, kin.dJdq_omega_tool, kin.points_world, kin.J_points,
-            cora.lower_rad, cora.upper_rad, cora.segment_radii_m, target, kin.axis_world_grasp, *far,
-            forcelets.Gains(), Switches(joint_limits=limits).codes(), ddq, np.zeros(len(SCALARS)), np.zeros(8),
-            np.zeros(8), np.zeros(len(cora.segments)), Scratch.new(8), dt)
+    far = TaskArrays(target, kin.axis_world_grasp, obstacle_arrays([Sphere([3.0, 3.0, 3.0], 0.1)]))
+    compose(kin, RobotArrays.of(cora), far, forcelets.Gains(), Switches(joint_limits=limits).codes(), ddq,
+            RecordRow.new(8, len(cora.segments)), Scratch.new(8), dt)
     return ddq
 
 
@@ -916,6 +924,19 @@ def test_simple_limit_pushes_away_within_b_lim():
 
 # ------------------------------------------------------------------------------- composition (eq. 25)
 
+def test_gain_names_are_unique_across_forcelets():
+    """A scene file gives gains flat (``alpha_obs: 40``), so a name in two groups would be ambiguous."""
+    names = [name for cls in GAIN_GROUPS.values() for name in cls._fields]
+    duplicated = sorted({n for n in names if names.count(n) > 1})
+    assert not duplicated, f"gain names in more than one group: {duplicated}"
+    assert sorted(Gains.names()) == sorted(names)
+    assert set(GAIN_GROUPS) == set(Gains._fields)
+    for group, cls in GAIN_GROUPS.items():
+        assert isinstance(getattr(Gains(), group), cls)
+        assert set(cls.META) == set(cls._fields), group  # every gain has its unit and slider range
+
+
+
 def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     """θ̈ = F_pos + F_γ + F_obs + F_damp + F_lim, each as computed alone, and the record's scalars."""
     rng = np.random.default_rng(8)
@@ -927,14 +948,11 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     a_obj = rodrigues(perpendicular(kin.axis_world_grasp), 0.1) @ kin.axis_world_grasp
     gains = forcelets.Gains()
     sw = Switches()
-    n_seg = len(cora.segments)
     ddq = np.zeros(8)
-    scalars = np.zeros(len(SCALARS))
-    mu, ml, clear = np.zeros(8), np.zeros(8), np.zeros(n_seg)
-    compose(q, dq, kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool, kin.axis_world_grasp,
-            kin.omega_world_tool, kin.J_omega_tool, kin.dJdq_omega_tool, kin.points_world, kin.J_points,
-            cora.lower_rad, cora.upper_rad, cora.segment_radii_m, target, a_obj, *obstacle_arrays([obs]),
-            gains, sw.codes(), ddq, scalars, mu, ml, clear, Scratch.new(8))
+    row = RecordRow.new(8, len(cora.segments))
+    arm = RobotArrays.of(cora)
+    task = TaskArrays(target, a_obj, obstacle_arrays([obs]))
+    compose(kin, arm, task, gains, sw.codes(), ddq, row, Scratch.new(8))
     F_pos, (d, _, _, iota_d) = call_reaching(kin, target, gains.reaching)
     F_ori, (gamma, _, _, iota_g) = call_orientation(kin, a_obj, gains.orientation, d=d, coupling_on=True)
     F_obs, total, _ = call_obstacles(cora, kin, obs, gains.obstacles)
@@ -950,26 +968,20 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
                  np.zeros(8), np.zeros(8))
     assert 0 < iota_d < 1 and 0 < iota_g < 1 and w > 0 and total > 0  # every forcelet acts
     np.testing.assert_allclose(ddq, F_pos + F_ori + F_obs + F_damp + F_lim, atol=1e-12)
-    row = dict(zip(SCALARS, scalars))
-    assert row["mag_reaching"] == pytest.approx(np.linalg.norm(F_pos))
-    assert row["mag_orientation"] == pytest.approx(np.linalg.norm(F_ori))
-    assert row["mag_obstacles"] == pytest.approx(total)
-    assert row["damping_weight"] == pytest.approx((1 - iota_d) * (1 - iota_g))
+    named = dict(zip(SCALARS, row.scalars))
+    assert named["mag_reaching"] == pytest.approx(np.linalg.norm(F_pos))
+    assert named["mag_orientation"] == pytest.approx(np.linalg.norm(F_ori))
+    assert named["mag_obstacles"] == pytest.approx(total)
+    assert named["damping_weight"] == pytest.approx((1 - iota_d) * (1 - iota_g))
     # with the Euler step given, the combined limit forcelet sees the velocity the others are about to give
     dt = 0.025
-    compose(q, dq, kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool, kin.axis_world_grasp,
-            kin.omega_world_tool, kin.J_omega_tool, kin.dJdq_omega_tool, kin.points_world, kin.J_points,
-            cora.lower_rad, cora.upper_rad, cora.segment_radii_m, target, a_obj, *obstacle_arrays([obs]),
-            gains, sw.codes(), ddq, scalars, mu, ml, clear, Scratch.new(8), dt)
+    compose(kin, arm, task, gains, sw.codes(), ddq, row, Scratch.new(8), dt)
     others = F_pos + F_ori + F_obs + F_damp
     F_lim_ahead = np.zeros(8)
     joint_limits(q, dq + gains.joint_limits.lookahead_steps * dt * others, cora.lower_rad, cora.upper_rad,
                  LIMIT_MODES["combined"], gains.joint_limits, F_lim_ahead, np.zeros(8), np.zeros(8), dt)
     np.testing.assert_allclose(ddq, others + F_lim_ahead, atol=1e-12)
     # a forcelet switched off contributes nothing
-    compose(q, dq, kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool, kin.axis_world_grasp,
-            kin.omega_world_tool, kin.J_omega_tool, kin.dJdq_omega_tool, kin.points_world, kin.J_points,
-            cora.lower_rad, cora.upper_rad, cora.segment_radii_m, target, a_obj, *obstacle_arrays([obs]),
-            gains, Switches(obstacles=False, orientation=False, damping="off").codes(), ddq, scalars, mu, ml,
-            clear, Scratch.new(8))
+    compose(kin, arm, task, gains, Switches(obstacles=False, orientation=False, damping="off").codes(), ddq, row,
+            Scratch.new(8))
     np.testing.assert_allclose(ddq, F_pos + F_lim, atol=1e-12)

@@ -208,6 +208,23 @@ def test_bad_arguments_are_refused(cora, q_start):
         forcelets.Task(target_position=(0.6, 0.0, 0.2), target_axis=(0, 0, 0))
 
 
+def test_tasks_compare_and_hash_by_value():
+    """Equal targets, axes and obstacles (each built anew) make equal tasks of equal hash; any one
+    number changed makes another task. (The generated dataclass == raised ValueError on the arrays.)"""
+    def make(**changes):
+        spec = {"target_position": [0.6, 0.0, 0.2], "target_axis": [0.0, 0.0, 2.0],
+                "obstacles": [Sphere([0.5, 0.0, 0.3], 0.04), Box([0.4, 0.1, 0.1], [0.1, 0.1, 0.2])]}
+        return forcelets.Task(**{**spec, **changes})
+
+    a, b = make(), make()
+    assert a == b and hash(a) == hash(b) and not (a != b)
+    assert a == make(target_axis=[0.0, 0.0, 1.0])  # the axis is kept as a unit vector
+    assert a != make(target_position=[0.6, 0.0, 0.2 + 1e-9])
+    assert a != make(obstacles=[Sphere([0.5, 0.0, 0.3], 0.041), Box([0.4, 0.1, 0.1], [0.1, 0.1, 0.2])])
+    assert a != make(obstacles=[Sphere([0.5, 0.0, 0.3], 0.04)])
+    assert len({a, b, make(target_position=[0.5, 0.0, 0.2])}) == 2
+
+
 # ------------------------------------------------------------------------------- property test
 
 coords = st.floats(-1.0, 1.0, allow_nan=False)

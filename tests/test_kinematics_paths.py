@@ -4,8 +4,6 @@ path="reference" over whole movements."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -15,7 +13,7 @@ import scenes
 from robots.chain import CompiledKinematics
 from robots.geometry import Box, Cylinder, Sphere
 
-FIELDS = [f.name for f in dataclasses.fields(robots.KinematicState)]
+FIELDS = list(robots.KinematicState._fields)
 
 
 @pytest.fixture(scope="module")

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -327,6 +329,88 @@ def test_rotation_from_z_is_a_rotation_with_that_axis(rng):
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
         assert np.linalg.det(R) == pytest.approx(1.0)
         np.testing.assert_allclose(R[:, 2], np.asarray(axis) / np.linalg.norm(axis), atol=1e-12)
+
+
+def test_capsules_chain_arrays_and_shapes_compare_and_hash_by_value(cora):
+    """Frozen records with array fields: equal (and of equal hash) when every field holds the same
+    value, unequal when one number differs; never the ValueError / TypeError of the generated ones."""
+    import dataclasses
+
+    from robots.chain import chain_arrays
+
+    cap = cora.segments[0]
+    same = dataclasses.replace(cap, a_link_m=cap.a_link_m.copy())
+    moved = dataclasses.replace(cap, a_link_m=cap.a_link_m + [0.0, 0.0, 1e-9])
+    assert cap == same and hash(cap) == hash(same) and not (cap != same)
+    assert cap != moved and len({cap, same, moved}) == 2
+    assert cora.segments == tuple(dataclasses.replace(c) for c in cora.segments)
+
+    a, b = chain_arrays(cora), chain_arrays(cora)
+    assert a is not b and a == b and hash(a) == hash(b) and not (a != b)
+    tilted = a._replace(axis=a.axis + 1e-12)
+    assert a != tilted
+    assert len({a, b, tilted}) == 2
+
+    for make, change in ((lambda: robots.Cylinder([0.5, 0, 0.2], [0, 0, 1], 0.04, 0.3), {"radius": 0.05}),
+                         (lambda: robots.Sphere([0.5, 0, 0.2], 0.04), {"center": [0.5, 0, 0.21]}),
+                         (lambda: robots.Box([0.5, 0, 0.2], [0.1, 0.2, 0.3]), {"axis": [0, 1, 1]})):
+        first, second = make(), make()
+        assert first == second and hash(first) == hash(second)
+        assert first != dataclasses.replace(first, **change)
+    assert robots.Sphere([0.5, 0, 0.2], 0.04) != robots.Cylinder([0.5, 0, 0.2], [0, 0, 1], 0.04, 0.3)
+
+
+def test_an_edit_to_any_hot_path_file_starts_a_fresh_cache(tmp_path):
+    """numba checks only a function's own file, so the cache folder is named by every source its
+    compiled code can reach: robots' compiled code by robots' files, forcelets' by robots' and its own.
+    An edit to any of them (or a new file) gives a new folder; an edit above robots leaves robots'."""
+    import forcelets._jit
+    import robots._jit
+
+    assert forcelets._jit.SOURCES[:len(robots._jit.SOURCES)] == robots._jit.SOURCES
+    copies = []
+    for folder in forcelets._jit.SOURCES:
+        copies.append(tmp_path / folder.name)
+        shutil.copytree(folder, copies[-1], ignore=lambda d, names: [n for n in names if not n.endswith(".py")])
+    robots_copy = copies[:1]
+    assert robots._jit.cache_dir(copies) == robots._jit.cache_dir(forcelets._jit.SOURCES)  # a faithful copy
+    before_all, before_robots = robots._jit.cache_dir(copies), robots._jit.cache_dir(robots_copy)
+    files = sorted(p for c in copies for p in c.glob("*.py"))
+    assert {"chain.py", "distance.py", "compose.py", "obstacles.py", "integrate.py"} <= {p.name for p in files}
+    for path in files:
+        text = path.read_text()
+        path.write_text(text + "# an edit\n")
+        assert robots._jit.cache_dir(copies) != before_all, path
+        in_robots = path.parent == robots_copy[0]
+        assert (robots._jit.cache_dir(robots_copy) != before_robots) == in_robots, path
+        path.write_text(text)
+    assert robots._jit.cache_dir(copies) == before_all
+    (copies[1] / "new_forcelet.py").write_text("x = 1\n")
+    assert robots._jit.cache_dir(copies) != before_all
+
+
+@pytest.mark.skipif(os.environ.get("ATTRACTOR_NO_JIT") == "1" or bool(os.environ.get("NUMBA_CACHE_DIR")),
+                    reason="interpreted, or the user chose numba's cache folder")
+def test_every_compiled_function_is_cached_in_the_folder_of_its_package_sources():
+    import importlib
+    import pkgutil
+
+    import numba
+
+    import forcelets
+    import forcelets._jit
+    import robots._jit
+
+    found = 0
+    for package, sources in ((robots, robots._jit.SOURCES), (forcelets, forcelets._jit.SOURCES)):
+        expected = robots._jit.cache_dir(sources)
+        for info in pkgutil.iter_modules(package.__path__):
+            module = importlib.import_module(f"{package.__name__}.{info.name}")
+            for obj in vars(module).values():
+                if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == module.__name__:
+                    assert obj.stats.cache_path.startswith(expected + os.sep), (module.__name__, obj.__name__)
+                    found += 1
+    assert found >= 20
 
 
 ARM3_URDF = """<?xml version="1.0"?>

@@ -1,0 +1,194 @@
+"""Closest points between a link segment and an obstacle's core, compiled for the hot path.
+
+An obstacle is reduced to a core and a radius: a cylinder to its axis segment
+(the capsule around it, which contains the exact cylinder), a sphere to its
+centre, a box to its volume (radius 0). :func:`obstacle_arrays` packs
+:mod:`robots.geometry` shapes into the arrays these functions read
+(:class:`ObstacleArrays`); the obstacle forcelet (forcelets/obstacles.py) asks
+:func:`closest_segment_obstacle` for every segment and obstacle. The exact
+distances of the URDF geometry are the referee's (robots/referee.py).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from robots._jit import njit
+from robots.geometry import Box, Cylinder, Obstacle, Sphere
+
+SHAPE_CAPSULE = 0  # cylinder (as the capsule around its axis) and sphere (a point core)
+SHAPE_BOX = 1
+
+
+class ObstacleArrays(NamedTuple):
+    """M obstacles as arrays (world frame, m): what the compiled obstacle forcelet reads."""
+
+    kind: np.ndarray  # (M,) int, SHAPE_CAPSULE or SHAPE_BOX
+    p0: np.ndarray  # (M, 3) capsule core from p0 ...
+    p1: np.ndarray  # (M, 3) ... to p1 (equal for a sphere)
+    radius: np.ndarray  # (M,) capsule radius (0 for a box)
+    center: np.ndarray  # (M, 3) every shape's centre
+    R: np.ndarray  # (M, 3, 3) box rotation (identity otherwise)
+    half: np.ndarray  # (M, 3) box half edge lengths (0 otherwise)
+
+
+def obstacle_arrays(obstacles: tuple[Obstacle, ...] | list[Obstacle]) -> ObstacleArrays:
+    """Pack :mod:`robots.geometry` shapes into :class:`ObstacleArrays`."""
+    m = len(obstacles)
+    kind = np.zeros(m, dtype=np.int64)
+    p0 = np.zeros((m, 3))
+    p1 = np.zeros((m, 3))
+    radius = np.zeros(m)
+    center = np.zeros((m, 3))
+    R = np.tile(np.eye(3), (m, 1, 1))
+    half = np.zeros((m, 3))
+    for i, obs in enumerate(obstacles):
+        center[i] = obs.center
+        if isinstance(obs, Cylinder):
+            p0[i], p1[i] = obs.segment
+            radius[i] = obs.radius
+        elif isinstance(obs, Sphere):
+            p0[i] = p1[i] = obs.center
+            radius[i] = obs.radius
+        elif isinstance(obs, Box):
+            kind[i] = SHAPE_BOX
+            R[i] = obs.rotation
+            half[i] = 0.5 * obs.size
+        else:
+            raise TypeError(f"unsupported obstacle shape: {type(obs).__name__}")
+    return ObstacleArrays(kind, p0, p1, radius, center, R, half)
+
+
+@njit
+def closest_segment_segment(p0, p1, q0, q1):
+    """(s, t) ∈ [0, 1]² of the closest points of segments p0p1 and q0q1 (Ericson 5.1.9)."""
+    d1x, d1y, d1z = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
+    d2x, d2y, d2z = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]
+    rx, ry, rz = p0[0] - q0[0], p0[1] - q0[1], p0[2] - q0[2]
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    eps = 1e-18
+    if a <= eps and e <= eps:
+        return 0.0, 0.0
+    if a <= eps:
+        return 0.0, min(1.0, max(0.0, f / e))
+    c = d1x * rx + d1y * ry + d1z * rz
+    if e <= eps:
+        return min(1.0, max(0.0, -c / a)), 0.0
+    b = d1x * d2x + d1y * d2y + d1z * d2z
+    denom = a * e - b * b
+    s = min(1.0, max(0.0, (b * f - c * e) / denom)) if denom > 1e-18 else 0.0
+    t = (b * s + f) / e
+    if t < 0.0:
+        t = 0.0
+        s = min(1.0, max(0.0, -c / a))
+    elif t > 1.0:
+        t = 1.0
+        s = min(1.0, max(0.0, (b - c) / a))
+    return s, t
+
+
+@njit
+def _clamp_to_box(px, py, pz, center, R, half):
+    """The point of an oriented box nearest to P (world frame)."""
+    rx, ry, rz = px - center[0], py - center[1], pz - center[2]
+    ox, oy, oz = center[0], center[1], center[2]
+    for i in range(3):
+        c = rx * R[0, i] + ry * R[1, i] + rz * R[2, i]
+        c = min(half[i], max(-half[i], c))
+        ox += c * R[0, i]
+        oy += c * R[1, i]
+        oz += c * R[2, i]
+    return ox, oy, oz
+
+
+@njit
+def _box_dist2(s, al, dl, half) -> float:
+    """Squared distance of the point al + s dl (box frame) to the box [−half, half]."""
+    total = 0.0
+    for i in range(3):
+        p = al[i] + s * dl[i]
+        excess = abs(p) - half[i]
+        if excess > 0.0:
+            total += excess * excess
+    return total
+
+
+@njit
+def closest_segment_box(a, b, center, R, half) -> float:
+    """Parameter s ∈ [0, 1] of the point of segment ab nearest to an oriented box.
+
+    In the box frame the squared distance Σ_i max(|a_i + s d_i| − h_i, 0)² is a
+    convex piecewise quadratic of s whose pieces meet where a coordinate crosses
+    a face plane (a_i + s d_i = ±h_i); each piece is minimised in closed form, so
+    the result is exact (an iteration of alternating projections converged at
+    rate cos² of the angle to a face and stopped centimetres short).
+    """
+    al = np.empty(3)
+    dl = np.empty(3)
+    for i in range(3):
+        al[i] = (a[0] - center[0]) * R[0, i] + (a[1] - center[1]) * R[1, i] + (a[2] - center[2]) * R[2, i]
+        dl[i] = (b[0] - a[0]) * R[0, i] + (b[1] - a[1]) * R[1, i] + (b[2] - a[2]) * R[2, i]
+    knots = np.empty(8)
+    knots[0] = 0.0
+    knots[1] = 1.0
+    m = 2
+    for i in range(3):
+        if abs(dl[i]) > 1e-15:
+            for sign in (-1.0, 1.0):
+                s = (sign * half[i] - al[i]) / dl[i]
+                if 0.0 < s < 1.0:
+                    knots[m] = s
+                    m += 1
+    knots[:m].sort()
+    best_s = 0.0
+    best = _box_dist2(0.0, al, dl, half)
+    for k in range(m):
+        f = _box_dist2(knots[k], al, dl, half)
+        if f < best:
+            best, best_s = f, knots[k]
+        if k + 1 < m:
+            lo, hi = knots[k], knots[k + 1]
+            mid = 0.5 * (lo + hi)
+            num = 0.0
+            den = 0.0
+            for i in range(3):
+                p = al[i] + mid * dl[i]
+                if p > half[i]:
+                    num += dl[i] * (al[i] - half[i])
+                    den += dl[i] * dl[i]
+                elif p < -half[i]:
+                    num += dl[i] * (al[i] + half[i])
+                    den += dl[i] * dl[i]
+            if den > 0.0:
+                s = min(hi, max(lo, -num / den))
+                f = _box_dist2(s, al, dl, half)
+                if f < best:
+                    best, best_s = f, s
+    return best_s
+
+
+@njit
+def closest_segment_obstacle(a, b, obstacles, m):
+    """Closest points of segment ab and the core of obstacle ``m`` of ``obstacles`` (:class:`ObstacleArrays`):
+    (s on ab, ox, oy, oz).
+
+    Capsule cores are segments p0p1 (a sphere's is a point); a box is its volume
+    (:func:`closest_segment_box`).
+    """
+    if obstacles.kind[m] == SHAPE_CAPSULE:
+        o0 = obstacles.p0[m]
+        o1 = obstacles.p1[m]
+        s, t = closest_segment_segment(a, b, o0, o1)
+        return (s, o0[0] + t * (o1[0] - o0[0]), o0[1] + t * (o1[1] - o0[1]),
+                o0[2] + t * (o1[2] - o0[2]))
+    center = obstacles.center[m]
+    R = obstacles.R[m]
+    half = obstacles.half[m]
+    s = closest_segment_box(a, b, center, R, half)
+    ox, oy, oz = _clamp_to_box(a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]),
+                               center, R, half)
+    return s, ox, oy, oz
