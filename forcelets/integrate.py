@@ -222,7 +222,7 @@ class Run(NamedTuple):
     progress: np.ndarray  # (3,) float, see P_*
 
 
-@njit
+@njit(inline="always")
 def _advance(run, row, i):
     """Record state i, judge it, and (unless the run ends here) take one Euler step. Returns a status."""
     q = run.kin.q
@@ -285,9 +285,13 @@ def _advance(run, row, i):
     return CONTINUE
 
 
-@njit
+@njit(inline="always")
 def _step(run, i):
-    """State i (its kinematics filled in ``run.kin``): compose θ̈ into its record row, then advance."""
+    """State i (its kinematics filled in ``run.kin``): compose θ̈ into its record row, then advance.
+
+    ``_step`` and :func:`_advance` are inlined into the compiled loop, so that the whole ``run`` is
+    not handed over as call arguments twice a step (measurably slower).
+    """
     rec = run.record
     row = RecordRow(rec.scalars[i], rec.margin_upper[i], rec.margin_lower[i], rec.clearance[i])
     compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
