@@ -26,26 +26,26 @@ V_DES = (0.095, 0.1)  # m/s: slow enough that the movement takes the whole time 
 
 
 def run(edits: int = EDITS) -> dict:
-    from workbench import engine
+    import scenes
     from workbench.app import App
 
-    scene = engine.default_scene().with_changes(duration_s=DURATION_S).with_gains(v_des=V_DES[0])
+    scene = scenes.load_bundled("default").with_changes(duration_s=DURATION_S).with_gains(v_des=V_DES[0])
     app = App(scene=scene, port=0, light=True, autoplay=False)
     try:
         if not app.wait_results(1, 60.0):
             raise RuntimeError("the workbench produced no first result")
-        slider = app.gain_sliders["v_des"]
+        slider = app.controls.gain_sliders["v_des"]
         times_ms, rows, integrate_ms = [], [], []
         for k in range(WARMUP + edits):
             value = V_DES[(k + 1) % 2]
             before = app.results
-            old = app.plot_handles["goal"].data
+            old = app.controls.plots["goal"].data
             t0 = time.perf_counter()
             slider.value = value
             if not app.wait_results(before + 1, 30.0):
                 raise RuntimeError("no re-run after an edit")
             t1 = time.perf_counter()
-            if app.plot_handles["goal"].data is old:
+            if app.controls.plots["goal"].data is old:
                 raise RuntimeError("the plot data did not change")
             if k >= WARMUP:
                 times_ms.append(1000.0 * (t1 - t0))

@@ -147,6 +147,9 @@ def _too_large(n_bytes: int | None) -> SceneError:
     return SceneError(f"the file is larger than {MAX_FILE_BYTES} bytes{size}; a scene file is small")
 
 
+file_too_large = _too_large  # public: the workbench refuses an oversized upload in these words
+
+
 def load_data(text: str | bytes, fmt: str = "yaml") -> Any:
     """Parse scene text into plain Python data (safely; see the module docstring)."""
     if fmt not in FORMATS:

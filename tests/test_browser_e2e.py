@@ -56,7 +56,7 @@ def page_headlines(page) -> list[str]:
 
 
 def server_headline(app) -> str:
-    return app.verdict_md.content.splitlines()[0].removeprefix("### ").strip()
+    return app.controls.verdict_md.content.splitlines()[0].removeprefix("### ").strip()
 
 
 def wait_headline(page, text: str, timeout: float = 20.0) -> bool:
@@ -72,7 +72,7 @@ def page_goal_distance(page) -> np.ndarray | None:
 def server_goal_distance(app) -> np.ndarray:
     """What the server drew for the shown run: d(t) with the playhead rows."""
     shown = app.shown
-    return np.asarray(plots.with_playhead(shown.plot_data["goal"], app._t_play)[1], dtype=float)
+    return np.asarray(plots.with_playhead(shown.plot_data["goal"], app.playback.t_s)[1], dtype=float)
 
 
 def same_series(a, b) -> bool:
@@ -124,7 +124,7 @@ def robot_visibility_in_page(page) -> bool | None:
 
 
 def robot_meshes_in_page(page, app) -> bool:
-    names = [m.name for m in app.urdf_view._meshes]
+    names = [m.name for m in app.stage.arm.urdf_view._meshes]
     return page.evaluate("""names => { const t = window.__viserSceneTree; if (!t) return false;
         const s = t.getState(); return names.every(n => n in s); }""", names)
 
@@ -154,7 +154,7 @@ def test_the_view_shows_the_robot_and_hiding_it_changes_the_pixels(browser, app)
         # the view is not blank: some pixels are far from the background colour of its corner
         assert (np.abs(shown - shown[2, 2]).max(axis=2) > DIFF_LEVEL).sum() > 0.05 * total
 
-        app.urdf_view.show_visual = False  # the robot's visual scene nodes (/robot/visual), server side
+        app.stage.arm.urdf_view.show_visual = False  # the robot's visual scene nodes (/robot/visual), server side
         assert wait_for(lambda: robot_visibility_in_page(page) is False, timeout=20)
         hidden = None
 
@@ -166,7 +166,7 @@ def test_the_view_shows_the_robot_and_hiding_it_changes_the_pixels(browser, app)
         assert wait_for(robot_gone, timeout=20), f"hiding the robot changed {differing(hidden, shown)} pixels"
         changed = differing(hidden, shown)
 
-        app.urdf_view.show_visual = True
+        app.stage.arm.urdf_view.show_visual = True
         assert wait_for(lambda: robot_visibility_in_page(page) is True, timeout=20)
         back = None
 
@@ -206,7 +206,7 @@ def test_a_gain_typed_into_its_slider_changes_the_verdict_and_the_plot(browser, 
         assert wait_for(lambda: app.scene.gains().flat()["v_des"] == 0.1), app.scene.gains().flat()["v_des"]
         assert wait_for(lambda: app.runner.generation > generation)
         assert app.wait_current(TIMEOUT)
-        assert app.gain_sliders["v_des"].value == 0.1
+        assert app.controls.gain_sliders["v_des"].value == 0.1
 
         after_headline = server_headline(app)
         assert after_headline != before_headline and after_headline.startswith("reached in"), after_headline
@@ -234,7 +234,7 @@ def test_switching_obstacle_avoidance_off_in_the_page_collides(browser, app):
         assert wait_for(lambda: not app.scene.switches.obstacles)
         assert wait_for(lambda: app.runner.generation > generation)
         assert app.wait_current(TIMEOUT)
-        assert app.switch_boxes["obstacles"].value is False
+        assert app.controls.switch_boxes["obstacles"].value is False
         assert app.scene.switches.reaching and app.scene.switches.orientation  # only that one switched
 
         after_headline = server_headline(app)
@@ -265,7 +265,7 @@ def test_a_scene_goes_in_by_upload_and_comes_back_by_download(browser, app, tmp_
         assert app.scene != original
         assert app.runner.generation > generation
         assert app.wait_current(TIMEOUT)
-        assert not app.error_md.visible
+        assert not app.controls.error_md.visible
         # the page shows it: the target's number boxes, and the new run's verdict for the new scene
         assert wait_for(lambda: np.allclose(page_vector(page, "Position (m)"), (0.45, 0.15, 0.25)), timeout=20), \
             page_vector(page, "Position (m)")

@@ -260,7 +260,7 @@ def test_the_corpus_has_at_least_20_files():
 
 
 def snapshot(app):
-    return {k: tuple(np.array(a) for a in h.data) for k, h in app.plot_handles.items()}
+    return {k: tuple(np.array(a) for a in h.data) for k, h in app.controls.plots.items()}
 
 
 def same_plots(a, b):
@@ -293,11 +293,11 @@ def test_a_malformed_upload_through_the_button_changes_nothing(upload_app, path,
     app = upload_app
     scene, generation, edits, before = app.scene, app.runner.generation, app.edits, snapshot(app)
     app.last_error = ""
-    app.upload_button._impl.value = UploadedFile(name=path.name, content=path.read_bytes())
+    app.controls.upload_button._impl.value = UploadedFile(name=path.name, content=path.read_bytes())
     app._on_upload(SimpleNamespace(client=None))
     message = f"{path.name}: "
     assert app.last_error.startswith(message) and _fragment(path, fragment) in app.last_error, app.last_error
-    assert app.error_md.visible and _fragment(path, fragment) in app.error_md.content
+    assert app.controls.error_md.visible and _fragment(path, fragment) in app.controls.error_md.content
     _unchanged(app, scene, generation, edits, before)
 
 
@@ -337,7 +337,7 @@ def test_the_server_lives_on_after_the_corpus(upload_app, wire_client):
     client.upload(client.find("Open scene file…"), "good.yaml", scenes.dumps(good).encode())
     assert wait_for(lambda: app.scene == good and app.runner.generation == generation + 1), app.last_error
     assert app.wait_current(TIMEOUT)
-    assert app.shown.scene == good and not app.error_md.visible
+    assert app.shown.scene == good and not app.controls.error_md.visible
     assert client.wait(lambda: client.error_text() == "", TIMEOUT)
 
 
@@ -407,7 +407,7 @@ def test_malformed_uploads_in_a_real_browser(upload_app, tmp_path):
             page.locator("input[type=file]").set_input_files(str(good))
             assert wait_for(lambda: app.scene.name == "good in the page", tb.TIMEOUT)
             assert app.wait_current(tb.TIMEOUT)
-            assert wait_for(lambda: not app.error_md.visible)
+            assert wait_for(lambda: not app.controls.error_md.visible)
         finally:
             page.close()
 

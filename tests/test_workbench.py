@@ -1,7 +1,7 @@
 """The workbench app, driven server-side: no browser, a real viser server on a free port.
 
 Setting a GUI handle's ``.value`` on the server fires its callbacks as a browser edit would
-(NOTES.md); waits poll with timeouts, never fixed sleeps.
+(docs/BROWSER_TESTING.md); waits poll with timeouts, never fixed sleeps.
 """
 
 from __future__ import annotations
@@ -22,9 +22,10 @@ import pytest
 
 import forcelets
 import scenes
+from scenes import survey
 from workbench import app as app_module
-from workbench import edits, engine, plots
-from workbench.app import App
+from workbench import edits, plots
+from workbench.app import App, Sync
 
 TIMEOUT = 30.0
 
@@ -35,7 +36,7 @@ def wait_for(predicate, timeout=TIMEOUT, interval=0.005):
 
 def snapshot(app):
     """A copy of every plot's arrays as drawn."""
-    return {k: tuple(np.array(a) for a in h.data) for k, h in app.plot_handles.items()}
+    return {k: tuple(np.array(a) for a in h.data) for k, h in app.controls.plots.items()}
 
 
 def same_plots(a, b):
@@ -79,36 +80,36 @@ def test_starts_on_the_default_scene_and_draws_it(app):
     assert app.scene.name == "default"
     shown = app.shown
     assert shown is not None and shown.generation == 1
-    assert app.verdict_md.content.startswith("### reached in")
-    t = app.plot_handles["goal"].data[0]
+    assert app.controls.verdict_md.content.startswith("### reached in")
+    t = app.controls.plots["goal"].data[0]
     assert t.size > 100 and np.isfinite(t).all()
     expected = plots.plot_data(shown.traj)["goal"]
-    for drawn, want in zip(strip_playhead(app.plot_handles["goal"].data), expected):
+    for drawn, want in zip(strip_playhead(app.controls.plots["goal"].data), expected):
         np.testing.assert_array_equal(drawn, want)
-    assert app.path_line.points.shape[0] > 10  # the tool's path
-    assert len(app.obstacle_gizmos) == len(app.scene.obstacles) == 1
+    assert app.stage.path_line.points.shape[0] > 10  # the tool's path
+    assert len(app.stage.obstacles) == len(app.scene.obstacles) == 1
     # the HTTP side serves the page
     with urllib.request.urlopen(app.url, timeout=10) as r:
         assert r.status == 200
 
 
 def test_gain_slider_reruns_and_updates_plots_and_verdict(app):
-    before_plots, before_verdict = snapshot(app), app.verdict_md.content
-    slider = app.gain_sliders["v_des"]
+    before_plots, before_verdict = snapshot(app), app.controls.verdict_md.content
+    slider = app.controls.gain_sliders["v_des"]
     rerun(app, lambda: setattr(slider, "value", 0.3))
     assert app.scene.gains().flat()["v_des"] == 0.3
     assert app.shown.scene.gains().flat()["v_des"] == 0.3
     assert not same_plots(before_plots, snapshot(app))
-    assert app.verdict_md.content != before_verdict
+    assert app.controls.verdict_md.content != before_verdict
     # what is drawn is the movement of the edited scene
     want = plots.plot_data(scenes.simulate(app.scene))["goal"]
-    for drawn, w in zip(strip_playhead(app.plot_handles["goal"].data), want):
+    for drawn, w in zip(strip_playhead(app.controls.plots["goal"].data), want):
         np.testing.assert_allclose(drawn, w)
 
 
 def test_every_gain_has_a_slider_with_units_and_meta_ranges(app):
-    assert set(app.gain_sliders) == set(forcelets.Gains.names())
-    for name, slider in app.gain_sliders.items():
+    assert set(app.controls.gain_sliders) == set(forcelets.Gains.names())
+    for name, slider in app.controls.gain_sliders.items():
         unit, lo, hi = forcelets.gain_meta(name)
         assert slider.min <= lo and slider.max >= hi
         if unit:
@@ -116,7 +117,7 @@ def test_every_gain_has_a_slider_with_units_and_meta_ranges(app):
 
 
 def test_a_newer_edit_wins_over_an_older_one(app):
-    slider = app.gain_sliders["v_des"]
+    slider = app.controls.gain_sliders["v_des"]
     for v in (0.05, 0.4, 0.2, 0.35, 0.12):  # faster than the runs finish
         slider.value = v
     assert app.wait_current(TIMEOUT)
@@ -128,7 +129,7 @@ def test_a_newer_edit_wins_over_an_older_one(app):
 
 
 def test_a_slow_older_run_is_cancelled_by_a_newer_edit(app, monkeypatch):
-    real = engine.simulate
+    real = scenes.simulate
     started = threading.Event()
 
     def simulate(scene, should_stop=None):
@@ -139,11 +140,11 @@ def test_a_slow_older_run_is_cancelled_by_a_newer_edit(app, monkeypatch):
             raise forcelets.Cancelled()
         return real(scene, should_stop=should_stop)
 
-    monkeypatch.setattr(engine, "simulate", simulate)
+    monkeypatch.setattr(scenes, "simulate", simulate)
     cancelled = app.runner.cancelled
-    app.gain_sliders["v_des"].value = 0.05
+    app.controls.gain_sliders["v_des"].value = 0.05
     assert started.wait(TIMEOUT)
-    app.gain_sliders["v_des"].value = 0.2
+    app.controls.gain_sliders["v_des"].value = 0.2
     assert app.wait_current(TIMEOUT)
     assert app.runner.cancelled == cancelled + 1
     assert app.shown.scene.gains().flat()["v_des"] == 0.2
@@ -151,90 +152,90 @@ def test_a_slow_older_run_is_cancelled_by_a_newer_edit(app, monkeypatch):
 
 def test_the_engine_stops_when_asked(app):
     with pytest.raises(forcelets.Cancelled):
-        engine.simulate(app.scene.with_changes(duration_s=60.0), should_stop=lambda: True)
+        scenes.simulate(app.scene.with_changes(duration_s=60.0), should_stop=lambda: True)
 
 
 def test_switches_and_modes(app):
-    rerun(app, lambda: setattr(app.switch_boxes["obstacles"], "value", False))
+    rerun(app, lambda: setattr(app.controls.switch_boxes["obstacles"], "value", False))
     assert app.scene.switches.obstacles is False
     assert np.all(app.shown.traj.mag_obstacles == 0.0)
-    rerun(app, lambda: setattr(app.damping_dropdown, "value", "off"))
+    rerun(app, lambda: setattr(app.controls.damping_dropdown, "value", "off"))
     assert app.scene.switches.damping == "off"
     assert np.all(app.shown.traj.mag_damping == 0.0)
-    rerun(app, lambda: setattr(app.limits_dropdown, "value", "clip"))
+    rerun(app, lambda: setattr(app.controls.limits_dropdown, "value", "clip"))
     assert app.shown.scene.switches.joint_limits == "clip"
 
 
 def test_presets_reset_and_paper(app):
-    rerun(app, lambda: setattr(app.gain_sliders["alpha_obs"], "value", 80.0))
-    rerun(app, lambda: setattr(app.presets, "value", "Paper values"))
+    rerun(app, lambda: setattr(app.controls.gain_sliders["alpha_obs"], "value", 80.0))
+    rerun(app, lambda: setattr(app.controls.presets, "value", "Paper values"))
     assert app.scene.gains().flat() == forcelets.PAPER.flat()
-    assert app.gain_sliders["epsilon_s"].value == forcelets.PAPER.flat()["epsilon_s"]
-    assert app.gain_sliders["alpha_obs"].value == forcelets.Gains().flat()["alpha_obs"]
-    rerun(app, lambda: setattr(app.presets, "value", "Defaults"))
+    assert app.controls.gain_sliders["epsilon_s"].value == forcelets.PAPER.flat()["epsilon_s"]
+    assert app.controls.gain_sliders["alpha_obs"].value == forcelets.Gains().flat()["alpha_obs"]
+    rerun(app, lambda: setattr(app.controls.presets, "value", "Defaults"))
     assert app.scene.gains().flat() == forcelets.Gains().flat()
-    assert app.gain_sliders["epsilon_s"].value == forcelets.Gains().flat()["epsilon_s"]
+    assert app.controls.gain_sliders["epsilon_s"].value == forcelets.Gains().flat()["epsilon_s"]
 
 
 def test_dragging_the_target_gizmo(app):
-    g = app.target_gizmo
+    g = app.stage.target_gizmo
     g.position = (0.5, -0.25, 0.25)
     g.wxyz = tuple(edits.wxyz_from_axis((1.0, 0.0, 0.0)))
     rerun(app, lambda: app._on_target_gizmo(SimpleNamespace(client=None, phase="update")))
     assert app.scene.target_position == (0.5, -0.25, 0.25)
     np.testing.assert_allclose(app.scene.target_axis, (1, 0, 0), atol=1e-9)
-    np.testing.assert_allclose(app.target_pos.value, (0.5, -0.25, 0.25))  # the inputs follow
-    np.testing.assert_allclose(app.target_axis.value, (1, 0, 0), atol=1e-9)
+    np.testing.assert_allclose(app.controls.target_pos.value, (0.5, -0.25, 0.25))  # the inputs follow
+    np.testing.assert_allclose(app.controls.target_axis.value, (1, 0, 0), atol=1e-9)
     # and typing a position moves the gizmo
-    rerun(app, lambda: setattr(app.target_pos, "value", (0.6, 0.05, 0.2)))
-    np.testing.assert_allclose(app.target_gizmo.position, (0.6, 0.05, 0.2))
+    rerun(app, lambda: setattr(app.controls.target_pos, "value", (0.6, 0.05, 0.2)))
+    np.testing.assert_allclose(app.stage.target_gizmo.position, (0.6, 0.05, 0.2))
 
 
 def test_add_move_resize_and_remove_obstacles(app):
-    app.add_kind.value = "sphere"
-    rerun(app, lambda: setattr(app.add_button, "value", True))
+    app.controls.add_kind.value = "sphere"
+    rerun(app, lambda: setattr(app.controls.add_button, "value", True))
     assert [o.kind for o in app.scene.obstacles] == ["cylinder", "sphere"]
-    assert len(app.obstacle_gizmos) == 2 and len(app.obstacle_folders) == 2
+    assert len(app.stage.obstacles) == 2 and len(app.controls.obstacles) == 2
     # drag the sphere's gizmo
-    g = app.obstacle_gizmos[1]
+    g = app.stage.obstacles[1].gizmo
     g.position = (0.45, -0.35, 0.3)
     rerun(app, lambda: app._on_obstacle_gizmo(1, app._obstacle_version, SimpleNamespace(client=None,
                                                                                          phase="end")))
     np.testing.assert_allclose(app.scene.obstacles[1].center, (0.45, -0.35, 0.3))
-    np.testing.assert_allclose(app.obstacle_inputs[1]["center"].value, (0.45, -0.35, 0.3))
+    np.testing.assert_allclose(app.controls.obstacles[1].center.value, (0.45, -0.35, 0.3))
     # resize the cylinder
-    rerun(app, lambda: setattr(app.obstacle_inputs[0]["radius"], "value", 0.08))
+    rerun(app, lambda: setattr(app.controls.obstacles[0].radius, "value", 0.08))
     assert app.scene.obstacles[0].radius == 0.08
-    assert app.obstacle_shapes[0].radius == 0.08
-    rerun(app, lambda: setattr(app.obstacle_inputs[0]["length"], "value", 0.5))
-    assert app.scene.obstacles[0].length == 0.5 and app.obstacle_shapes[0].height == 0.5
+    assert app.stage.obstacles[0].shape.radius == 0.08
+    rerun(app, lambda: setattr(app.controls.obstacles[0].length, "value", 0.5))
+    assert app.scene.obstacles[0].length == 0.5 and app.stage.obstacles[0].shape.height == 0.5
     # remove the cylinder: the sphere is left, and a stale handle's callback does nothing
     old_version = app._obstacle_version
-    rerun(app, lambda: setattr(app.obstacle_inputs[0]["remove"], "value", True))
+    rerun(app, lambda: setattr(app.controls.obstacles[0].remove, "value", True))
     assert [o.kind for o in app.scene.obstacles] == ["sphere"]
-    assert len(app.obstacle_gizmos) == 1 and len(app.obstacle_folders) == 1
+    assert len(app.stage.obstacles) == 1 and len(app.controls.obstacles) == 1
     generation = app.runner.generation
     app._on_obstacle_gizmo(0, old_version, SimpleNamespace(client=None, phase="update"))
     assert app.runner.generation == generation
     # a box
-    app.add_kind.value = "box"
-    rerun(app, lambda: setattr(app.add_button, "value", True))
-    rerun(app, lambda: setattr(app.obstacle_inputs[1]["size_z"], "value", 0.35))
+    app.controls.add_kind.value = "box"
+    rerun(app, lambda: setattr(app.controls.add_button, "value", True))
+    rerun(app, lambda: setattr(app.controls.obstacles[1].size[2], "value", 0.35))
     np.testing.assert_allclose(app.scene.obstacles[1].size[2], 0.35)
-    np.testing.assert_allclose(app.obstacle_shapes[1].dimensions[2], 0.35)
+    np.testing.assert_allclose(app.stage.obstacles[1].shape.dimensions[2], 0.35)
     # without obstacles the clearance plot hides
-    rerun(app, lambda: setattr(app.obstacle_inputs[0]["remove"], "value", True))
-    rerun(app, lambda: setattr(app.obstacle_inputs[0]["remove"], "value", True))
+    rerun(app, lambda: setattr(app.controls.obstacles[0].remove, "value", True))
+    rerun(app, lambda: setattr(app.controls.obstacles[0].remove, "value", True))
     assert app.scene.obstacles == ()
-    assert app.plot_handles["clearance"].visible is False
+    assert app.controls.plots["clearance"].visible is False
 
 
 def test_a_bad_edit_leaves_the_scene(app):
     scene, generation = app.scene, app.runner.generation
-    app.target_axis.value = (0.0, 0.0, 0.0)
+    app.controls.target_axis.value = (0.0, 0.0, 0.0)
     assert app.scene is scene and app.runner.generation == generation
-    assert app.error_md.visible and "axis" in app.error_md.content
-    np.testing.assert_allclose(app.target_axis.value, scene.target_axis)  # the input is put back
+    assert app.controls.error_md.visible and "axis" in app.controls.error_md.content
+    np.testing.assert_allclose(app.controls.target_axis.value, scene.target_axis)  # the input is put back
 
 
 MALFORMED = [
@@ -255,8 +256,8 @@ def test_a_malformed_upload_shows_the_error_and_changes_nothing(app, content, ke
     assert app.upload("broken.yaml", content) is None
     assert app.scene is scene
     assert app.runner.generation == generation and app.edits == edits_before
-    assert app.error_md.visible
-    assert key in app.error_md.content and "broken.yaml" in app.error_md.content
+    assert app.controls.error_md.visible
+    assert key in app.controls.error_md.content and "broken.yaml" in app.controls.error_md.content
     assert same_plots(before, snapshot(app))
 
 
@@ -264,7 +265,7 @@ def test_an_oversized_upload_is_refused(app):
     scene = app.scene
     big = b"# " + b"x" * (scenes.MAX_FILE_BYTES + 10)
     assert app.upload("big.yaml", big) is None
-    assert app.scene is scene and f"larger than {scenes.MAX_FILE_BYTES} bytes" in app.error_md.content
+    assert app.scene is scene and f"larger than {scenes.MAX_FILE_BYTES} bytes" in app.controls.error_md.content
 
 
 def test_an_upload_that_sends_more_than_it_announced_is_dropped_at_the_limit(app):
@@ -274,7 +275,7 @@ def test_an_upload_that_sends_more_than_it_announced_is_dropped_at_the_limit(app
     from viser import _messages
 
     ws, states = app.server.gui._websock_interface, app.server.gui._current_file_upload_states
-    button, scene = app.upload_button._impl.uuid, app.scene
+    button, scene = app.controls.upload_button._impl.uuid, app.scene
 
     def receive(message):  # as viser dispatches a client's message
         asyncio.run(ws._handle_incoming_message(0, message))
@@ -294,81 +295,81 @@ def test_a_good_upload_replaces_the_scene_and_the_gui_follows(app, tmp_path):
     new = app.scene.with_changes(name="uploaded", target_position=(0.45, -0.3, 0.15),
                                  obstacles=()).with_gains(v_des=0.22, alpha_obs=55.0)
     app.upload("bad.yaml", b"nonsense: 1\n")
-    assert app.error_md.visible
+    assert app.controls.error_md.visible
     rerun(app, lambda: app.upload("mine.yaml", scenes.dumps(new).encode()))
     assert app.scene == new
-    assert not app.error_md.visible  # the earlier error is cleared
-    assert app.gain_sliders["v_des"].value == 0.22 and app.gain_sliders["alpha_obs"].value == 55.0
-    np.testing.assert_allclose(app.target_pos.value, (0.45, -0.3, 0.15))
-    np.testing.assert_allclose(app.target_gizmo.position, (0.45, -0.3, 0.15))
-    assert app.obstacle_gizmos == [] and app.obstacle_folders == []
+    assert not app.controls.error_md.visible  # the earlier error is cleared
+    assert app.controls.gain_sliders["v_des"].value == 0.22 and app.controls.gain_sliders["alpha_obs"].value == 55.0
+    np.testing.assert_allclose(app.controls.target_pos.value, (0.45, -0.3, 0.15))
+    np.testing.assert_allclose(app.stage.target_gizmo.position, (0.45, -0.3, 0.15))
+    assert app.stage.obstacles == [] and app.controls.obstacles == []
     assert app.shown.scene == new
 
 
 def test_a_scene_with_another_robot_file_redraws_the_arm(app):
-    urdf = str(app.display_robot.urdf_path)
-    old_view = app.urdf_view
+    urdf = str(app.stage.arm.robot.urdf_path)
+    old_view = app.stage.arm.urdf_view
     scene = app.scene.with_changes(robot=urdf, name="by path")
     rerun(app, lambda: app.upload("by_path.yaml", scenes.dumps(scene).encode()))
-    assert app.scene.robot_ref == urdf and app.urdf_view is not old_view
+    assert app.scene.robot_ref == urdf and app.stage.arm.urdf_view is not old_view
     assert app.shown.scene.name == "by path" and app.shown.quats.shape[1] == 8
-    app.toggle_play(False)
-    app.time_slider.value = 1.0
+    app.playback.toggle(False)
+    app.controls.playback.time_slider.value = 1.0
     k = int(round(1.0 / app.shown.scene.dt_s))
-    for (frame, *_), want in zip(app.poser._moving, app.shown.quats[k]):
+    for (frame, *_), want in zip(app.stage.arm.poser._moving, app.shown.quats[k]):
         np.testing.assert_allclose(frame.wxyz, want)
 
 
 def test_download_gives_the_scene_file(app):
-    rerun(app, lambda: setattr(app.gain_sliders["alpha_phi"], "value", 12.5))
+    rerun(app, lambda: setattr(app.controls.gain_sliders["alpha_phi"], "value", 12.5))
     content = app.download()
     assert scenes.loads(content.decode()) == app.scene
     assert scenes.loads(content.decode()).gains().flat()["alpha_phi"] == 12.5
 
 
 def test_bundled_dropdown_and_survey_case(app):
-    assert "default" in app.scene_dropdown.options
-    rerun(app, lambda: setattr(app.gain_sliders["v_des"], "value", 0.3))
+    assert "default" in app.controls.scene_dropdown.options
+    rerun(app, lambda: setattr(app.controls.gain_sliders["v_des"], "value", 0.3))
     rerun(app, lambda: app.load_bundled("default"))
     assert app.scene == scenes.load_bundled("default")
-    assert app.gain_sliders["v_des"].value == forcelets.Gains().flat()["v_des"]
+    assert app.controls.gain_sliders["v_des"].value == forcelets.Gains().flat()["v_des"]
     scene = app.scene
-    app.case_text.value = "no-such-case-id"
-    app.case_button.value = True
+    app.controls.case_text.value = "no-such-case-id"
+    app.controls.case_button.value = True
     assert app.scene is scene
-    assert app.error_md.visible and "case" in app.error_md.content
+    assert app.controls.error_md.visible and "case" in app.controls.error_md.content
 
 
 def test_a_survey_case_by_id(app):
-    scene = engine.survey_case("s2-t17-o13")
+    scene = survey.case("s2-t17-o13")
     assert scene is not None
-    app.case_text.value = "s2-t17-o13"
-    rerun(app, lambda: setattr(app.case_button, "value", True))
+    app.controls.case_text.value = "s2-t17-o13"
+    rerun(app, lambda: setattr(app.controls.case_button, "value", True))
     assert app.scene == scene and app.shown.scene == scene
-    np.testing.assert_allclose(app.target_pos.value, scene.target_position)
-    assert len(app.obstacle_gizmos) == len(scene.obstacles)
+    np.testing.assert_allclose(app.controls.target_pos.value, scene.target_position)
+    assert len(app.stage.obstacles) == len(scene.obstacles)
 
 
 def test_playback_poses_the_arm_and_moves_the_plot_marker(app):
     shown = app.shown
-    app.toggle_play(False)
+    app.playback.toggle(False)
     t = 0.5 * float(shown.traj.t[-1])
-    app.time_slider.value = t
+    app.controls.playback.time_slider.value = t
     k = int(round(t / shown.scene.dt_s))
-    for (frame, *_), want in zip(app.poser._moving, shown.quats[k]):
+    for (frame, *_), want in zip(app.stage.arm.poser._moving, shown.quats[k]):
         np.testing.assert_allclose(frame.wxyz, want)
     def marker_at_t():
-        data = app.plot_handles["goal"].data
+        data = app.controls.plots["goal"].data
         marked = ~np.isnan(data[-1])
         return np.count_nonzero(marked) == 2 and np.all(data[0][marked] == t)  # the playhead's two rows
 
     assert wait_for(marker_at_t, timeout=5)  # scrubbing redraws the plots at most PLAYHEAD_HZ
     # playing advances the time (the loop runs at the playback clock)
-    app.time_slider.value = 0.0
-    app.toggle_play(True)
-    assert wait_for(lambda: app.time_slider.value > 0.2, timeout=10)
-    app.toggle_play(False)
-    assert app.play_button.label == "Play"
+    app.controls.playback.time_slider.value = 0.0
+    app.playback.toggle(True)
+    assert wait_for(lambda: app.controls.playback.time_slider.value > 0.2, timeout=10)
+    app.playback.toggle(False)
+    assert app.controls.playback.play_button.label == "Play"
 
 
 def test_the_served_file_follows_the_edits(tmp_path):
@@ -376,11 +377,11 @@ def test_the_served_file_follows_the_edits(tmp_path):
     shutil.copy(scenes.bundled_path("default"), path)
     with App(scene_path=path, port=0, light=True, autoplay=False, save_debounce_s=0.05) as app:
         assert app.wait_results(1, TIMEOUT)
-        app.gain_sliders["alpha_obs"].value = 60.0
+        app.controls.gain_sliders["alpha_obs"].value = 60.0
         assert wait_for(lambda: scenes.load(path).gains().flat()["alpha_obs"] == 60.0)
-        app.target_pos.value = (0.55, 0.05, 0.22)
-        app.gain_sliders["v_des"].value = 0.21
-        app.gain_sliders["v_des"].value = 0.23
+        app.controls.target_pos.value = (0.55, 0.05, 0.22)
+        app.controls.gain_sliders["v_des"].value = 0.21
+        app.controls.gain_sliders["v_des"].value = 0.23
         # all but at most the last edit are on disk at once (no waiting for the debounce)
         assert wait_for(lambda: scenes.load(path).target_position == (0.55, 0.05, 0.22), timeout=0.04 + 2)
         assert app.saver.wait_saved(TIMEOUT)
@@ -447,13 +448,13 @@ def test_browser_edits_apply_in_arrival_order_with_their_own_values(app, monkeyp
     committed = []
     real_commit = app._commit
 
-    def commit(new, sync_parts=()):
+    def commit(new, sync=Sync.NONE):
         flat = new.gains().flat()
         committed.append((flat["v_des"], flat["alpha_phi"]))
-        return real_commit(new, sync_parts)
+        return real_commit(new, sync)
 
     monkeypatch.setattr(app, "_commit", commit)
-    v_des, alpha_phi = app.gain_sliders["v_des"], app.gain_sliders["alpha_phi"]
+    v_des, alpha_phi = app.controls.gain_sliders["v_des"], app.controls.gain_sliders["alpha_phi"]
     base = app.scene.gains().flat()
     arrivals = [(v_des, 0.11), (alpha_phi, 7.0), (v_des, 0.19)]
     pooled = []

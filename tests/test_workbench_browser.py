@@ -111,7 +111,7 @@ def test_two_tabs_share_one_scene(browser, app):
         assert wait_for(lambda: other.input_value() == "0.3", timeout=20)
         assert wait_for(lambda: uplot_series(p2, "Distance to target", 1) != before, timeout=20)
         # and the verdict text in both pages is the server's
-        headline = app.verdict_md.content.splitlines()[0].removeprefix("### ")
+        headline = app.controls.verdict_md.content.splitlines()[0].removeprefix("### ")
         for page in (p1, p2):
             page.get_by_text(headline).first.wait_for(timeout=20000)
     finally:
@@ -126,7 +126,7 @@ def test_a_malformed_upload_in_the_page_shows_the_error(browser, app, tmp_path):
         bad = tmp_path / "bad.yaml"
         bad.write_text("robot: cora\nstart: [0, 0]\ntarget: {position: [0.6, 0, 0.2]}\n")
         page.locator("input[type=file]").set_input_files(str(bad))
-        assert wait_for(lambda: app.error_md.visible)
+        assert wait_for(lambda: app.controls.error_md.visible)
         page.get_by_text("bad.yaml: start").first.wait_for(timeout=20000)
         assert app.scene is scene and app.runner.generation == generation
         # a good file through the same button replaces the scene
@@ -135,8 +135,8 @@ def test_a_malformed_upload_in_the_page_shows_the_error(browser, app, tmp_path):
         page.locator("input[type=file]").set_input_files(str(good))
         assert wait_for(lambda: app.scene.name == "good")
         assert app.wait_current(TIMEOUT)
-        assert wait_for(lambda: not app.error_md.visible)
-        np.testing.assert_allclose(app.target_gizmo.position, (0.5, 0.1, 0.2))
+        assert wait_for(lambda: not app.controls.error_md.visible)
+        np.testing.assert_allclose(app.stage.target_gizmo.position, (0.5, 0.1, 0.2))
     finally:
         page.close()
 
@@ -177,6 +177,6 @@ def test_dragging_the_target_gizmo_with_the_mouse_reruns(browser, app):
         np.testing.assert_allclose(app.scene.target_axis, axis, atol=1e-6)
         assert app.runner.generation > generation
         assert app.shown.scene.target_position == app.scene.target_position
-        np.testing.assert_allclose(app.target_pos.value, moved)  # the typed inputs follow the drag
+        np.testing.assert_allclose(app.controls.target_pos.value, moved)  # the typed inputs follow the drag
     finally:
         page.close()

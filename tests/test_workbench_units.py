@@ -38,13 +38,18 @@ def traj(scene):
 @pytest.mark.parametrize("axis", [(0, 0, 1), (1, 0, 0), (0, -1, 0), (0.3, -0.4, 0.87), (0.99, 0.1, 0.0),
                                   (0, 0, -1)])
 def test_axis_quaternion_round_trip(axis):
+    from viser import transforms as vtf
+
+    from robots.geometry import rotation_from_z
+
     a = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
     q = edits.wxyz_from_axis(a)
-    assert abs(np.linalg.norm(q) - 1.0) < 1e-12
+    assert abs(np.linalg.norm(q) - 1.0) < 1e-12 and q[0] >= 0.0
     np.testing.assert_allclose(edits.axis_from_wxyz(q), a, atol=1e-12)
-    R = edits.matrix_from_wxyz(q)
+    np.testing.assert_allclose(edits.axis_from_wxyz(3.0 * q), a, atol=1e-12)  # any scale of q is one rotation
+    R = vtf.SO3(q).as_matrix()
+    np.testing.assert_allclose(R, rotation_from_z(a), atol=1e-12)  # the canonical frame, not just any with z = a
     np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
-    np.testing.assert_allclose(edits.wxyz_from_matrix(R), q, atol=1e-12)
 
 
 # ---- scene edits -----------------------------------------------------------------------------
@@ -306,18 +311,19 @@ def test_poser_matches_update_cfg():
     robot = robots.load("cora")
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
-        view = ViserUrdf(server, yourdfpy.URDF.load(str(robot.urdf_path)), root_node_name="/robot")
-        poser = Poser(view, robot.joint_names)
+        urdf = yourdfpy.URDF.load(str(robot.urdf_path))
+        view = ViserUrdf(server, urdf, root_node_name="/robot")
+        poser = Poser(view, urdf, robot.joint_names)
         assert poser.fast
         rng = np.random.default_rng(3)
         q = rng.uniform(robot.lower_rad, robot.upper_rad, size=(4, robot.n_joints))
         quats = poser.quaternions(q)
         for k in range(len(q)):
             view.update_cfg(q[k])
-            expected = [np.array(f.wxyz) for f, *_ in poser._moving]
-            positions = [np.array(f.position) for f, *_ in poser._moving]
+            expected = [np.array(f.wxyz) for f, _ in poser._moving]
+            positions = [np.array(f.position) for f, _ in poser._moving]
             poser.apply(quats[k])
-            for (frame, *_), e, p in zip(poser._moving, expected, positions):
+            for (frame, _), e, p in zip(poser._moving, expected, positions):
                 w = np.array(frame.wxyz)
                 assert min(np.abs(w - e).max(), np.abs(w + e).max()) < 1e-9  # q and -q are one rotation
                 np.testing.assert_allclose(frame.position, p, atol=1e-12)

@@ -12,56 +12,27 @@ import dataclasses
 import math
 
 import numpy as np
+from viser import transforms as vtf
 
 import forcelets
 import robots
 from robots.geometry import rotation_from_z
-from workbench import engine
 
 OBSTACLE_KINDS = ("cylinder", "sphere", "box")
 _TOL = 1e-9
 
 
-# ---- rotations ----------------------------------------------------------------------------
-
-def wxyz_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
-    R = np.asarray(R, dtype=float)
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    if tr > 0:
-        s = 2.0 * math.sqrt(tr + 1.0)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
-    elif R[1, 1] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
-    q = np.array(q)
-    q /= np.linalg.norm(q)
-    return q if q[0] >= 0 else -q
-
-
-def matrix_from_wxyz(wxyz) -> np.ndarray:
-    w, x, y, z = np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-
+# ---- rotations (viser.transforms.SO3) ------------------------------------------------------
 
 def axis_from_wxyz(wxyz) -> np.ndarray:
-    """The local z axis of a pose quaternion, in the parent frame."""
-    return matrix_from_wxyz(wxyz)[:, 2]
+    """The local z axis of a pose quaternion (w, x, y, z), in the parent frame."""
+    return vtf.SO3(np.asarray(wxyz, dtype=float)).normalize().as_matrix()[:, 2]
 
 
 def wxyz_from_axis(axis) -> np.ndarray:
-    """The quaternion of the canonical frame whose z axis is ``axis`` (robots.geometry's convention)."""
-    return wxyz_from_matrix(rotation_from_z(np.asarray(axis, dtype=float)))
+    """The unit quaternion (w ≥ 0) of the canonical frame whose z axis is ``axis`` (robots.geometry's convention)."""
+    wxyz = vtf.SO3.from_matrix(rotation_from_z(np.asarray(axis, dtype=float))).normalize().wxyz
+    return wxyz if wxyz[0] >= 0 else -wxyz
 
 
 def obstacle_wxyz(obstacle) -> np.ndarray:
@@ -117,7 +88,7 @@ def default_obstacle(scene, kind: str):
         raise ValueError(f"obstacle kind must be one of {', '.join(OBSTACLE_KINDS)}, got {kind!r}")
     target = np.asarray(scene.target_position, dtype=float)
     try:
-        tool, _ = engine.robot_of(scene).tool_pose(np.asarray(scene.start, dtype=float))
+        tool, _ = scene.load_robot().tool_pose(np.asarray(scene.start, dtype=float))
     except Exception:  # noqa: BLE001 - a placement hint only
         tool = np.array([0.3, -0.6, 0.4])
     mid = 0.5 * (tool + target)
@@ -180,25 +151,31 @@ def resize_obstacle(scene, index: int, **dims):
 
 # ---- gains and switches -------------------------------------------------------------------
 
+def _with_exactly(scene, gains: forcelets.Gains):
+    """The scene with exactly these gains (stored as overrides of the defaults)."""
+    defaults = forcelets.Gains().flat()
+    return scene.with_changes(gain_overrides={k: v for k, v in gains.flat().items() if v != defaults[k]})
+
+
 def set_gain(scene, name: str, value: float):
-    gains = engine.scene_gains(scene)
+    gains = scene.gains()
     value = float(value)
     if not math.isfinite(value):
         raise ValueError(f"gain {name} must be finite, got {value}")
     if gains.flat()[name] == value:
         return scene
-    return engine.with_gains(scene, gains.replace(**{name: value}))
+    return _with_exactly(scene, gains.replace(**{name: value}))
 
 
 def set_all_gains(scene, gains: forcelets.Gains):
-    if engine.scene_gains(scene).flat() == gains.flat():
+    if scene.gains().flat() == gains.flat():
         return scene
-    return engine.with_gains(scene, gains)
+    return _with_exactly(scene, gains)
 
 
 def set_switch(scene, name: str, value):
-    """The scene with switch ``name`` (reaching, orientation, coupling, obstacles: bool;
-    damping: state|permanent|off; joint_limits: combined|simple|clip) set."""
+    """The scene with switch ``name`` (reaching, orientation, coupling, obstacles: bool; damping: one
+    of ``forcelets.DAMPING_MODES``; joint_limits: one of ``forcelets.LIMIT_MODES``) set."""
     sw = scene.switches
     if not hasattr(sw, name):
         raise ValueError(f"unknown switch '{name}'")

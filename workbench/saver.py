@@ -1,11 +1,23 @@
 """Keep a scene file on disk in step with the edits (a light debounce).
 
-``mark(scene)`` returns at once. A writer thread saves the newest scene: a
-lone edit waits ``debounce_s`` (a burst of slider moves becomes one write),
-but as soon as a second edit comes while one is waiting, the newest is written
-at once. So at any moment at most the last edit (and whatever arrives during a
-write, a few ms) is not yet on disk; the save itself is atomic
-(``scenes.save``), so a crash leaves either the old or the new file.
+``mark(scene)`` returns at once; a writer thread saves the newest scene marked. What it
+promises, and all it promises (tests/test_kill_server.py holds a killed server to exactly this):
+
+1. **Whole files.** The file always holds a complete scene: the one it held before, or one that
+   was marked (``scenes.save`` writes a temporary file and renames it over; a SIGKILL during a
+   write leaves the older file and at most the temporary one).
+2. **In order.** A write takes the newest scene marked at that moment; a scene older than one
+   written is never written afterwards, so the file never goes back to an older edit.
+3. **Only the newest waits.** The writer sleeps out the debounce (``debounce_s``, counted from
+   the oldest scene not yet taken) only while exactly one marked scene is not yet taken: a lone
+   edit waits, so a burst of slider moves becomes few writes, but a second edit is written (the
+   newest of them) as soon as the writer runs, without waiting. Hence once the writer has caught
+   up, all edits but at most the newest are on disk.
+4. ``close()`` writes what is pending; ``wait_saved()`` and ``pending`` tell what is on disk.
+
+No promise is made about *when* the writer catches up: that is the scheduler's (and the
+disk's, whose fsync a loaded machine may hold for long). A SIGKILL loses what had not been
+written yet, which is more than the newest edit when it comes before the writer ran.
 """
 
 from __future__ import annotations

@@ -1,0 +1,263 @@
+"""The workbench's panels: every control, built from a scene, and the scene mirrored into them.
+
+:func:`build_controls` lays out the page (the verdict, *Playback*, the *Scene*, *Gains* and
+*Help* tabs, the plot panel) and returns the handles in :class:`Controls`, typed by viser's
+handle classes; :func:`build_obstacle_controls` builds one folder per obstacle. Nothing here
+reacts to the user: :mod:`workbench.app` wires the callbacks. :func:`show_scene` writes a
+scene's values into the controls named by a :class:`workbench.sync.Sync` flag.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import viser
+
+import forcelets
+import robots
+import scenes
+from workbench import edits, plots, verdict
+from workbench.playback import PlaybackControls
+from workbench.sync import Sync
+
+__all__ = ["Controls", "ObstacleControls", "build_controls", "build_obstacle_controls", "show_scene"]
+
+GROUP_TITLES = {"reaching": "Reaching", "orientation": "Orientation", "obstacles": "Obstacles",
+                "damping": "Damping", "joint_limits": "Joint limits"}
+SWITCH_LABELS = {"reaching": "Reaching", "orientation": "Orientation",
+                 "coupling": "Coupling (orientation waits for reaching)", "obstacles": "Obstacle avoidance"}
+PRESETS = {"Defaults": forcelets.Gains(), "Paper values": forcelets.PAPER}
+UPLOAD_TYPES = ".yaml,.yml,.json,text/yaml,application/json"
+
+HELP = f"""\
+**Drag** the red target (its gizmo moves it; the rings turn the orange object axis, which the
+gripper's green grasp axis aligns with) and every obstacle. Add and remove obstacles and change
+their sizes in *Scene*; tune gains and switch forcelets in *Gains*. Every edit re-runs the
+integration in the background (a newer edit cancels an older run) and redraws.
+
+The blue line is the tool's path. *Playback* animates the arm along the movement.
+
+**Plots** (the dashed line marks the playback time):
+- *d, γ*: distance of the tool point to the target (m) and angle between grasp and object axis (rad).
+- *w_γ*: the coupling weight that lets orientation act as the distance shrinks.
+- *joint-limit margin*: min over joints of min(δ⁺, δ⁻), the distance to the nearest joint limit.
+- *clearance*: min over the arm's segments of the distance to the nearest obstacle (capsules).
+- *forcelet magnitudes*: ‖F‖ of each forcelet's share of θ̈ (obstacles: Σ f_obs).
+
+**Verdict**: reached / collision (with the link) / joint limit / timeout / stuck / diverged, with
+the minimum exact clearance, minimum joint margin, clamp events, final distance and γ.
+
+Scene files: *Download* saves the scene as YAML, *Open* loads one (at most {scenes.MAX_FILE_BYTES} bytes).
+When the workbench serves a file, that file follows every edit.
+"""
+
+
+@dataclasses.dataclass
+class ObstacleControls:
+    """One obstacle's folder: the inputs its shape has (None where it has no such dimension)."""
+
+    folder: viser.GuiFolderHandle
+    center: viser.GuiVector3Handle
+    axis: viser.GuiVector3Handle | None
+    radius: viser.GuiSliderHandle[float] | None
+    length: viser.GuiSliderHandle[float] | None
+    size: tuple[viser.GuiSliderHandle[float], ...] | None  # x, y, z of a box
+    remove: viser.GuiButtonHandle
+
+
+@dataclasses.dataclass
+class Controls:
+    verdict_md: viser.GuiMarkdownHandle
+    error_md: viser.GuiMarkdownHandle
+    playback: PlaybackControls
+    # Scene tab
+    scene_dropdown: viser.GuiDropdownHandle[str]
+    reload_button: viser.GuiButtonHandle
+    case_text: viser.GuiTextHandle
+    case_button: viser.GuiButtonHandle
+    upload_button: viser.GuiUploadButtonHandle
+    download_button: viser.GuiButtonHandle
+    file_md: viser.GuiMarkdownHandle
+    duration_slider: viser.GuiSliderHandle[float]
+    target_pos: viser.GuiVector3Handle
+    target_axis: viser.GuiVector3Handle
+    obstacles_folder: viser.GuiFolderHandle
+    add_kind: viser.GuiDropdownHandle[str]
+    add_button: viser.GuiButtonHandle
+    # Gains tab
+    switch_boxes: dict[str, viser.GuiCheckboxHandle]
+    damping_dropdown: viser.GuiDropdownHandle[str]
+    limits_dropdown: viser.GuiDropdownHandle[str]
+    presets: viser.GuiButtonGroupHandle
+    gain_sliders: dict[str, viser.GuiSliderHandle[float]]
+    # the plot panel
+    plots: dict[str, viser.GuiUplotHandle]
+    obstacles: list[ObstacleControls] = dataclasses.field(default_factory=list)
+
+
+def step_for(lo: float, hi: float) -> float:
+    """A slider step of about 1/400 of the range, a power of ten."""
+    span = max(hi - lo, 1e-9)
+    return 10.0 ** math.floor(math.log10(span / 400.0))
+
+
+def _slider(gui: viser.GuiApi, label: str, lo: float, hi: float, step: float,
+            value: float) -> viser.GuiSliderHandle[float]:
+    """A slider whose range takes in ``value`` (a scene file may hold any positive size)."""
+    return gui.add_slider(label, min(lo, value), max(hi, value), step, value)
+
+
+def build_controls(server: viser.ViserServer, scene, scene_path: Path | None) -> Controls:
+    gui = server.gui
+    gui.add_markdown("**Attractor Workbench** · CoRA")
+    verdict_md = gui.add_markdown("### integrating…")
+    error_md = gui.add_markdown("", visible=False)
+    with gui.add_folder("Playback"):
+        playback = PlaybackControls(
+            play_button=gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE),
+            time_slider=gui.add_slider("Time (s)", min=0.0, max=1.0, step=0.025, initial_value=0.0),
+            speed_slider=gui.add_slider("Speed (×)", min=0.1, max=4.0, step=0.1, initial_value=1.0),
+            loop_box=gui.add_checkbox("Loop", True))
+
+    tabs = gui.add_tab_group()
+    with tabs.add_tab("Scene", viser.Icon.CUBE):
+        with gui.add_folder("Scene file"):
+            names = tuple(scenes.bundled_names())
+            scene_dropdown = gui.add_dropdown("Bundled", names,
+                                              initial_value=scene.name if scene.name in names else names[0])
+            reload_button = gui.add_button("Load bundled scene", icon=viser.Icon.REFRESH,
+                                           hint="load the selected bundled scene again (drops your edits)")
+            case_text = gui.add_text("Survey case id", "",
+                                     hint="a case of the systematic survey, e.g. s2-t17-o13 "
+                                          "(start s0..5, target t0..27, obstacle o0..26)")
+            case_button = gui.add_button("Load survey case", icon=viser.Icon.LIST_SEARCH)
+            upload_button = gui.add_upload_button("Open scene file…", icon=viser.Icon.UPLOAD, mime_type=UPLOAD_TYPES,
+                                                  hint=f"a YAML scene file, at most {scenes.MAX_FILE_BYTES} bytes")
+            download_button = gui.add_button("Download scene", icon=viser.Icon.DOWNLOAD)
+            where = f"editing {verdict.literal(scene_path)} (saved as you edit)" if scene_path else \
+                "not saved to a file: download to keep it"
+            file_md = gui.add_markdown(f"<small>{where}</small>")
+            duration_slider = gui.add_slider("Time limit (s)", min=1.0, max=max(120.0, float(scene.duration_s)),
+                                             step=1.0, initial_value=float(scene.duration_s))
+        with gui.add_folder("Target"):
+            target_pos = gui.add_vector3("Position (m)", tuple(scene.target_position), step=0.01)
+            target_axis = gui.add_vector3("Object axis", tuple(scene.target_axis), step=0.01)
+        obstacles_folder = gui.add_folder("Obstacles")
+        with obstacles_folder:
+            add_kind = gui.add_dropdown("New obstacle", edits.OBSTACLE_KINDS, initial_value="cylinder")
+            add_button = gui.add_button("Add obstacle", icon=viser.Icon.PLUS)
+
+    with tabs.add_tab("Gains", viser.Icon.ADJUSTMENTS):
+        with gui.add_folder("Forcelets"):
+            switch_boxes = {name: gui.add_checkbox(label, bool(getattr(scene.switches, name)))
+                            for name, label in SWITCH_LABELS.items()}
+            damping_dropdown = gui.add_dropdown("Damping", tuple(forcelets.DAMPING_MODES),
+                                                initial_value=scene.switches.damping)
+            limits_dropdown = gui.add_dropdown("Joint limits", tuple(forcelets.LIMIT_MODES),
+                                               initial_value=scene.switches.joint_limits)
+        presets = gui.add_button_group("Gains", tuple(PRESETS))
+        gain_sliders = _build_gain_sliders(gui, scene.gains())
+
+    with tabs.add_tab("Help", viser.Icon.HELP):
+        gui.add_markdown(HELP)
+
+    plot_panel = gui.add_panel()
+    with plot_panel.add_tab("Plots", viser.Icon.CHART_LINE):
+        plot_handles = {plot.key: gui.add_uplot(plots.with_playhead(plots.empty_data(plot), 0.0), plot.uplot_series(),
+                                                title=plot.title, scales=plot.uplot_scales(), axes=plot.uplot_axes(),
+                                                aspect=2.0)
+                        for plot in plots.PLOTS}
+    plot_panel.dock_left()
+    plot_panel.set_width(440)
+    gui.main_panel.dock_right()  # the 3D view between the two panels
+
+    return Controls(verdict_md=verdict_md, error_md=error_md, playback=playback, scene_dropdown=scene_dropdown,
+                    reload_button=reload_button, case_text=case_text, case_button=case_button,
+                    upload_button=upload_button, download_button=download_button, file_md=file_md,
+                    duration_slider=duration_slider, target_pos=target_pos, target_axis=target_axis,
+                    obstacles_folder=obstacles_folder, add_kind=add_kind, add_button=add_button,
+                    switch_boxes=switch_boxes, damping_dropdown=damping_dropdown, limits_dropdown=limits_dropdown,
+                    presets=presets, gain_sliders=gain_sliders, plots=plot_handles)
+
+
+def _build_gain_sliders(gui: viser.GuiApi, gains: forcelets.Gains) -> dict[str, viser.GuiSliderHandle[float]]:
+    """One folder per forcelet (the groups of ``forcelets.Gains``), one slider per gain."""
+    sliders = {}
+    for group, values in gains._asdict().items():
+        with gui.add_folder(GROUP_TITLES.get(group, group), expand_by_default=group == "reaching"):
+            for name, value in values._asdict().items():
+                unit, lo, hi = forcelets.gain_meta(name)
+                value = float(value)
+                sliders[name] = gui.add_slider(f"{name} ({unit})" if unit else name, min=min(lo, value),
+                                               max=max(hi, value), step=step_for(lo, hi), initial_value=value,
+                                               hint=f"{group}: {name}" + (f" in {unit}" if unit else ""))
+    return sliders
+
+
+def build_obstacle_controls(server: viser.ViserServer, controls: Controls, scene) -> list[ObstacleControls]:
+    """Remove the obstacles' folders and build one per obstacle of ``scene`` (into ``controls``)."""
+    gui = server.gui
+    for old in controls.obstacles:
+        old.folder.remove()
+    built = []
+    with controls.obstacles_folder:
+        for i, obs in enumerate(scene.obstacles):
+            with gui.add_folder(f"Obstacle {edits.obstacle_label(i, obs)}") as folder:
+                center = gui.add_vector3("Centre (m)", tuple(obs.center), step=0.01)
+                axis = gui.add_vector3("Axis", tuple(obs.axis), step=0.01) if hasattr(obs, "axis") else None
+                radius = _slider(gui, "Radius (m)", 0.005, 0.4, 0.005, float(obs.radius)) \
+                    if hasattr(obs, "radius") else None
+                length = _slider(gui, "Length (m)", 0.01, 1.5, 0.01, float(obs.length)) \
+                    if hasattr(obs, "length") else None
+                size = tuple(_slider(gui, f"Size {a} (m)", 0.01, 1.5, 0.01, float(obs.size[k]))
+                             for k, a in enumerate("xyz")) if hasattr(obs, "size") else None
+                remove = gui.add_button("Remove", icon=viser.Icon.TRASH, color="red")
+            built.append(ObstacleControls(folder, center, axis, radius, length, size, remove))
+    controls.obstacles = built
+    return built
+
+
+def show_scene(controls: Controls, scene, parts: Sync) -> None:
+    """Write ``scene``'s values into the controls of ``parts`` (call it inside ``EditQueue.quietly``)."""
+    if Sync.GAINS in parts:
+        for name, value in scene.gains().flat().items():
+            slider = controls.gain_sliders[name]
+            if value < slider.min:
+                slider.min = value
+            if value > slider.max:
+                slider.max = value
+            slider.value = value
+    if Sync.SWITCHES in parts:
+        for name, box in controls.switch_boxes.items():
+            box.value = bool(getattr(scene.switches, name))
+        controls.damping_dropdown.value = scene.switches.damping
+        controls.limits_dropdown.value = scene.switches.joint_limits
+    if Sync.TARGET in parts:
+        controls.target_pos.value = tuple(float(v) for v in scene.target_position)
+        axis = np.asarray(scene.target_axis, dtype=float)
+        controls.target_axis.value = tuple(float(v) for v in axis / np.linalg.norm(axis))
+    if Sync.FILE in parts:
+        if scene.name in controls.scene_dropdown.options:
+            controls.scene_dropdown.value = scene.name
+        if float(scene.duration_s) > controls.duration_slider.max:
+            controls.duration_slider.max = float(scene.duration_s)
+        controls.duration_slider.value = float(scene.duration_s)
+    if Sync.OBSTACLE_INPUTS in parts and Sync.OBSTACLES_REBUILD not in parts:
+        for inputs, obs in zip(controls.obstacles, scene.obstacles):
+            _show_obstacle(inputs, obs)
+
+
+def _show_obstacle(inputs: ObstacleControls, obs: robots.Sphere | robots.Cylinder | robots.Box) -> None:
+    inputs.center.value = tuple(float(v) for v in obs.center)
+    if inputs.axis is not None:
+        inputs.axis.value = tuple(float(v) for v in obs.axis)
+    if inputs.radius is not None:
+        inputs.radius.value = float(obs.radius)
+    if inputs.length is not None:
+        inputs.length.value = float(obs.length)
+    if inputs.size is not None:
+        for slider, v in zip(inputs.size, obs.size):
+            slider.value = float(v)

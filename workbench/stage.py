@@ -1,0 +1,175 @@
+"""The 3D view: table, arm, target, obstacles and the tool's path, built from a scene.
+
+:func:`build_stage` adds the scene nodes and returns their handles in :class:`Stage`;
+:func:`build_arm` (re)draws the arm from its URDF with a :class:`workbench.poser.Poser` for
+fast playback; :func:`build_obstacle_nodes` (re)builds one gizmo and shape per obstacle.
+:func:`show_scene` moves the gizmos and resizes the shapes named by a
+:class:`workbench.sync.Sync` flag. Nothing here reacts to the user: :mod:`workbench.app`
+wires the gizmos' callbacks.
+
+Light mode (``light=True``): no shadows and no environment map, for software WebGL.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import viser
+import yourdfpy
+from viser.extras import ViserUrdf
+
+import robots
+from workbench import edits, plots
+from workbench.playback import Shown
+from workbench.poser import Poser
+from workbench.sync import Sync
+
+__all__ = ["Arm", "ObstacleNodes", "Stage", "build_arm", "build_obstacle_nodes", "build_stage", "draw_path",
+           "pose", "setup_look", "show_scene"]
+
+TABLE_COLOR = (205, 185, 150)
+OBSTACLE_COLOR = (110, 125, 150)
+TARGET_COLOR = (220, 40, 40)
+AXIS_COLOR = (255, 150, 0)
+GRASP_COLOR = (30, 170, 60)
+PATH_COLOR = (30, 110, 220)
+PATH_POINTS = 400  # the tool's path is drawn through at most this many points
+ROBOT_NODE = "/robot"
+
+ObstacleShape = viser.CylinderHandle | viser.IcosphereHandle | viser.BoxHandle
+
+
+@dataclasses.dataclass(frozen=True)
+class Arm:
+    robot: robots.Robot  # for drawing; the engine loads its own
+    robot_ref: str
+    urdf_view: ViserUrdf
+    poser: Poser
+    grasp_axis: viser.LineSegmentsHandle
+
+
+@dataclasses.dataclass(frozen=True)
+class ObstacleNodes:
+    gizmo: viser.TransformControlsHandle
+    shape: ObstacleShape
+
+
+@dataclasses.dataclass
+class Stage:
+    target_gizmo: viser.TransformControlsHandle
+    path_line: viser.LineSegmentsHandle
+    arm: Arm
+    obstacles: list[ObstacleNodes] = dataclasses.field(default_factory=list)
+
+
+def setup_look(server: viser.ViserServer, light: bool) -> None:
+    server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False)
+    server.initial_camera.position = (0.95, -1.25, 0.85)
+    server.initial_camera.look_at = (0.3, -0.1, 0.2)
+    if light:
+        server.scene.configure_environment_map(hdri=None)
+        server.scene.configure_default_lights(enabled=True, cast_shadow=False)
+        server.scene.add_light_ambient("/ambient", intensity=1.2)
+    else:
+        server.scene.configure_default_lights(enabled=True, cast_shadow=True)
+
+
+def build_stage(server: viser.ViserServer, scene, light: bool) -> Stage:
+    """The table, the arm at the scene's start, the target (a gizmo with a ball and the object axis
+    along its local z) and an empty tool path; the obstacles come from :func:`build_obstacle_nodes`."""
+    s = server.scene
+    shadows = not light
+    s.add_box("/table", color=TABLE_COLOR, dimensions=(1.6, 2.2, 0.02), position=(0.45, -0.25, -0.01),
+              cast_shadow=False, receive_shadow=shadows)
+    s.add_grid("/table_grid", width=1.6, height=2.2, cell_size=0.1, position=(0.45, -0.25, 0.0005),
+               plane="xy", cell_color=(170, 150, 120), section_color=(140, 120, 95), shadow_opacity=0.0)
+    arm = build_arm(server, scene)
+    target_gizmo = s.add_transform_controls("/target", scale=0.18, line_width=2.0, depth_test=False)
+    s.add_icosphere("/target/ball", radius=0.018, color=TARGET_COLOR, cast_shadow=shadows)
+    s.add_line_segments("/target/axis", np.array([[[0, 0, -0.09], [0, 0, 0.09]]]), AXIS_COLOR, thickness=0.007)
+    s.add_arrows("/target/axis_head", np.array([[[0, 0, 0.07], [0, 0, 0.11]]]), AXIS_COLOR,
+                 shaft_radius=0.004, head_radius=0.01, head_length=0.025)
+    path_line = s.add_line_segments("/path", np.zeros((1, 2, 3)), PATH_COLOR, thickness=0.006)
+    return Stage(target_gizmo=target_gizmo, path_line=path_line, arm=arm)
+
+
+def build_arm(server: viser.ViserServer, scene, old: Arm | None = None) -> Arm:
+    """The arm from its URDF (replacing ``old``), with the grasp axis riding on the tool frame."""
+    if old is not None:
+        server.scene.remove_by_name(ROBOT_NODE)
+    robot = robots.load(scene.robot_ref)
+    urdf = yourdfpy.URDF.load(str(robot.urdf_path))
+    view = ViserUrdf(server, urdf, root_node_name=ROBOT_NODE)
+    poser = Poser(view, urdf, robot.joint_names)
+    poser.apply(q=np.asarray(scene.start, dtype=float))
+    tool_frame = poser.frame_of_link.get(robot.tool_frame)
+    axis = robot.grasp_axis_in_tool
+    grasp_pts = np.array([[-0.07 * axis, 0.07 * axis]])
+    # on the tool's frame it rides along with the arm, no per-frame work
+    parent = tool_frame.name if tool_frame is not None else ""  # a robot whose tool is not a link: fixed
+    grasp_axis = server.scene.add_line_segments(f"{parent}/grasp_axis", grasp_pts, GRASP_COLOR, thickness=0.006)
+    return Arm(robot=robot, robot_ref=scene.robot_ref, urdf_view=view, poser=poser, grasp_axis=grasp_axis)
+
+
+def build_obstacle_nodes(server: viser.ViserServer, stage: Stage, scene, light: bool) -> list[ObstacleNodes]:
+    """Remove the obstacles' nodes and build a gizmo and shape per obstacle of ``scene`` (into ``stage``)."""
+    s = server.scene
+    for old in stage.obstacles:
+        old.gizmo.remove()  # the shape is its child
+    shadows = not light
+    built = []
+    for i, obs in enumerate(scene.obstacles):
+        gizmo = s.add_transform_controls(f"/obstacles/{i}", scale=0.16, line_width=2.0, depth_test=False,
+                                         disable_rotations=isinstance(obs, robots.Sphere),
+                                         position=tuple(obs.center), wxyz=tuple(edits.obstacle_wxyz(obs)))
+        name = f"/obstacles/{i}/shape"
+        shape: ObstacleShape
+        if isinstance(obs, robots.Cylinder):
+            shape = s.add_cylinder(name, radius=obs.radius, height=obs.length, color=OBSTACLE_COLOR,
+                                   cast_shadow=shadows, receive_shadow=shadows)
+        elif isinstance(obs, robots.Sphere):
+            shape = s.add_icosphere(name, radius=obs.radius, color=OBSTACLE_COLOR, cast_shadow=shadows,
+                                    receive_shadow=shadows)
+        else:
+            shape = s.add_box(name, color=OBSTACLE_COLOR, dimensions=tuple(obs.size), cast_shadow=shadows,
+                              receive_shadow=shadows)
+        built.append(ObstacleNodes(gizmo, shape))
+    stage.obstacles = built
+    return built
+
+
+def show_scene(stage: Stage, scene, parts: Sync) -> None:
+    """Move and resize the nodes of ``parts`` to ``scene`` (the rebuild is :func:`build_obstacle_nodes`)."""
+    if Sync.TARGET_GIZMO in parts:
+        stage.target_gizmo.position = tuple(float(v) for v in scene.target_position)
+        stage.target_gizmo.wxyz = tuple(edits.wxyz_from_axis(scene.target_axis))
+    if Sync.OBSTACLES_REBUILD in parts:
+        return
+    for nodes, obs in zip(stage.obstacles, scene.obstacles):
+        if Sync.OBSTACLE_GIZMOS in parts:
+            nodes.gizmo.position = tuple(float(v) for v in obs.center)
+            nodes.gizmo.wxyz = tuple(edits.obstacle_wxyz(obs))
+        if Sync.OBSTACLE_SHAPES in parts:
+            shape = nodes.shape
+            if isinstance(shape, viser.CylinderHandle):
+                shape.radius = float(obs.radius)
+                shape.height = float(obs.length)
+            elif isinstance(shape, viser.IcosphereHandle):
+                shape.radius = float(obs.radius)
+            else:
+                shape.dimensions = tuple(float(v) for v in obs.size)
+
+
+def draw_path(stage: Stage, p_tool: np.ndarray) -> None:
+    """The tool's path (N, 3), downsampled to :data:`PATH_POINTS`, as line segments."""
+    p = p_tool[plots.downsample_index(len(p_tool), PATH_POINTS)]
+    stage.path_line.points = np.stack([p[:-1], p[1:]], axis=1) if len(p) > 1 else np.zeros((1, 2, 3))
+
+
+def pose(arm: Arm, shown: Shown, k: int) -> None:
+    """Put the arm in row ``k`` of a drawn movement (precomputed quaternions when the poser has them)."""
+    if arm.poser.fast:
+        arm.poser.apply(shown.quats[k])
+    else:
+        arm.poser.apply(q=shown.traj.q[k])
