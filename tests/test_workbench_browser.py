@@ -143,9 +143,9 @@ def test_a_malformed_upload_in_the_page_shows_the_error(browser, app, tmp_path):
 
 def _project(camera, box, point):
     """Pixel of a world point in the page (viser's camera: OpenCV axes, vertical fov)."""
-    from workbench.edits import matrix_from_wxyz
+    from viser import transforms as vtf
 
-    R = matrix_from_wxyz(camera.wxyz)
+    R = vtf.SO3(np.asarray(camera.wxyz, dtype=float)).as_matrix()
     pc = R.T @ (np.asarray(point, dtype=float) - camera.position)
     f = 0.5 * box["height"] / np.tan(0.5 * camera.fov)
     return box["x"] + 0.5 * box["width"] + f * pc[0] / pc[2], box["y"] + 0.5 * box["height"] + f * pc[1] / pc[2]

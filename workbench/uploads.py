@@ -22,7 +22,8 @@ progress (otherwise the button would stay disabled), and calls ``on_refused(clie
 size_bytes)`` in viser's callback thread pool (``size_bytes`` is None when the parts, not the
 announcement, went over). This uses viser's private handler methods and state; :func:`limit_uploads`
 checks that they are there and returns False (the app then still refuses an oversized file in
-``on_upload``, only later) when a viser version no longer has them.
+``on_upload``, only later) when a viser version no longer has them; tests/test_viser_internals.py
+names each and fails on a viser that lost one.
 """
 
 from __future__ import annotations
