@@ -156,6 +156,8 @@ def test_the_engine_stops_when_asked(app):
 
 
 def test_switches_and_modes(app):
+    assert app.controls.damping_dropdown.options == tuple(forcelets.DAMPING_MODES)  # the modes forcelets has
+    assert app.controls.limits_dropdown.options == tuple(forcelets.LIMIT_MODES)
     rerun(app, lambda: setattr(app.controls.switch_boxes["obstacles"], "value", False))
     assert app.scene.switches.obstacles is False
     assert np.all(app.shown.traj.mag_obstacles == 0.0)

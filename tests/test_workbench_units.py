@@ -52,6 +52,16 @@ def test_axis_quaternion_round_trip(axis):
     np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
 
 
+def test_sync_parts_are_a_flag_and_a_misspelt_part_fails():
+    from workbench.sync import Sync
+
+    with pytest.raises(AttributeError):
+        Sync.TARGT  # noqa: B018 - a string key "targt" would have mirrored nothing, silently
+    assert Sync.TARGET in Sync.TARGET | Sync.TARGET_GIZMO and Sync.GAINS not in Sync.TARGET | Sync.TARGET_GIZMO
+    assert Sync.OBSTACLES_REBUILD in Sync.WHOLE_SCENE and Sync.OBSTACLES_REBUILD not in Sync.INPUTS
+    assert len(list(Sync)) == 9  # the nine GUI parts (iterating a Flag gives its single-bit members)
+
+
 # ---- scene edits -----------------------------------------------------------------------------
 
 def test_move_target_changes_only_what_moved(scene):
