@@ -263,7 +263,7 @@ def test_a_scene_goes_in_by_upload_and_comes_back_by_download(browser, app, tmp_
         assert wait_for(lambda: app.scene.name == "uploaded"), app.last_error
         assert app.scene == scenes.load(path)  # the server's scene is the file's
         assert app.scene != original
-        assert app.runner.generation > generation
+        assert wait_for(lambda: app.runner.generation > generation)  # the scene is stored, then submitted
         assert app.wait_current(TIMEOUT)
         assert not app.controls.error_md.visible
         # the page shows it: the target's number boxes, and the new run's verdict for the new scene

@@ -250,9 +250,8 @@ class App:
                 with self._draw_lock:
                     self.playback.clear()
                     self.stage.arm = stage.build_arm(self.server, scene, old=self.stage.arm)
-            self.scene = scene
             self._mirror(scene, Sync.WHOLE_SCENE)
-            return self._commit(scene)
+            return self._commit(scene)  # the scene, once the GUI shows it
 
     def load_bundled(self, name: str) -> int | None:
         return self.replace_scene(scenes.load_bundled(name))
