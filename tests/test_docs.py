@@ -232,3 +232,26 @@ def test_cora_kinematic_table_is_the_urdf_generators():
     cells = [c.strip() for c in tool.strip().strip("|").split("|")]
     assert _vector(cells[3]) == pytest.approx(generate_urdf.TOOL_OFFSET_M, abs=1e-12)
     assert _vector(cells[5]) == pytest.approx([w + o for w, o in zip(world, generate_urdf.TOOL_OFFSET_M)], abs=1e-12)
+
+
+# a path into one of the repository's own folders, e.g. forcelets/obstacles.py; a NAME in it is a placeholder
+TOP_FOLDERS = ("robots", "forcelets", "scenes", "workbench", "tests", "benchmarks", "scripts", "docs")
+REPO_PATH = re.compile(r"(?<![\w./:~-])((?:" + "|".join(TOP_FOLDERS) + r")/(?:[\w.-]+/)*[\w-]+"
+                       r"\.(?:py|ya?ml|json|urdf|png|sh))(?![\w-])")
+
+
+def missing_repo_paths(text: str, root: Path = ROOT) -> list[tuple[int, str]]:
+    """(line, path) of every path into the repository's own folders that names no file."""
+    return [(_line(text, m.start(1)), m.group(1)) for m in REPO_PATH.finditer(text)
+            if "NAME" not in m.group(1) and not (root / m.group(1)).exists()]
+
+
+def test_every_source_path_names_a_file(files):
+    problems = [f"{p.relative_to(ROOT)}:{line}: {ref} does not exist"
+                for p, text in files.items() for line, ref in missing_repo_paths(text)]
+    assert not problems, _report(problems)
+
+
+def test_a_moved_source_path_is_found():
+    text = "see forcelets/obstacles.py and\nscenes/" + "survey_starts.py (moved)"
+    assert missing_repo_paths(text) == [(2, "scenes/" + "survey_starts.py")]
