@@ -3,7 +3,7 @@
 ``Robot.kinematics(q, dq)`` fills a :class:`KinematicState` with everything the
 forcelets read: the tool point's position, velocity, Jacobian and drift J̇θ̇;
 the grasp axis with the tool's angular Jacobian and angular drift; and for
-every link segment (a capsule derived from a URDF collision cylinder) its two
+every link segment (a capsule enclosing one URDF collision element) its two
 end points with their Jacobians and drifts. All of it comes from pinocchio,
 in the world frame (``LOCAL_WORLD_ALIGNED``), metres and radians.
 """
@@ -16,10 +16,13 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import yaml
+
+from robots import capsule_fit, description
+from robots.collision_geometry import CollisionElement, CollisionGeometryError, parse_collision_elements
 
 ROBOTS_DIR = Path(__file__).resolve().parent
-BUNDLED = {"cora": ROBOTS_DIR / "cora" / "robot.yaml"}
+BUNDLED = {"cora": ROBOTS_DIR / "cora" / "robot.yaml",
+           **{name: description.DESCRIPTIONS_DIR / f"{name}.yaml" for name in ("panda", "xarm7", "ur5")}}
 
 
 class RobotError(ValueError):
@@ -87,6 +90,11 @@ class Robot:
     _tool_id: int = field(repr=False)
     _point_ids: tuple[int, ...] = field(repr=False)
     _segment_link_ids: tuple[int, ...] = field(repr=False)
+    start_posture_rad: np.ndarray | None = None  # the description's start posture (docs/ROBOTS.md)
+    locked_joints: dict[str, float] = field(default_factory=dict)  # held at these values, out of the model
+    collision_elements: tuple[CollisionElement, ...] = ()  # the URDF geometry of segment k, for the referee
+    package_dirs: tuple[Path, ...] = ()  # folders for the URDF's package:// URIs
+    _segment_slack: tuple[float, ...] = field(default=(), repr=False)
 
     @property
     def n_joints(self) -> int:
@@ -98,12 +106,8 @@ class Robot:
 
     @property
     def segment_slack_m(self) -> np.ndarray:
-        """How far each URDF cylinder can stick out of its capsule (0 when enclosed)."""
-        out = []
-        for s in self.segments:
-            axis_len = float(np.linalg.norm(s.b_link_m - s.a_link_m))
-            out.append(0.0 if axis_len >= s.cylinder_length_m - 1e-12 else s.radius_m * (np.sqrt(2.0) - 1.0))
-        return np.array(out)
+        """How far each segment's collision element can stick out of its capsule (0 when enclosed)."""
+        return np.array(self._segment_slack, dtype=float)
 
     def new_state(self) -> KinematicState:
         return KinematicState.empty(self.n_joints, len(self.segments))
@@ -172,74 +176,126 @@ class Robot:
         return bool(np.all(q >= self.lower_rad) and np.all(q <= self.upper_rad))
 
 
-def _parse_capsules(urdf_path: Path, fit: str = "enclosing") -> list[Capsule]:
-    """One capsule per URDF collision cylinder: its axis end points and radius.
-
-    ``fit="enclosing"``: the capsule's axis is the cylinder's (the capsule contains
-    it, and reaches r beyond each flat end). ``fit="inscribed"``: the axis is
-    shortened by r at each end, so the capsule spans the cylinder's length and its
-    rims stick out by at most r(√2 − 1). CoRA uses enclosing capsules
-    (docs/MEASUREMENTS.md § capsule-fit).
-    """
-    root = ET.parse(urdf_path).getroot()
-    capsules = []
-    for link in root.iter("link"):
-        for k, col in enumerate(link.findall("collision")):
-            cyl = col.find("geometry/cylinder")
-            if cyl is None:
-                raise RobotError(f"{urdf_path}: link '{link.get('name')}' has a collision element "
-                                 "that is not a cylinder; segments are derived from cylinders")
-            origin = col.find("origin")
-            xyz = np.array([float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()])
-            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
-            R = pin.rpy.rpyToMatrix(*rpy)
-            length = float(cyl.get("length"))
-            radius = float(cyl.get("radius"))
-            half_axis = 0.5 * length
-            if fit == "inscribed":
-                half_axis = max(0.0, half_axis - radius)
-            half = half_axis * R[:, 2]
-            name = link.get("name") if k == 0 else f"{link.get('name')}_{k}"
-            capsules.append(Capsule(name, link.get("name"), xyz - half, xyz + half, radius, length,
-                                    xyz, R[:, 2].copy()))
-    return capsules
+def _read(name_or_path: str | Path) -> description.Description:
+    """The checked description of a bundled name, a description YAML, or a URDF (sidecar robot.yaml)."""
+    key = str(name_or_path)
+    if key in BUNDLED:
+        path = BUNDLED[key]
+        return description.parse(description.read_yaml(path), path)
+    path = Path(key)
+    if path.suffix.lower() not in (".urdf", ".yaml", ".yml"):
+        raise RobotError(f"unknown robot '{key}': not a bundled robot ({', '.join(BUNDLED)}) "
+                         "and not a path to a .urdf or robot .yaml file")
+    if not path.is_file():
+        raise RobotError(f"robot file not found: {path}")
+    if path.suffix.lower() != ".urdf":
+        return description.parse(description.read_yaml(path), path)
+    sidecar = path.parent / "robot.yaml"
+    if not sidecar.is_file():
+        return description.parse({}, None, urdf_path=path)
+    desc = description.read_yaml(sidecar)
+    desc.pop("urdf", None)  # the URDF named in the call wins over the sidecar's
+    return description.parse(desc, sidecar, urdf_path=path)
 
 
-def _read_description(path: Path) -> dict:
-    try:
-        desc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise RobotError(f"cannot read robot description {path}: {exc}") from None
-    if not isinstance(desc, dict) or "urdf" not in desc:
-        raise RobotError(f"robot description {path} must be a mapping with a 'urdf' key")
-    return desc
+def _segments(desc: description.Description, urdf_path: Path, model: pin.Model):
+    """Capsules, their collision elements and slack, for the links that carry segments."""
+    elements = parse_collision_elements(urdf_path, desc.package_dirs)
+    links_with_geometry = list(dict.fromkeys(e.link for e in elements))
+    for link in links_with_geometry:
+        if not model.existFrame(link):
+            raise RobotError(f"{urdf_path}: collision link '{link}' is not in the kinematic tree")
+    if desc.segment_links is None:  # every link with collision geometry that a joint moves
+        chosen = [ln for ln in links_with_geometry if model.frames[model.getFrameId(ln)].parentJoint > 0]
+    else:
+        chosen = list(desc.segment_links)
+        for link in chosen:
+            if link not in links_with_geometry:
+                raise RobotError(f"segment_links: link '{link}' has no collision geometry in {urdf_path} "
+                                 f"(links with geometry: {', '.join(links_with_geometry)})")
+            if model.frames[model.getFrameId(link)].parentJoint == 0:
+                raise RobotError(f"segment_links: link '{link}' is not moved by any joint; it cannot carry a segment")
+    names = [e.name for e in elements if e.link in chosen]
+    for seg in desc.capsules:
+        if seg not in names:
+            raise RobotError(f"capsules: '{seg}' is not a segment (segments: {', '.join(names)})")
+    capsules, used, slack = [], [], []
+    for e in elements:
+        if e.link not in chosen:
+            continue
+        override = desc.capsules.get(e.name)
+        if override is None:
+            fit = capsule_fit.fit_element(e, desc.capsule_fit)
+        else:
+            fit = capsule_fit.CapsuleFit(override.a_link_m, override.b_link_m, override.radius_m)
+        slack.append(capsule_fit.slack_m(e, fit, desc.capsule_fit, fitted=override is None))
+        if e.kind == "cylinder":
+            length, centre, axis = e.length_m, e.p_link_element, e.R_link_element[:, 2].copy()
+        else:  # the capsule's own axis stands in for the cylinder fields
+            length = float(np.linalg.norm(fit.b_link_m - fit.a_link_m))
+            centre = 0.5 * (fit.a_link_m + fit.b_link_m)
+            axis = (fit.b_link_m - fit.a_link_m) / length if length > 0 else e.R_link_element[:, 2].copy()
+        capsules.append(Capsule(e.name, e.link, fit.a_link_m, fit.b_link_m, fit.radius_m, length, centre, axis))
+        used.append(e)
+    return capsules, tuple(used), tuple(slack)
+
+
+def _lock(desc: description.Description, urdf_path: Path, model: pin.Model) -> pin.Model:
+    if not desc.locked_joints:
+        return model
+    q_ref = pin.neutral(model)
+    ids = []
+    for joint, value in desc.locked_joints.items():
+        if not model.existJointName(joint):
+            raise RobotError(f"locked_joints: joint '{joint}' is not a joint of {urdf_path}")
+        jid = model.getJointId(joint)
+        if model.joints[jid].nq != 1:
+            raise RobotError(f"locked_joints: joint '{joint}' has {model.joints[jid].nq} variables; "
+                             "only one-variable joints can be locked at a value")
+        iq = model.joints[jid].idx_q
+        lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
+        if not lo <= value <= hi:
+            raise RobotError(f"locked_joints: {joint} = {value} is outside its limits [{lo}, {hi}]")
+        q_ref[iq] = value
+        ids.append(jid)
+    return pin.buildReducedModel(model, ids, q_ref)
+
+
+def _start_posture(desc: description.Description, joint_names, lower, upper) -> np.ndarray:
+    q = np.where((lower <= 0.0) & (upper >= 0.0), 0.0, 0.5 * (lower + upper))
+    values = {}
+    if desc.start_group_state is not None:
+        state = description.srdf_group_state(desc.srdf_path, desc.start_group_state)
+        values.update({k: v for k, v in state.items() if k not in desc.locked_joints})
+    values.update(desc.start_posture)
+    for joint, value in values.items():
+        if joint not in joint_names:
+            raise RobotError(f"start posture: '{joint}' is not a moving joint "
+                             f"(joints: {', '.join(joint_names)})")
+        j = joint_names.index(joint)
+        if not lower[j] <= value <= upper[j]:
+            raise RobotError(f"start posture: {joint} = {value} is outside its limits [{lower[j]}, {upper[j]}]")
+        q[j] = value
+    return q
 
 
 def load(name_or_path: str | Path) -> Robot:
-    """Load a robot by bundled name (``"cora"``), by a description YAML, or by a URDF path.
+    """Load a robot by bundled name (``"cora"``, ``"panda"``, ``"xarm7"``, ``"ur5"``), by a
+    description YAML, or by a URDF path.
 
-    For a bare URDF the tool frame is read from a ``robot.yaml`` next to it if there is
-    one, else the last link of the chain is the tool and its z axis the grasp axis.
+    For a bare URDF the description is a ``robot.yaml`` next to it if there is one, else the
+    defaults of docs/ROBOTS.md (the last link of the longest chain is the tool, its z axis the
+    grasp axis, every moved link with collision geometry carries segments).
     """
-    key = str(name_or_path)
-    if key in BUNDLED:
-        desc_path = BUNDLED[key]
-        desc = _read_description(desc_path)
-        urdf_path = desc_path.parent / desc["urdf"]
-    else:
-        path = Path(key)
-        if path.suffix.lower() not in (".urdf", ".yaml", ".yml"):
-            raise RobotError(f"unknown robot '{key}': not a bundled robot ({', '.join(BUNDLED)}) "
-                             "and not a path to a .urdf or robot .yaml file")
-        if not path.is_file():
-            raise RobotError(f"robot file not found: {path}")
-        if path.suffix.lower() == ".urdf":
-            urdf_path = path
-            sidecar = path.parent / "robot.yaml"
-            desc = _read_description(sidecar) if sidecar.is_file() else {}
-        else:
-            desc = _read_description(path)
-            urdf_path = path.parent / desc["urdf"]
+    try:
+        return _load(name_or_path)
+    except (description.DescriptionError, CollisionGeometryError) as exc:
+        raise RobotError(str(exc)) from None
+
+
+def _load(name_or_path: str | Path) -> Robot:
+    desc = _read(name_or_path)
+    urdf_path = desc.urdf_path
     if not urdf_path.is_file():
         raise RobotError(f"URDF file not found: {urdf_path}")
     try:
@@ -250,27 +306,21 @@ def load(name_or_path: str | Path) -> Robot:
         model = pin.buildModelFromUrdf(str(urdf_path))
     except Exception as exc:  # pinocchio raises plain exceptions with the parser's message
         raise RobotError(f"malformed URDF {urdf_path}: {exc}") from None
+    model = _lock(desc, urdf_path, model)
     if model.nq != model.nv:
         raise RobotError(f"{urdf_path}: only revolute and prismatic joints are supported "
                          f"(nq={model.nq}, nv={model.nv})")
     if model.nq == 0:
         raise RobotError(f"{urdf_path}: the robot has no movable joints")
 
-    tool_frame = desc.get("tool_frame") or model.frames[len(model.frames) - 1].name
+    tool_frame = desc.tool_frame or description.default_tool_link(urdf_path)
     if not model.existFrame(tool_frame):
         raise RobotError(f"{urdf_path}: tool frame '{tool_frame}' is not a link or frame of the URDF")
-    grasp = np.asarray(desc.get("grasp_axis_in_tool", [0.0, 0.0, 1.0]), dtype=float)
-    if grasp.shape != (3,) or not np.all(np.isfinite(grasp)) or np.linalg.norm(grasp) < 1e-9:
-        raise RobotError(f"grasp_axis_in_tool must be a non-zero 3-vector, got {grasp.tolist()}")
+    grasp = desc.grasp_axis_in_tool
 
-    fit = desc.get("capsule_fit", "enclosing")
-    if fit not in ("enclosing", "inscribed"):
-        raise RobotError(f"capsule_fit must be 'enclosing' or 'inscribed', got {fit!r}")
-    capsules = _parse_capsules(urdf_path, fit)
+    capsules, elements, slack = _segments(desc, urdf_path, model)
     point_ids = []
     for cap in capsules:
-        if not model.existFrame(cap.link):
-            raise RobotError(f"{urdf_path}: collision link '{cap.link}' is not in the kinematic tree")
         parent = model.frames[model.getFrameId(cap.link)]
         for end, p_link in (("a", cap.a_link_m), ("b", cap.b_link_m)):
             placement = parent.placement * pin.SE3(np.eye(3), p_link)
@@ -284,7 +334,7 @@ def load(name_or_path: str | Path) -> Robot:
     if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)) and np.all(lower < upper)):
         raise RobotError(f"{urdf_path}: every joint needs finite limits with lower < upper")
     return Robot(
-        name=str(desc.get("name", model.name)),
+        name=str(desc.name or model.name),
         urdf_path=urdf_path,
         model=model,
         joint_names=joint_names,
@@ -297,4 +347,9 @@ def load(name_or_path: str | Path) -> Robot:
         _tool_id=model.getFrameId(tool_frame),
         _point_ids=tuple(point_ids),
         _segment_link_ids=tuple(model.getFrameId(c.link) for c in capsules),
+        start_posture_rad=_start_posture(desc, joint_names, lower, upper),
+        locked_joints=dict(desc.locked_joints),
+        collision_elements=elements,
+        package_dirs=desc.package_dirs,
+        _segment_slack=slack,
     )

@@ -1,8 +1,13 @@
 """The collision referee: exact checks of the URDF collision geometry against obstacles.
 
 This is the independent judge of whether a movement collided. It uses
-python-fcl on the robot's URDF collision cylinders (not the forcelets'
-capsule model) and the obstacles' exact shapes.
+python-fcl on the robot's own URDF collision geometry (cylinders, spheres and boxes as
+fcl primitives, meshes as BVH models: robots/collision_geometry.py), not the forcelets'
+capsule model, and the obstacles' exact shapes. It judges the collision elements of the
+links that carry segments, one fcl object per segment. A BVH model is a surface: in
+contact its distance is 0 (fcl gives no penetration depth for meshes) and an obstacle
+wholly inside a closed mesh is not seen, which a movement cannot reach without first
+crossing the surface, where the referee is asked at every step.
 """
 
 from __future__ import annotations
@@ -12,6 +17,7 @@ from dataclasses import dataclass
 import fcl
 import numpy as np
 
+from robots.collision_geometry import fcl_geometry
 from robots.geometry import Box, Cylinder, Obstacle, Sphere, rotation_from_z
 from robots.model import Robot
 
@@ -41,15 +47,13 @@ def _fcl_shape(obstacle: Obstacle):
 
 
 class CollisionReferee:
-    """Exact clearance of a robot's collision cylinders to a fixed set of obstacles."""
+    """Exact clearance of a robot's collision geometry to a fixed set of obstacles."""
 
     def __init__(self, robot: Robot, obstacles: list[Obstacle] | tuple[Obstacle, ...]):
         self.robot = robot
         self.obstacles = tuple(obstacles)
-        self._links = []
-        for cap in robot.segments:
-            self._links.append(fcl.CollisionObject(fcl.Cylinder(cap.radius_m, cap.cylinder_length_m),
-                                                   fcl.Transform()))
+        self._links = [fcl.CollisionObject(fcl_geometry(e), fcl.Transform()) for e in robot.collision_elements]
+        self._is_cylinder = [e.kind == "cylinder" for e in robot.collision_elements]
         self._obstacles = []
         for obstacle in self.obstacles:
             shape, rotation = _fcl_shape(obstacle)
@@ -58,9 +62,14 @@ class CollisionReferee:
         self._collision_request = fcl.CollisionRequest()
 
     def _place_links(self, q) -> None:
-        for cap, obj, (R, p) in zip(self.robot.segments, self._links, self.robot.segment_link_poses(q)):
-            center = R @ cap.cylinder_center_link_m + p
-            obj.setTransform(fcl.Transform(rotation_from_z(R @ cap.cylinder_axis_link), center))
+        elements = self.robot.collision_elements
+        for k, (obj, (R, p)) in enumerate(zip(self._links, self.robot.segment_link_poses(q))):
+            e = elements[k]
+            if self._is_cylinder[k]:  # placed by its axis, as fcl's cylinder is symmetric about it
+                center = R @ e.p_link_element + p
+                obj.setTransform(fcl.Transform(rotation_from_z(R @ e.R_link_element[:, 2]), center))
+            else:
+                obj.setTransform(fcl.Transform(R @ e.R_link_element, R @ e.p_link_element + p))
 
     def check(self, q, segments: list[int] | None = None) -> ClearanceReport:
         """Signed clearance of the robot at ``q``; ``segments`` restricts the links looked at."""

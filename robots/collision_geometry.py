@@ -1,0 +1,171 @@
+"""The URDF's own collision geometry: one :class:`CollisionElement` per ``<collision>``.
+
+Each element is in its link's frame (its ``<origin>`` applied), of one URDF kind:
+``cylinder`` (radius, length along its z), ``sphere`` (radius), ``box`` (size), or
+``mesh`` (vertices and faces, scaled, loaded with trimesh from the resolved file).
+:func:`support_points_link` gives the points whose convex hull contains the geometry
+(the capsule fit and the enclosure test read them); :func:`fcl_geometry` the
+python-fcl shape the referee checks (meshes as BVH models, primitives as primitives).
+"""
+
+from __future__ import annotations
+
+import functools
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import fcl
+import numpy as np
+import pinocchio as pin
+import trimesh
+
+from robots.robot_data import RobotDataError, resolve_uri
+
+KINDS = ("cylinder", "sphere", "box", "mesh")
+
+
+class CollisionGeometryError(ValueError):
+    """A collision element could not be read (unknown kind, missing mesh, bad numbers)."""
+
+
+@dataclass(frozen=True, eq=False)
+class CollisionElement:
+    """One URDF collision element, in its link's frame."""
+
+    name: str  # the segment it becomes: the link's name, ``link_k`` for its k-th element (k ≥ 1)
+    link: str
+    kind: str  # one of KINDS
+    R_link_element: np.ndarray  # (3, 3) the element's frame (its <origin>) in the link frame
+    p_link_element: np.ndarray  # (3,)
+    radius_m: float = 0.0  # cylinder, sphere
+    length_m: float = 0.0  # cylinder
+    size_m: np.ndarray | None = None  # box (3,)
+    mesh_path: Path | None = None
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    def mesh(self) -> trimesh.Trimesh:
+        """The mesh, scaled, in the element frame (only for ``kind == "mesh"``)."""
+        return _load_mesh(str(self.mesh_path), self.scale)
+
+
+@functools.cache
+def _load_mesh(path: str, scale: tuple[float, float, float]) -> trimesh.Trimesh:
+    try:
+        mesh = trimesh.load(path, force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many kinds on unreadable files
+        raise CollisionGeometryError(f"cannot read collision mesh {path}: {exc}") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.vertices) == 0:
+        raise CollisionGeometryError(f"collision mesh {path} holds no triangles")
+    mesh = mesh.copy()
+    mesh.vertices = np.asarray(mesh.vertices, dtype=float) * np.asarray(scale, dtype=float)
+    return mesh
+
+
+def _floats(text: str | None, n: int, what: str, default: str | None = None) -> np.ndarray:
+    raw = text if text is not None else default
+    if raw is None:
+        raise CollisionGeometryError(f"{what} is missing")
+    try:
+        values = np.array([float(v) for v in raw.split()])
+    except ValueError:
+        raise CollisionGeometryError(f"{what} must be {n} numbers, got '{raw}'") from None
+    if values.shape != (n,) or not np.all(np.isfinite(values)):
+        raise CollisionGeometryError(f"{what} must be {n} finite numbers, got '{raw}'")
+    return values
+
+
+def parse_collision_elements(urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> list[CollisionElement]:
+    """Every ``<collision>`` of every link of the URDF, in file order."""
+    root = ET.parse(urdf_path).getroot()
+    out = []
+    for link in root.iter("link"):
+        lname = link.get("name")
+        for k, col in enumerate(link.findall("collision")):
+            where = f"{urdf_path}: link '{lname}', collision element {k}"
+            origin = col.find("origin")
+            xyz = _floats(origin.get("xyz") if origin is not None else None, 3, f"{where}: origin xyz", "0 0 0")
+            rpy = _floats(origin.get("rpy") if origin is not None else None, 3, f"{where}: origin rpy", "0 0 0")
+            R = pin.rpy.rpyToMatrix(*rpy)
+            geometry = col.find("geometry")
+            shape = None if geometry is None or len(geometry) == 0 else geometry[0]
+            name = lname if k == 0 else f"{lname}_{k}"
+            if shape is None or shape.tag not in KINDS:
+                raise CollisionGeometryError(f"{where}: geometry must be one of {', '.join(KINDS)}, "
+                                             f"got {shape.tag if shape is not None else 'nothing'}")
+            common = dict(name=name, link=lname, kind=shape.tag, R_link_element=R, p_link_element=xyz)
+            if shape.tag == "cylinder":
+                r = _floats(shape.get("radius"), 1, f"{where}: cylinder radius")[0]
+                length = _floats(shape.get("length"), 1, f"{where}: cylinder length")[0]
+                element = CollisionElement(**common, radius_m=float(r), length_m=float(length))
+            elif shape.tag == "sphere":
+                r = _floats(shape.get("radius"), 1, f"{where}: sphere radius")[0]
+                element = CollisionElement(**common, radius_m=float(r))
+            elif shape.tag == "box":
+                element = CollisionElement(**common, size_m=_floats(shape.get("size"), 3, f"{where}: box size"))
+            else:
+                filename = shape.get("filename")
+                if not filename:
+                    raise CollisionGeometryError(f"{where}: mesh without a filename")
+                try:
+                    path = resolve_uri(filename, urdf_path.parent, package_dirs)
+                except RobotDataError as exc:
+                    raise CollisionGeometryError(f"{where}: {exc}") from None
+                if not path.is_file():
+                    raise CollisionGeometryError(f"{where}: mesh file not found: {path}")
+                scale = tuple(float(v) for v in _floats(shape.get("scale"), 3, f"{where}: mesh scale", "1 1 1"))
+                element = CollisionElement(**common, mesh_path=path, scale=scale)
+            if element.kind in ("cylinder", "sphere") and not element.radius_m > 0:
+                raise CollisionGeometryError(f"{where}: radius must be positive")
+            if element.kind == "cylinder" and not element.length_m > 0:
+                raise CollisionGeometryError(f"{where}: length must be positive")
+            if element.kind == "box" and not np.all(element.size_m > 0):
+                raise CollisionGeometryError(f"{where}: box size must be positive")
+            out.append(element)
+    return out
+
+
+def support_points_element(element: CollisionElement) -> np.ndarray:
+    """Points (N, 3), element frame, whose convex hull holds a box or mesh; its corners/vertices."""
+    if element.kind == "box":
+        h = 0.5 * element.size_m
+        return np.array([[sx * h[0], sy * h[1], sz * h[2]] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    if element.kind == "mesh":
+        return np.asarray(element.mesh().vertices, dtype=float)
+    raise ValueError(f"a {element.kind} is given by its parameters, not by points")
+
+
+def to_link(element: CollisionElement, points_element: np.ndarray) -> np.ndarray:
+    return points_element @ element.R_link_element.T + element.p_link_element
+
+
+def element_volume_m3(element: CollisionElement) -> float:
+    """The volume of the element (a mesh: trimesh's, meaningful when it is closed)."""
+    if element.kind == "cylinder":
+        return float(np.pi * element.radius_m ** 2 * element.length_m)
+    if element.kind == "sphere":
+        return float(4.0 / 3.0 * np.pi * element.radius_m ** 3)
+    if element.kind == "box":
+        return float(np.prod(element.size_m))
+    return float(abs(element.mesh().volume))
+
+
+@functools.cache
+def _bvh(path: str, scale: tuple[float, float, float]) -> fcl.BVHModel:
+    mesh = _load_mesh(path, scale)
+    bvh = fcl.BVHModel()
+    bvh.beginModel(len(mesh.vertices), len(mesh.faces))
+    bvh.addSubModel(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32))
+    bvh.endModel()
+    return bvh
+
+
+def fcl_geometry(element: CollisionElement):
+    """The python-fcl shape of the element, in the element frame (a mesh's BVH is built once)."""
+    if element.kind == "cylinder":
+        return fcl.Cylinder(element.radius_m, element.length_m)
+    if element.kind == "sphere":
+        return fcl.Sphere(element.radius_m)
+    if element.kind == "box":
+        return fcl.Box(*element.size_m)
+    return _bvh(str(element.mesh_path), element.scale)
