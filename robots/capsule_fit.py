@@ -2,8 +2,9 @@
 
 For a box or a mesh (its vertices; a box's 8 corners), in the link frame:
 
-1. candidate axes: the three principal axes of the vertices (PCA) and the three axes of
-   trimesh's oriented bounding box;
+1. candidate axes: the principal axes of inertia of the vertices' convex hull (a solid; the
+   best candidate on 18 of the 21 bundled meshes, docs/MEASUREMENTS.md § capsule-fit-meshes),
+   the principal axes of the vertices themselves (PCA), and the link frame's axes;
 2. for each axis u, the radius is that of the smallest circle holding the vertices projected
    onto the plane normal to u (Welzl's algorithm on their 2-D convex hull); its centre places
    the axis line;
@@ -115,20 +116,30 @@ def fit_points_along(points: np.ndarray, u: np.ndarray) -> CapsuleFit:
 
 
 def candidate_axes(points: np.ndarray) -> list[np.ndarray]:
+    """Hull inertia axes, vertex PCA axes, the frame's axes (see the module docstring)."""
+    axes = []
+    if len(points) >= 4:
+        try:
+            hull = trimesh.convex.convex_hull(points)
+            if hull.volume > 0:
+                axes += list(hull.principal_inertia_vectors)
+        except (QhullError, ValueError):  # flat point sets have no solid hull
+            pass
     centred = points - points.mean(axis=0)
     _, _, vt = np.linalg.svd(centred, full_matrices=False)
-    axes = [vt[k] for k in range(min(3, len(vt)))]
-    try:
-        obb = trimesh.bounds.oriented_bounds(points)[0]  # 4x4 transform: points → box frame
-        axes += [obb[k, :3] for k in range(3)]
-    except Exception:  # degenerate point sets: the principal axes suffice
-        pass
+    axes += [vt[k] for k in range(min(3, len(vt)))]
+    axes += list(np.eye(3))
     return [a / np.linalg.norm(a) for a in axes if np.linalg.norm(a) > 0]
 
 
 def fit_points(points: np.ndarray) -> CapsuleFit:
     """The smallest-volume enclosing capsule of ``points`` over the candidate axes."""
     points = np.asarray(points, dtype=float)
+    if len(points) > 8:  # the hull's vertices decide (a capsule is convex)
+        try:
+            points = points[ConvexHull(points).vertices]
+        except QhullError:  # flat or degenerate: keep them all
+            pass
     fits = [fit_points_along(points, u) for u in candidate_axes(points)]
     return min(fits, key=lambda f: f.volume_m3)
 

@@ -24,10 +24,11 @@ from robots.model import Robot
 
 @dataclass(frozen=True)
 class ClearanceReport:
-    """The nearest (link, obstacle) pair for one configuration.
+    """The nearest (segment, obstacle) pair for one configuration.
 
     ``clearance_m`` is the signed distance: positive apart, zero touching,
-    negative the penetration depth.
+    negative the penetration depth (a mesh in contact: zero, fcl has no depth for it).
+    ``link`` names the segment (its link, ``link_k`` for the link's k-th collision element).
     """
 
     clearance_m: float
@@ -54,6 +55,7 @@ class CollisionReferee:
         self.obstacles = tuple(obstacles)
         self._links = [fcl.CollisionObject(fcl_geometry(e), fcl.Transform()) for e in robot.collision_elements]
         self._is_cylinder = [e.kind == "cylinder" for e in robot.collision_elements]
+        self._is_mesh = [e.kind == "mesh" for e in robot.collision_elements]
         self._obstacles = []
         for obstacle in self.obstacles:
             shape, rotation = _fcl_shape(obstacle)
@@ -82,9 +84,13 @@ class CollisionReferee:
         for k in indices:
             link_obj = self._links[k]
             for j, obs_obj in enumerate(self._obstacles):
-                if fcl.collide(link_obj, obs_obj, self._collision_request, fcl.CollisionResult()):
-                    collided = True
+                hit = fcl.collide(link_obj, obs_obj, self._collision_request, fcl.CollisionResult())
+                collided = collided or hit
                 dist = fcl.distance(link_obj, obs_obj, self._distance_request, fcl.DistanceResult())
+                if self._is_mesh[k] and (hit or dist < 0.0):
+                    # a BVH in contact has no penetration depth in fcl (it returns -1 or noise): touching
+                    collided = True
+                    dist = 0.0
                 if dist < best[0]:
                     best = (float(dist), self.robot.segments[k].name, j)
         clearance = best[0]

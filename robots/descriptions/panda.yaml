@@ -1,0 +1,20 @@
+# Franka Emika Panda (7-DoF), from example-robot-data's panda_description. Read by robots.load("panda").
+# Every key is described in docs/ROBOTS.md.
+name: panda
+urdf: package://example-robot-data/robots/panda_description/urdf/panda.urdf
+srdf: package://example-robot-data/robots/panda_description/srdf/panda.srdf
+# The SRDF's end effector: the tool centre point between the fingertips (0.1034 m beyond the flange).
+tool_frame: panda_hand_tcp
+# The hand's z axis is the approach, the fingers close along y; an object held between them lies
+# along x, so x is the grasp axis a_eef (a vertical object is grasped from the side with x vertical).
+grasp_axis_in_tool: [1.0, 0.0, 0.0]
+# The hand stays open: both finger joints locked at their upper limit (0.04 m each, 8 cm apart);
+# pinocchio's buildReducedModel removes them, the arm keeps its 7 joints.
+locked_joints:
+  panda_finger_joint1: 0.04
+  panda_finger_joint2: 0.04
+# The SRDF's group state "default": (0, -0.785, 0, -2.356, 0, 1.571, 0.785), the hand down in front.
+start_group_state: default
+# Every link a joint moves; panda_link0 (the base) is fixed to the world and carries none.
+segment_links: [panda_link1, panda_link2, panda_link3, panda_link4, panda_link5, panda_link6, panda_link7,
+                panda_hand, panda_leftfinger, panda_rightfinger]

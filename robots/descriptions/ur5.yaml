@@ -1,0 +1,21 @@
+# Universal Robots UR5 (6-DoF), from example-robot-data's ur_description. Read by robots.load("ur5").
+# Every key is described in docs/ROBOTS.md.
+name: ur5
+urdf: package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf
+# The flange frame of the ROS-Industrial convention: z out of the flange (the approach); x,
+# perpendicular to it, is the grasp axis (the same convention as the Panda's hand).
+tool_frame: tool0
+grasp_axis_in_tool: [1.0, 0.0, 0.0]
+# ur5.srdf has no group state. The start is the usual "elbow up" posture: upper arm vertical,
+# forearm horizontal, the flange pointing down, the tool 0.49 m in front of the base (x), 0.11 m to
+# its left (y) and 0.43 m up.
+start_posture:
+  shoulder_pan_joint: 0.0
+  shoulder_lift_joint: -1.5707963267948966
+  elbow_joint: 1.5707963267948966
+  wrist_1_joint: -1.5707963267948966
+  wrist_2_joint: -1.5707963267948966
+  wrist_3_joint: 0.0
+# Every link a joint moves, but ee_link: its collision box (1 cm) is a placeholder inside the
+# wrist_3 mesh. base_link is fixed to the world and carries none.
+segment_links: [shoulder_link, upper_arm_link, forearm_link, wrist_1_link, wrist_2_link, wrist_3_link]

@@ -1,0 +1,356 @@
+"""The bundled real arms (Panda, xArm7, UR5 from example-robot-data), capsules fitted from any
+collision geometry, the referee on the URDF's own geometry, and descriptions of your own arm."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+import forcelets
+import robots
+from robots import capsule_fit
+from robots.collision_geometry import support_points_element, to_link
+from robots.description import srdf_group_state
+from robots.robot_data import erd_share_dir, resolve_uri
+
+ARMS = ("panda", "xarm7", "ur5")
+
+
+@pytest.fixture(scope="module", params=ARMS)
+def arm(request) -> robots.Robot:
+    return robots.load(request.param)
+
+
+@pytest.fixture(scope="module")
+def panda() -> robots.Robot:
+    return robots.load("panda")
+
+
+# --- the data and the descriptions ------------------------------------------------------------
+
+def test_example_robot_data_is_found_from_its_distribution():
+    import importlib.metadata
+
+    share = erd_share_dir()
+    assert (share / "example-robot-data" / "robots" / "panda_description" / "urdf" / "panda.urdf").is_file()
+    dist = importlib.metadata.distribution("example-robot-data")
+    assert Path(dist.locate_file("cmeel.prefix/share")).resolve() == share
+    uri = "package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+    assert resolve_uri(uri, Path("/nonexistent")) == share / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+
+
+@pytest.mark.parametrize("name, n, tool, n_segments", [
+    ("panda", 7, "panda_hand_tcp", 16), ("xarm7", 7, "link_eef", 7), ("ur5", 6, "tool0", 6)])
+def test_bundled_arm_loads(name, n, tool, n_segments):
+    robot = robots.load(name)
+    assert robot.name == name and robot.n_joints == n and robot.tool_frame == tool
+    assert len(robot.segments) == len(robot.collision_elements) == n_segments
+    assert robot.urdf_path.is_relative_to(erd_share_dir())
+    assert robot.within_limits(robot.start_posture_rad)
+    # no segment sits on the base: each is moved by a joint
+    for seg in robot.segments:
+        assert robot.model.frames[robot.model.getFrameId(seg.link)].parentJoint > 0
+
+
+def test_panda_fingers_locked_open_and_start_from_the_srdf(panda):
+    assert panda.joint_names == tuple(f"panda_joint{k}" for k in range(1, 8))
+    assert panda.locked_joints == {"panda_finger_joint1": 0.04, "panda_finger_joint2": 0.04}
+    srdf = erd_share_dir() / "example-robot-data/robots/panda_description/srdf/panda.srdf"
+    state = srdf_group_state(srdf, "default")
+    np.testing.assert_allclose(panda.start_posture_rad, [state[j] for j in panda.joint_names])
+    # the fingers stand 0.04 m either side of the hand's centre plane at any arm posture
+    q = panda.start_posture_rad
+    poses = panda.link_placements(q)
+    hand = poses["panda_hand"]
+    for finger, sign in (("panda_leftfinger", 1), ("panda_rightfinger", -1)):
+        offset = hand[:3, :3].T @ (poses[finger][:3, 3] - hand[:3, 3])
+        np.testing.assert_allclose(offset, [0, sign * 0.04, 0.0584], atol=1e-9)
+    # the tool point is the SRDF's end effector: between the fingertips, 0.1034 m beyond the hand
+    p, axis = panda.tool_pose(q)
+    np.testing.assert_allclose(p, hand[:3, :3] @ [0, 0, 0.1034] + hand[:3, 3], atol=1e-9)
+    np.testing.assert_allclose(axis, hand[:3, 0], atol=1e-12)
+
+
+def test_xarm_starts_at_the_srdf_home():
+    robot = robots.load("xarm7")
+    srdf = erd_share_dir() / "example-robot-data/robots/xarm_description/srdf/xarm7.srdf"
+    state = srdf_group_state(srdf, "home")
+    np.testing.assert_allclose(robot.start_posture_rad, [state[j] for j in robot.joint_names])
+
+
+# --- capsules enclose every collision element -------------------------------------------------
+
+def _element_points_link(element, n=360) -> np.ndarray:
+    """Points of the element's surface whose hull is the element: vertices, corners, rims, sphere."""
+    if element.kind in ("box", "mesh"):
+        return to_link(element, support_points_element(element))
+    phi = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = element.radius_m
+    if element.kind == "cylinder":
+        pts = [np.column_stack([r * np.cos(phi), r * np.sin(phi), np.full(n, z)])
+               for z in (-element.length_m / 2, element.length_m / 2)]
+        return to_link(element, np.vstack(pts))
+    u = np.random.default_rng(1).normal(size=(4000, 3))
+    return to_link(element, r * u / np.linalg.norm(u, axis=1, keepdims=True))
+
+
+@pytest.mark.parametrize("name", ("cora", *ARMS))
+def test_every_collision_vertex_lies_inside_its_capsule(name):
+    robot = robots.load(name)
+    assert len(robot.segments) == len(robot.collision_elements) > 0
+    for seg, element, slack in zip(robot.segments, robot.collision_elements, robot.segment_slack_m):
+        assert seg.link == element.link and slack == 0.0
+        cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
+        pts = _element_points_link(element)
+        assert capsule_fit.outside_m(pts, cap).max() <= 1e-9, seg.name
+
+
+def test_fitted_capsule_is_tight_along_its_axis(rng):
+    """Each fit touches its points: on the side (the radius) and at both end caps (the length)."""
+    for _ in range(20):
+        pts = rng.normal(size=(300, 3)) * rng.uniform(0.01, 0.3, 3) + rng.normal(size=3)
+        cap = capsule_fit.fit_points(pts)
+        out = capsule_fit.outside_m(pts, cap)
+        assert out.max() <= 1e-9
+        a, b = cap.a_link_m, cap.b_link_m
+        if np.linalg.norm(b - a) > 0:
+            u = (b - a) / np.linalg.norm(b - a)
+            t = (pts - a) @ u
+            assert np.min(np.abs(out[t >= np.linalg.norm(b - a) - 1e-12])) < 1e-9  # touches the b cap
+            assert np.min(np.abs(out[t <= 1e-12])) < 1e-9  # and the a cap
+
+
+def test_fit_of_a_sampled_cylinder_recovers_it():
+    mesh = trimesh.creation.cylinder(radius=0.05, height=0.4, sections=256)
+    cap = capsule_fit.fit_points(np.asarray(mesh.vertices))
+    assert cap.radius_m == pytest.approx(0.05, abs=1e-6)
+    assert abs(cap.b_link_m[2] - cap.a_link_m[2]) == pytest.approx(0.4, abs=1e-6)  # the caps hold the rims
+
+
+def test_capsule_volume_is_within_a_factor_of_the_mesh(arm):
+    for seg, element in zip(arm.segments, arm.collision_elements):
+        if element.kind == "mesh" and element.mesh().is_volume:
+            cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
+            assert 1.0 <= cap.volume_m3 / abs(element.mesh().volume) < 4.0, seg.name
+
+
+# --- the referee on the real geometry ---------------------------------------------------------
+
+def test_referee_measures_the_mesh_not_the_capsule(panda):
+    """A sphere beside link4: the referee's clearance is the distance to the mesh (trimesh's own
+    closest point), larger than the capsule's."""
+    q = panda.start_posture_rad
+    k = [s.name for s in panda.segments].index("panda_link4")
+    R, p = panda.segment_link_poses(q)[k]
+    element = panda.collision_elements[k]
+    mesh = element.mesh().copy()
+    mesh.apply_transform(np.block([[R @ element.R_link_element, (R @ element.p_link_element + p)[:, None]],
+                                   [np.zeros((1, 3)), np.ones((1, 1))]]))
+    seg = panda.segments[k]
+    a, b = R @ seg.a_link_m + p, R @ seg.b_link_m + p
+    for gap in (0.01, 0.03):
+        # a point 'gap + radius' out from the capsule's side, normal to its axis
+        mid = 0.5 * (a + b)
+        normal = np.cross(b - a, [0.0, 0.0, 1.0])
+        normal /= np.linalg.norm(normal)
+        centre = mid + normal * (seg.radius_m + gap + 0.02)
+        report = robots.CollisionReferee(panda, [robots.Sphere(centre, 0.02)]).check(q, segments=[k])
+        _, dist, _ = trimesh.proximity.closest_point(mesh, centre[None, :])
+        assert report.clearance_m == pytest.approx(dist[0] - 0.02, abs=1e-6)
+        assert report.clearance_m > gap  # the mesh lies inside its capsule
+        assert report.link == "panda_link4" and not report.in_collision
+
+
+def test_referee_mesh_in_contact(panda):
+    q = panda.start_posture_rad
+    k = [s.name for s in panda.segments].index("panda_link4")
+    R, p = panda.segment_link_poses(q)[k]
+    e = panda.collision_elements[k]
+    vertex = R @ (e.R_link_element @ e.mesh().vertices[0] + e.p_link_element) + p
+    report = robots.CollisionReferee(panda, [robots.Sphere(vertex, 0.01)]).check(q)
+    assert report.in_collision and report.clearance_m == 0.0
+
+
+# --- the engine on the real arms --------------------------------------------------------------
+
+FREE_TARGETS = {"panda": (0.5, 0.15, 0.35), "xarm7": (0.45, 0.15, 0.3), "ur5": (0.5, 0.2, 0.3)}
+# a vertical cylinder (r 0.04 m) beside the start–target line, offset sideways from its middle (m)
+BESIDE = {"panda": 0.08, "xarm7": 0.06, "ur5": -0.08}
+
+
+def test_free_movement_reaches(arm):
+    task = forcelets.Task(target_position=FREE_TARGETS[arm.name], target_axis=(0, 0, 1))
+    verdict = forcelets.integrate(arm, task, q0=arm.start_posture_rad).verdict
+    assert verdict.outcome == "reached", verdict
+    assert verdict.clamp_events == 0
+
+
+def _beside(robot):
+    p0, _ = robot.tool_pose(robot.start_posture_rad)
+    target = np.array(FREE_TARGETS[robot.name])
+    side = np.cross([0.0, 0.0, 1.0], target - p0)
+    centre = 0.5 * (p0 + target) + BESIDE[robot.name] * side / np.linalg.norm(side)
+    return target, robots.Cylinder(center=[centre[0], centre[1], 0.3], axis=[0, 0, 1], radius=0.04, length=0.6)
+
+
+def test_movement_past_an_obstacle_reaches_judged_on_the_meshes(arm):
+    target, obstacle = _beside(arm)
+    traj = forcelets.integrate(arm, forcelets.Task(target, (0, 0, 1), [obstacle]), q0=arm.start_posture_rad)
+    verdict = traj.verdict
+    assert verdict.outcome == "reached", verdict
+    capsule_min = float(np.min(traj.clearance))
+    assert capsule_min < 0.03  # the obstacle came close
+    # the referee measured the meshes, which lie inside the capsules
+    assert verdict.min_clearance_m > 0.0 and verdict.min_clearance_m >= capsule_min - 1e-9
+    if arm.name in ("panda", "ur5"):
+        assert capsule_min < 0.0  # the capsules overlapped it: the meshes' referee let the arm pass
+
+
+def test_collision_is_what_the_meshes_say(arm):
+    target, _ = _beside(arm)
+    p0, _ = arm.tool_pose(arm.start_posture_rad)
+    on_path = robots.Sphere(center=0.5 * (p0 + target), radius=0.05)
+    traj = forcelets.integrate(arm, forcelets.Task(target, (0, 0, 1), [on_path]), q0=arm.start_posture_rad,
+                               switches=forcelets.Switches(obstacles=False))
+    assert traj.verdict.outcome == "collision"
+    assert traj.verdict.collision_link in [s.name for s in arm.segments]
+    assert robots.CollisionReferee(arm, [on_path]).check(traj.q[-1]).in_collision
+    assert not robots.CollisionReferee(arm, [on_path]).check(traj.q[-2]).in_collision
+
+
+# --- your own arm -----------------------------------------------------------------------------
+
+def _write_arm(folder: Path) -> Path:
+    """A 3-DoF arm with a box, a sphere, a mesh and a cylinder, and a base with geometry."""
+    trimesh.creation.box(extents=[0.06, 0.05, 0.3]).export(folder / "upper.stl")
+    urdf = """<?xml version="1.0"?>
+<robot name="myarm">
+  <link name="base"><collision><geometry><box size="0.2 0.2 0.05"/></geometry></collision></link>
+  <link name="l1"><collision><origin xyz="0 0 0.15"/><geometry><box size="0.08 0.08 0.3"/></geometry></collision></link>
+  <link name="l2"><collision><origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/><geometry><mesh filename="upper.stl"/></geometry></collision>
+                  <collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.04"/></geometry></collision></link>
+  <link name="l3"><collision><origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.03" length="0.2"/></geometry></collision></link>
+  <link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="0.5" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="tip_joint" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.2 0 0"/></joint>
+</robot>
+"""
+    path = folder / "myarm.urdf"
+    path.write_text(urdf)
+    return path
+
+
+def test_own_arm_without_a_description_takes_the_defaults(tmp_path):
+    robot = robots.load(_write_arm(tmp_path))
+    assert robot.name == "myarm" and robot.tool_frame == "tip"
+    np.testing.assert_allclose(robot.grasp_axis_in_tool, [0, 0, 1])
+    # every moved link with geometry carries segments (the base, fixed to the world, none)
+    assert [s.name for s in robot.segments] == ["l1", "l2", "l2_1", "l3"]
+    assert [e.kind for e in robot.collision_elements] == ["box", "mesh", "sphere", "cylinder"]
+    # start: 0 where the range holds it, else its middle
+    np.testing.assert_allclose(robot.start_posture_rad, [0.0, 0.0, 1.25])
+    sphere = robot.segments[2]
+    np.testing.assert_allclose(sphere.a_link_m, [0.3, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(sphere.b_link_m, [0.3, 0, 0], atol=1e-12)
+    assert sphere.radius_m == 0.04
+    box = robot.segments[0]  # 0.08 × 0.08 × 0.3: radius the half diagonal, caps through the corners
+    assert box.radius_m == pytest.approx(0.04 * math.sqrt(2), abs=1e-9)
+    task = forcelets.Task([0.35, 0.1, 0.3], [1, 0, 0])
+    verdict = forcelets.integrate(robot, task, robot.start_posture_rad,
+                                  switches=forcelets.Switches(orientation=False)).verdict
+    assert verdict.outcome == "reached", verdict
+
+
+def test_own_arm_with_a_description_and_an_override(tmp_path):
+    _write_arm(tmp_path)
+    (tmp_path / "robot.yaml").write_text(
+        "urdf: myarm.urdf\nname: mine\ntool_frame: l3\ngrasp_axis_in_tool: [1, 0, 0]\n"
+        "locked_joints: {j1: 0.2}\nstart_posture: {j3: 1.0}\nsegment_links: [l2, l3]\n"
+        "capsules: {l2: {a: [0, 0, 0], b: [0.28, 0, 0], radius: 0.03}}\n")
+    robot = robots.load(tmp_path / "robot.yaml")
+    assert robot.name == "mine" and robot.tool_frame == "l3" and robot.joint_names == ("j2", "j3")
+    np.testing.assert_allclose(robot.start_posture_rad, [0.0, 1.0])
+    assert [s.name for s in robot.segments] == ["l2", "l2_1", "l3"]
+    assert robot.segments[0].radius_m == 0.03
+    # the given capsule is thinner and shorter than the mesh (a 0.06 × 0.05 × 0.3 box from x 0 to
+    # 0.3): its slack is how far the mesh sticks out of it (the far corners, 0.02 m beyond b), so
+    # the referee is asked before the mesh can touch
+    assert robot.segment_slack_m[0] == pytest.approx(math.sqrt(0.02 ** 2 + 0.03 ** 2 + 0.025 ** 2) - 0.03, abs=1e-7)  # STL: float32
+    assert list(robot.segment_slack_m[1:]) == [0.0, 0.0]
+    # the same URDF by path reads the sidecar
+    assert robots.load(tmp_path / "myarm.urdf").name == "mine"
+
+
+@pytest.mark.parametrize("text, message", [
+    ("urdf: myarm.urdf\ntool_frme: tip\n", "unknown key.*'tool_frme'"),
+    ("name: x\n", "'urdf' key is missing"),
+    ("urdf: nowhere.urdf\n", "urdf: file not found: .*nowhere.urdf"),
+    ("urdf: package://nopkg/arm.urdf\n", "cannot resolve 'package://nopkg/arm.urdf'"),
+    ("urdf: myarm.urdf\ntool_frame: gripper\n", "tool frame 'gripper'"),
+    ("urdf: myarm.urdf\nlocked_joints: {j9: 0.0}\n", "locked_joints: joint 'j9'"),
+    ("urdf: myarm.urdf\nlocked_joints: {j3: 0.0}\n", r"locked_joints: j3 = 0.0 is outside its limits"),
+    ("urdf: myarm.urdf\nlocked_joints: {j1: open}\n", "locked_joints.j1 must be a finite number"),
+    ("urdf: myarm.urdf\nlocked_joints: [j1]\n", "locked_joints must be a mapping"),
+    ("urdf: myarm.urdf\ngrasp_axis_in_tool: [0, 0]\n", "grasp_axis_in_tool must be 3"),
+    ("urdf: myarm.urdf\ngrasp_axis_in_tool: [0, 0, 0]\n", "grasp_axis_in_tool must be a non-zero"),
+    ("urdf: myarm.urdf\nstart_posture: {j2: 5.0}\n", "start posture: j2 = 5.0 is outside"),
+    ("urdf: myarm.urdf\nstart_posture: {elbow: 0.1}\n", "start posture: 'elbow' is not a moving joint"),
+    ("urdf: myarm.urdf\nstart_group_state: home\n", "start_group_state 'home' needs an 'srdf'"),
+    ("urdf: myarm.urdf\nsegment_links: [tip]\n", "segment_links: link 'tip' has no collision geometry"),
+    ("urdf: myarm.urdf\nsegment_links: [base]\n", "segment_links: link 'base' is not moved by any joint"),
+    ("urdf: myarm.urdf\ncapsules: {l9: {a: [0, 0, 0], b: [0, 0, 1], radius: 0.1}}\n", "capsules: 'l9' is not a segment"),
+    ("urdf: myarm.urdf\ncapsules: {l1: {a: [0, 0, 0], radius: 0.1}}\n", "capsules.l1 must have exactly the keys"),
+    ("urdf: myarm.urdf\ncapsules: {l1: {a: [0, 0, 0], b: [0, 0, 1], radius: -1}}\n", "capsules.l1.radius must be positive"),
+    ("urdf: myarm.urdf\ncapsule_fit: snug\n", "capsule_fit must be"),
+    ("- urdf: myarm.urdf\n", "must be a mapping"),
+])
+def test_description_errors_name_the_problem(tmp_path, text, message):
+    _write_arm(tmp_path)
+    (tmp_path / "robot.yaml").write_text(text)
+    with pytest.raises(robots.RobotError, match=message):
+        robots.load(tmp_path / "robot.yaml")
+
+
+def test_srdf_group_state_that_does_not_exist(tmp_path):
+    _write_arm(tmp_path)
+    (tmp_path / "arm.srdf").write_text("<robot name='myarm'><group_state name='up' group='arm'>"
+                                       "<joint name='j2' value='0.3'/></group_state></robot>")
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nsrdf: arm.srdf\nstart_group_state: down\n")
+    with pytest.raises(robots.RobotError, match="no group state 'down' .*up"):
+        robots.load(tmp_path / "robot.yaml")
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nsrdf: arm.srdf\nstart_group_state: up\n")
+    np.testing.assert_allclose(robots.load(tmp_path / "robot.yaml").start_posture_rad, [0.0, 0.3, 1.25])
+
+
+def test_collision_geometry_errors_name_the_element(tmp_path):
+    path = _write_arm(tmp_path)
+    text = path.read_text()
+    path.write_text(text.replace('filename="upper.stl"', 'filename="missing.stl"'))
+    with pytest.raises(robots.RobotError, match="link 'l2', collision element 0: .*missing.stl"):
+        robots.load(path)
+    path.write_text(text.replace('<sphere radius="0.04"/>', '<capsule radius="0.04" length="0.1"/>'))
+    with pytest.raises(robots.RobotError, match="link 'l2', collision element 1: geometry must be one of"):
+        robots.load(path)
+    path.write_text(text.replace('<box size="0.08 0.08 0.3"/>', '<box size="0.08 0.3"/>'))
+    with pytest.raises(robots.RobotError, match="link 'l1'.*box size must be 3"):
+        robots.load(path)
+
+
+def test_bundled_descriptions_name_only_known_keys():
+    from robots.description import DESCRIPTIONS_DIR, KEYS
+
+    for name in ARMS:
+        import yaml
+
+        desc = yaml.safe_load((DESCRIPTIONS_DIR / f"{name}.yaml").read_text())
+        assert set(desc) <= set(KEYS)
+        urdf = resolve_uri(desc["urdf"], DESCRIPTIONS_DIR)
+        links = {link.get("name") for link in ET.parse(urdf).getroot().iter("link")}
+        assert desc["tool_frame"] in links and set(desc["segment_links"]) <= links
