@@ -139,6 +139,12 @@ def to_link(element: CollisionElement, points_element: np.ndarray) -> np.ndarray
     return points_element @ element.R_link_element.T + element.p_link_element
 
 
+def mesh_is_closed(element: CollisionElement) -> bool:
+    """A mesh whose triangles, with coincident vertices merged, close a volume."""
+    mesh = element.mesh()
+    return bool(trimesh.Trimesh(mesh.vertices, mesh.faces, process=True).is_volume)
+
+
 def element_volume_m3(element: CollisionElement) -> float:
     """The volume of the element (a mesh: trimesh's, meaningful when it is closed)."""
     if element.kind == "cylinder":
@@ -147,7 +153,8 @@ def element_volume_m3(element: CollisionElement) -> float:
         return float(4.0 / 3.0 * np.pi * element.radius_m ** 3)
     if element.kind == "box":
         return float(np.prod(element.size_m))
-    return float(abs(element.mesh().volume))
+    mesh = element.mesh()
+    return float(abs(trimesh.Trimesh(mesh.vertices, mesh.faces, process=True).volume))
 
 
 @functools.cache

@@ -133,10 +133,13 @@ def test_fit_of_a_sampled_cylinder_recovers_it():
 
 
 def test_capsule_volume_is_within_a_factor_of_the_mesh(arm):
-    for seg, element in zip(arm.segments, arm.collision_elements):
-        if element.kind == "mesh" and element.mesh().is_volume:
-            cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
-            assert 1.0 <= cap.volume_m3 / abs(element.mesh().volume) < 4.0, seg.name
+    from robots.collision_geometry import element_volume_m3, mesh_is_closed
+
+    closed = [(s, e) for s, e in zip(arm.segments, arm.collision_elements) if e.kind == "mesh" and mesh_is_closed(e)]
+    assert len(closed) >= 5
+    for seg, element in closed:
+        cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
+        assert 1.0 <= cap.volume_m3 / element_volume_m3(element) < 4.0, seg.name
 
 
 # --- the referee on the real geometry ---------------------------------------------------------
@@ -354,3 +357,17 @@ def test_bundled_descriptions_name_only_known_keys():
         urdf = resolve_uri(desc["urdf"], DESCRIPTIONS_DIR)
         links = {link.get("name") for link in ET.parse(urdf).getroot().iter("link")}
         assert desc["tool_frame"] in links and set(desc["segment_links"]) <= links
+
+
+def test_referee_shortcut_gives_the_full_answer(arm, rng):
+    """Skipping meshes whose capsule bound is beyond the nearest pair changes no report."""
+    obstacles = [robots.Sphere([0.4, 0.1, 0.4], 0.06), robots.Cylinder([0.3, -0.3, 0.3], [0, 0, 1], 0.04, 0.6)]
+    pruned = robots.CollisionReferee(arm, obstacles)
+    full = robots.CollisionReferee(arm, obstacles)
+    full._bounds = {}  # no lower bounds: every mesh pair computed
+    collisions = 0
+    for q in rng.uniform(arm.lower_rad, arm.upper_rad, (60, arm.n_joints)):
+        a, b = pruned.check(q), full.check(q)
+        assert a == b
+        collisions += a.in_collision
+    assert 0 < collisions < 60
