@@ -3,7 +3,7 @@
 For a box or a mesh (its vertices; a box's 8 corners), in the link frame:
 
 1. candidate axes: the principal axes of inertia of the vertices' convex hull (a solid; the
-   best candidate on 18 of the 21 bundled meshes, docs/MEASUREMENTS.md § capsule-fit-meshes),
+   smallest capsule on 17 of the 21 bundled meshes, docs/MEASUREMENTS.md § capsule-fit-meshes),
    the principal axes of the vertices themselves (PCA), and the link frame's axes;
 2. for each axis u, the radius is that of the smallest circle holding the vertices projected
    onto the plane normal to u (Welzl's algorithm on their 2-D convex hull); its centre places

@@ -371,3 +371,17 @@ def test_referee_shortcut_gives_the_full_answer(arm, rng):
         assert a == b
         collisions += a.in_collision
     assert 0 < collisions < 60
+
+
+def test_readme_example_description_uses_known_keys():
+    import re
+
+    import yaml
+
+    from robots.description import KEYS
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("## Your own robot"):]
+    block = re.search(r"```yaml\n(.*?)```", section, flags=re.S).group(1)
+    desc = yaml.safe_load(block)
+    assert set(desc) <= set(KEYS) and desc["tool_frame"] == "gripper_tcp"
