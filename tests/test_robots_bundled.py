@@ -385,3 +385,26 @@ def test_readme_example_description_uses_known_keys():
     block = re.search(r"```yaml\n(.*?)```", section, flags=re.S).group(1)
     desc = yaml.safe_load(block)
     assert set(desc) <= set(KEYS) and desc["tool_frame"] == "gripper_tcp"
+
+
+def test_compiled_kinematics_is_pinocchios_on_each_arm(arm, rng):
+    """The compiled chain on the real arms (the Panda's reduced model, segments on its fingers)."""
+    from robots.chain import CompiledKinematics
+
+    compiled = CompiledKinematics(arm)
+    for _ in range(5):
+        q = rng.uniform(arm.lower_rad, arm.upper_rad)
+        dq = rng.uniform(-1.0, 1.0, arm.n_joints)
+        ref, fast = arm.kinematics(q, dq), compiled(q, dq)
+        for name in ("p_world_tool", "J_tool", "dJdq_tool", "axis_world_grasp", "J_omega_tool",
+                     "dJdq_omega_tool", "points_world", "J_points", "dJdq_points"):
+            np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), atol=1e-12, err_msg=name)
+
+
+def test_both_paths_integrate_the_panda_alike(panda):
+    target, obstacle = _beside(panda)
+    task = forcelets.Task(target, (0, 0, 1), [obstacle])
+    a = forcelets.integrate(panda, task, panda.start_posture_rad, duration_s=3.0)
+    b = forcelets.integrate(panda, task, panda.start_posture_rad, duration_s=3.0, path="reference")
+    assert len(a) == len(b) == 121
+    np.testing.assert_allclose(a.q, b.q, atol=1e-9)
