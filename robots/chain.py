@@ -97,6 +97,8 @@ def chain_arrays(robot) -> ChainArrays:
     pj, po = [], []
     for fid in robot._point_ids:
         frame = model.frames[fid]
+        if frame.parentJoint == 0:  # the compiled loop would read joint -1, i.e. the last joint's frame
+            raise UnsupportedChain(f"segment point '{frame.name}' is on a link that no joint moves")
         pj.append(frame.parentJoint - 1)
         po.append(frame.placement.translation)
     tool = model.frames[robot._tool_id]

@@ -20,7 +20,6 @@ import pinocchio as pin
 
 from robots import capsule_fit, description
 from robots.collision_geometry import CollisionElement, CollisionGeometryError, parse_collision_elements
-
 from robots.records import record_eq, record_hash
 
 ROBOTS_DIR = Path(__file__).resolve().parent

@@ -163,3 +163,15 @@ def test_compiled_and_reference_paths_agree_without_obstacles(cora, q_start, nam
     _assert_same_movement(a, b, name)
     if sw.joint_limits == "clip":
         assert a.verdict.clamp_events >= 1  # the clamp acted, on both paths alike
+
+
+def test_a_segment_point_that_no_joint_moves_is_refused_by_the_compiled_chain():
+    """Such a point would read joint -1 (the last joint's frame) in the compiled loop."""
+    import dataclasses
+
+    from robots.chain import UnsupportedChain, chain_arrays
+    cora = robots.load("cora")
+    world_fixed = dataclasses.replace(cora, _point_ids=(0,) + tuple(cora._point_ids[1:]))  # frame 0: the universe
+    with pytest.raises(UnsupportedChain, match="no joint moves"):
+        chain_arrays(world_fixed)
+    chain_arrays(cora)  # the robot as loaded is accepted
