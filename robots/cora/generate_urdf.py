@@ -76,11 +76,6 @@ def _cyl(xyz, radius, length, material, rpy=(0, 0, 0)) -> str:
             f'length="{length:.6g}"/></geometry><material name="{material}"/></visual>')
 
 
-def _sphere(xyz, radius, material) -> str:
-    return (f'    <visual>{_origin(xyz)}<geometry><sphere radius="{radius:.6g}"/></geometry>'
-            f'<material name="{material}"/></visual>')
-
-
 _ALONG_Y = (math.pi / 2, 0.0, 0.0)  # rotates a URDF cylinder (along z) onto the y axis
 
 
