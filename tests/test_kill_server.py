@@ -25,33 +25,24 @@ they kill, instead of assuming that a write is done by the time an edit is ackno
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import random
 import shutil
 import signal
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import polling
 import pytest
+import repo_modules
 
 import scenes
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _load_clients():
-    spec = importlib.util.spec_from_file_location("load_clients", ROOT / "benchmarks" / "load_clients.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("load_clients", module)
-    spec.loader.exec_module(module)
-    return module
-
-
-lc = _load_clients()
+lc = repo_modules.load_clients()
 TIMEOUT = 60.0
 SAVE_ONLY_AT_A_SECOND_EDIT = ("--save-delay", "3600")  # no debounce write during a test (promise 3)
 

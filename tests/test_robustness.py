@@ -21,8 +21,6 @@ text, not markup, in every tab.
 from __future__ import annotations
 
 import atexit
-import functools
-import importlib.util
 import math
 import os
 import shutil
@@ -35,6 +33,7 @@ from types import SimpleNamespace
 import numpy as np
 import polling
 import pytest
+import repo_modules
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -48,20 +47,12 @@ HERE = Path(__file__).resolve().parent
 TIMEOUT = 30.0
 
 
-def _import_by_path(name: str, path: Path):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+corpus = repo_modules.import_by_path("malformed_corpus", HERE / "malformed" / "corpus.py")
 
 
-corpus = _import_by_path("malformed_corpus", HERE / "malformed" / "corpus.py")
-
-
-@functools.cache
 def load_clients():
     """benchmarks/load_clients.py: the websocket client and the server process."""
-    return _import_by_path("load_clients", HERE.parent / "benchmarks" / "load_clients.py")
+    return repo_modules.load_clients()
 
 
 def wait_for(predicate, timeout=TIMEOUT, interval=0.005):
@@ -437,7 +428,7 @@ def _browser_helpers():
     """tests/test_workbench_browser.py's recipe (Debian's chromium; skips when it is missing)."""
     import contextlib
 
-    tb = _import_by_path("workbench_browser_recipe", HERE / "test_workbench_browser.py")
+    tb = repo_modules.import_by_path("workbench_browser_recipe", HERE / "test_workbench_browser.py")
 
     @contextlib.contextmanager
     def chromium():

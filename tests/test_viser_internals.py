@@ -24,15 +24,14 @@ says what to rework:
 
 from __future__ import annotations
 
-import importlib.util
 import inspect
-import sys
 import threading
 from pathlib import Path
 
 import numpy as np
 import polling
 import pytest
+import repo_modules
 import viser
 import yourdfpy
 from viser import _messages
@@ -151,14 +150,6 @@ def test_viser_urdf_has_one_joint_frame_per_joint_in_joint_map_order(server):
 
 # ---- workbench/edit_queue.py: viser's callback dispatch -----------------------------------------
 
-def _load_clients():
-    spec = importlib.util.spec_from_file_location("load_clients", ROOT / "benchmarks" / "load_clients.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("load_clients", module)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_async_callbacks_are_awaited_in_arrival_order_before_the_pooled_ones(server):
     slider = server.gui.add_slider("internals order", min=0.0, max=100.0, step=1.0, initial_value=0.0)
     recorded: list[float] = []
@@ -178,7 +169,7 @@ def test_async_callbacks_are_awaited_in_arrival_order_before_the_pooled_ones(ser
     slider.on_update(record)
     slider.on_update(run)
     values = [float(v) for v in range(1, 31)]
-    client = _load_clients().ViserClient(f"http://127.0.0.1:{server.get_port()}")
+    client = repo_modules.load_clients().ViserClient(f"http://127.0.0.1:{server.get_port()}")
     try:
         assert client.replay_done.wait(TIMEOUT)
         assert polling.wait_for(lambda: len(server.get_clients()) >= 1, TIMEOUT)
