@@ -22,10 +22,12 @@ from typing import Any
 
 import yaml
 
-from scenes.scene import Scene, SceneError, from_dict
+import robots
+from scenes.scene import ROBOT_FILE_SUFFIXES, Scene, SceneError, from_dict
 
 __all__ = ["BUNDLED_DIR", "MAX_FILE_BYTES", "MAX_YAML_NODES", "atomic_write", "bundled_names", "bundled_path",
-           "dump_data", "dumps", "load", "load_bundled", "load_data", "loads", "save"]
+           "check_uploaded_robot", "default_scene_name", "dump_data", "dumps", "load", "load_bundled", "load_data",
+           "loads", "loads_uploaded", "save"]
 
 MAX_FILE_BYTES = 1_000_000
 MAX_YAML_NODES = 100_000  # values in a document with its aliases expanded
@@ -172,6 +174,45 @@ def load_data(text: str | bytes, fmt: str = "yaml") -> Any:
 def loads(text: str | bytes, fmt: str = "yaml", *, base_dir: str | Path | None = None) -> Scene:
     """A Scene from YAML or JSON text; ``base_dir`` resolves a relative robot path."""
     return from_dict(load_data(text, fmt), base_dir=base_dir)
+
+
+def loads_uploaded(text: str | bytes, fmt: str = "yaml", *, robot_dir: str | Path | None) -> Scene:
+    """A Scene from text that came over the network (a browser upload), read as :func:`loads` does.
+
+    Its robot may be a bundled robot, or a robot file inside ``robot_dir`` (the folder of the
+    scene file the server was started with; None: no robot file at all), named by a relative
+    path; :func:`check_uploaded_robot` refuses every other path before any file is opened.
+    """
+    data = load_data(text, fmt)
+    if isinstance(data, dict) and "robot" in data:
+        check_uploaded_robot(data["robot"], robot_dir)
+    return from_dict(data, base_dir=None if robot_dir is None else Path(robot_dir).resolve())
+
+
+def check_uploaded_robot(robot: Any, robot_dir: str | Path | None) -> None:
+    """Refuse (SceneError on ``robot``) an uploaded scene's robot that names a path on the server
+    outside ``robot_dir``: an absolute path, ``~``, a ``..`` or hidden (dot) part, or a path that
+    leads out of the folder through a symlink. Bundled names and non-strings pass (the scene's
+    own validation judges them)."""
+    if not isinstance(robot, str) or robot in robots.BUNDLED or Path(robot).suffix.lower() not in ROBOT_FILE_SUFFIXES:
+        return  # a name: robots.load knows it or says that it does not
+    allowed = f"an uploaded scene may name a bundled robot ({', '.join(robots.BUNDLED)})"
+    if robot_dir is None:
+        raise SceneError(f"{allowed}; this server was not started with a scene file, so it names no robot files, "
+                         f"got {json.dumps(robot)}", "robot")
+    allowed += " or a robot file in the folder of the served scene file, by a relative path"
+    path = Path(robot)
+    if path.is_absolute() or robot.startswith("~") or "\\" in robot:
+        raise SceneError(f"{allowed}; {json.dumps(robot)} is an absolute path", "robot")
+    if any(part == ".." or part.startswith(".") for part in path.parts):
+        raise SceneError(f"{allowed}; {json.dumps(robot)} has a '..' or hidden part", "robot")
+    try:
+        folder = Path(robot_dir).resolve()
+        real = (folder / path).resolve()  # follows symlinks
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise SceneError(f"{allowed}; {json.dumps(robot)} is not a usable path ({exc})", "robot") from None
+    if not real.is_relative_to(folder):
+        raise SceneError(f"{allowed}; {json.dumps(robot)} leads out of that folder (a symlink)", "robot")
 
 
 def _format_of(path: Path) -> str:
@@ -344,3 +385,12 @@ def bundled_path(name: str) -> Path:
 def load_bundled(name: str = "default") -> Scene:
     """A bundled scene by name, e.g. ``load_bundled("default")``."""
     return load(bundled_path(name))
+
+
+def default_scene_name(robot: str) -> str:
+    """The bundled scene a bundled robot starts from: ``default`` for CoRA, ``default-NAME`` for
+    the others (its start is the robot description's start posture)."""
+    name = "default" if robot == "cora" else f"default-{robot}"
+    if robot not in robots.BUNDLED or not (BUNDLED_DIR / f"{name}.yaml").is_file():
+        raise SceneError(f"no default scene for robot {robot!r} (bundled robots: {', '.join(robots.BUNDLED)})")
+    return name

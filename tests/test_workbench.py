@@ -21,10 +21,11 @@ import polling
 import pytest
 
 import forcelets
+import robots
 import scenes
 from scenes import survey
 from workbench import app as app_module
-from workbench import edits, plots
+from workbench import edits, plots, stage
 from workbench.app import App, Sync
 
 TIMEOUT = 30.0
@@ -308,18 +309,94 @@ def test_a_good_upload_replaces_the_scene_and_the_gui_follows(app, tmp_path):
     assert app.shown.scene == new
 
 
-def test_a_scene_with_another_robot_file_redraws_the_arm(app):
-    urdf = str(app.stage.arm.robot.urdf_path)
-    old_view = app.stage.arm.urdf_view
-    scene = app.scene.with_changes(robot=urdf, name="by path")
-    rerun(app, lambda: app.upload("by_path.yaml", scenes.dumps(scene).encode()))
-    assert app.scene.robot_ref == urdf and app.stage.arm.urdf_view is not old_view
-    assert app.shown.scene.name == "by path" and app.shown.quats.shape[1] == 8
-    app.playback.toggle(False)
-    app.controls.playback.time_slider.value = 1.0
-    k = int(round(1.0 / app.shown.scene.dt_s))
-    for (frame, *_), want in zip(app.stage.arm.poser._moving, app.shown.quats[k]):
-        np.testing.assert_allclose(frame.wxyz, want)
+def _served_with_own_robot(tmp_path):
+    """A served scene file (the default scene) with a robot of the user's own beside it (CoRA's files)."""
+    path = tmp_path / "scene.yaml"
+    shutil.copy(scenes.bundled_path("default"), path)
+    (tmp_path / "my_arm").mkdir()
+    for f in ("cora.urdf", "robot.yaml"):
+        shutil.copy(robots.BUNDLED["cora"].parent / f, tmp_path / "my_arm" / f)
+    return path
+
+
+def test_an_uploaded_scene_with_a_robot_file_in_the_served_folder_redraws_the_arm(tmp_path):
+    path = _served_with_own_robot(tmp_path)
+    with App(scene_path=path, port=0, light=True, autoplay=False, save_debounce_s=0.01) as app:
+        assert app.wait_results(1, TIMEOUT)
+        old_view = app.stage.arm.urdf_view
+        scene = app.scene.with_changes(robot="my_arm/cora.urdf", name="by path")
+        rerun(app, lambda: app.upload("by_path.yaml", scenes.dumps(scene).encode()))
+        urdf = str((tmp_path / "my_arm" / "cora.urdf").resolve())
+        assert app.scene.robot_ref == urdf and app.stage.arm.urdf_view is not old_view
+        assert app.controls.robot_dropdown.value == "my_arm/cora.urdf"  # the dropdown names the user's robot
+        assert "my_arm/cora.urdf" in app.controls.robot_dropdown.options
+        assert "cora.urdf" in app.controls.title_md.content
+        assert app.shown.scene.name == "by path" and app.shown.quats.shape[1] == 8
+        app.playback.toggle(False)
+        app.controls.playback.time_slider.value = 1.0
+        k = int(round(1.0 / app.shown.scene.dt_s))
+        for (frame, *_), want in zip(app.stage.arm.poser._moving, app.shown.quats[k]):
+            np.testing.assert_allclose(frame.wxyz, want)
+        # another robot than the file's: the served file keeps its scene until told
+        assert app.saver.wait_saved(TIMEOUT) and scenes.load(path).robot == "cora"
+        assert app.controls.save_here_button.visible and "not saved" in app.controls.file_md.content
+
+
+@pytest.mark.parametrize("robot", ["/etc/passwd.urdf", "../outside.urdf", "~/robot.yaml"])
+def test_an_uploaded_scene_naming_another_path_on_the_server_is_refused(tmp_path, robot):
+    path = _served_with_own_robot(tmp_path)
+    with App(scene_path=path, port=0, light=True, autoplay=False) as app:
+        assert app.wait_results(1, TIMEOUT)
+        scene, generation = app.scene, app.runner.generation
+        data = scene.to_dict() | {"robot": robot}
+        app.upload("evil.yaml", scenes.io.dump_data(data).encode())
+        assert app.controls.error_md.visible and app.last_error.startswith("evil.yaml: robot: an uploaded scene may")
+        assert robot.removeprefix("~") in app.controls.error_md.content
+        assert app.scene is scene and app.runner.generation == generation
+        assert app.stage.arm.robot_ref == scene.robot_ref
+
+
+def test_switching_robots_keeps_each_robots_scene_and_the_served_file(tmp_path):
+    """cora -> panda -> cora -> panda: each switch draws the robot and restores its last scene;
+    the served file holds the CoRA scene until *Save to the served file* binds it to the Panda."""
+    path = tmp_path / "scene.yaml"
+    shutil.copy(scenes.bundled_path("default"), path)
+    with App(scene_path=path, port=0, light=True, autoplay=False, save_debounce_s=0.01) as app:
+        assert app.wait_results(1, TIMEOUT)
+        rerun(app, lambda: setattr(app.controls.gain_sliders["v_des"], "value", 0.2))
+        cora = app.scene
+        assert app.saver.wait_saved(TIMEOUT) and scenes.load(path) == cora
+        assert app.server.initial_camera.position == pytest.approx(stage.VIEWS["cora"].position)
+
+        rerun(app, lambda: setattr(app.controls.robot_dropdown, "value", "panda"))  # as the page's dropdown does
+        assert app.scene == scenes.load_bundled("default-panda") and app.shown.scene.robot == "panda"
+        arm = app.stage.arm
+        assert arm.robot.name == "panda" and arm.poser.fast  # the locked fingers keep playback fast
+        assert app.shown.quats.shape[1] == 7
+        assert any(m.name.startswith("/robot/visual/") for m in arm.urdf_view._meshes)  # the visual meshes
+        assert app.shown.traj.verdict.outcome == "reached"
+        assert app.server.initial_camera.position == pytest.approx(stage.VIEWS["panda"].position)
+        assert "Franka Panda" in app.controls.title_md.content
+        assert app.controls.scene_dropdown.value == "default-panda"
+        rerun(app, lambda: app.move_target(position=(0.5, -0.22, 0.2)))
+        panda = app.scene
+        assert app.saver.wait_saved(TIMEOUT) and scenes.load(path) == cora  # not the Panda's
+        assert app.controls.save_here_button.visible
+        assert "not saved" in app.controls.file_md.content and "CoRA" in app.controls.file_md.content
+
+        rerun(app, lambda: app.switch_robot("cora"))
+        assert app.scene == cora and app.stage.arm.robot.name == app.scene.load_robot().name
+        assert not app.controls.save_here_button.visible and "saved as you edit" in app.controls.file_md.content
+        rerun(app, lambda: app.switch_robot("panda"))
+        assert app.scene == panda  # as it was left
+
+        app.controls.save_here_button.value = True  # a click
+        assert wait_for(lambda: app.file_robot == "panda")
+        assert app.saver.wait_saved(TIMEOUT) and scenes.load(path) == panda
+        assert not app.controls.save_here_button.visible
+        with pytest.raises(scenes.SceneError, match="no default scene for robot 'nope'"):
+            app.switch_robot("nope")
+        assert app.controls.robot_dropdown.value == "panda" and app.scene == panda
 
 
 def test_download_gives_the_scene_file(app):

@@ -6,6 +6,7 @@ import math
 import re
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import polling
@@ -339,3 +340,121 @@ def test_poser_matches_update_cfg():
                 np.testing.assert_allclose(frame.position, p, atol=1e-12)
     finally:
         server.stop()
+
+
+def test_poser_holds_locked_joints_and_stays_fast_on_the_panda():
+    """The Panda's finger joints (prismatic, one a mimic) are locked at 0.04 m: drawn there, and
+    playback keeps the fast path (precomputed quaternions) with the same poses as update_cfg."""
+    import viser
+    import yourdfpy
+    from viser.extras import ViserUrdf
+
+    from workbench.poser import Poser
+
+    robot = robots.load("panda")
+    assert robot.locked_joints == {"panda_finger_joint1": 0.04, "panda_finger_joint2": 0.04}
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        urdf = yourdfpy.URDF.load(str(robot.urdf_path), load_meshes=False)  # the frames, not the meshes
+        view = ViserUrdf(server, urdf, root_node_name="/robot")
+        poser = Poser(view, urdf, robot.joint_names, robot.locked_joints)
+        assert poser.fast and len(poser._moving) == robot.n_joints == 7
+        joints = urdf.joint_map
+        for name in robot.locked_joints:  # each finger frame stands 0.04 m along its axis from its origin
+            frame = poser.frame_of_link[joints[name].child]
+            want = joints[name].origin[:3, 3] + joints[name].origin[:3, :3] @ (0.04 * np.asarray(joints[name].axis))
+            np.testing.assert_allclose(frame.position, want, atol=1e-12)
+        q = np.random.default_rng(5).uniform(robot.lower_rad, robot.upper_rad, size=(3, robot.n_joints))
+        quats = poser.quaternions(q)
+        for k in range(len(q)):
+            cfg = poser.configuration(q[k])
+            assert cfg[list(urdf.actuated_joint_names).index("panda_finger_joint1")] == 0.04
+            view.update_cfg(cfg)
+            expected = [np.array(f.wxyz) for f, _ in poser._moving]
+            poser.apply(quats[k])
+            for (frame, _), e in zip(poser._moving, expected):
+                w = np.array(frame.wxyz)
+                assert min(np.abs(w - e).max(), np.abs(w + e).max()) < 1e-9
+    finally:
+        server.stop()
+
+
+# ---- the robots' default scenes ----------------------------------------------------------------
+
+@pytest.mark.parametrize("name", sorted(robots.BUNDLED))
+def test_every_bundled_robot_has_a_default_scene_that_reaches(name):
+    scene = scenes.load_bundled(scenes.io.default_scene_name(name))
+    robot = robots.load(name)
+    assert scene.robot == name and len(scene.obstacles) == 1
+    if name != "cora":  # CoRA's start came from its own search (scenes/_default_start.py)
+        np.testing.assert_allclose(scene.start, robot.start_posture_rad, atol=1e-6)
+    traj = scenes.simulate(scene)
+    assert traj.verdict.outcome == "reached", traj.verdict
+
+
+def test_default_scene_name_refuses_an_unknown_robot():
+    with pytest.raises(scenes.SceneError, match="no default scene for robot 'nope'"):
+        scenes.io.default_scene_name("nope")
+
+
+# ---- what an uploaded scene may name ----------------------------------------------------------
+
+def _uploaded(robot: str, start=(0.0,) * 8) -> bytes:
+    return scenes.io.dump_data({"robot": robot, "start": list(start),
+                                "target": {"position": [0.6, 0.0, 0.2]}}).encode()
+
+
+@pytest.fixture
+def served(tmp_path):
+    """A served scene's folder holding a robot of the user's own (CoRA's files, copied), and a
+    secret robot file outside it."""
+    import shutil
+
+    folder = tmp_path / "served"
+    (folder / "my_arm").mkdir(parents=True)
+    for f in ("cora.urdf", "robot.yaml"):
+        shutil.copy(robots.BUNDLED["cora"].parent / f, folder / "my_arm" / f)
+    (tmp_path / "outside").mkdir()
+    for f in ("cora.urdf", "robot.yaml"):
+        shutil.copy(robots.BUNDLED["cora"].parent / f, tmp_path / "outside" / f)
+    return folder
+
+
+def test_an_upload_may_name_a_bundled_robot_or_a_robot_file_in_the_served_folder(served):
+    assert scenes.io.loads_uploaded(_uploaded("cora"), robot_dir=None).robot == "cora"
+    assert scenes.io.loads_uploaded(_uploaded("cora"), robot_dir=served).robot == "cora"
+    for ref in ("my_arm/cora.urdf", "my_arm/robot.yaml", "./my_arm/cora.urdf"):
+        scene = scenes.io.loads_uploaded(_uploaded(ref), robot_dir=served)
+        assert scene.robot_ref == str((served / "my_arm" / Path(ref).name).resolve())
+    (served / "inner_link.urdf").symlink_to(served / "my_arm" / "cora.urdf")  # a symlink within: fine
+    assert scenes.io.loads_uploaded(_uploaded("inner_link.urdf"), robot_dir=served).robot == "inner_link.urdf"
+
+
+@pytest.mark.parametrize("ref, why", [
+    ("{outside}/cora.urdf", "is an absolute path"),
+    ("/etc/passwd.yaml", "is an absolute path"),
+    ("~/robot.urdf", "is an absolute path"),
+    ("../outside/cora.urdf", "has a '..' or hidden part"),
+    ("my_arm/../../outside/robot.yaml", "has a '..' or hidden part"),
+    (".hidden/robot.urdf", "has a '..' or hidden part"),
+    ("link_out.urdf", "leads out of that folder (a symlink)"),
+    ("dir_out/cora.urdf", "leads out of that folder (a symlink)"),
+])
+def test_an_upload_cannot_name_another_path_on_the_server(served, ref, why, monkeypatch):
+    outside = served.parent / "outside"
+    (served / "link_out.urdf").symlink_to(outside / "cora.urdf")
+    (served / "dir_out").symlink_to(outside, target_is_directory=True)
+    ref = ref.format(outside=outside)
+    opened = []
+    monkeypatch.setattr(robots, "load", lambda *a, **k: opened.append(a) or pytest.fail("a robot was loaded"))
+    with pytest.raises(scenes.SceneError) as info:
+        scenes.io.loads_uploaded(_uploaded(ref), robot_dir=served)
+    assert info.value.key == "robot" and why in str(info.value), str(info.value)
+    assert "an uploaded scene may name a bundled robot (cora, panda, xarm7, ur5) or a robot file in the folder " \
+           "of the served scene file" in str(info.value)
+    assert not opened
+
+
+def test_without_a_served_file_an_upload_names_no_robot_file(served):
+    with pytest.raises(scenes.SceneError, match="not started with a scene file, so it names no robot files"):
+        scenes.io.loads_uploaded(_uploaded("my_arm/cora.urdf"), robot_dir=None)

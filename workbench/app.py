@@ -1,4 +1,4 @@
-"""The viser workbench: CoRA in the browser, a scene to edit, the movement re-run live.
+"""The viser workbench: a robot arm in the browser, a scene to edit, the movement re-run live.
 
 :class:`App` is the wiring. It owns the scene and connects the parts:
 
@@ -16,6 +16,17 @@
 
 Every handle is a server-level one (``server.gui`` / ``server.scene``), which viser shares
 across browser tabs, so several tabs see one scene.
+
+Robots: :meth:`App.switch_robot` (the *Robot* dropdown) loads a bundled robot's default scene,
+or the scene last shown for that robot: whenever a new scene brings another robot, the scene it
+replaces is kept (``App.scenes_by_robot``), so switching back restores it. The served file is
+bound to the robot of the scene it holds (``App.file_robot``): a scene of another robot is not
+written into it (the page says so) until :meth:`App.save_to_served_file` (*Save to the served
+file*) binds the file to that robot. So the file never changes robot unless the user says so,
+and nothing the user made is lost while the workbench runs.
+
+Uploads come from the network: :func:`scenes.io.loads_uploaded` lets them name a bundled robot
+or a robot file in the served scene's folder, and no other path on the server.
 
 Test mode (``light=True`` or ``WORKBENCH_TEST_MODE=1``): no shadows and no environment map,
 for software WebGL in headless browsers.
@@ -76,6 +87,8 @@ class App:
         self.last_error = ""
         self._obstacle_version = 0  # callbacks of removed obstacles' handles carry an older one
         self._closed = False
+        self.scenes_by_robot: dict[str, scenes.Scene] = {}  # the scene last shown per robot (Scene.robot)
+        self.file_robot = scene.robot_ref  # the served file holds (and follows) scenes of this robot
 
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         self.host = host
@@ -89,6 +102,7 @@ class App:
 
         stage.setup_look(self.server, self.light)
         self.stage = stage.build_stage(self.server, scene, self.light)
+        stage.frame_camera(self.server, stage.camera_view(self.stage.arm, scene), move_clients=False)
         self.controls = gui.build_controls(self.server, scene, self.scene_path)
         self.playback = Playback(self.server, self.controls.playback, self.controls.plots,
                                  lambda shown, k: stage.pose(self.stage.arm, shown, k), playing=autoplay)
@@ -159,6 +173,8 @@ class App:
             """The user's change of ``handle`` to ``value`` makes ``edit(scene, value)``."""
             q.on_change(handle, lambda ev, value: q.user(ev, self.edit, lambda s: edit(s, value), sync))
 
+        q.on_change(c.robot_dropdown, lambda ev, value: q.user(ev, self.switch_robot, value))
+        c.save_here_button.on_click(lambda ev: q.user(ev, self.save_to_served_file))
         q.on_change(c.scene_dropdown, lambda ev, value: q.user(ev, self.load_bundled, value))
         c.reload_button.on_click(lambda ev: q.user(ev, self.load_bundled, c.scene_dropdown.value))
         c.case_button.on_click(lambda ev: q.user(ev, self.load_case, c.case_text.value))
@@ -238,20 +254,64 @@ class App:
         self.edits += 1
         if sync:
             self._mirror(new, sync)
-        if self.saver is not None:
-            self.saver.mark(new)
+        self._save(new)
         self._clear_error()
         return self.runner.submit(new)
 
+    def _save(self, scene: scenes.Scene) -> None:
+        """Mark ``scene`` for the served file if it is of the file's robot; say in the page which it is."""
+        if self.saver is None:
+            return
+        saved = scene.robot_ref == self.file_robot
+        if saved:
+            self.saver.mark(scene)
+        c = self.controls
+        if c.save_here_button.visible == saved:  # the state changed: the note and the button follow
+            c.file_md.content = gui.file_note(self.scene_path, saved, self._file_robot_name())
+            c.save_here_button.visible = not saved
+
+    def _file_robot_name(self) -> str:
+        for key, kept in self.scenes_by_robot.items():
+            if kept.robot_ref == self.file_robot:
+                return key
+        return self.file_robot
+
+    def save_to_served_file(self) -> None:
+        """Bind the served file to the shown scene's robot and write the scene into it."""
+        if self.saver is None:
+            raise ValueError("this workbench serves no scene file: download the scene to keep it")
+        with self._lock:
+            self.file_robot = self.scene.robot_ref
+            self._save(self.scene)
+
     def replace_scene(self, scene: scenes.Scene) -> int:
-        """Replace the whole scene (loaded or bundled) and mirror it in the GUI."""
+        """Replace the whole scene (loaded or bundled) and mirror it in the GUI.
+
+        A scene of another robot redraws the arm and frames the camera on it; the scene it
+        replaces is kept for that robot (see :meth:`switch_robot`)."""
         with self._lock:
             if scene.robot_ref != self.stage.arm.robot_ref:  # another robot: redraw the arm
                 with self._draw_lock:
                     self.playback.clear()
                     self.stage.arm = stage.build_arm(self.server, scene, old=self.stage.arm)
+                self.scenes_by_robot[self.scene.robot] = self.scene
+                stage.frame_camera(self.server, stage.camera_view(self.stage.arm, scene))
             self._mirror(scene, Sync.WHOLE_SCENE)
             return self._commit(scene)  # the scene, once the GUI shows it
+
+    def switch_robot(self, robot: str) -> int | None:
+        """Show ``robot`` (a bundled name, or a robot the page showed before): the scene last shown
+        with it, else its default scene (``scenes/bundled/default-NAME.yaml``)."""
+        with self._lock:
+            if robot == self.scene.robot:
+                return None
+            try:
+                kept = self.scenes_by_robot.get(robot)
+                scene = kept if kept is not None else scenes.load_bundled(scenes.io.default_scene_name(robot))
+                return self.replace_scene(scene)
+            except Exception:
+                self._mirror(self.scene, Sync.FILE)  # the dropdown goes back to the robot shown
+                raise
 
     def load_bundled(self, name: str) -> int | None:
         return self.replace_scene(scenes.load_bundled(name))
@@ -268,14 +328,21 @@ class App:
             raise ValueError(f"no survey case '{case_id}': {exc}") from None
         return self.replace_scene(scene)
 
+    @property
+    def robot_dir(self) -> Path | None:
+        """The folder whose robot files an uploaded scene may name: the served scene file's."""
+        return self.scene_path.resolve().parent if self.scene_path is not None else None
+
     def upload(self, name: str, content: bytes, client: viser.ClientHandle | None = None) -> int | None:
         """Load an uploaded scene file; a bad one shows its error and changes nothing.
 
         The bytes go to the scene reader as they are: it refuses a file over MAX_FILE_BYTES and
-        one that is not UTF-8 text, in the words `workbench run` uses too."""
+        one that is not UTF-8 text, in the words `workbench run` uses too. The scene's robot is
+        a bundled one or a robot file in :attr:`robot_dir`, named by a relative path; any other
+        path on the server is refused before it is opened (:func:`scenes.io.loads_uploaded`)."""
         fmt = "json" if name.lower().endswith(".json") else "yaml"
         try:
-            scene = scenes.loads(content, fmt)
+            scene = scenes.io.loads_uploaded(content, fmt, robot_dir=self.robot_dir)
         except scenes.SceneError as exc:
             self.show_error(f"{name}: {exc}", client)
             return None

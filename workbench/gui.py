@@ -23,7 +23,8 @@ from workbench import edits, plots, verdict
 from workbench.playback import PlaybackControls
 from workbench.sync import Sync
 
-__all__ = ["Controls", "ObstacleControls", "build_controls", "build_obstacle_controls", "show_scene"]
+__all__ = ["Controls", "ObstacleControls", "build_controls", "build_obstacle_controls", "file_note", "robot_label",
+           "show_scene"]
 
 GROUP_TITLES = {"reaching": "Reaching", "orientation": "Orientation", "obstacles": "Obstacles",
                 "damping": "Damping", "joint_limits": "Joint limits"}
@@ -31,6 +32,7 @@ SWITCH_LABELS = {"reaching": "Reaching", "orientation": "Orientation",
                  "coupling": "Coupling (orientation waits for reaching)", "obstacles": "Obstacle avoidance"}
 PRESETS = {"Defaults": forcelets.Gains(), "Paper values": forcelets.PAPER}
 UPLOAD_TYPES = ".yaml,.yml,.json,text/yaml,application/json"
+ROBOT_LABELS = {"cora": "CoRA", "panda": "Franka Panda", "xarm7": "UFactory xArm7", "ur5": "Universal Robots UR5"}
 
 HELP = f"""\
 **Drag** the red target (its gizmo moves it; the rings turn the orange object axis, which the
@@ -50,8 +52,17 @@ The blue line is the tool's path. *Playback* animates the arm along the movement
 **Verdict**: reached / collision (with the link) / joint limit / timeout / stuck / diverged, with
 the minimum exact clearance, minimum joint margin, clamp events, final distance and γ.
 
+**Robot**: the dropdown in *Scene* switches the arm (CoRA, Franka Panda, UFactory xArm7, UR5)
+and loads that robot's default scene. The scene you leave is kept while the workbench runs:
+switching back brings it back as you left it. A scene file with `robot: panda`, or with the
+path of your own URDF or robot description, shows that robot.
+
 Scene files: *Download* saves the scene as YAML, *Open* loads one (at most {scenes.MAX_FILE_BYTES} bytes).
-When the workbench serves a file, that file follows every edit.
+An opened file may name a bundled robot, or a robot file in the folder of the served scene
+file (by a relative path); no other file on the server.
+When the workbench serves a file, that file follows every edit of a scene of the robot it holds.
+A scene of another robot (switched to, opened or loaded) is not written into it until you press
+*Save to the served file* (then the file holds that robot's scene and follows it).
 """
 
 
@@ -70,10 +81,12 @@ class ObstacleControls:
 
 @dataclasses.dataclass
 class Controls:
+    title_md: viser.GuiMarkdownHandle
     verdict_md: viser.GuiMarkdownHandle
     error_md: viser.GuiMarkdownHandle
     playback: PlaybackControls
     # Scene tab
+    robot_dropdown: viser.GuiDropdownHandle[str]
     scene_dropdown: viser.GuiDropdownHandle[str]
     reload_button: viser.GuiButtonHandle
     case_text: viser.GuiTextHandle
@@ -81,6 +94,7 @@ class Controls:
     upload_button: viser.GuiUploadButtonHandle
     download_button: viser.GuiButtonHandle
     file_md: viser.GuiMarkdownHandle
+    save_here_button: viser.GuiButtonHandle  # shown when the scene's robot is not the served file's
     duration_slider: viser.GuiSliderHandle[float]
     target_pos: viser.GuiVector3Handle
     target_axis: viser.GuiVector3Handle
@@ -110,9 +124,28 @@ def _slider(gui: viser.GuiApi, label: str, lo: float, hi: float, step: float,
     return gui.add_slider(label, min(lo, value), max(hi, value), step, value)
 
 
+def robot_label(robot: str) -> str:
+    """How the page names a scene's robot: a bundled robot's full name, or the file's name."""
+    return ROBOT_LABELS.get(robot, Path(robot).name)
+
+
+def _title(scene) -> str:
+    return f"**Attractor Workbench** · {verdict.literal(robot_label(scene.robot))}"
+
+
+def file_note(scene_path: Path | None, saved: bool, file_robot: str = "") -> str:
+    """The line under the file buttons: where the scene is saved, or why it is not."""
+    if scene_path is None:
+        return "<small>not saved to a file: download to keep it</small>"
+    if saved:
+        return f"<small>editing {verdict.literal(scene_path)} (saved as you edit)</small>"
+    return (f"<small>not saved: {verdict.literal(scene_path)} holds the {verdict.literal(robot_label(file_robot))}"
+            " scene; switch back to that robot, download this one, or save it to the file</small>")
+
+
 def build_controls(server: viser.ViserServer, scene, scene_path: Path | None) -> Controls:
     gui = server.gui
-    gui.add_markdown("**Attractor Workbench** · CoRA")
+    title_md = gui.add_markdown(_title(scene))
     verdict_md = gui.add_markdown("### integrating…")
     error_md = gui.add_markdown("", visible=False)
     with gui.add_folder("Playback"):
@@ -125,6 +158,10 @@ def build_controls(server: viser.ViserServer, scene, scene_path: Path | None) ->
     tabs = gui.add_tab_group()
     with tabs.add_tab("Scene", viser.Icon.CUBE):
         with gui.add_folder("Scene file"):
+            robot_names = tuple(robots.BUNDLED) + (() if scene.robot in robots.BUNDLED else (scene.robot,))
+            robot_dropdown = gui.add_dropdown("Robot", robot_names, initial_value=scene.robot,
+                                              hint="switch the arm: loads its default scene (the scene you "
+                                                   "leave comes back when you switch back)")
             names = tuple(scenes.bundled_names())
             scene_dropdown = gui.add_dropdown("Bundled", names,
                                               initial_value=scene.name if scene.name in names else names[0])
@@ -137,9 +174,10 @@ def build_controls(server: viser.ViserServer, scene, scene_path: Path | None) ->
             upload_button = gui.add_upload_button("Open scene file…", icon=viser.Icon.UPLOAD, mime_type=UPLOAD_TYPES,
                                                   hint=f"a YAML scene file, at most {scenes.MAX_FILE_BYTES} bytes")
             download_button = gui.add_button("Download scene", icon=viser.Icon.DOWNLOAD)
-            where = f"editing {verdict.literal(scene_path)} (saved as you edit)" if scene_path else \
-                "not saved to a file: download to keep it"
-            file_md = gui.add_markdown(f"<small>{where}</small>")
+            file_md = gui.add_markdown(file_note(scene_path, True))
+            save_here_button = gui.add_button("Save to the served file", icon=viser.Icon.DEVICE_FLOPPY, visible=False,
+                                              hint="write this robot's scene into the served file (replacing the "
+                                                   "scene of the other robot it holds); it then follows your edits")
             duration_slider = gui.add_slider("Time limit (s)", min=1.0, max=max(120.0, float(scene.duration_s)),
                                              step=1.0, initial_value=float(scene.duration_s))
         with gui.add_folder("Target"):
@@ -174,9 +212,11 @@ def build_controls(server: viser.ViserServer, scene, scene_path: Path | None) ->
     plot_panel.set_width(440)
     gui.main_panel.dock_right()  # the 3D view between the two panels
 
-    return Controls(verdict_md=verdict_md, error_md=error_md, playback=playback, scene_dropdown=scene_dropdown,
+    return Controls(title_md=title_md, verdict_md=verdict_md, error_md=error_md, playback=playback,
+                    robot_dropdown=robot_dropdown, scene_dropdown=scene_dropdown,
                     reload_button=reload_button, case_text=case_text, case_button=case_button,
                     upload_button=upload_button, download_button=download_button, file_md=file_md,
+                    save_here_button=save_here_button,
                     duration_slider=duration_slider, target_pos=target_pos, target_axis=target_axis,
                     obstacles_folder=obstacles_folder, add_kind=add_kind, add_button=add_button,
                     switch_boxes=switch_boxes, damping_dropdown=damping_dropdown, limits_dropdown=limits_dropdown,
@@ -240,6 +280,11 @@ def show_scene(controls: Controls, scene, parts: Sync) -> None:
         axis = np.asarray(scene.target_axis, dtype=float)
         controls.target_axis.value = tuple(float(v) for v in axis / np.linalg.norm(axis))
     if Sync.FILE in parts:
+        options = tuple(controls.robot_dropdown.options)
+        if scene.robot not in options:  # a robot file of the user's: it stays selectable
+            controls.robot_dropdown.options = (*options, scene.robot)
+        controls.robot_dropdown.value = scene.robot
+        controls.title_md.content = _title(scene)
         if scene.name in controls.scene_dropdown.options:
             controls.scene_dropdown.value = scene.name
         if float(scene.duration_s) > controls.duration_slider.max:

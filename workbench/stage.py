@@ -1,8 +1,10 @@
 """The 3D view: table, arm, target, obstacles and the tool's path, built from a scene.
 
 :func:`build_stage` adds the scene nodes and returns their handles in :class:`Stage`;
-:func:`build_arm` (re)draws the arm from its URDF with a :class:`workbench.poser.Poser` for
-fast playback; :func:`build_obstacle_nodes` (re)builds one gizmo and shape per obstacle.
+:func:`build_arm` (re)draws the arm from its URDF's visual geometry (``package://`` meshes
+resolved as robots/robot_data.py does: into the installed example-robot-data, or beside the
+URDF) with a :class:`workbench.poser.Poser` for fast playback, locked joints at their values;
+:func:`camera_view` frames the whole arm (the camera is set per robot); :func:`build_obstacle_nodes` (re)builds one gizmo and shape per obstacle.
 :func:`show_scene` moves the gizmos and resizes the shapes named by a
 :class:`workbench.sync.Sync` flag. Nothing here reacts to the user: :mod:`workbench.app`
 wires the gizmos' callbacks.
@@ -13,6 +15,11 @@ Light mode (``light=True``): no shadows and no environment map, for software Web
 from __future__ import annotations
 
 import dataclasses
+import logging
+import threading
+from collections import OrderedDict
+from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import viser
@@ -20,13 +27,15 @@ import yourdfpy
 from viser.extras import ViserUrdf
 
 import robots
+import scenes
+from robots import robot_data
 from workbench import edits, plots
 from workbench.playback import Shown
 from workbench.poser import Poser
 from workbench.sync import Sync
 
-__all__ = ["Arm", "ObstacleNodes", "Stage", "build_arm", "build_obstacle_nodes", "build_stage", "draw_path",
-           "pose", "setup_look", "show_scene"]
+__all__ = ["Arm", "CameraView", "ObstacleNodes", "Stage", "build_arm", "build_obstacle_nodes", "build_stage",
+           "camera_view", "draw_path", "frame_camera", "pose", "setup_look", "show_scene", "visual_urdf"]
 
 TABLE_COLOR = (205, 185, 150)
 OBSTACLE_COLOR = (110, 125, 150)
@@ -38,12 +47,33 @@ PATH_POINTS = 400  # the tool's path is drawn through at most this many points
 ROBOT_NODE = "/robot"
 
 ObstacleShape = viser.CylinderHandle | viser.IcosphereHandle | viser.BoxHandle
+_log = logging.getLogger(__name__)
+
+
+class CameraView(NamedTuple):
+    """Where the camera stands and what it looks at (world frame, m)."""
+
+    position: tuple[float, float, float]
+    look_at: tuple[float, float, float]
+
+
+# Hand-set views of the bundled robots, each showing the whole arm at its start and the space in
+# front of it where its default scene's target is (tests/test_workbench_units.py checks that the
+# arm's visual geometry at the start and the default target lie inside the view). A robot of
+# your own gets one from its size: camera_view.
+VIEWS = {
+    "cora": CameraView((0.95, -1.25, 0.85), (0.3, -0.1, 0.2)),
+    "panda": CameraView((1.55, -1.45, 1.05), (0.25, -0.05, 0.35)),
+    "xarm7": CameraView((1.35, -1.25, 0.9), (0.2, -0.05, 0.25)),
+    "ur5": CameraView((1.55, -1.45, 1.05), (0.25, -0.05, 0.3)),
+}
 
 
 @dataclasses.dataclass(frozen=True)
 class Arm:
     robot: robots.Robot  # for drawing; the engine loads its own
     robot_ref: str
+    urdf: yourdfpy.URDF  # its visual model (shared, see visual_urdf)
     urdf_view: ViserUrdf
     poser: Poser
     grasp_axis: viser.LineSegmentsHandle
@@ -63,10 +93,9 @@ class Stage:
     obstacles: list[ObstacleNodes] = dataclasses.field(default_factory=list)
 
 
-def setup_look(server: viser.ViserServer, light: bool) -> None:
+def setup_look(server: viser.ViserServer, light: bool, view: CameraView = VIEWS["cora"]) -> None:
     server.gui.configure_theme(control_width="large", dark_mode=False, show_logo=False)
-    server.initial_camera.position = (0.95, -1.25, 0.85)
-    server.initial_camera.look_at = (0.3, -0.1, 0.2)
+    frame_camera(server, view, move_clients=False)
     if light:
         server.scene.configure_environment_map(hdri=None)
         server.scene.configure_default_lights(enabled=True, cast_shadow=False)
@@ -98,10 +127,10 @@ def build_arm(server: viser.ViserServer, scene, old: Arm | None = None) -> Arm:
     """The arm from its URDF (replacing ``old``), with the grasp axis riding on the tool frame."""
     if old is not None:
         server.scene.remove_by_name(ROBOT_NODE)
-    robot = robots.load(scene.robot_ref)
-    urdf = yourdfpy.URDF.load(str(robot.urdf_path))
+    robot = scenes.load_robot(scene.robot_ref)  # the validated scene's, cached
+    urdf = visual_urdf(robot)
     view = ViserUrdf(server, urdf, root_node_name=ROBOT_NODE)
-    poser = Poser(view, urdf, robot.joint_names)
+    poser = Poser(view, urdf, robot.joint_names, robot.locked_joints)
     poser.apply(q=np.asarray(scene.start, dtype=float))
     tool_frame = poser.frame_of_link.get(robot.tool_frame)
     axis = robot.grasp_axis_in_tool
@@ -109,7 +138,93 @@ def build_arm(server: viser.ViserServer, scene, old: Arm | None = None) -> Arm:
     # on the tool's frame it rides along with the arm, no per-frame work
     parent = tool_frame.name if tool_frame is not None else ""  # a robot whose tool is not a link: fixed
     grasp_axis = server.scene.add_line_segments(f"{parent}/grasp_axis", grasp_pts, GRASP_COLOR, thickness=0.006)
-    return Arm(robot=robot, robot_ref=scene.robot_ref, urdf_view=view, poser=poser, grasp_axis=grasp_axis)
+    return Arm(robot=robot, robot_ref=scene.robot_ref, urdf=urdf, urdf_view=view, poser=poser, grasp_axis=grasp_axis)
+
+
+# ---- the robot's visual model ------------------------------------------------------------------
+
+_VISUALS_SIZE = 8  # robots whose visual model is kept (loading the Panda's meshes takes seconds)
+_visuals: OrderedDict[tuple[str, int], yourdfpy.URDF] = OrderedDict()
+_visuals_lock = threading.Lock()
+
+
+def visual_urdf(robot: robots.Robot) -> yourdfpy.URDF:
+    """The robot's URDF with its visual meshes loaded (yourdfpy), cached by file and modification time.
+
+    A mesh's ``package://`` URI is resolved as the engine resolves it (robots/robot_data.py: the
+    description's package folders, the URDF's own folders, the installed example-robot-data),
+    anything else by yourdfpy's own rules. A mesh that cannot be found is left out (and logged),
+    as yourdfpy does. The model is shared: the poser sets its configuration only to place the
+    frames, and poses the arm on the viser side.
+    """
+    path = Path(robot.urdf_path).resolve()
+    key = (str(path), path.stat().st_mtime_ns)
+    with _visuals_lock:
+        urdf = _visuals.get(key)
+        if urdf is not None:
+            _visuals.move_to_end(key)
+            return urdf
+    package_dirs = tuple(robot.package_dirs)
+
+    def filename(fname: str) -> str:
+        if fname.startswith("package://"):
+            try:
+                return str(robot_data.resolve_uri(fname, path.parent, package_dirs))
+            except robot_data.RobotDataError as exc:
+                _log.warning("%s", exc)
+        return yourdfpy.filename_handler_magic(fname, dir=str(path.parent))
+
+    urdf = yourdfpy.URDF.load(str(path), filename_handler=filename)
+    with _visuals_lock:
+        _visuals[key] = urdf
+        while len(_visuals) > _VISUALS_SIZE:
+            _visuals.popitem(last=False)
+    return urdf
+
+
+# ---- the camera --------------------------------------------------------------------------------
+
+def camera_view(arm: Arm, scene) -> CameraView:
+    """A view of the whole arm: a bundled robot's hand-set one (:data:`VIEWS`); for a robot of
+    your own, one from the bounding box of its visual geometry (at the zero configuration, where
+    yourdfpy's scene stands, which holds the arm's full length) and the scene's target, seen
+    from the front right and above as the bundled ones are."""
+    if arm.robot_ref in VIEWS:
+        return VIEWS[arm.robot_ref]
+    return _fitted_view(arm.robot, arm.urdf, scene)
+
+
+def _fitted_view(robot: robots.Robot, urdf: yourdfpy.URDF | None, scene) -> CameraView:
+    lo, hi = np.zeros(3), np.zeros(3)
+    if urdf is not None and urdf.scene is not None and len(urdf.scene.geometry):
+        bounds = np.asarray(urdf.scene.bounds, dtype=float)
+        lo, hi = np.minimum(lo, bounds[0]), np.maximum(hi, bounds[1])
+    else:
+        pts = np.array([T[:3, 3] for T in robot.link_placements(np.zeros(robot.n_joints)).values()])
+        lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+    if scene is not None:
+        target = np.asarray(scene.target_position, dtype=float)
+        lo, hi = np.minimum(lo, target), np.maximum(hi, target)
+    centre = 0.5 * (lo + hi)
+    size = max(float(np.linalg.norm(hi - lo)), 0.3)
+    direction = np.array([0.62, -0.62, 0.48])  # the bundled views' direction, normalised below
+    position = centre + 1.6 * size * direction / np.linalg.norm(direction)
+    return CameraView(tuple(float(v) for v in position), tuple(float(v) for v in centre))
+
+
+def frame_camera(server: viser.ViserServer, view: CameraView, move_clients: bool = True) -> None:
+    """Put ``view`` as the camera of new tabs and (``move_clients``) of every open tab."""
+    server.initial_camera.position = view.position
+    server.initial_camera.look_at = view.look_at
+    if not move_clients:
+        return
+    for client in server.get_clients().values():
+        try:
+            with client.atomic():
+                client.camera.position = view.position
+                client.camera.look_at = view.look_at
+        except Exception:  # noqa: BLE001 - a closing tab
+            pass
 
 
 def build_obstacle_nodes(server: viser.ViserServer, stage: Stage, scene, light: bool) -> list[ObstacleNodes]:

@@ -16,7 +16,7 @@ class Sync(enum.Flag):
     SWITCHES = enum.auto()  # the forcelet checkboxes and the damping and joint-limit dropdowns
     TARGET = enum.auto()  # the target's position and object-axis inputs
     TARGET_GIZMO = enum.auto()  # the target's gizmo in the 3D view
-    FILE = enum.auto()  # the bundled-scene dropdown and the time limit
+    FILE = enum.auto()  # the robot dropdown (and the title), the bundled-scene dropdown, the time limit
     OBSTACLES_REBUILD = enum.auto()  # every obstacle's gizmo, shape and folder, built anew
     OBSTACLE_INPUTS = enum.auto()  # each obstacle's centre, axis and size inputs
     OBSTACLE_GIZMOS = enum.auto()  # each obstacle's gizmo pose
