@@ -291,3 +291,71 @@ def test_a_scene_goes_in_by_upload_and_comes_back_by_download(browser, app, tmp_
         assert scenes.loads(text) == current == app.scene
     finally:
         page.close()
+
+
+def settled_pixels(page, box, timeout: float = 20.0) -> np.ndarray:
+    """The 3D view's pixels once two screenshots, frames apart, agree."""
+    last = None
+
+    def still():
+        nonlocal last
+        wait_frame(page)
+        now = view_pixels(page, box)
+        same = last is not None and differing(now, last) == 0
+        last = now
+        return same
+    assert wait_for(still, timeout=timeout), "the 3D view never settled"
+    return last
+
+
+def pick_in_dropdown(page, label: str, option: str) -> None:
+    """Choose ``option`` in a dropdown as a person does: open it, click the option."""
+    control_of(page, label).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def _switch_robot_in_the_page(page, app, box, name: str, before: np.ndarray) -> np.ndarray:
+    """Pick ``name`` in the Robot dropdown; check the robot and its movement; return the view's pixels."""
+    total = int(box["width"]) * int(box["height"])
+    generation = app.runner.generation
+    pick_in_dropdown(page, "Robot", name)
+    assert wait_for(lambda: app.scene.robot == name), (name, app.last_error)
+    assert wait_for(lambda: app.runner.generation > generation)
+    assert app.wait_current(TIMEOUT)
+    assert app.scene == scenes.load_bundled(f"default-{name}")
+    assert app.stage.arm.poser.fast  # locked joints (the Panda's fingers) keep playback fast
+    headline = server_headline(app)
+    assert headline.startswith("reached in"), (name, headline)
+    assert wait_headline(page, headline), (name, page_headlines(page))
+    assert wait_for(lambda: robot_meshes_in_page(page, app)), f"{name}'s meshes never reached the page"
+    shown = settled_pixels(page, box)
+    assert differing(shown, before) > 0.01 * total, f"{name}: the view did not change from the robot before"
+
+    app.stage.arm.urdf_view.show_visual = False  # the robot's own pixels go with it
+    assert wait_for(lambda: robot_visibility_in_page(page) is False, timeout=20)
+    hidden = None
+
+    def robot_gone():
+        nonlocal hidden
+        wait_frame(page)
+        hidden = view_pixels(page, box)
+        return differing(hidden, shown) > 0.01 * total
+    assert wait_for(robot_gone, timeout=20), \
+        f"{name}: hiding the robot changed only {differing(hidden, shown)} of {total} pixels"
+    app.stage.arm.urdf_view.show_visual = True
+    return shown
+
+
+def test_switching_to_each_bundled_robot_shows_it_and_its_movement_reaches(browser, app):
+    """One page, the Robot dropdown through panda, xarm7 and ur5: each robot's meshes reach the
+    page, its pixels are in the view (they differ from the robot's before, and hiding the robot
+    takes them away), and its default scene's movement reaches, in the server and in the page."""
+    page = open_page(browser, app)
+    try:
+        assert wait_for(lambda: robot_meshes_in_page(page, app)), "CoRA's meshes never reached the page"
+        box = view_box(page)
+        before = settled_pixels(page, box)
+        for name in ("panda", "xarm7", "ur5"):
+            before = _switch_robot_in_the_page(page, app, box, name, before)
+    finally:
+        page.close()

@@ -130,7 +130,8 @@ def robot_label(robot: str) -> str:
 
 
 def _title(scene) -> str:
-    return f"**Attractor Workbench** · {verdict.literal(robot_label(scene.robot))}"
+    label = ROBOT_LABELS.get(scene.robot) or verdict.literal(robot_label(scene.robot))  # a file name: as text
+    return f"**Attractor Workbench** · {label}"
 
 
 def file_note(scene_path: Path | None, saved: bool, file_robot: str = "") -> str:

@@ -63,9 +63,9 @@ class CameraView(NamedTuple):
 # your own gets one from its size: camera_view.
 VIEWS = {
     "cora": CameraView((0.95, -1.25, 0.85), (0.3, -0.1, 0.2)),
-    "panda": CameraView((1.55, -1.45, 1.05), (0.25, -0.05, 0.35)),
-    "xarm7": CameraView((1.35, -1.25, 0.9), (0.2, -0.05, 0.25)),
-    "ur5": CameraView((1.55, -1.45, 1.05), (0.25, -0.05, 0.3)),
+    "panda": CameraView((1.1, -1.2, 0.95), (0.25, -0.1, 0.35)),
+    "xarm7": CameraView((0.95, -1.1, 0.8), (0.22, -0.1, 0.25)),
+    "ur5": CameraView((1.1, -1.2, 0.95), (0.25, -0.05, 0.3)),
 }
 
 
