@@ -458,3 +458,37 @@ def test_an_upload_cannot_name_another_path_on_the_server(served, ref, why, monk
 def test_without_a_served_file_an_upload_names_no_robot_file(served):
     with pytest.raises(scenes.SceneError, match="not started with a scene file, so it names no robot files"):
         scenes.io.loads_uploaded(_uploaded("my_arm/cora.urdf"), robot_dir=None)
+
+
+# ---- the camera ----------------------------------------------------------------------------------
+
+def _in_view(view, points) -> bool:
+    """Every point in front of the camera and within 35° of its line of sight."""
+    eye, look = np.asarray(view.position), np.asarray(view.look_at)
+    forward = (look - eye) / np.linalg.norm(look - eye)
+    rays = np.asarray(points, dtype=float) - eye
+    cos = rays @ forward / np.linalg.norm(rays, axis=1)
+    return bool(np.all(cos > np.cos(np.radians(35.0))))
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_the_bundled_views_hold_the_arm_and_its_target(name):
+    from workbench import stage
+
+    robot, scene = robots.load(name), scenes.load_bundled(scenes.io.default_scene_name(name))
+    links = [T[:3, 3] for T in robot.link_placements(np.asarray(scene.start)).values()]
+    assert _in_view(stage.VIEWS[name], [*links, scene.target_position, (0, 0, 0)])
+
+
+def test_a_robot_of_ones_own_gets_a_view_from_its_size():
+    from types import SimpleNamespace
+
+    from workbench import stage
+
+    robot = robots.load("cora")
+    arm = SimpleNamespace(robot_ref="/somewhere/my_arm.urdf", robot=robot, urdf=None)  # no visual model
+    scene = scenes.load_bundled("default").with_changes(target_position=(0.9, 0.5, 0.3))
+    view = stage.camera_view(arm, scene)
+    links = [T[:3, 3] for T in robot.link_placements(np.zeros(robot.n_joints)).values()]
+    assert _in_view(view, [*links, scene.target_position])
+    assert stage.camera_view(SimpleNamespace(robot_ref="cora"), scene) == stage.VIEWS["cora"]
