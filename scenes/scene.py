@@ -504,7 +504,10 @@ def load_robot(ref: str) -> robots.Robot:
     """``robots.load(ref)``, cached by name or path (and the file's modification time).
 
     A Robot holds pinocchio work data and is not safe to share between threads, so each
-    thread gets its own copy. Raises :class:`robots.RobotError`.
+    thread gets its own copy: the first thread loads it, any other gets the same model and
+    geometry (read only) with work data of its own, without loading it again (a real arm takes
+    seconds to load, and the workbench validates scenes in viser's callback threads). Raises
+    :class:`robots.RobotError`.
     """
     stamp = 0
     if ref not in robots.BUNDLED:
@@ -518,7 +521,8 @@ def load_robot(ref: str) -> robots.Robot:
         if robot is not None:
             _robot_cache.move_to_end(key)
             return robot
-    robot = robots.load(ref)
+        loaded = next((r for (k_ref, k_stamp, _), r in _robot_cache.items() if (k_ref, k_stamp) == key[:2]), None)
+    robot = robots.load(ref) if loaded is None else dataclasses.replace(loaded, _data=loaded.model.createData())
     with _robot_cache_lock:
         _robot_cache[key] = robot
         while len(_robot_cache) > _ROBOT_CACHE_SIZE:

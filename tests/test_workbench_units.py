@@ -492,3 +492,20 @@ def test_a_robot_of_ones_own_gets_a_view_from_its_size():
     links = [T[:3, 3] for T in robot.link_placements(np.zeros(robot.n_joints)).values()]
     assert _in_view(view, [*links, scene.target_position])
     assert stage.camera_view(SimpleNamespace(robot_ref="cora"), scene) == stage.VIEWS["cora"]
+
+
+def test_a_robot_validated_in_one_thread_is_not_loaded_again_in_another(monkeypatch):
+    """viser runs callbacks in a pool of threads: each gets its own copy of the arm (own pinocchio
+    work data) without robots.load running again, and its kinematics are the loaded robot's."""
+    first = scenes.load_robot("ur5")
+    loads = []
+    real = robots.load
+    monkeypatch.setattr(robots, "load", lambda ref: loads.append(ref) or real(ref))
+    got = {}
+    worker = threading.Thread(target=lambda: got.setdefault("robot", scenes.load_robot("ur5")))
+    worker.start()
+    worker.join()
+    other = got["robot"]
+    assert loads == [] and other is not first and other._data is not first._data and other.model is first.model
+    q = first.start_posture_rad + 0.1
+    np.testing.assert_allclose(other.tool_pose(q)[0], real("ur5").tool_pose(q)[0], atol=1e-12)
