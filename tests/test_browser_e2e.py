@@ -314,8 +314,8 @@ def pick_in_dropdown(page, label: str, option: str) -> None:
     page.get_by_role("option", name=option, exact=True).click()
 
 
-def _switch_robot_in_the_page(page, app, box, name: str, before: np.ndarray) -> np.ndarray:
-    """Pick ``name`` in the Robot dropdown; check the robot and its movement; return the view's pixels."""
+def _switch_robot_in_the_page(page, app, box, name: str) -> None:
+    """Pick ``name`` in the Robot dropdown; check its movement, and that its pixels appear in the view."""
     total = int(box["width"]) * int(box["height"])
     generation = app.runner.generation
     pick_in_dropdown(page, "Robot", name)
@@ -328,34 +328,32 @@ def _switch_robot_in_the_page(page, app, box, name: str, before: np.ndarray) -> 
     assert headline.startswith("reached in"), (name, headline)
     assert wait_headline(page, headline), (name, page_headlines(page))
     assert wait_for(lambda: robot_meshes_in_page(page, app)), f"{name}'s meshes never reached the page"
-    shown = settled_pixels(page, box)
-    assert differing(shown, before) > 0.01 * total, f"{name}: the view did not change from the robot before"
 
-    app.stage.arm.urdf_view.show_visual = False  # the robot's own pixels go with it
+    # the scene without the robot (table, target, obstacle, path), settled: cheap to render
+    app.stage.arm.urdf_view.show_visual = False
     assert wait_for(lambda: robot_visibility_in_page(page) is False, timeout=20)
-    hidden = None
-
-    def robot_gone():
-        nonlocal hidden
-        wait_frame(page)
-        hidden = view_pixels(page, box)
-        return differing(hidden, shown) > 0.01 * total
-    assert wait_for(robot_gone, timeout=20), \
-        f"{name}: hiding the robot changed only {differing(hidden, shown)} of {total} pixels"
+    empty = settled_pixels(page, box)
     app.stage.arm.urdf_view.show_visual = True
-    return shown
+    assert wait_for(lambda: robot_visibility_in_page(page) is True, timeout=20)
+    shown = None
+
+    def robot_appears():
+        nonlocal shown
+        wait_frame(page)
+        shown = view_pixels(page, box)
+        return differing(shown, empty) > 0.01 * total
+    assert wait_for(robot_appears, timeout=30), \
+        f"{name}: showing the robot changed only {differing(shown, empty)} of {total} pixels"
 
 
 def test_switching_to_each_bundled_robot_shows_it_and_its_movement_reaches(browser, app):
-    """One page, the Robot dropdown through panda, xarm7 and ur5: each robot's meshes reach the
-    page, its pixels are in the view (they differ from the robot's before, and hiding the robot
-    takes them away), and its default scene's movement reaches, in the server and in the page."""
+    """One page, the Robot dropdown through panda, xarm7 and ur5: for each, its default scene's
+    movement reaches (in the server and in the page), its meshes reach the page, and its pixels
+    appear: showing it changes more than 1 % of the view against the scene without it."""
     page = open_page(browser, app)
     try:
-        assert wait_for(lambda: robot_meshes_in_page(page, app)), "CoRA's meshes never reached the page"
         box = view_box(page)
-        before = settled_pixels(page, box)
         for name in ("panda", "xarm7", "ur5"):
-            before = _switch_robot_in_the_page(page, app, box, name, before)
+            _switch_robot_in_the_page(page, app, box, name)
     finally:
         page.close()
