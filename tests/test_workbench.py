@@ -342,6 +342,20 @@ def test_an_uploaded_scene_with_a_robot_file_in_the_served_folder_redraws_the_ar
         assert app.controls.save_here_button.visible and "not saved" in app.controls.file_md.content
 
 
+def test_a_served_scene_of_ones_own_robot_description_is_drawn(tmp_path):
+    path = _served_with_own_robot(tmp_path)
+    data = scenes.load(path).to_dict() | {"robot": "my_arm/robot.yaml", "name": "own"}
+    path.write_text(scenes.io.dump_data(data))
+    with App(scene_path=path, port=0, light=True, autoplay=False, save_debounce_s=0.01) as app:
+        assert app.wait_results(1, TIMEOUT)
+        assert app.stage.arm.robot_ref == str((tmp_path / "my_arm" / "robot.yaml").resolve())
+        assert app.stage.arm.poser.fast and app.shown.quats.shape[1] == 8
+        assert app.controls.robot_dropdown.value == "my_arm/robot.yaml" and "robot.yaml" in app.controls.title_md.content
+        assert tuple(app.server.initial_camera.look_at) != stage.VIEWS["cora"].look_at  # a view from its size
+        rerun(app, lambda: app.move_target(position=(0.55, 0.0, 0.2)))
+        assert app.saver.wait_saved(TIMEOUT) and scenes.load(path).robot == "my_arm/robot.yaml"  # the file follows
+
+
 @pytest.mark.parametrize("robot", ["/etc/passwd.urdf", "../outside.urdf", "~/robot.yaml"])
 def test_an_uploaded_scene_naming_another_path_on_the_server_is_refused(tmp_path, robot):
     path = _served_with_own_robot(tmp_path)
