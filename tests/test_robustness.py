@@ -236,8 +236,12 @@ _CORPUS_TMP = Path(tempfile.mkdtemp(prefix="malformed-"))  # for the oversized c
 atexit.register(shutil.rmtree, _CORPUS_TMP, ignore_errors=True)
 CASES = corpus.cases(_CORPUS_TMP)
 # The upload goes through the scene reader, so every corpus file gets the corpus's own words
-# (the same as `workbench run`, tests/test_cmd_run.py); room for exceptions if that changes.
-UPLOAD_FRAGMENTS: dict[str, str] = {}
+# (the same as `workbench run`, tests/test_cmd_run.py), except where an upload is refused first:
+# it may name no robot file on a server that serves no scene file (scenes.io.loads_uploaded).
+UPLOAD_FRAGMENTS: dict[str, str] = {
+    "missing_urdf.yaml": "robot: an uploaded scene may name a bundled robot (cora, panda, xarm7, ur5); "
+                         "this server was not started with a scene file, so it names no robot files",
+}
 IDS = [p.name for p, _ in CASES]
 
 
