@@ -291,3 +291,69 @@ def test_a_scene_goes_in_by_upload_and_comes_back_by_download(browser, app, tmp_
         assert scenes.loads(text) == current == app.scene
     finally:
         page.close()
+
+
+def settled_pixels(page, box, timeout: float = 20.0) -> np.ndarray:
+    """The 3D view's pixels once two screenshots, frames apart, agree."""
+    last = None
+
+    def still():
+        nonlocal last
+        wait_frame(page)
+        now = view_pixels(page, box)
+        same = last is not None and differing(now, last) == 0
+        last = now
+        return same
+    assert wait_for(still, timeout=timeout), "the 3D view never settled"
+    return last
+
+
+def pick_in_dropdown(page, label: str, option: str) -> None:
+    """Choose ``option`` in a dropdown as a person does: open it, click the option."""
+    control_of(page, label).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def _switch_robot_in_the_page(page, app, box, name: str) -> None:
+    """Pick ``name`` in the Robot dropdown; check its movement, and that its pixels appear in the view."""
+    total = int(box["width"]) * int(box["height"])
+    generation = app.runner.generation
+    pick_in_dropdown(page, "Robot", name)
+    assert wait_for(lambda: app.scene.robot == name), (name, app.last_error)
+    assert wait_for(lambda: app.runner.generation > generation)
+    assert app.wait_current(TIMEOUT)
+    assert app.scene == scenes.load_bundled(f"default-{name}")
+    assert app.stage.arm.poser.fast  # locked joints (the Panda's fingers) keep playback fast
+    headline = server_headline(app)
+    assert headline.startswith("reached in"), (name, headline)
+    assert wait_headline(page, headline), (name, page_headlines(page))
+    assert wait_for(lambda: robot_meshes_in_page(page, app)), f"{name}'s meshes never reached the page"
+
+    # the scene without the robot (table, target, obstacle, path), settled: cheap to render
+    app.stage.arm.urdf_view.show_visual = False
+    assert wait_for(lambda: robot_visibility_in_page(page) is False, timeout=20)
+    empty = settled_pixels(page, box)
+    app.stage.arm.urdf_view.show_visual = True
+    assert wait_for(lambda: robot_visibility_in_page(page) is True, timeout=20)
+    shown = None
+
+    def robot_appears():
+        nonlocal shown
+        wait_frame(page)
+        shown = view_pixels(page, box)
+        return differing(shown, empty) > 0.01 * total
+    assert wait_for(robot_appears, timeout=30), \
+        f"{name}: showing the robot changed only {differing(shown, empty)} of {total} pixels"
+
+
+def test_switching_to_each_bundled_robot_shows_it_and_its_movement_reaches(browser, app):
+    """One page, the Robot dropdown through panda, xarm7 and ur5: for each, its default scene's
+    movement reaches (in the server and in the page), its meshes reach the page, and its pixels
+    appear: showing it changes more than 1 % of the view against the scene without it."""
+    page = open_page(browser, app)
+    try:
+        box = view_box(page)
+        for name in ("panda", "xarm7", "ur5"):
+            _switch_robot_in_the_page(page, app, box, name)
+    finally:
+        page.close()
