@@ -75,7 +75,14 @@ def gain_meta(name: str) -> tuple[str, float, float]:
 
 @dataclass(frozen=True)
 class Switches:
-    """Which forcelets act. damping: state | permanent | off; joint_limits: combined | simple | clip."""
+    """Which forcelets act. damping: state | permanent | off; joint_limits: combined | simple | clip.
+
+    ``intermediate_goals`` (beyond the paper, off by default): the movement may go through
+    intermediate goals of the tool point, given by the scene or found by the planner
+    (forcelets/goals.py, forcelets/detour.py). It is read where a movement is set up, never in the
+    step, so it is not among the :class:`SwitchCodes`; :meth:`as_dict` names it only when on, so
+    that every record written with it off is what it was before it existed.
+    """
 
     reaching: bool = True
     orientation: bool = True
@@ -83,6 +90,7 @@ class Switches:
     obstacles: bool = True
     damping: str = "state"
     joint_limits: str = "combined"
+    intermediate_goals: bool = False
 
     def __post_init__(self) -> None:
         if self.damping not in DAMPING_MODES:
@@ -95,7 +103,10 @@ class Switches:
                            int(self.obstacles), DAMPING_MODES[self.damping], LIMIT_MODES[self.joint_limits])
 
     def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(self)
+        if not self.intermediate_goals:
+            del out["intermediate_goals"]
+        return out
 
 
 class SwitchCodes(NamedTuple):

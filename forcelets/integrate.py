@@ -31,6 +31,7 @@ have reached: docs/MEASUREMENTS.md § verdict-progress); *timeout* at the time l
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,6 +56,7 @@ from forcelets.compose import (
     TaskArrays,
     compose,
 )
+from forcelets.goals import DEFAULT_SWITCH_RADIUS_M, G_INDEX, GoalArrays, distance_to_final, switch_goal
 from forcelets.joint_limits import LIMITS_CLIP, clamp
 from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_arrays, chain_kinematics
 from robots.distance import obstacle_arrays
@@ -74,7 +76,9 @@ P_REF_D, P_REF_GAMMA, P_MAX_SPEED = range(3)
 
 @dataclass(frozen=True, eq=False)
 class Task:
-    """What the movement is for: a target point (m, world), an object axis, obstacles.
+    """What the movement is for: a target point (m, world), an object axis, obstacles, and the
+    intermediate goals of the tool point before the target ((G, 3) m, world; forcelets/goals.py),
+    each done when the tool comes within ``goal_switch_radius_m`` of it.
 
     Compares and hashes by value (robots/records.py).
     """
@@ -82,6 +86,8 @@ class Task:
     target_position: np.ndarray
     target_axis: np.ndarray = (0.0, 0.0, 1.0)
     obstacles: tuple = ()
+    intermediate_goals: np.ndarray = ()
+    goal_switch_radius_m: float = DEFAULT_SWITCH_RADIUS_M
 
     __eq__ = record_eq
     __hash__ = record_hash
@@ -96,10 +102,30 @@ class Task:
         object.__setattr__(self, "target_position", p)
         object.__setattr__(self, "target_axis", a / np.linalg.norm(a))
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        goals = np.array(self.intermediate_goals, dtype=float)
+        if goals.size == 0:
+            goals = np.zeros((0, 3))
+        if goals.ndim != 2 or goals.shape[1] != 3 or not np.all(np.isfinite(goals)):
+            raise ValueError(f"intermediate goals must be a list of points of 3 finite numbers, "
+                             f"got {self.intermediate_goals!r}")
+        object.__setattr__(self, "intermediate_goals", goals)
+        r = self.goal_switch_radius_m
+        if not (isinstance(r, (int, float)) and math.isfinite(r) and r > 0):
+            raise ValueError(f"goal switch radius must be a positive number of metres, got {r!r}")
+        object.__setattr__(self, "goal_switch_radius_m", float(r))
 
     def arrays(self) -> TaskArrays:
         """The task as the arrays compiled code reads."""
         return TaskArrays(self.target_position, self.target_axis, obstacle_arrays(self.obstacles))
+
+    def goal_arrays(self) -> GoalArrays:
+        """The goal sequence as the loop reads it (a fresh state: no goal done yet)."""
+        return GoalArrays.new(self.intermediate_goals, self.target_position, self.goal_switch_radius_m)
+
+    def with_goals(self, goals, switch_radius_m: float | None = None) -> Task:
+        """A copy with these intermediate goals ((G, 3) m) instead."""
+        radius = self.goal_switch_radius_m if switch_radius_m is None else switch_radius_m
+        return Task(self.target_position, self.target_axis, self.obstacles, goals, radius)
 
 
 class Criteria(NamedTuple):
@@ -157,6 +183,9 @@ class Trajectory:
     verdict: Verdict
     segment_names: tuple[str, ...] = ()
     joint_names: tuple[str, ...] = ()
+    goals: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))  # (G, 3) m, the intermediate goals
+    goal_switch_t: tuple[float, ...] = ()  # s, when each intermediate goal was done (as many as were)
+    plan: object = None  # what the planner did (forcelets.detour.Plan), when one ran
 
     def __getattr__(self, name: str):
         if name in SCALARS:
@@ -219,6 +248,7 @@ class Run(NamedTuple):
     record: Record
     counters: np.ndarray  # (4,) int64, see C_*
     progress: np.ndarray  # (3,) float, see P_*
+    goals: GoalArrays  # the intermediate goals; the loop writes task.target_position at a switch
 
 
 @njit(inline="always")
@@ -257,8 +287,9 @@ def _advance(run, row, i):
     d = scalars[S_D]
     speed = scalars[S_SPEED]
     orientation_on = run.sw.orientation != 0
-    if d <= crit.reach_tol_m and speed <= crit.speed_tol_m_s and (
-            not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad):
+    goals = run.goals
+    if goals.state[G_INDEX] >= goals.points_m.shape[0] and d <= crit.reach_tol_m and speed <= crit.speed_tol_m_s \
+            and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad):
         return REACHED
     gamma = scalars[S_GAMMA] if orientation_on else 0.0
     if i == 0 or d < progress[P_REF_D] - crit.progress_m or gamma < progress[P_REF_GAMMA] - crit.progress_rad:
@@ -273,6 +304,10 @@ def _advance(run, row, i):
             return STUCK
     if i >= run.i_max:
         return TIMEOUT
+    if goals.state[G_INDEX] < goals.points_m.shape[0] and switch_goal(goals, run.task.target_position, d, i):
+        progress[P_REF_D] = math.inf  # the next state's d (to the new goal) starts the progress memory
+        progress[P_REF_GAMMA] = math.inf
+        counters[C_NO_PROGRESS] = 0
     for j in range(n):
         dq[j] += run.dt * ddq[j]
         q[j] += run.dt * dq[j]
@@ -355,9 +390,13 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     kin.q[:] = q
     kin.dq[:] = dq
     crit = Criteria(*map(float, criteria))
-    run = Run(float(dt_s), i_max, kin, RobotArrays.of(robot), task.arrays(), gains, switches.codes(), crit,
+    goals = task.goal_arrays()
+    task_arrays = task.arrays()
+    if goals.points_m.shape[0]:  # the loop writes the current goal here: a copy, not the Task's array
+        task_arrays = task_arrays._replace(target_position=goals.points_m[0].copy())
+    run = Run(float(dt_s), i_max, kin, RobotArrays.of(robot), task_arrays, gains, switches.codes(), crit,
               np.zeros(n), Scratch.new(n), Record.new(i_max + 1, n, n_seg), np.zeros(4, dtype=np.int64),
-              np.zeros(3))
+              np.zeros(3), goals)
     run.counters[C_CHECKED] = -1
     referee = robots.CollisionReferee(robot, task.obstacles)
     chain: ChainArrays | None = None
@@ -401,7 +440,11 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     traj = Trajectory(t, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows], rec.margin_upper[:rows],
                       rec.margin_lower[:rows], rec.clearance[:rows], None, tuple(s.name for s in robot.segments),
                       robot.joint_names)
+    traj.goals = goals.points_m
+    traj.goal_switch_t = tuple(float(s) * dt_s for s in goals.state[1:] if s >= 0)
     traj.verdict = _verdict(traj, outcome, status, int(run.counters[C_CLAMP]), collision_link, referee, dt_s)
+    if goals.pending:  # ended before the last switch: the final distance is to the target, not to a goal
+        traj.verdict = dataclasses.replace(traj.verdict, final_distance_m=distance_to_final(traj.p_tool[-1], goals))
     return traj
 
 

@@ -36,10 +36,11 @@ MAX_STEPS = 200_000  # integration steps (duration / dt): bounds the trajectory'
 MAX_COORDINATE_M = 100.0  # m, |coordinate| of any position: a sanity bound, not a workspace
 MAX_SIZE_M = 100.0  # m, the largest radius, length or edge
 MAX_OBSTACLES = 100
+MAX_INTERMEDIATE_GOALS = 16
 MAX_TEXT_CHARS = 10_000  # name and description
 
 TOP_KEYS = ("name", "description", "robot", "start", "start_velocity", "target", "obstacles",
-            "forcelets", "gains", "duration", "dt")
+            "intermediate_goals", "forcelets", "gains", "duration", "dt")
 REQUIRED_KEYS = ("robot", "start", "target")
 TARGET_KEYS = ("position", "axis")
 SWITCH_MODES = {"damping": tuple(forcelets.DAMPING_MODES), "joint_limits": tuple(forcelets.LIMIT_MODES)}
@@ -324,6 +325,9 @@ class Scene:
     duration_s: float = 60.0
     dt_s: float = 0.025
     start_velocity: tuple[float, ...] | None = None  # rad/s; None: at rest
+    # the user's intermediate goals of the tool point (m, world), used when
+    # switches.intermediate_goals is on (the planner then leaves them alone; forcelets/detour.py)
+    intermediate_goals: tuple[tuple[float, float, float], ...] = ()
     name: str = ""
     description: str = ""
     base_dir: Path | None = None  # resolves a relative robot path; not part of equality
@@ -351,6 +355,16 @@ class Scene:
         put("obstacles", tuple(
             obstacle_from_dict(o if isinstance(o, Mapping) else obstacle_to_dict(o), f"obstacles[{i}]")
             for i, o in enumerate(obstacles)))
+        goals = self.intermediate_goals
+        if isinstance(goals, np.ndarray):
+            goals = goals.tolist()
+        if isinstance(goals, (Mapping, str)) or not isinstance(goals, Iterable):
+            raise SceneError(f"must be a list of points [x, y, z] (m), got {_show(goals)}", "intermediate_goals")
+        goals = list(goals)
+        if len(goals) > MAX_INTERMEDIATE_GOALS:
+            raise SceneError(f"at most {MAX_INTERMEDIATE_GOALS} intermediate goals are allowed, got {len(goals)}",
+                             "intermediate_goals")
+        put("intermediate_goals", tuple(_position(f"intermediate_goals[{i}]", g) for i, g in enumerate(goals)))
         if not isinstance(self.switches, forcelets.Switches):
             put("switches", switches_from_dict(self.switches))
         put("gain_overrides", _ReadOnlyDict(gains_from_dict(self.gain_overrides)))
@@ -404,8 +418,11 @@ class Scene:
         return forcelets.Gains().replace(**self.gain_overrides)
 
     def task(self) -> forcelets.Task:
+        """The engine's task; the scene's intermediate goals are in it only when the switch is on."""
+        goals = self.intermediate_goals if self.switches.intermediate_goals else ()
         return forcelets.Task(target_position=np.array(self.target_position),
-                              target_axis=np.array(self.target_axis), obstacles=self.obstacles)
+                              target_axis=np.array(self.target_axis), obstacles=self.obstacles,
+                              intermediate_goals=np.array(goals, dtype=float).reshape(-1, 3))
 
     def load_robot(self) -> robots.Robot:
         """The scene's robot (cached per thread; see :func:`load_robot`)."""
@@ -442,6 +459,8 @@ class Scene:
             out["start_velocity"] = list(self.start_velocity)
         out["target"] = {"position": list(self.target_position), "axis": list(self.target_axis)}
         out["obstacles"] = [obstacle_to_dict(o) for o in self.obstacles]
+        if self.intermediate_goals:
+            out["intermediate_goals"] = [list(g) for g in self.intermediate_goals]
         out["forcelets"] = self.switches.as_dict()
         out["gains"] = dict(self.gain_overrides)
         out["duration"] = self.duration_s
@@ -485,6 +504,8 @@ def from_dict(data: Any, base_dir: str | Path | None = None) -> Scene:
                                  ("name", "name"), ("description", "description")):
         if file_key in data:
             kwargs[field_name] = data[file_key]
+    if data.get("intermediate_goals") is not None:  # an empty section reads as null: no goals
+        kwargs["intermediate_goals"] = data["intermediate_goals"]
     return Scene(**kwargs)
 
 

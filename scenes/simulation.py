@@ -5,16 +5,25 @@ from __future__ import annotations
 from typing import Any
 
 import forcelets
+from forcelets.detour import PlannerParams, plan_movement
 from scenes.scene import Scene
 
 __all__ = ["simulate"]
 
 
-def simulate(scene: Scene, **kwargs: Any) -> forcelets.Trajectory:
+def simulate(scene: Scene, planner: PlannerParams = PlannerParams(), **kwargs: Any) -> forcelets.Trajectory:
     """Integrate the scene's movement: ``forcelets.integrate`` with the scene's robot, task, start,
     gains, switches, duration and dt. Keyword arguments go through to it (``should_stop``,
     ``path``, ``criteria``, ``chunk_steps``); a ``should_stop`` that fires raises
-    :class:`forcelets.Cancelled`."""
+    :class:`forcelets.Cancelled`.
+
+    With ``forcelets: {intermediate_goals: true}`` the movement goes through the scene's own
+    intermediate goals, or, when it has none, through those the planner finds
+    (:func:`forcelets.detour.plan_movement` with ``planner``); the trajectory's ``plan`` says
+    which, and what the planner spent."""
     robot = scene.load_robot()
+    if scene.switches.intermediate_goals:
+        return plan_movement(robot, scene.task(), scene.start, scene.gains(), scene.switches, planner,
+                             duration_s=scene.duration_s, dt_s=scene.dt_s, dq0=scene.start_velocity, **kwargs)
     return forcelets.integrate(robot, scene.task(), scene.start, scene.gains(), scene.switches,
                                duration_s=scene.duration_s, dt_s=scene.dt_s, dq0=scene.start_velocity, **kwargs)

@@ -1,8 +1,9 @@
-"""``workbench run SCENE [--json] [--trajectory FILE.csv|FILE.npz]``: one scene, headless."""
+"""``workbench run SCENE [--json] [--trajectory FILE.csv|FILE.npz] [--intermediate-goals]``: one scene, headless."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import io
 import json
 import math
@@ -40,6 +41,9 @@ def register(sub) -> None:
     p.add_argument("--trajectory", metavar="FILE", type=Path,
                    help="also write the trajectory: FILE.csv (a header row, one column per quantity) or "
                         "FILE.npz (one named array per quantity)")
+    p.add_argument("--intermediate-goals", action="store_true",
+                   help="switch intermediate goals on (as 'forcelets: {intermediate_goals: true}' in the scene "
+                        "does): the scene's own goals, or the planner's where the movement needs them")
     p.set_defaults(func=_run)
 
 
@@ -67,6 +71,8 @@ def _run(args: argparse.Namespace) -> int:
         scene = _load_scene(args.scene)
     except scenes.SceneError as exc:
         return _error(str(exc))
+    if getattr(args, "intermediate_goals", False):
+        scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
     try:
         traj = scenes.simulate(scene)
     except (ValueError, forcelets.Cancelled) as exc:  # the engine refused the scene
@@ -78,9 +84,11 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as exc:
             return _error(f"--trajectory: cannot write '{args.trajectory}': {exc.strerror or exc}")
     if args.json:
-        print(json.dumps(verdict_dict(verdict, scene), allow_nan=False))
+        print(json.dumps(verdict_dict(verdict, scene, traj), allow_nan=False))
     else:
         print(describe(verdict))
+        if traj.plan is not None:
+            print(describe_plan(traj))
     return EXIT_REACHED if verdict.outcome == "reached" else EXIT_NOT_REACHED
 
 
@@ -90,13 +98,30 @@ def _finite_or_none(value: Any) -> Any:
     return value
 
 
-def verdict_dict(verdict, scene=None) -> dict:
-    """Verdict.as_dict() with inf and NaN as None (valid JSON), plus the scene's name and robot."""
+def verdict_dict(verdict, scene=None, traj=None) -> dict:
+    """Verdict.as_dict() with inf and NaN as None (valid JSON), plus the scene's name and robot, and
+    (when intermediate goals were on) the goals, their switch times and the planner's compute."""
     out = {k: _finite_or_none(v) for k, v in verdict.as_dict().items()}
     if scene is not None:
         out["scene"] = scene.name
         out["robot"] = scene.robot
+    if traj is not None and traj.plan is not None:
+        out["intermediate_goals"] = [[float(x) for x in g] for g in traj.goals]
+        out["goal_switch_t"] = list(traj.goal_switch_t)
+        out["planner"] = {"source": traj.plan.source, "compute_ms": 1000.0 * traj.plan.compute_s,
+                          "rollouts": traj.plan.rollouts}
     return out
+
+
+def describe_plan(traj) -> str:
+    """One line on the intermediate goals, e.g. ``intermediate goals: 1 (planner; switched at 6.2 s),
+    planner 41 ms over 3 rollouts``."""
+    plan = traj.plan
+    used = {"direct": "none needed", "none": "none found", "planner": "planner", "scene": "the scene's"}[plan.source]
+    switched = ", ".join(f"{t:.1f}" for t in traj.goal_switch_t)
+    when = f"; switched at {switched} s" if switched else ""
+    return (f"intermediate goals: {len(traj.goals)} ({used}{when}), planner {1000.0 * plan.compute_s:.0f} ms "
+            f"over {_plural(plan.rollouts, 'rollout')}")
 
 
 def _plural(n: int, word: str) -> str:

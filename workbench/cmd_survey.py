@@ -29,6 +29,8 @@ def register(sub) -> None:
     p.add_argument("--out", default="survey-out", metavar="DIR",
                    help="where survey.json and survey.png go (default ./survey-out)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--intermediate-goals", action="store_true",
+                   help="intermediate goals on: the planner adds them where a movement needs them")
     p.set_defaults(func=_survey)
 
 
@@ -74,7 +76,7 @@ def _survey(args: argparse.Namespace) -> int:
         with tqdm(total=len(selection), unit="mvt", disable=args.no_progress, file=sys.stderr,
                   smoothing=0.05) as bar:
             results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
-                                        progress=bar.update)
+                                        progress=bar.update, intermediate_goals=args.intermediate_goals)
     except KeyboardInterrupt:
         print("survey: interrupted", file=sys.stderr)
         return 130

@@ -9,6 +9,7 @@ reported as "collision" with ``start_in_collision`` true and counts in the denom
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import multiprocessing
 import os
@@ -33,13 +34,16 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
-def simulate_case(key: str | int | SurveyCase) -> dict:
-    """Simulate one case in this process and return its small result record."""
+def simulate_case(key: str | int | SurveyCase, intermediate_goals: bool = False) -> dict:
+    """Simulate one case in this process and return its small result record (with
+    ``intermediate_goals``: the planner on, and its compute in ``planner_ms``)."""
     rec = key if isinstance(key, SurveyCase) else case_record(key)
     t0 = time.perf_counter()
     out = {"id": rec.id, "index": rec.index}
     try:
         scene = design.case(rec)  # looked up on the module, so that a test can substitute the scene
+        if intermediate_goals:
+            scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
         robot = scene.load_robot()  # cached per worker (scenes.scene.load_robot)
         start = robots.CollisionReferee(robot, scene.obstacles).check(np.array(scene.start))
         if start.in_collision:
@@ -47,7 +51,10 @@ def simulate_case(key: str | int | SurveyCase) -> dict:
                        min_clearance_m=_finite(start.clearance_m), collision_link=start.link,
                        start_in_collision=True, final_distance_m=None, steps=0)
         else:
-            v = simulate(scene).verdict
+            traj = simulate(scene)
+            v = traj.verdict
+            if traj.plan is not None:
+                out.update(planner_ms=round(1000.0 * traj.plan.compute_s, 3), goals=len(traj.goals))
             out.update(outcome=v.outcome, time_s=float(v.time_s), reached=bool(v.reached),
                        clamp_events=int(v.clamp_events), min_clearance_m=_finite(v.min_clearance_m),
                        collision_link=v.collision_link, start_in_collision=False,
@@ -60,14 +67,14 @@ def simulate_case(key: str | int | SurveyCase) -> dict:
     return out
 
 
-def simulate_chunk(keys: Sequence[str | int]) -> list[dict]:
+def simulate_chunk(keys: Sequence[str | int], intermediate_goals: bool = False) -> list[dict]:
     """One task of the runner: simulate a chunk of cases (given by id or index)."""
-    return [simulate_case(k) for k in keys]
+    return [simulate_case(k, intermediate_goals) for k in keys]
 
 
 def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor | None = None, *,
                workers: int | None = None, chunk_size: int = CHUNK_SIZE,
-               progress: Callable[[int], object] | None = None) -> list[dict]:
+               progress: Callable[[int], object] | None = None, intermediate_goals: bool = False) -> list[dict]:
     """Simulate every case of ``selection`` and return their results in the selection's order.
 
     ``executor``: any ``concurrent.futures.Executor`` (e.g. ``distributed.Client(addr).get_executor()``);
@@ -86,7 +93,7 @@ def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor |
     results: dict[str, dict] = {}
     futures = []
     try:
-        futures = {executor.submit(simulate_chunk, chunk): len(chunk) for chunk in chunks}
+        futures = {executor.submit(simulate_chunk, chunk, intermediate_goals): len(chunk) for chunk in chunks}
         for future in as_completed(futures):
             for r in future.result():
                 results[r["id"]] = r

@@ -1,0 +1,172 @@
+"""Intermediate goals (forcelets/goals.py) and their planner (forcelets/detour.py): the switching,
+both loops alike, off changes nothing, determinism, the scene's switch and goals, the CLI flag."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import forcelets
+import robots
+import scenes
+from forcelets.detour import PlannerParams, candidate_sequences, plan_movement
+from scenes.survey import design
+
+ROOT = Path(__file__).resolve().parents[1]
+START = np.array([-0.7939, -0.6584, 1.1148, 0.3635, 1.1516, -0.2372, 1.12, -0.3202])  # the default scene's
+# a survey case the local dynamics alone fail (the arm too short on the obstacle's wrong side) and
+# one intermediate goal rescues: docs/MEASUREMENTS.md § intermediate-goals-planner
+TRAPPED = "s0-t26-o22"
+
+
+@pytest.fixture(scope="module")
+def cora():
+    return robots.load("cora")
+
+
+def _two_goal_task():
+    goals = np.array([[0.45, 0.25, 0.35], [0.55, 0.05, 0.40]])
+    return forcelets.Task((0.6, -0.1, 0.25), (0, 0, 1), (), goals)
+
+
+def test_a_sequence_of_two_goals_reaches_both_in_order_then_the_target(cora):
+    task = _two_goal_task()
+    traj = forcelets.integrate(cora, task, START, duration_s=30.0)
+    assert traj.verdict.outcome == "reached"
+    assert len(traj.goal_switch_t) == 2
+    t1, t2 = traj.goal_switch_t
+    assert 0.0 < t1 < t2 < traj.verdict.time_s
+    for goal, t in zip(task.intermediate_goals, traj.goal_switch_t):
+        i = int(round(t / 0.025))
+        assert np.linalg.norm(traj.p_tool[i] - goal) <= task.goal_switch_radius_m + 1e-12
+        # before its switch the tool never came that close to the goal
+        assert np.all(np.linalg.norm(traj.p_tool[:i] - goal, axis=1) > task.goal_switch_radius_m) or t == t2
+    # d is to the current goal: it jumps at each switch
+    i1 = int(round(t1 / 0.025))
+    assert traj.d[i1 + 1] > traj.d[i1] + 0.05
+    assert np.linalg.norm(traj.p_tool[-1] - task.target_position) <= 0.01
+
+
+def test_not_reached_before_the_last_goal_is_done(cora):
+    # the first goal is out of reach: the tool stops short of it and never turns to the target
+    task = forcelets.Task((0.6, 0.0, 0.2), (0, 0, 1), (), [[2.0, 0.0, 0.3]])
+    traj = forcelets.integrate(cora, task, START, duration_s=8.0)
+    assert traj.verdict.outcome != "reached" and traj.goal_switch_t == ()
+    # the verdict's final distance is to the target, not to the goal
+    assert traj.verdict.final_distance_m == pytest.approx(np.linalg.norm(traj.p_tool[-1] - task.target_position))
+
+
+TOOL_START = np.array([0.407, -0.204, 0.245])  # the default start's tool point, rounded
+T1 = (0.65, 0.1, 0.35)
+SWITCHING = [  # well-conditioned movements (checked) whose obstacle forcelet acts, each through a switch
+    ("sphere below the path, a goal above it",
+     forcelets.Task(T1, obstacles=(robots.Sphere(np.round(TOOL_START + 0.3 * (np.array(T1) - TOOL_START) - [0, 0, 0.12], 4), 0.04),),
+                    intermediate_goals=[[0.5, -0.05, 0.42]])),
+    ("cylinder beside the path, a goal beyond it",
+     forcelets.Task(T1, obstacles=(robots.Cylinder(np.round(TOOL_START + 0.3 * (np.array(T1) - TOOL_START) - [0, 0.16, 0], 4),
+                                                   (0, 0, 1), 0.03, 0.1),), intermediate_goals=[[0.5, 0.0, 0.40]])),
+]
+
+
+@pytest.mark.parametrize("name, task", SWITCHING, ids=[s[0] for s in SWITCHING])
+def test_both_loops_agree_through_a_switch(cora, name, task):
+    """The compiled and the reference loop give the same movement to 1e-9 rad, the switch included."""
+    a = forcelets.integrate(cora, task, START, duration_s=20.0, path="compiled")
+    assert a.verdict.outcome == "reached" and len(a.goal_switch_t) == 1 and a.mag_obstacles.max() > 0
+    nudged = forcelets.integrate(cora, task, START + 1e-12, duration_s=20.0)
+    assert len(nudged) == len(a) and np.max(np.abs(nudged.q - a.q)) < 1e-9, f"{name} is not well-conditioned"
+    b = forcelets.integrate(cora, task, START, duration_s=20.0, path="reference")
+    assert a.goal_switch_t == b.goal_switch_t and len(a) == len(b)
+    assert np.max(np.abs(a.q - b.q)) <= 1e-9 and np.max(np.abs(a.dq - b.dq)) <= 1e-8
+    np.testing.assert_allclose(a.scalars, b.scalars, atol=1e-7, rtol=1e-9)
+    assert a.verdict.outcome == b.verdict.outcome and a.verdict.steps == b.verdict.steps
+
+
+def test_no_goals_is_bit_identical_to_an_empty_sequence_and_leaves_the_task_alone(cora):
+    obstacle = robots.Cylinder((0.5, -0.1, 0.15), (0, 0, 1), 0.04, 0.3)
+    task = forcelets.Task((0.6, 0.0, 0.2), (0, 0, 1), [obstacle])
+    target = task.target_position.copy()
+    plain = forcelets.integrate(cora, task, START, duration_s=10.0)
+    goals = forcelets.integrate(cora, task.with_goals(np.array([[0.5, 0.1, 0.4]])), START, duration_s=10.0)
+    assert np.array_equal(task.target_position, target)  # the loop wrote a copy, never the Task's array
+    again = forcelets.integrate(cora, task, START, duration_s=10.0)
+    assert np.array_equal(plain.q, again.q) and plain.verdict == again.verdict
+    assert not np.array_equal(plain.q, goals.q[: len(plain)]) or len(plain) != len(goals)
+
+
+def test_switch_off_scene_ignores_its_goals_and_on_uses_them():
+    scene = scenes.load_bundled("default").with_changes(intermediate_goals=((0.45, 0.2, 0.35),))
+    off = scenes.simulate(scene)
+    plain = scenes.simulate(scene.with_changes(intermediate_goals=()))
+    assert np.array_equal(off.q, plain.q) and off.plan is None and off.goal_switch_t == ()
+    on = scenes.simulate(scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True)))
+    assert on.plan.source == "scene" and on.plan.rollouts == 1
+    assert np.array_equal(on.goals, [[0.45, 0.2, 0.35]])
+
+
+def test_scene_file_switch_and_goals_validate_and_round_trip():
+    data = scenes.load_bundled("default").to_dict()
+    assert "intermediate_goals" not in data and "intermediate_goals" not in data["forcelets"]
+    data["forcelets"]["intermediate_goals"] = True
+    data["intermediate_goals"] = [[0.4, 0.1, 0.3], [0.5, 0.0, 0.35]]
+    scene = scenes.from_dict(data)
+    assert scene.switches.intermediate_goals and scene.intermediate_goals[1] == (0.5, 0.0, 0.35)
+    assert scenes.from_dict(scene.to_dict()) == scene
+    bad = dict(data, intermediate_goals=[[0.4, 0.1]])
+    with pytest.raises(scenes.SceneError, match=r"intermediate_goals\[0\]"):
+        scenes.from_dict(bad)
+    with pytest.raises(scenes.SceneError, match=r"intermediate_goals\[1\]\[2\]"):
+        scenes.from_dict(dict(data, intermediate_goals=[[0.4, 0.1, 0.3], [0.4, 0.1, "up"]]))
+    with pytest.raises(scenes.SceneError, match=r"forcelets.intermediate_goals"):
+        scenes.from_dict(dict(data, forcelets={"intermediate_goals": "yes"}))
+
+
+def test_planner_rescues_a_trapped_case_deterministically():
+    scene = design.case(TRAPPED)
+    off = scenes.simulate(scene)
+    assert off.verdict.outcome != "reached"
+    on_scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+    a = scenes.simulate(on_scene)
+    b = scenes.simulate(on_scene)
+    assert a.verdict.outcome == "reached" and a.plan.source == "planner"
+    assert a.goals.shape[0] >= 1 and len(a.goal_switch_t) == a.goals.shape[0]
+    assert a.verdict.time_s <= scene.duration_s
+    assert np.array_equal(a.goals, b.goals) and np.array_equal(a.q, b.q) and a.plan.rollouts == b.plan.rollouts
+    assert a.plan.compute_s > 0.0
+
+
+def test_planner_leaves_a_movement_that_reaches_alone(cora):
+    task = forcelets.Task((0.6, 0.0, 0.2), (0, 0, 1), [robots.Cylinder((0.5, -0.3, 0.15), (0, 0, 1), 0.04, 0.3)])
+    plain = forcelets.integrate(cora, task, START)
+    planned = plan_movement(cora, task, START)
+    assert planned.plan.source == "direct" and planned.plan.rollouts == 1
+    assert np.array_equal(plain.q, planned.q)
+
+
+def test_candidates_sit_outside_the_obstacle_and_try_the_other_side_first():
+    obstacle = robots.Cylinder((0.5, 0.0, 0.2), (0, 0, 1), 0.04, 0.3)
+    p0, g = np.array([0.3, -0.4, 0.2]), np.array([0.6, 0.4, 0.2])
+    e2 = np.cross([0, 0, 1], (g - p0) * [1, 1, 0] / np.linalg.norm((g - p0)[:2]))
+    for p_end, first_sign in ((obstacle.center + 0.1 * e2, -1.0), (obstacle.center - 0.1 * e2, 1.0)):
+        seqs = candidate_sequences(p0, g, obstacle, p_end, PlannerParams())
+        for seq in seqs:
+            for point in seq:
+                radial = np.linalg.norm((point - obstacle.center)[:2])
+                assert radial > obstacle.radius + 0.05 or point[2] > obstacle.center[2] + obstacle.length / 2 + 0.05
+        sides = [s[0] for s in seqs if abs((s[0] - obstacle.center) @ e2) > 0.1]
+        assert np.sign((sides[0] - obstacle.center) @ e2) == first_sign
+
+
+def test_survey_sample_off_gives_the_recorded_verdicts():
+    """Off changes nothing: a survey sample gives the verdicts of docs/results/survey.json."""
+    from scenes.survey.run import simulate_case
+
+    results = json.loads((ROOT / "docs" / "results" / "survey.json").read_text())["case_results"]
+    recorded = {r[0]: r[1:] for r in results}
+    for rec in design.select(sample=6, seed=15):
+        out = simulate_case(rec)
+        assert [out["outcome"], out["time_s"], out["clamp_events"]] == recorded[rec.id], rec.id
