@@ -32,7 +32,8 @@ from forcelets.compose import Gains, Switches
 from forcelets.integrate import Task, Trajectory, integrate
 from robots.geometry import Box, Cylinder, Sphere
 
-__all__ = ["CATALOGUE", "Plan", "PlannerParams", "candidate_catalogue", "candidate_sequences", "plan_movement"]
+__all__ = ["CATALOGUE", "Plan", "PlannerParams", "candidate_catalogue", "candidate_sequences", "compute_summary",
+           "plan_movement"]
 
 
 class PlannerParams(NamedTuple):
@@ -42,8 +43,10 @@ class PlannerParams(NamedTuple):
     switch_radius_m: float = 0.04  # a goal is done at d ≤ this (forcelets/goals.py)
     above_m: tuple = (0.08, 0.16)  # m above the obstacle's top
     side_m: tuple = (0.12, 0.20)  # m beyond the obstacle's side, across the start–target line
-    max_rollouts: int = 16  # candidate rollouts at most (the direct one not counted)
-    order: tuple = ("up0", "side_other0", "side_same0", "up1", "side_other1", "side_same1")  # tried in turn
+    max_rollouts: int = 8  # candidate rollouts at most (the direct one not counted)
+    # tried in turn: the greedy cover of the even half's rescues, then the next best there
+    order: tuple = ("side_behind_other", "front_same", "behind_same", "up0", "side_same1", "side_other0",
+                    "behind_other", "high_other")
 
 
 class Plan(NamedTuple):
@@ -179,3 +182,12 @@ def plan_movement(robot, task: Task, q0, gains: Gains = Gains(), switches: Switc
             return traj
     direct.plan = Plan(np.zeros((0, 3)), "none", time.perf_counter() - t0, rollouts)
     return direct
+
+
+def compute_summary(compute_ms) -> dict:
+    """Median, 95th percentile and maximum (ms) of the planner's compute over movements."""
+    ms = np.asarray(list(compute_ms), dtype=float)
+    if ms.size == 0:
+        return {"movements": 0}
+    return {"movements": int(ms.size), "median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)),
+            "max_ms": float(ms.max()), "total_s": float(ms.sum() / 1000.0)}

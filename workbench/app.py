@@ -35,7 +35,7 @@ import viser
 
 import forcelets
 import scenes
-from workbench import edits, gui, plots, stage, verdict
+from workbench import edits, goals_view, gui, plots, stage, verdict
 from workbench.edit_queue import EditQueue
 from workbench.playback import Playback, Shown
 from workbench.runner import Runner
@@ -90,6 +90,7 @@ class App:
         stage.setup_look(self.server, self.light)
         self.stage = stage.build_stage(self.server, scene, self.light)
         self.controls = gui.build_controls(self.server, scene, self.scene_path)
+        self.goal_markers = goals_view.GoalMarkers(self.server, self._on_goal_drag)
         self.playback = Playback(self.server, self.controls.playback, self.controls.plots,
                                  lambda shown, k: stage.pose(self.stage.arm, shown, k), playing=autoplay)
         self._wire()
@@ -334,6 +335,9 @@ class App:
                 with self.queue.quietly():
                     gizmo.wxyz = tuple(edits.obstacle_wxyz(obs))
 
+    def _on_goal_drag(self, i: int, position) -> None:
+        self.edit(lambda s: goals_view.place_goal(s, self.goal_markers.goals, i, position), Sync.SWITCHES)
+
     def _obstacle_input(self, event, i: int, version: int, fn: Callable[[scenes.Scene], scenes.Scene],
                         sync: Sync) -> None:
         if self.queue.syncing() or version != self._obstacle_version:
@@ -400,7 +404,9 @@ class App:
                 for key, handle in c.plots.items():
                     handle.data = plots.with_playhead(data[key], t_play)
             c.plots["clearance"].visible = plots.has_obstacle_data(data)
-            c.verdict_md.content = verdict.markdown(traj.verdict, 1000.0 * elapsed_s, scene.name)
+            c.verdict_md.content = verdict.markdown(traj.verdict, 1000.0 * elapsed_s, scene.name) + (
+                "\n\n" + goals_view.verdict_line(traj) if traj.plan is not None else "")
+            self.goal_markers.show(traj)
             stage.draw_path(self.stage, traj.p_tool)
             poser = self.stage.arm.poser
             quats = poser.quaternions(traj.q) if poser.fast else np.zeros((len(traj), 0, 4))

@@ -8,9 +8,11 @@ and prints the headline (``N/4536 reached with all constraints met (P%)``) and t
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
+from pathlib import Path
 
 
 def register(sub) -> None:
@@ -91,5 +93,14 @@ def _survey(args: argparse.Namespace) -> int:
     print("failures by class:")
     for line in survey.failure_lines(summary):
         print(line)
+    if args.intermediate_goals:  # the planner's compute per movement (forcelets/detour.py)
+        from forcelets.detour import compute_summary
+
+        planner = compute_summary(r["planner_ms"] for r in results if "planner_ms" in r)
+        planner["cases"] = [[r["id"], r["outcome"], r.get("planner_ms"), r.get("goals")] for r in results]
+        (Path(args.out) / "planner.json").write_text(json.dumps(planner) + "\n")
+        if planner["movements"]:
+            print("planner: median {median_ms:.1f} ms, p95 {p95_ms:.1f} ms, max {max_ms:.0f} ms per movement"
+                  .format(**planner))
     print(f"wall time {elapsed:.1f} s; wrote {json_path} and {png_path}")
     return 0

@@ -28,7 +28,8 @@ __all__ = ["Controls", "ObstacleControls", "build_controls", "build_obstacle_con
 GROUP_TITLES = {"reaching": "Reaching", "orientation": "Orientation", "obstacles": "Obstacles",
                 "damping": "Damping", "joint_limits": "Joint limits"}
 SWITCH_LABELS = {"reaching": "Reaching", "orientation": "Orientation",
-                 "coupling": "Coupling (orientation waits for reaching)", "obstacles": "Obstacle avoidance"}
+                 "coupling": "Coupling (orientation waits for reaching)", "obstacles": "Obstacle avoidance",
+                 "intermediate_goals": "Intermediate goals (beyond the paper)"}
 PRESETS = {"Defaults": forcelets.Gains(), "Paper values": forcelets.PAPER}
 UPLOAD_TYPES = ".yaml,.yml,.json,text/yaml,application/json"
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import forcelets
+from workbench import goals_view
 
 MAX_POINTS = 600  # per plot; a 60 s movement has 2401 rows
 
@@ -68,7 +69,8 @@ BLUE, ORANGE, GREEN, RED, PURPLE, BROWN = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d6
 
 PLOTS: tuple[Plot, ...] = (
     Plot("goal", "Distance to target d and grasp-axis angle γ",
-         (Series("d", "d (m)", "m", BLUE), Series("gamma", "γ (rad)", "rad", ORANGE)),
+         (Series("d", "d (m)", "m", BLUE), Series("gamma", "γ (rad)", "rad", ORANGE),
+          Series("goal_stage", "goal k/G (steps at each switch)", PLAYHEAD_SCALE, BROWN)),
          (("m", "d (m)"), ("rad", "γ (rad)"))),
     Plot("coupling", "Coupling weight w_γ (orientation gated by distance)",
          (Series("w_gamma", "w_γ", "w", GREEN),), (("w", "w_γ"),)),
@@ -91,6 +93,7 @@ def plot_columns(traj: forcelets.Trajectory) -> dict[str, np.ndarray]:
     for name in ("d", "gamma", "w_gamma", "mag_reaching", "mag_orientation", "mag_obstacles",
                  "mag_damping", "mag_joint_limits"):
         cols[name] = getattr(traj, name)
+    cols["goal_stage"] = goals_view.goal_stage_column(traj)  # NaN without intermediate goals
     if traj.margin_upper.size:
         cols["joint_margin"] = np.minimum(traj.margin_upper, traj.margin_lower).min(axis=1)
     else:
