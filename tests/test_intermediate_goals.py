@@ -170,3 +170,48 @@ def test_survey_sample_off_gives_the_recorded_verdicts():
     for rec in design.select(sample=6, seed=15):
         out = simulate_case(rec)
         assert [out["outcome"], out["time_s"], out["clamp_events"]] == recorded[rec.id], rec.id
+
+
+def test_cli_run_flag_switches_goals_on_and_reports_the_planner(tmp_path, capsys):
+    from workbench import cli
+
+    path = tmp_path / "trapped.yaml"
+    scenes.save(design.case(TRAPPED), path)
+    assert cli.main(["run", str(path), "--json"]) == 1  # the local dynamics alone
+    capsys.readouterr()
+    assert cli.main(["run", str(path), "--json", "--intermediate-goals"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["outcome"] == "reached" and out["planner"]["source"] == "planner"
+    assert len(out["intermediate_goals"]) == len(out["goal_switch_t"]) >= 1 and out["planner"]["compute_ms"] > 0
+
+
+def test_survey_case_with_the_flag_reports_planner_compute():
+    from scenes.survey.run import simulate_case
+
+    off = simulate_case(TRAPPED)
+    on = simulate_case(TRAPPED, intermediate_goals=True)
+    assert off["outcome"] != "reached" and "planner_ms" not in off
+    assert on["outcome"] == "reached" and on["planner_ms"] > 0 and on["goals"] >= 1
+
+
+def test_workbench_goal_view_functions():
+    from workbench import goals_view, plots
+
+    scene = design.case(TRAPPED)
+    on = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+    traj = scenes.simulate(on)
+    stage = goals_view.goal_stage_column(traj)
+    k = int(round(traj.goal_switch_t[0] / 0.025))
+    assert stage[k] == 0.0 and stage[k + 1] > 0.0 and stage[-1] == 1.0
+    assert np.all(np.isnan(goals_view.goal_stage_column(scenes.simulate(scene))))
+    assert any(s["label"].startswith("goal k/G") for s in plots.PLOTS[0].uplot_series())
+    line = goals_view.verdict_line(traj)
+    assert f"intermediate goals: **{len(traj.goals)}**" in line and "planner" in line and " ms " in line
+    moved = goals_view.place_goal(scene, traj.goals, 0, (0.5, 0.1, 0.5))
+    assert moved.switches.intermediate_goals and moved.intermediate_goals[0] == (0.5, 0.1, 0.5)
+    with pytest.raises(IndexError):
+        goals_view.place_goal(scene, traj.goals, 3, (0.5, 0.1, 0.5))
+    # the user's goals: the planner leaves them alone
+    user = scenes.simulate(moved)
+    assert user.plan.source == "scene" and np.array_equal(user.goals[0], [0.5, 0.1, 0.5])
+    assert np.array_equal(user.goals[1:], traj.goals[1:])
