@@ -3,7 +3,8 @@
     .venv/bin/python -m benchmarks [--skip-survey] [--survey-limit N]
 
 Figures and targets (issue 7): step_us ≤ 40, rerun_ms ≤ 40, edit_to_plot_ms ≤ 100,
-survey_s ≤ 120 (stretch 30) with --workers 2, survey_peak_mb ≤ 1024.
+survey_s ≤ 120 (stretch 30) with --workers 2, survey_peak_mb ≤ 1024; with intermediate goals
+(issue 15) survey_goals_s ≤ 120 and planner_median_ms ≤ 150.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results.json"
 TARGETS = {"step_us": 40.0, "rerun_ms": 40.0, "edit_to_plot_ms": 100.0, "survey_s": 120.0,
-           "survey_peak_mb": 1024.0}
+           "survey_peak_mb": 1024.0, "survey_goals_s": 120.0, "planner_median_ms": 150.0}
 
 
 def _tree_rss_mb(pid: int) -> float:
@@ -89,13 +90,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--survey-limit", type=int, default=None, help="survey only the first N cases")
     args = parser.parse_args(argv)
 
-    from benchmarks import bench_edit_to_plot, bench_engine
+    from benchmarks import bench_edit_to_plot, bench_engine, bench_goals
 
     figures: dict = {}
     figures.update(bench_engine.run())
     figures.update(bench_edit_to_plot.run())
     if not args.skip_survey:
         figures.update(survey(args.survey_limit))
+        figures.update(bench_goals.run(args.survey_limit))  # the survey with intermediate goals (issue 15)
     result = {
         "machine": {"host": platform.node(), "cpu_count": os.cpu_count(), "python": platform.python_version(),
                     "platform": platform.platform(), "processor": platform.processor()},

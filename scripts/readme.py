@@ -76,6 +76,8 @@ BENCH_ROWS = (  # figure, what it is, how it is shown
     ("edit_to_plot_ms", "gain change → new plot data in the workbench", "{:.1f} ms", "≤ {:g} ms"),
     ("survey_s", "the 4536-movement survey, `--workers 2`", "{:.1f} s", "≤ {:g} s (stretch 30 s)"),
     ("survey_peak_mb", "peak memory of the survey's process tree", "{:.0f} MB", "≤ {:g} MB"),
+    ("survey_goals_s", "the survey with `--intermediate-goals`, `--workers 2`", "{:.1f} s", "≤ {:g} s"),
+    ("planner_median_ms", "the planner's compute per survey movement (median)", "{:.1f} ms", "≤ {:g} ms"),
 )
 
 
