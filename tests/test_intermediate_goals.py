@@ -215,3 +215,22 @@ def test_workbench_goal_view_functions():
     user = scenes.simulate(moved)
     assert user.plan.source == "scene" and np.array_equal(user.goals[0], [0.5, 0.1, 0.5])
     assert np.array_equal(user.goals[1:], traj.goals[1:])
+
+
+def test_workbench_draws_the_goals_and_a_drag_makes_them_the_users():
+    from workbench.app import App
+
+    scene = scenes.load_bundled("default")
+    scene = scene.with_changes(intermediate_goals=((0.45, 0.2, 0.35),),
+                               switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+    with App(scene, port=0, light=True, autoplay=False) as app:
+        assert app.wait_results(1, 60)
+        assert app.controls.switch_boxes["intermediate_goals"].value is True
+        assert "intermediate goals: **1** (placed by hand" in app.controls.verdict_md.content
+        assert len(app.goal_markers.gizmos) == 1
+        assert np.allclose(app.goal_markers.gizmos[0].position, (0.45, 0.2, 0.35))
+        assert np.nanmax(app.controls.plots["goal"].data[3]) == 1.0  # the switch's mark in the plot
+        app._on_goal_drag(0, (0.5, 0.1, 0.4))
+        assert app.wait_current(60)
+        assert app.scene.intermediate_goals == ((0.5, 0.1, 0.4),)
+        assert np.allclose(app.goal_markers.gizmos[0].position, (0.5, 0.1, 0.4))

@@ -107,7 +107,7 @@ class GoalMarkers:
             gizmo = s.add_transform_controls(f"{NODE}/{i}", scale=0.1, line_width=2.0, depth_test=False,
                                              disable_rotations=True)
             s.add_icosphere(f"{NODE}/{i}/ball", radius=MARKER_RADIUS_M, color=color, cast_shadow=False)
-            gizmo.on_drag_end(lambda event, i=i: self._dragged(i))
+            gizmo.on_update(lambda event, i=i: self._dragged(i) if getattr(event, "phase", "end") == "end" else None)
             self.gizmos.append(gizmo)
 
     def _dragged(self, index: int) -> None:
