@@ -27,6 +27,11 @@ stays at rest); a *cycle* when the time limit came and the arm had kept moving
 (faster than ``cycle_speed_m_s``) without progress for ``cycle_window_s`` (a
 moving arm is never stopped early, since stopping it lost movements that would
 have reached: docs/MEASUREMENTS.md § verdict-progress); *timeout* at the time limit.
+
+Intermediate goals (beyond the paper; forcelets/goals.py): a Task may carry goals of the tool
+point before its target. The loop then starts with the first as the reaching target, switches to
+the next when the tool comes within ``Task.goal_switch_radius_m`` of it, and judges *reached* only
+once the last is done; the Trajectory records the goals and the switch times.
 """
 
 from __future__ import annotations
