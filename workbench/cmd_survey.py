@@ -88,6 +88,8 @@ def _survey(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     summary = survey.summarize(results, elapsed_s=elapsed, workers=workers, scheduler=args.scheduler or "",
                                selection=described, chunk_size=chunk_size)
+    if args.intermediate_goals:  # the cases' scenes have the switch off: the flag turned it on
+        summary["setup"]["switches"]["intermediate_goals"] = True
     json_path, png_path = survey.write_report(args.out, summary)
     print(survey.headline(summary))
     print("failures by class:")
