@@ -8,9 +8,11 @@ and prints the headline (``N/4536 reached with all constraints met (P%)``) and t
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
+from pathlib import Path
 
 
 def register(sub) -> None:
@@ -29,6 +31,8 @@ def register(sub) -> None:
     p.add_argument("--out", default="survey-out", metavar="DIR",
                    help="where survey.json and survey.png go (default ./survey-out)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--intermediate-goals", action="store_true",
+                   help="intermediate goals on: the planner adds them where a movement needs them")
     p.set_defaults(func=_survey)
 
 
@@ -74,7 +78,7 @@ def _survey(args: argparse.Namespace) -> int:
         with tqdm(total=len(selection), unit="mvt", disable=args.no_progress, file=sys.stderr,
                   smoothing=0.05) as bar:
             results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
-                                        progress=bar.update)
+                                        progress=bar.update, intermediate_goals=args.intermediate_goals)
     except KeyboardInterrupt:
         print("survey: interrupted", file=sys.stderr)
         return 130
@@ -84,10 +88,21 @@ def _survey(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     summary = survey.summarize(results, elapsed_s=elapsed, workers=workers, scheduler=args.scheduler or "",
                                selection=described, chunk_size=chunk_size)
+    if args.intermediate_goals:  # the cases' scenes have the switch off: the flag turned it on
+        summary["setup"]["switches"]["intermediate_goals"] = True
     json_path, png_path = survey.write_report(args.out, summary)
     print(survey.headline(summary))
     print("failures by class:")
     for line in survey.failure_lines(summary):
         print(line)
+    if args.intermediate_goals:  # the planner's compute per movement (forcelets/detour.py)
+        from forcelets.detour import compute_summary
+
+        planner = compute_summary(r["planner_ms"] for r in results if "planner_ms" in r)
+        planner["cases"] = [[r["id"], r["outcome"], r.get("planner_ms"), r.get("goals")] for r in results]
+        (Path(args.out) / "planner.json").write_text(json.dumps(planner) + "\n")
+        if planner["movements"]:
+            print("planner: median {median_ms:.1f} ms, p95 {p95_ms:.1f} ms, max {max_ms:.0f} ms per movement"
+                  .format(**planner))
     print(f"wall time {elapsed:.1f} s; wrote {json_path} and {png_path}")
     return 0
