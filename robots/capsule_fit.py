@@ -158,6 +158,30 @@ def fit_element(element: CollisionElement, cylinder_fit: str = "enclosing") -> C
     return fit_points(to_link(element, support_points_element(element)))
 
 
+def enclosing_points_link(element: CollisionElement) -> np.ndarray:
+    """Points (N, 3), link frame, whose convex hull holds the element: a box's corners, a mesh's
+    vertices, a cylinder's circumscribed 64-gon prism, a sphere's circumscribed polyhedron (an
+    icosphere scaled so that its faces lie at r from the centre, or beyond)."""
+    if element.kind in ("box", "mesh"):
+        return to_link(element, support_points_element(element))
+    if element.kind == "cylinder":
+        n = 64
+        phi = np.arange(n) * (2.0 * np.pi / n)
+        rho = element.radius_m / math.cos(math.pi / n)
+        ring = np.column_stack([rho * np.cos(phi), rho * np.sin(phi)])
+        pts = np.vstack([np.column_stack([ring, np.full(n, z)]) for z in (-0.5 * element.length_m, 0.5 * element.length_m)])
+        return to_link(element, pts)
+    ico = trimesh.creation.icosphere(subdivisions=2)
+    inradius = float(np.min(np.einsum("ij,ij->i", ico.face_normals, ico.triangles[:, 0])))
+    return to_link(element, np.asarray(ico.vertices) * (element.radius_m / inradius) * (1.0 + 1e-12))
+
+
+def fit_merged(elements: list[CollisionElement] | tuple[CollisionElement, ...]) -> CapsuleFit:
+    """One capsule around several elements of a link (a description's ``merged_links``): the
+    fit of :func:`fit_points` on the points of :func:`enclosing_points_link` of all of them."""
+    return fit_points(np.vstack([enclosing_points_link(e) for e in elements]))
+
+
 def _distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     ab = b - a
     denom = float(ab @ ab)

@@ -14,6 +14,7 @@ import functools
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import fcl
 import numpy as np
@@ -165,6 +166,98 @@ def _bvh(path: str, scale: tuple[float, float, float]) -> fcl.BVHModel:
     bvh.addSubModel(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32))
     bvh.endModel()
     return bvh
+
+
+CLUSTER_TRIANGLES = 32  # at most this many triangles per cluster of :func:`triangle_clusters`
+BALL_RADIUS_M = 0.003  # a triangle larger than this is covered by the balls of its sub-triangles
+
+
+class TriangleClusters(NamedTuple):
+    """A mesh cut into small clusters of nearby triangles for the referee's exact culling
+    (element frame). Each cluster's triangles are covered by balls (a triangle by the ball about
+    its centroid that holds it, or, when that is wider than ``BALL_RADIUS_M``, by those of its
+    sub-triangles on a regular grid), in cluster order: cluster c holds balls
+    ``start[c]:start[c + 1]``. Each cluster has its own BVH model, as an fcl object shared by
+    every user (who places it before use)."""
+
+    vertices: np.ndarray  # (V, 3) the mesh's vertices
+    centre: np.ndarray  # (B, 3) each ball's centre, cluster order
+    radius_m: np.ndarray  # (B,)
+    start: np.ndarray  # (C,) int, the first ball of each cluster
+    objects: tuple  # (C,) fcl.CollisionObject of each cluster's BVH (placed by whoever uses it)
+
+
+def _split(centres: np.ndarray, index: np.ndarray, size: int) -> list[np.ndarray]:
+    """Triangles ``index`` cut at the median of their centroids' widest axis until ≤ ``size``."""
+    if len(index) <= size:
+        return [index]
+    pts = centres[index]
+    axis = int(np.argmax(pts.max(axis=0) - pts.min(axis=0)))
+    order = index[np.argsort(pts[:, axis], kind="stable")]
+    half = len(order) // 2
+    return _split(centres, order[:half], size) + _split(centres, order[half:], size)
+
+
+def _sub_triangles(m: int) -> np.ndarray:
+    """Barycentric coordinates (m², 3, 3) of the m² congruent sub-triangles of a triangle."""
+    out = []
+    for i in range(m):
+        for j in range(m - i):
+            out.append([(i, j), (i + 1, j), (i, j + 1)])
+            if i + j < m - 1:
+                out.append([(i + 1, j), (i + 1, j + 1), (i, j + 1)])
+    ij = np.array(out, dtype=float) / m  # (m², 3, 2): weights of b and c
+    return np.concatenate([1.0 - ij.sum(axis=2, keepdims=True), ij], axis=2)
+
+
+def _covering_balls(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Balls (centres, radii, triangle index) that together hold each triangle of ``tri`` (F, 3, 3)."""
+    centre = tri.mean(axis=1)
+    radius = np.linalg.norm(tri - centre[:, None, :], axis=2).max(axis=1)
+    m = np.maximum(1, np.ceil(radius / BALL_RADIUS_M)).astype(int)
+    centres, radii, owners = [], [], []
+    for k in np.unique(m):
+        index = np.flatnonzero(m == k)
+        if k == 1:
+            centres.append(centre[index])
+            radii.append(radius[index])
+            owners.append(index)
+            continue
+        sub = np.einsum("spv,fvx->fspx", _sub_triangles(int(k)), tri[index])  # (f, m², 3, 3)
+        c = sub.mean(axis=2)
+        centres.append(c.reshape(-1, 3))
+        radii.append(np.linalg.norm(sub - c[:, :, None, :], axis=3).max(axis=2).reshape(-1))
+        owners.append(np.repeat(index, sub.shape[1]))
+    return np.concatenate(centres), np.concatenate(radii), np.concatenate(owners)
+
+
+@functools.cache
+def _triangle_clusters(path: str, scale: tuple[float, float, float]) -> TriangleClusters:
+    mesh = _load_mesh(path, scale)
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    faces = np.asarray(mesh.faces, dtype=np.int32)
+    tri = vertices[faces]
+    clusters = _split(tri.mean(axis=1), np.arange(len(faces)), CLUSTER_TRIANGLES)
+    objects = []
+    for members in clusters:
+        used, local = np.unique(faces[members], return_inverse=True)
+        bvh = fcl.BVHModel()
+        bvh.beginModel(len(used), len(members))
+        bvh.addSubModel(vertices[used], local.reshape(-1, 3).astype(np.int32))
+        bvh.endModel()
+        objects.append(fcl.CollisionObject(bvh, fcl.Transform()))
+    cluster_of = np.empty(len(faces), dtype=np.int64)
+    for c, members in enumerate(clusters):
+        cluster_of[members] = c
+    centre, radius, owner = _covering_balls(tri)
+    order = np.argsort(cluster_of[owner], kind="stable")
+    start = np.searchsorted(cluster_of[owner][order], np.arange(len(clusters)))
+    return TriangleClusters(vertices, centre[order], radius[order], start, tuple(objects))
+
+
+def triangle_clusters(element: CollisionElement) -> TriangleClusters:
+    """The mesh's :class:`TriangleClusters` (built once per mesh file and scale)."""
+    return _triangle_clusters(str(element.mesh_path), element.scale)
 
 
 def fcl_geometry(element: CollisionElement):

@@ -19,6 +19,8 @@ Every key, with its default (docs/ROBOTS.md has the worked meaning of each):
 ``capsule_fit``        cylinders: ``enclosing`` (the default) or ``inscribed``
 ``capsules``           {segment: {a: [x, y, z], b: [x, y, z], radius: r}}: a capsule given in
                        the link frame (m) in place of the fitted one, where a fit is poor ({})
+``merged_links``       links whose collision elements share one segment, a capsule fitted around
+                       all of them, named after the link ([]: one segment per element)
 =====================  ==========================================================================
 """
 
@@ -35,7 +37,7 @@ import yaml
 from robots.robot_data import RobotDataError, resolve_uri
 
 KEYS = ("urdf", "name", "package_dirs", "srdf", "tool_frame", "grasp_axis_in_tool", "locked_joints",
-        "start_group_state", "start_posture", "segment_links", "capsule_fit", "capsules")
+        "start_group_state", "start_posture", "segment_links", "capsule_fit", "capsules", "merged_links")
 CAPSULE_KEYS = ("a", "b", "radius")
 DESCRIPTIONS_DIR = Path(__file__).resolve().parent / "descriptions"
 
@@ -68,6 +70,7 @@ class Description:
     segment_links: tuple[str, ...] | None = None
     capsule_fit: str = "enclosing"
     capsules: dict[str, CapsuleOverride] = field(default_factory=dict)
+    merged_links: tuple[str, ...] = ()
 
 
 def _vector3(value, what: str) -> np.ndarray:
@@ -158,13 +161,17 @@ def parse(desc: dict, source: Path | None, urdf_path: Path | None = None) -> Des
             raise DescriptionError(f"{what}.radius must be positive, got {radius}")
         capsules[str(seg)] = CapsuleOverride(_vector3(spec["a"], f"{what}.a"), _vector3(spec["b"], f"{what}.b"),
                                              radius)
+    merged = desc.get("merged_links") or []
+    if not isinstance(merged, list) or not all(isinstance(x, str) for x in merged):
+        raise DescriptionError(f"{where}: merged_links must be a list of link names, got {merged!r}")
     return Description(
         source=source, urdf_path=urdf_path, name=name, package_dirs=package_dirs, srdf_path=srdf_path,
         tool_frame=tool, grasp_axis_in_tool=grasp,
         locked_joints=_joint_values(desc.get("locked_joints"), f"{where}: locked_joints"),
         start_group_state=group_state,
         start_posture=_joint_values(desc.get("start_posture"), f"{where}: start_posture"),
-        segment_links=tuple(links) if links is not None else None, capsule_fit=fit, capsules=capsules)
+        segment_links=tuple(links) if links is not None else None, capsule_fit=fit, capsules=capsules,
+        merged_links=tuple(merged))
 
 
 def read_yaml(path: Path) -> dict:

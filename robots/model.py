@@ -101,7 +101,8 @@ class Robot:
     _segment_link_ids: tuple[int, ...] = field(repr=False)
     start_posture_rad: np.ndarray | None = None  # the description's start posture (docs/ROBOTS.md)
     locked_joints: dict[str, float] = field(default_factory=dict)  # held at these values, out of the model
-    collision_elements: tuple[CollisionElement, ...] = ()  # the URDF geometry of segment k, for the referee
+    collision_elements: tuple[CollisionElement, ...] = ()  # the URDF geometry of the segments, for the referee
+    element_segment: tuple[int, ...] = ()  # the segment whose capsule encloses each collision element
     package_dirs: tuple[Path, ...] = ()  # folders for the URDF's package:// URIs
     _segment_slack: tuple[float, ...] = field(default=(), repr=False)
 
@@ -208,7 +209,8 @@ def _read(name_or_path: str | Path) -> description.Description:
 
 
 def _segments(desc: description.Description, urdf_path: Path, model: pin.Model):
-    """Capsules, their collision elements and slack, for the links that carry segments."""
+    """Capsules, their collision elements (with the segment of each) and slack, for the links that
+    carry segments: one segment per element, or per link for the description's ``merged_links``."""
     elements = parse_collision_elements(urdf_path, desc.package_dirs)
     links_with_geometry = list(dict.fromkeys(e.link for e in elements))
     for link in links_with_geometry:
@@ -224,29 +226,42 @@ def _segments(desc: description.Description, urdf_path: Path, model: pin.Model):
                                  f"(links with geometry: {', '.join(links_with_geometry)})")
             if model.frames[model.getFrameId(link)].parentJoint == 0:
                 raise RobotError(f"segment_links: link '{link}' is not moved by any joint; it cannot carry a segment")
-    names = [e.name for e in elements if e.link in chosen]
+    for link in desc.merged_links:
+        if link not in chosen:
+            raise RobotError(f"merged_links: link '{link}' carries no segments "
+                             f"(links with segments: {', '.join(chosen)})")
+    # one segment per element, or per link for merged links (named after the link)
+    groups: dict[str, list[CollisionElement]] = {}
+    for e in elements:
+        if e.link in chosen:
+            groups.setdefault(e.link if e.link in desc.merged_links else e.name, []).append(e)
+    names = list(groups)
     for seg in desc.capsules:
         if seg not in names:
             raise RobotError(f"capsules: '{seg}' is not a segment (segments: {', '.join(names)})")
-    capsules, used, slack = [], [], []
-    for e in elements:
-        if e.link not in chosen:
-            continue
-        override = desc.capsules.get(e.name)
-        if override is None:
-            fit = capsule_fit.fit_element(e, desc.capsule_fit)
-        else:
+    capsules, used, owner, slack = [], [], [], []
+    for k, (name, group) in enumerate(groups.items()):
+        e = group[0]
+        override = desc.capsules.get(name)
+        if override is not None:  # its slack measured: how far any of its elements sticks out
             fit = capsule_fit.CapsuleFit(override.a_link_m, override.b_link_m, override.radius_m)
-        slack.append(capsule_fit.slack_m(e, fit, desc.capsule_fit, fitted=override is None))
-        if e.kind == "cylinder":
+            slack.append(max(capsule_fit.slack_m(g, fit, fitted=False) for g in group))
+        elif len(group) == 1 and e.link not in desc.merged_links:
+            fit = capsule_fit.fit_element(e, desc.capsule_fit)
+            slack.append(capsule_fit.slack_m(e, fit, desc.capsule_fit))
+        else:  # a merged fit encloses every element
+            fit = capsule_fit.fit_merged(group)
+            slack.append(0.0)
+        if e.kind == "cylinder" and len(group) == 1:
             length, centre, axis = e.length_m, e.p_link_element, e.R_link_element[:, 2].copy()
         else:  # the capsule's own axis stands in for the cylinder fields
             length = float(np.linalg.norm(fit.b_link_m - fit.a_link_m))
             centre = 0.5 * (fit.a_link_m + fit.b_link_m)
             axis = (fit.b_link_m - fit.a_link_m) / length if length > 0 else e.R_link_element[:, 2].copy()
-        capsules.append(Capsule(e.name, e.link, fit.a_link_m, fit.b_link_m, fit.radius_m, length, centre, axis))
-        used.append(e)
-    return capsules, tuple(used), tuple(slack)
+        capsules.append(Capsule(name, e.link, fit.a_link_m, fit.b_link_m, fit.radius_m, length, centre, axis))
+        used += group
+        owner += [k] * len(group)
+    return capsules, tuple(used), tuple(owner), tuple(slack)
 
 
 def _lock(desc: description.Description, urdf_path: Path, model: pin.Model) -> pin.Model:
@@ -327,7 +342,7 @@ def _load(name_or_path: str | Path) -> Robot:
         raise RobotError(f"{urdf_path}: tool frame '{tool_frame}' is not a link or frame of the URDF")
     grasp = desc.grasp_axis_in_tool
 
-    capsules, elements, slack = _segments(desc, urdf_path, model)
+    capsules, elements, element_segment, slack = _segments(desc, urdf_path, model)
     point_ids = []
     for cap in capsules:
         parent = model.frames[model.getFrameId(cap.link)]
@@ -359,6 +374,7 @@ def _load(name_or_path: str | Path) -> Robot:
         start_posture_rad=_start_posture(desc, joint_names, lower, upper),
         locked_joints=dict(desc.locked_joints),
         collision_elements=elements,
+        element_segment=element_segment,
         package_dirs=desc.package_dirs,
         _segment_slack=slack,
     )

@@ -44,12 +44,13 @@ def test_example_robot_data_is_found_from_its_distribution():
     assert resolve_uri(uri, Path("/nonexistent")) == share / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
 
 
-@pytest.mark.parametrize("name, n, tool, n_segments", [
-    ("panda", 7, "panda_hand_tcp", 16), ("xarm7", 7, "link_eef", 7), ("ur5", 6, "tool0", 6)])
-def test_bundled_arm_loads(name, n, tool, n_segments):
+@pytest.mark.parametrize("name, n, tool, n_segments, n_elements", [
+    ("panda", 7, "panda_hand_tcp", 10, 16), ("xarm7", 7, "link_eef", 7, 7), ("ur5", 6, "tool0", 6, 6)])
+def test_bundled_arm_loads(name, n, tool, n_segments, n_elements):
     robot = robots.load(name)
     assert robot.name == name and robot.n_joints == n and robot.tool_frame == tool
-    assert len(robot.segments) == len(robot.collision_elements) == n_segments
+    assert len(robot.segments) == n_segments
+    assert len(robot.collision_elements) == len(robot.element_segment) == n_elements
     assert robot.urdf_path.is_relative_to(erd_share_dir())
     assert robot.within_limits(robot.start_posture_rad)
     # no segment sits on the base: each is moved by a joint
@@ -102,8 +103,10 @@ def _element_points_link(element, n=360) -> np.ndarray:
 @pytest.mark.parametrize("name", ("cora", *ARMS))
 def test_every_collision_vertex_lies_inside_its_capsule(name):
     robot = robots.load(name)
-    assert len(robot.segments) == len(robot.collision_elements) > 0
-    for seg, element, slack in zip(robot.segments, robot.collision_elements, robot.segment_slack_m):
+    assert len(robot.collision_elements) == len(robot.element_segment) > 0
+    assert sorted(set(robot.element_segment)) == list(range(len(robot.segments)))  # each segment encloses some
+    for k, element in zip(robot.element_segment, robot.collision_elements):
+        seg, slack = robot.segments[k], robot.segment_slack_m[k]
         assert seg.link == element.link and slack == 0.0
         cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
         pts = _element_points_link(element)
@@ -135,7 +138,8 @@ def test_fit_of_a_sampled_cylinder_recovers_it():
 def test_capsule_volume_is_within_a_factor_of_the_mesh(arm):
     from robots.collision_geometry import element_volume_m3, mesh_is_closed
 
-    closed = [(s, e) for s, e in zip(arm.segments, arm.collision_elements) if e.kind == "mesh" and mesh_is_closed(e)]
+    closed = [(arm.segments[k], e) for k, e in zip(arm.element_segment, arm.collision_elements)
+              if e.kind == "mesh" and mesh_is_closed(e)]
     assert len(closed) >= 5
     for seg, element in closed:
         cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
@@ -150,7 +154,7 @@ def test_referee_measures_the_mesh_not_the_capsule(panda):
     q = panda.start_posture_rad
     k = [s.name for s in panda.segments].index("panda_link4")
     R, p = panda.segment_link_poses(q)[k]
-    element = panda.collision_elements[k]
+    element = panda.collision_elements[panda.element_segment.index(k)]
     mesh = element.mesh().copy()
     mesh.apply_transform(np.block([[R @ element.R_link_element, (R @ element.p_link_element + p)[:, None]],
                                    [np.zeros((1, 3)), np.ones((1, 1))]]))
@@ -173,7 +177,7 @@ def test_referee_mesh_in_contact(panda):
     q = panda.start_posture_rad
     k = [s.name for s in panda.segments].index("panda_link4")
     R, p = panda.segment_link_poses(q)[k]
-    e = panda.collision_elements[k]
+    e = panda.collision_elements[panda.element_segment.index(k)]
     vertex = R @ (e.R_link_element @ e.mesh().vertices[0] + e.p_link_element) + p
     report = robots.CollisionReferee(panda, [robots.Sphere(vertex, 0.01)]).check(q)
     assert report.in_collision and report.clearance_m == 0.0
@@ -363,8 +367,7 @@ def test_referee_shortcut_gives_the_full_answer(arm, rng):
     """Skipping meshes whose capsule bound is beyond the nearest pair changes no report."""
     obstacles = [robots.Sphere([0.4, 0.1, 0.4], 0.06), robots.Cylinder([0.3, -0.3, 0.3], [0, 0, 1], 0.04, 0.6)]
     pruned = robots.CollisionReferee(arm, obstacles)
-    full = robots.CollisionReferee(arm, obstacles)
-    full._bounds = {}  # no lower bounds: every mesh pair computed
+    full = robots.CollisionReferee(arm, obstacles, cull=False)  # every pair computed on the whole geometry
     collisions = 0
     for q in rng.uniform(arm.lower_rad, arm.upper_rad, (60, arm.n_joints)):
         a, b = pruned.check(q), full.check(q)

@@ -18,3 +18,6 @@ start_group_state: default
 # Every link a joint moves; panda_link0 (the base) is fixed to the world and carries none.
 segment_links: [panda_link1, panda_link2, panda_link3, panda_link4, panda_link5, panda_link6, panda_link7,
                 panda_hand, panda_leftfinger, panda_rightfinger]
+# Each finger carries four collision boxes: one capsule fitted around all four (it encloses them),
+# so the forcelets see 10 segments, not 16 (docs/MEASUREMENTS.md § panda-merged-fingers).
+merged_links: [panda_leftfinger, panda_rightfinger]
