@@ -3,7 +3,8 @@
     .venv/bin/python -m benchmarks [--skip-survey] [--survey-limit N]
 
 Figures and targets (issue 7): step_us ≤ 40, rerun_ms ≤ 40, edit_to_plot_ms ≤ 100,
-survey_s ≤ 120 (stretch 30) with --workers 2, survey_peak_mb ≤ 1024.
+survey_s ≤ 120 (stretch 30) with --workers 2, survey_peak_mb ≤ 1024; (issue 14) step_us of every
+bundled robot, the Panda's ≤ 20, and the referee's ms per check on each (benchmarks/bench_robots.py).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results.json"
-TARGETS = {"step_us": 40.0, "rerun_ms": 40.0, "edit_to_plot_ms": 100.0, "survey_s": 120.0,
+TARGETS = {"step_us": 40.0, "step_us_panda": 20.0, "rerun_ms": 40.0, "edit_to_plot_ms": 100.0, "survey_s": 120.0,
            "survey_peak_mb": 1024.0}
 
 
@@ -89,10 +90,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--survey-limit", type=int, default=None, help="survey only the first N cases")
     args = parser.parse_args(argv)
 
-    from benchmarks import bench_edit_to_plot, bench_engine
+    from benchmarks import bench_edit_to_plot, bench_engine, bench_robots
 
     figures: dict = {}
     figures.update(bench_engine.run())
+    figures.update(bench_robots.run())
     figures.update(bench_edit_to_plot.run())
     if not args.skip_survey:
         figures.update(survey(args.survey_limit))

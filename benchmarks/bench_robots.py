@@ -1,103 +1,165 @@
-"""The bundled arms: capsule fit quality, referee cost, and the engine's step cost per robot.
+"""The bundled robots: µs per integration step and ms per referee check, for each one.
 
-    .venv/bin/python -m benchmarks.bench_robots [--repeats 5]
+- ``step_us_<robot>`` (panda, xarm7, ur5): measured as CoRA's ``step_us`` (benchmarks/bench_engine.py):
+  four movements with one obstacle and every forcelet on, through forcelets.integrate's default
+  (compiled) path, each movement's wall time divided by its steps, the median over movements,
+  ≥ 10,000 steps per robot. The movements start at the robot's start posture; the targets lie
+  at fixed offsets from its tool point there, the obstacle (a vertical cylinder, r 0.04 m) beside
+  the straight line to each. CoRA's own movements are the ones of ``step_us``. The robots take
+  turns, movement by movement (the machine's speed drifts), and ``step_ratio_<robot>`` is the
+  robot's figure over CoRA's, taken in the same turns.
+- ``referee_ms_<robot>`` (cora too): one full check of the robot's collision geometry
+  (robots.CollisionReferee.check), median over the configurations that a verdict asks about (the
+  16 steps of each movement nearest to the obstacle); ``referee_plain_ms_<robot>`` the same
+  checks without the referee's culling (every pair on the whole geometry), taken in turns.
 
-Prints the figures of docs/MEASUREMENTS.md § capsule-fit-meshes: for every robot the capsule
-volume against the collision geometry's volume; the referee's cost per call (one obstacle,
-every segment, and one segment); which kinematics path ``forcelets.integrate`` takes and its
-µs per step on a 20 s movement (800 steps; the verdict's reach test is set out of reach so the
-run lasts the whole 20 s), best of ``--repeats``, robots interleaved.
+    .venv/bin/python -m benchmarks.bench_robots          # these figures
+    .venv/bin/python -m benchmarks.bench_robots --fit    # and the capsule fit table
+
+``--fit`` prints, for every robot, the capsule volume against the collision geometry's volume
+(docs/MEASUREMENTS.md § capsule-fit-meshes).
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 import numpy as np
 
 import forcelets
 import robots
+from benchmarks import bench_engine
 from robots import capsule_fit
-from robots.chain import CompiledKinematics, UnsupportedChain
 from robots.collision_geometry import element_volume_m3, mesh_is_closed
 
 NAMES = ("cora", "panda", "xarm7", "ur5")
-CORA_START = np.array([0.0, -0.6, 0.0, -1.2, 0.0, -0.9, 0.0, 0.0])
+# targets relative to the tool point at the start posture (m): ahead, to both sides, lower and higher
+TARGET_OFFSETS = [(0.10, 0.20, -0.15), (0.05, -0.20, -0.10), (0.15, 0.10, -0.20), (0.10, -0.10, 0.05)]
+BESIDE_M = 0.06  # the obstacle's axis, sideways from the middle of the start–target line
 
 
-def start(robot) -> np.ndarray:
-    return CORA_START if robot.name == "cora" else robot.start_posture_rad
+def tasks(robot) -> tuple[np.ndarray, list[forcelets.Task]]:
+    """The start posture and the four tasks of a robot's step_us (CoRA: those of bench_engine)."""
+    if robot.name == "cora":
+        return bench_engine.START, [bench_engine._task(t, c) for t, c in zip(bench_engine.TARGETS, bench_engine.OBSTACLES)]
+    q0 = robot.start_posture_rad
+    p0, _ = robot.tool_pose(q0)
+    out = []
+    for offset in TARGET_OFFSETS:
+        target = p0 + np.asarray(offset)
+        side = np.cross([0.0, 0.0, 1.0], target - p0)
+        centre = 0.5 * (p0 + target) + BESIDE_M * side / np.linalg.norm(side)
+        out.append(forcelets.Task(target, (0, 0, 1), [robots.Cylinder(centre, (0, 0, 1), 0.04, 0.30)]))
+    return q0, out
+
+
+def _movement_us(robot, q0, task):
+    t0 = time.perf_counter()
+    traj = forcelets.integrate(robot, task, q0)
+    elapsed = time.perf_counter() - t0
+    n = len(traj) - 1
+    return 1e6 * elapsed / max(n, 1), n, traj
+
+
+def step_and_referee(names=NAMES, min_steps: int = 10_000, referee_rounds: int = 3) -> dict:
+    arms = {n: robots.load(n) for n in names}
+    work = {n: tasks(r) for n, r in arms.items()}
+    per_step = {n: [] for n in arms}
+    ratios = {n: [] for n in arms}
+    steps = dict.fromkeys(arms, 0)
+    trajectories = {n: [] for n in arms}
+    for n, r in arms.items():  # compile / warm up
+        _movement_us(r, work[n][0], work[n][1][0])
+    while min(steps.values()) < min_steps:
+        for k in range(len(TARGET_OFFSETS)):
+            this_turn = {}
+            for n, r in arms.items():  # interleaved, movement by movement
+                q0, ts = work[n]
+                us, s, traj = _movement_us(r, q0, ts[k])
+                per_step[n].append(us)
+                steps[n] += s
+                this_turn[n] = us
+                if len(trajectories[n]) < len(ts):
+                    trajectories[n].append((ts[k], traj))
+            if "cora" in this_turn:
+                for n, us in this_turn.items():
+                    ratios[n].append(us / this_turn["cora"])
+    out = {}
+    for n in arms:
+        key = "step_us" if n == "cora" else f"step_us_{n}"
+        if n != "cora":  # CoRA's step_us is bench_engine's, on the same movements
+            out[key] = statistics.median(per_step[n])
+            out[f"step_us_{n}_steps"] = steps[n]
+            if ratios[n]:
+                out[f"step_ratio_{n}"] = statistics.median(ratios[n])
+        else:
+            out["step_us_cora_interleaved"] = statistics.median(per_step[n])
+        out[f"segments_{n}"] = len(arms[n].segments)
+    # the referee on the configurations a verdict asks about
+    fast_ms = {n: [] for n in arms}
+    plain_ms = {n: [] for n in arms}
+    cases = {}
+    for n, r in arms.items():
+        cases[n] = []
+        for task, traj in trajectories[n]:
+            order = np.argsort(traj.clearance.min(axis=1))[:16]
+            fast = robots.CollisionReferee(r, task.obstacles)
+            plain = robots.CollisionReferee(r, task.obstacles, cull=False)
+            cases[n] += [(fast, plain, traj.q[i]) for i in order]
+        fast, _, q = cases[n][0]
+        fast.check(q)  # compile the culling's bounds
+    for _ in range(referee_rounds):
+        for n in arms:
+            for fast, plain, q in cases[n]:
+                t0 = time.perf_counter()
+                a = fast.check(q)
+                t1 = time.perf_counter()
+                b = plain.check(q)
+                t2 = time.perf_counter()
+                if a.in_collision != b.in_collision or a.link != b.link:
+                    raise AssertionError(f"{n}: the culled referee disagrees with the plain one: {a} vs {b}")
+                fast_ms[n].append(1e3 * (t1 - t0))
+                plain_ms[n].append(1e3 * (t2 - t1))
+    for n in arms:
+        out[f"referee_ms_{n}"] = statistics.median(fast_ms[n])
+        out[f"referee_plain_ms_{n}"] = statistics.median(plain_ms[n])
+    return out
+
+
+def run() -> dict:
+    """The figures ``make bench`` records (benchmarks/__main__.py)."""
+    return step_and_referee()
 
 
 def fit_table(robot) -> tuple[float, float, int]:
     cap_v = geo_v = 0.0
     open_meshes = 0
-    for seg, e in zip(robot.segments, robot.collision_elements):
-        if e.kind == "mesh" and not mesh_is_closed(e):
-            open_meshes += 1
+    merged = {k for k in robot.element_segment if robot.element_segment.count(k) > 1}
+    for k, e in zip(robot.element_segment, robot.collision_elements):
+        if (e.kind == "mesh" and not mesh_is_closed(e)) or k in merged:
+            open_meshes += e.kind == "mesh"
             continue
+        seg = robot.segments[k]
         cap_v += capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m).volume_m3
         geo_v += element_volume_m3(e)
     return cap_v, geo_v, open_meshes
 
 
-def referee_us(robot, repeats: int) -> tuple[float, float]:
-    p, _ = robot.tool_pose(start(robot))
-    obstacle = robots.Cylinder(center=p + [0.0, 0.15, 0.0], axis=[0, 0, 1], radius=0.04, length=0.3)
-    referee = robots.CollisionReferee(robot, [obstacle])
-    q = start(robot)
-    out = []
-    for segments in (None, [len(robot.segments) - 1]):
-        best = np.inf
-        for _ in range(repeats):
-            t = time.perf_counter()
-            for _ in range(200):
-                referee.check(q, segments=segments)
-            best = min(best, (time.perf_counter() - t) / 200)
-        out.append(best * 1e6)
-    return out[0], out[1]
-
-
-def step_us(robot, path: str) -> tuple[float, int]:
-    p, _ = robot.tool_pose(start(robot))
-    task = forcelets.Task(target_position=p + [0.1, 0.1, -0.1], target_axis=(0, 0, 1))
-    criteria = forcelets.Criteria(reach_tol_m=-1.0, progress_window_s=1e9, cycle_window_s=1e9)
-    t = time.perf_counter()
-    traj = forcelets.integrate(robot, task, q0=start(robot), duration_s=20.0, criteria=criteria, path=path)
-    return (time.perf_counter() - t) / len(traj) * 1e6, len(traj)
-
-
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--fit", action="store_true", help="also print the capsule fit table")
+    parser.add_argument("--min-steps", type=int, default=10_000)
     args = parser.parse_args()
-    arms = {n: robots.load(n) for n in NAMES}
-    print("robot  segments  capsule_l  geometry_l  ratio  (open meshes left out)")
-    for n, r in arms.items():
-        cap_v, geo_v, open_meshes = fit_table(r)
-        print(f"{n:6s} {len(r.segments):8d} {cap_v * 1e3:10.2f} {geo_v * 1e3:11.2f} {cap_v / geo_v:6.2f}  ({open_meshes})")
-    print("robot  referee_all_us  referee_one_us")
-    for n, r in arms.items():
-        a, b = referee_us(r, args.repeats)
-        print(f"{n:6s} {a:14.1f} {b:15.1f}")
-    paths = {}
-    for n, r in arms.items():
-        try:
-            CompiledKinematics(r)
-            paths[n] = "compiled"
-        except UnsupportedChain:
-            paths[n] = "reference"
-        step_us(r, paths[n])  # compile / warm up
-    best = {n: np.inf for n in arms}
-    for _ in range(args.repeats):
-        for n, r in arms.items():  # interleaved
-            us, steps = step_us(r, paths[n])
-            best[n] = min(best[n], us)
-    ref = {n: step_us(r, "reference")[0] for n, r in arms.items()}
-    print("robot  path      step_us  (reference path step_us)  steps")
-    for n in arms:
-        print(f"{n:6s} {paths[n]:9s} {best[n]:7.1f}  ({ref[n]:.0f})  {steps}")
+    if args.fit:
+        print("robot  segments  capsule_l  geometry_l  ratio  (open meshes and merged links left out)")
+        for n in NAMES:
+            r = robots.load(n)
+            cap_v, geo_v, open_meshes = fit_table(r)
+            print(f"{n:6s} {len(r.segments):8d} {cap_v * 1e3:10.2f} {geo_v * 1e3:11.2f} {cap_v / geo_v:6.2f}  ({open_meshes})")
+    for key, value in step_and_referee(min_steps=args.min_steps).items():
+        print(f"{key:34s} {value:10.3f}")
 
 
 if __name__ == "__main__":

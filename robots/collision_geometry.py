@@ -169,21 +169,27 @@ def _bvh(path: str, scale: tuple[float, float, float]) -> fcl.BVHModel:
 
 
 CLUSTER_TRIANGLES = 32  # at most this many triangles per cluster of :func:`triangle_clusters`
-BALL_RADIUS_M = 0.003  # a triangle larger than this is covered by the balls of its sub-triangles
+BALL_RADIUS_M = 0.003  # a triangle larger than this is covered by the balls of its sub-triangles ...
+BALLS_PER_TRIANGLE = 3  # ... doubled until the mesh has at most this many balls per triangle
 
 
 class TriangleClusters(NamedTuple):
     """A mesh cut into small clusters of nearby triangles for the referee's exact culling
     (element frame). Each cluster's triangles are covered by balls (a triangle by the ball about
-    its centroid that holds it, or, when that is wider than ``BALL_RADIUS_M``, by those of its
-    sub-triangles on a regular grid), in cluster order: cluster c holds balls
+    its centroid that holds it, or, when that is wider than a ball radius (``BALL_RADIUS_M``,
+    doubled until there are at most ``BALLS_PER_TRIANGLE`` balls per triangle), by those of
+    its sub-triangles on a regular grid), in cluster order: cluster c holds balls
     ``start[c]:start[c + 1]``. Each cluster has its own BVH model, as an fcl object shared by
     every user (who places it before use)."""
 
-    vertices: np.ndarray  # (V, 3) the mesh's vertices
+    vertices: np.ndarray  # (V, 3) the mesh's distinct vertices
     centre: np.ndarray  # (B, 3) each ball's centre, cluster order
     radius_m: np.ndarray  # (B,)
     start: np.ndarray  # (C,) int, the first ball of each cluster
+    cluster_centre: np.ndarray  # (C, 3) a ball holding each cluster's balls: its centre ...
+    cluster_radius_m: np.ndarray  # (C,) ... and radius
+    mesh_centre: np.ndarray  # (3,) a ball holding the whole mesh: its centre ...
+    mesh_radius_m: float  # ... and radius
     objects: tuple  # (C,) fcl.CollisionObject of each cluster's BVH (placed by whoever uses it)
 
 
@@ -214,7 +220,10 @@ def _covering_balls(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """Balls (centres, radii, triangle index) that together hold each triangle of ``tri`` (F, 3, 3)."""
     centre = tri.mean(axis=1)
     radius = np.linalg.norm(tri - centre[:, None, :], axis=2).max(axis=1)
-    m = np.maximum(1, np.ceil(radius / BALL_RADIUS_M)).astype(int)
+    ball_m = BALL_RADIUS_M
+    while np.sum(np.maximum(1, np.ceil(radius / ball_m)) ** 2) > BALLS_PER_TRIANGLE * len(tri):
+        ball_m *= 2.0
+    m = np.maximum(1, np.ceil(radius / ball_m)).astype(int)
     centres, radii, owners = [], [], []
     for k in np.unique(m):
         index = np.flatnonzero(m == k)
@@ -252,7 +261,16 @@ def _triangle_clusters(path: str, scale: tuple[float, float, float]) -> Triangle
     centre, radius, owner = _covering_balls(tri)
     order = np.argsort(cluster_of[owner], kind="stable")
     start = np.searchsorted(cluster_of[owner][order], np.arange(len(clusters)))
-    return TriangleClusters(vertices, centre[order], radius[order], start, tuple(objects))
+    corners = np.unique(vertices, axis=0)  # the upper bound reads each distinct vertex once
+    centre, radius = centre[order], radius[order]
+    ends = np.append(start[1:], len(centre))
+    cluster_centre = np.array([centre[a:b].mean(axis=0) for a, b in zip(start, ends)])
+    cluster_radius = np.array([np.max(np.linalg.norm(centre[a:b] - cc, axis=1) + radius[a:b])
+                               for a, b, cc in zip(start, ends, cluster_centre)])
+    mesh_centre = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
+    mesh_radius = float(np.max(np.linalg.norm(corners - mesh_centre, axis=1)))
+    return TriangleClusters(corners, centre, radius, start, cluster_centre, cluster_radius, mesh_centre, mesh_radius,
+                            tuple(objects))
 
 
 def triangle_clusters(element: CollisionElement) -> TriangleClusters:

@@ -10,14 +10,15 @@ wholly inside a closed mesh is not seen, which a movement cannot reach without f
 crossing the surface, where the referee is asked at every step.
 
 Meshes are judged fast and exactly (docs/MEASUREMENTS.md § referee-exact-culling): a mesh's
-distance to a convex obstacle is bounded from below by its capsule's, and, triangle by
-triangle, by the obstacle's distance to the triangle's centroid less the radius of the
-triangle about it (the distance to a convex set changes by at most the step), and from above
-by the obstacle's distance to the nearest vertex. A pair whose lower bound exceeds 0 and
+distance to a convex obstacle is bounded from below, ball by ball of balls that cover its
+triangles (robots/collision_geometry.py, :class:`TriangleClusters`), by the obstacle's distance
+to the ball's centre less its radius (the distance to a convex set changes by at most the step),
+and from above by the obstacle's distance to the nearest vertex. A pair whose lower bound exceeds 0 and
 the nearest distance (or upper bound) found is not computed: it cannot touch and cannot be
-the nearest. A pair that is computed goes to fcl with only the triangles whose lower bound
-is within the pair's upper bound: the nearest triangle and every triangle that touches the
-obstacle are among them, so the answer is the whole mesh's.
+the nearest. A pair that is computed is asked of fcl's collide on the whole mesh (cheap: it
+stops at the first contact); apart, a large mesh's distance is the least over its clusters of
+triangles, nearest bound first, while a cluster's bound is within the nearest found: the
+nearest triangle is among them, so the answer is the whole mesh's.
 """
 
 from __future__ import annotations
@@ -95,29 +96,35 @@ def _outside_distance(x0, x1, x2, kind, params):
 
 
 @njit
-def mesh_bounds(vertices, centre, radius, start, M, t, kind, params, lower_cluster):
-    """Bounds of a mesh's distance to an obstacle (points mapped into the obstacle's frame by
-    x ↦ M x + t): returns (lower, upper); ``lower_cluster`` (C,) receives each cluster's lower
-    bound, the least over its triangles of the centroid's distance less the triangle's radius.
-    The upper bound is the nearest vertex's distance."""
+def _outside_mapped(x, M, t, kind, params):
+    """:func:`_outside_distance` of point ``x`` mapped into the obstacle's frame by x ↦ M x + t."""
+    return _outside_distance(M[0, 0] * x[0] + M[0, 1] * x[1] + M[0, 2] * x[2] + t[0],
+                             M[1, 0] * x[0] + M[1, 1] * x[1] + M[1, 2] * x[2] + t[1],
+                             M[2, 0] * x[0] + M[2, 1] * x[1] + M[2, 2] * x[2] + t[2], kind, params)
+
+
+@njit
+def mesh_bounds(vertices, centre, radius, start, cluster_centre, cluster_radius, M, t, kind, params, margin,
+                lower_cluster):
+    """Bounds of a mesh's distance to an obstacle (:class:`robots.collision_geometry.TriangleClusters`'
+    arrays; points mapped into the obstacle's frame by x ↦ M x + t): returns (lower, upper).
+
+    The upper bound is the nearest vertex's distance. ``lower_cluster`` (C,) receives each
+    cluster's lower bound: the least over its balls of the centre's distance less the radius, or,
+    for a cluster whose own ball is beyond the upper bound (+ ``margin``), that ball's.
+    """
     upper = np.inf
     for v in range(vertices.shape[0]):
-        p0, p1, p2 = vertices[v, 0], vertices[v, 1], vertices[v, 2]
-        d = _outside_distance(M[0, 0] * p0 + M[0, 1] * p1 + M[0, 2] * p2 + t[0],
-                              M[1, 0] * p0 + M[1, 1] * p1 + M[1, 2] * p2 + t[1],
-                              M[2, 0] * p0 + M[2, 1] * p1 + M[2, 2] * p2 + t[2], kind, params)
-        upper = min(upper, d)
+        upper = min(upper, _outside_mapped(vertices[v], M, t, kind, params))
     lower = np.inf
     n_clusters = start.shape[0]
     for c in range(n_clusters):
-        end = start[c + 1] if c + 1 < n_clusters else centre.shape[0]
-        best = np.inf
-        for f in range(start[c], end):
-            p0, p1, p2 = centre[f, 0], centre[f, 1], centre[f, 2]
-            d = _outside_distance(M[0, 0] * p0 + M[0, 1] * p1 + M[0, 2] * p2 + t[0],
-                                  M[1, 0] * p0 + M[1, 1] * p1 + M[1, 2] * p2 + t[1],
-                                  M[2, 0] * p0 + M[2, 1] * p1 + M[2, 2] * p2 + t[2], kind, params) - radius[f]
-            best = min(best, d)
+        best = _outside_mapped(cluster_centre[c], M, t, kind, params) - cluster_radius[c]
+        if best <= upper + margin:
+            end = start[c + 1] if c + 1 < n_clusters else centre.shape[0]
+            best = np.inf
+            for f in range(start[c], end):
+                best = min(best, _outside_mapped(centre[f], M, t, kind, params) - radius[f])
         lower_cluster[c] = best
         lower = min(lower, best)
     return lower, upper
@@ -142,13 +149,6 @@ class CollisionReferee:
         self._clusters = {i: triangle_clusters(e) for i, e in enumerate(elements) if e.kind == "mesh" and cull}
         self._clustered = {i: len(e.mesh().faces) > CLUSTERED_ABOVE_TRIANGLES for i, e in enumerate(elements)
                            if e.kind == "mesh"}
-        self._slack = robot.segment_slack_m
-        self._bounds = {}  # segment k with a mesh: its capsule as an fcl object (a lower bound)
-        for k, cap in enumerate(robot.segments):
-            if cull and any(self._is_mesh[i] for i, s in enumerate(self._segment) if s == k):
-                length = float(np.linalg.norm(cap.b_link_m - cap.a_link_m))
-                shape = fcl.Capsule(cap.radius_m, length) if length > 0 else fcl.Sphere(cap.radius_m)
-                self._bounds[k] = fcl.CollisionObject(shape, fcl.Transform())
         self._obstacles = []
         self._obstacle_frames = []  # (rotation, centre, kind, half extents) for the triangle bounds
         for obstacle in self.obstacles:
@@ -160,7 +160,7 @@ class CollisionReferee:
         self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _place(self, q, elements: list[int]) -> None:
-        """Place the given elements (and their segments' capsule bounds) at ``q``."""
+        """Place the given elements at ``q``."""
         poses = self.robot.segment_link_poses(q)
         self._poses = {}
         for i in elements:
@@ -173,12 +173,6 @@ class CollisionReferee:
                 R_e, p_e = R @ e.R_link_element, R @ e.p_link_element + p
                 self._links[i].setTransform(fcl.Transform(R_e, p_e))
                 self._poses[i] = (R_e, p_e)
-        for k in {self._segment[i] for i in elements} & self._bounds.keys():
-            R, p = poses[k]
-            cap = self.robot.segments[k]
-            a, b = R @ cap.a_link_m + p, R @ cap.b_link_m + p
-            axis = b - a if np.linalg.norm(b - a) > 0 else np.array([0.0, 0.0, 1.0])
-            self._bounds[k].setTransform(fcl.Transform(rotation_from_z(axis), 0.5 * (a + b)))
 
     def _exact(self, i: int, j: int) -> tuple[float, bool]:
         link_obj, obs_obj = self._links[i], self._obstacles[j]
@@ -190,6 +184,14 @@ class CollisionReferee:
             return 0.0, True  # fcl's distance reads a contact that its collide missed: touching
         return float(dist), bool(hit)
 
+    def _ball_bound(self, i: int, j: int) -> float:
+        """A lower bound of mesh i's distance to obstacle j: that of the ball that holds the mesh."""
+        tc = self._clusters[i]
+        R_e, p_e = self._poses[i]
+        R_o, c_o, kind, params = self._obstacle_frames[j]
+        x = R_o.T @ (R_e @ tc.mesh_centre + p_e - c_o)
+        return float(_outside_distance(x[0], x[1], x[2], kind, params)) - tc.mesh_radius_m
+
     def _mesh_bounds(self, i: int, j: int) -> tuple[float, float, np.ndarray]:
         """(lower bound, upper bound, lower bound of each triangle cluster) of mesh i to obstacle j."""
         tc = self._clusters[i]
@@ -198,7 +200,8 @@ class CollisionReferee:
         M = R_o.T @ R_e  # element frame → obstacle frame: x_o = R_o^T (R_e x + p_e − c_o)
         t = R_o.T @ (p_e - c_o)
         lower_cluster = np.empty(len(tc.start))
-        lower, upper = mesh_bounds(tc.vertices, tc.centre, tc.radius_m, tc.start, M, t, kind, params, lower_cluster)
+        lower, upper = mesh_bounds(tc.vertices, tc.centre, tc.radius_m, tc.start, tc.cluster_centre, tc.cluster_radius_m,
+                                   M, t, kind, params, CULL_MARGIN_M, lower_cluster)
         return lower, upper, lower_cluster
 
     def _exact_culled(self, i: int, j: int, lower_cluster: np.ndarray) -> tuple[float, bool]:
@@ -241,14 +244,12 @@ class CollisionReferee:
                 dist[i, j], hit = self._exact(i, j)
                 collided = collided or hit
         upper = min(dist.values(), default=float("inf"))  # the nearest distance is at most this
-        # capsule bounds (cheap), nearest first; then the triangle bounds of the pairs they leave
-        by_capsule = sorted((fcl.distance(self._bounds[self._segment[i]], self._obstacles[j], self._distance_request,
-                                          fcl.DistanceResult()) - self._slack[self._segment[i]], i, j)
-                            for i, j in meshes)
+        # each mesh's ball bounds it (cheap); nearest first, the finer bounds of those that can matter;
+        # then the exact distances, nearest bound first, while they can matter
         bounded = []
-        for bound, i, j in by_capsule:
-            if bound > CULL_MARGIN_M and bound > upper + CULL_MARGIN_M:
-                break  # this mesh and every later one: apart, and farther than the nearest
+        for coarse, i, j in sorted((self._ball_bound(i, j), i, j) for i, j in meshes):
+            if coarse > CULL_MARGIN_M and coarse > upper + CULL_MARGIN_M:
+                break
             lower, above, lower_cluster = self._mesh_bounds(i, j)
             upper = min(upper, above)
             bounded.append((lower, i, j, lower_cluster))
