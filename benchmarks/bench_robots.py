@@ -37,7 +37,7 @@ from robots.collision_geometry import element_volume_m3, mesh_is_closed
 NAMES = ("cora", "panda", "xarm7", "ur5")
 # targets relative to the tool point at the start posture (m): ahead, to both sides, lower and higher
 TARGET_OFFSETS = [(0.10, 0.20, -0.15), (0.05, -0.20, -0.10), (0.15, 0.10, -0.20), (0.10, -0.10, 0.05)]
-BESIDE_M = 0.06  # the obstacle's axis, sideways from the middle of the start–target line
+BESIDE_M = 0.15  # the obstacle's axis, sideways from the middle of the start–target line
 
 
 def tasks(robot) -> tuple[np.ndarray, list[forcelets.Task]]:

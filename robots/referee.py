@@ -130,6 +130,18 @@ def mesh_bounds(vertices, centre, radius, start, cluster_centre, cluster_radius,
     return lower, upper
 
 
+def _element_ball(element) -> tuple[np.ndarray, float]:
+    """Centre (element frame) and radius of a ball that holds the element."""
+    if element.kind == "mesh":
+        tc = triangle_clusters(element)
+        return tc.mesh_centre, tc.mesh_radius_m
+    if element.kind == "sphere":
+        return np.zeros(3), element.radius_m
+    if element.kind == "cylinder":
+        return np.zeros(3), math.hypot(element.radius_m, 0.5 * element.length_m)
+    return np.zeros(3), 0.5 * float(np.linalg.norm(element.size_m))
+
+
 class CollisionReferee:
     """Exact clearance of a robot's collision geometry to a fixed set of obstacles.
 
@@ -149,6 +161,11 @@ class CollisionReferee:
         self._clusters = {i: triangle_clusters(e) for i, e in enumerate(elements) if e.kind == "mesh" and cull}
         self._clustered = {i: len(e.mesh().faces) > CLUSTERED_ABOVE_TRIANGLES for i, e in enumerate(elements)
                            if e.kind == "mesh"}
+        self._ball_centre, self._ball_radius = [], []  # a ball holding each element, element frame
+        for e in elements:
+            centre, radius = _element_ball(e)
+            self._ball_centre.append(centre)
+            self._ball_radius.append(radius)
         self._obstacles = []
         self._obstacle_frames = []  # (rotation, centre, kind, half extents) for the triangle bounds
         for obstacle in self.obstacles:
@@ -157,22 +174,35 @@ class CollisionReferee:
             self._obstacle_frames.append((rotation, np.asarray(obstacle.center, dtype=float), *_shape_params(obstacle)))
         self._distance_request = fcl.DistanceRequest(enable_signed_distance=True)
         self._collision_request = fcl.CollisionRequest()
-        self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # element i's world pose
+        self._link_rotation: dict[int, np.ndarray] = {}  # the world rotation of element i's link
 
     def _place(self, q, elements: list[int]) -> None:
-        """Place the given elements at ``q``."""
+        """The world pose of each given element at ``q`` (its fcl object is placed by :meth:`_put`)."""
         poses = self.robot.segment_link_poses(q)
         self._poses = {}
+        self._link_rotation = {}
         for i in elements:
             e = self.robot.collision_elements[i]
             R, p = poses[self._segment[i]]
-            if self._is_cylinder[i]:  # placed by its axis, as fcl's cylinder is symmetric about it
-                center = R @ e.p_link_element + p
-                self._links[i].setTransform(fcl.Transform(rotation_from_z(R @ e.R_link_element[:, 2]), center))
-            else:
-                R_e, p_e = R @ e.R_link_element, R @ e.p_link_element + p
-                self._links[i].setTransform(fcl.Transform(R_e, p_e))
-                self._poses[i] = (R_e, p_e)
+            self._poses[i] = (R @ e.R_link_element, R @ e.p_link_element + p)
+            self._link_rotation[i] = R
+
+    def _put(self, i: int) -> None:
+        """Place element i's fcl object at its pose."""
+        R_e, p_e = self._poses[i]
+        if self._is_cylinder[i]:  # placed by its axis, as fcl's cylinder is symmetric about it
+            axis = self._link_rotation[i] @ self.robot.collision_elements[i].R_link_element[:, 2]
+            self._links[i].setTransform(fcl.Transform(rotation_from_z(axis), p_e))
+        else:
+            self._links[i].setTransform(fcl.Transform(R_e, p_e))
+
+    def _ball_bound(self, i: int, j: int) -> float:
+        """A lower bound of element i's distance to obstacle j: that of a ball that holds the element."""
+        R_e, p_e = self._poses[i]
+        R_o, c_o, kind, params = self._obstacle_frames[j]
+        x = R_o.T @ (R_e @ self._ball_centre[i] + p_e - c_o)
+        return float(_outside_distance(x[0], x[1], x[2], kind, params)) - self._ball_radius[i]
 
     def _exact(self, i: int, j: int) -> tuple[float, bool]:
         link_obj, obs_obj = self._links[i], self._obstacles[j]
@@ -183,14 +213,6 @@ class CollisionReferee:
         if self._is_mesh[i] and dist < 0.0:
             return 0.0, True  # fcl's distance reads a contact that its collide missed: touching
         return float(dist), bool(hit)
-
-    def _ball_bound(self, i: int, j: int) -> float:
-        """A lower bound of mesh i's distance to obstacle j: that of the ball that holds the mesh."""
-        tc = self._clusters[i]
-        R_e, p_e = self._poses[i]
-        R_o, c_o, kind, params = self._obstacle_frames[j]
-        x = R_o.T @ (R_e @ tc.mesh_centre + p_e - c_o)
-        return float(_outside_distance(x[0], x[1], x[2], kind, params)) - tc.mesh_radius_m
 
     def _mesh_bounds(self, i: int, j: int) -> tuple[float, float, np.ndarray]:
         """(lower bound, upper bound, lower bound of each triangle cluster) of mesh i to obstacle j."""
@@ -232,36 +254,42 @@ class CollisionReferee:
             wanted = set(segments)
             elements = [i for i, s in enumerate(self._segment) if s in wanted]
         self._place(q, elements)
-        n_obs = len(self._obstacles)
-        pairs = [(i, j) for i in elements for j in range(n_obs)]
+        pairs = [(i, j) for i in elements for j in range(len(self._obstacles))]
         collided = False
         dist = {}
-        meshes = []
-        for i, j in pairs:
-            if self.cull and self._is_mesh[i]:
-                meshes.append((i, j))
-            else:
+        if not self.cull:
+            for i, j in pairs:
+                self._put(i)
                 dist[i, j], hit = self._exact(i, j)
                 collided = collided or hit
-        upper = min(dist.values(), default=float("inf"))  # the nearest distance is at most this
-        # each mesh's ball bounds it (cheap); nearest first, the finer bounds of those that can matter;
-        # then the exact distances, nearest bound first, while they can matter
-        bounded = []
-        for coarse, i, j in sorted((self._ball_bound(i, j), i, j) for i, j in meshes):
-            if coarse > CULL_MARGIN_M and coarse > upper + CULL_MARGIN_M:
-                break
-            lower, above, lower_cluster = self._mesh_bounds(i, j)
-            upper = min(upper, above)
-            bounded.append((lower, i, j, lower_cluster))
-        for lower, i, j, lower_cluster in sorted(bounded, key=lambda b: b[:3]):
-            if lower > CULL_MARGIN_M and lower > upper + CULL_MARGIN_M:
-                break
-            if self._clustered[i]:
-                dist[i, j], hit = self._exact_culled(i, j, lower_cluster)
-            else:  # a small mesh: its whole BVH is as fast
-                dist[i, j], hit = self._exact(i, j)
-            collided = collided or hit
-            upper = min(upper, dist[i, j])
+        else:
+            # every element's ball bounds its distance (cheap); nearest first, while a ball can matter:
+            # a primitive's exact distance, a mesh's finer bounds; then the meshes' exact distances,
+            # nearest bound first, while they can matter
+            upper = float("inf")  # the nearest distance is at most this
+            bounded = []
+            for coarse, i, j in sorted((self._ball_bound(i, j), i, j) for i, j in pairs):
+                if coarse > CULL_MARGIN_M and coarse > upper + CULL_MARGIN_M:
+                    break  # this pair and every later one: apart, and farther than the nearest
+                if self._is_mesh[i]:
+                    lower, above, lower_cluster = self._mesh_bounds(i, j)
+                    upper = min(upper, above)
+                    bounded.append((lower, i, j, lower_cluster))
+                else:
+                    self._put(i)
+                    dist[i, j], hit = self._exact(i, j)
+                    collided = collided or hit
+                    upper = min(upper, dist[i, j])
+            for lower, i, j, lower_cluster in sorted(bounded, key=lambda b: b[:3]):
+                if lower > CULL_MARGIN_M and lower > upper + CULL_MARGIN_M:
+                    break
+                self._put(i)
+                if self._clustered[i]:
+                    dist[i, j], hit = self._exact_culled(i, j, lower_cluster)
+                else:  # a small mesh: its whole BVH is as fast
+                    dist[i, j], hit = self._exact(i, j)
+                collided = collided or hit
+                upper = min(upper, dist[i, j])
         best = (float("inf"), "", -1)
         for i, j in pairs:  # the first nearest pair in the order looked at
             if (i, j) in dist and dist[i, j] < best[0]:
