@@ -364,7 +364,7 @@ def test_bundled_descriptions_name_only_known_keys():
 
 
 def test_referee_shortcut_gives_the_full_answer(arm, rng):
-    """Skipping meshes whose capsule bound is beyond the nearest pair changes no report."""
+    """Skipping pairs and triangle clusters by their bounds changes no report."""
     obstacles = [robots.Sphere([0.4, 0.1, 0.4], 0.06), robots.Cylinder([0.3, -0.3, 0.3], [0, 0, 1], 0.04, 0.6)]
     pruned = robots.CollisionReferee(arm, obstacles)
     full = robots.CollisionReferee(arm, obstacles, cull=False)  # every pair computed on the whole geometry
@@ -374,6 +374,54 @@ def test_referee_shortcut_gives_the_full_answer(arm, rng):
         assert a == b
         collisions += a.in_collision
     assert 0 < collisions < 60
+
+
+@pytest.mark.parametrize("name", ("cora", *ARMS))
+def test_culled_referee_is_the_plain_check_near_the_arm(name, rng):
+    """Obstacles of every shape placed within a few cm of the arm (many in contact, many just
+    apart): the culled referee reports what the plain check on the whole geometry reports, the
+    same contact decisions, links and clearances, also for a few segments only."""
+    robot = robots.load(name)
+    outcomes = {True: 0, False: 0}
+    for trial in range(45):
+        q = rng.uniform(robot.lower_rad, robot.upper_rad)
+        points = robot.segment_points(q)
+        centre = points[rng.integers(len(points))] + rng.normal(size=3) * 0.06
+        obstacles = [(robots.Sphere(centre, 0.04), robots.Cylinder(centre, rng.normal(size=3), 0.03, 0.3),
+                      robots.Box(centre, [0.08, 0.04, 0.2], rng.normal(size=3)))[trial % 3]]
+        if trial % 5 == 0:
+            obstacles.append(robots.Sphere(points[rng.integers(len(points))] + [0.0, 0.0, 0.1], 0.05))
+        culled = robots.CollisionReferee(robot, obstacles)
+        plain = robots.CollisionReferee(robot, obstacles, cull=False)
+        a, b = culled.check(q), plain.check(q)
+        assert a == b, (q, obstacles)
+        outcomes[a.in_collision] += 1
+        some = sorted(rng.choice(len(robot.segments), size=2, replace=False).tolist())
+        assert culled.check(q, segments=some) == plain.check(q, segments=some)
+    assert min(outcomes.values()) >= 8, outcomes  # both kinds of answer were tested
+
+
+def test_merged_links_give_one_capsule_per_link(panda, tmp_path):
+    """The Panda's fingers: four boxes each, one capsule around them (enclosure: the test above)."""
+    names = [s.name for s in panda.segments]
+    assert names[-2:] == ["panda_leftfinger", "panda_rightfinger"] and len(names) == 10
+    finger = names.index("panda_leftfinger")
+    assert [panda.collision_elements[i].kind for i, k in enumerate(panda.element_segment) if k == finger] == ["box"] * 4
+    _write_arm(tmp_path)
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nmerged_links: [l2]\n")
+    robot = robots.load(tmp_path / "robot.yaml")
+    assert [s.name for s in robot.segments] == ["l1", "l2", "l3"] and robot.element_segment == (0, 1, 1, 2)
+    # the capsule holds the mesh (a 0.3 m box along x) and the sphere (r 0.04 at x 0.3)
+    cap = robot.segments[1]
+    mesh, sphere = robot.collision_elements[1], robot.collision_elements[2]
+    pts = np.vstack([to_link(mesh, support_points_element(mesh)), _element_points_link(sphere)])
+    assert capsule_fit.outside_m(pts, capsule_fit.CapsuleFit(cap.a_link_m, cap.b_link_m, cap.radius_m)).max() <= 1e-9
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nmerged_links: [tip]\n")
+    with pytest.raises(robots.RobotError, match="merged_links: link 'tip' carries no segments"):
+        robots.load(tmp_path / "robot.yaml")
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nmerged_links: l2\n")
+    with pytest.raises(robots.RobotError, match="merged_links must be a list"):
+        robots.load(tmp_path / "robot.yaml")
 
 
 def test_readme_example_description_uses_known_keys():
