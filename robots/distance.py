@@ -106,15 +106,48 @@ def _clamp_to_box(px, py, pz, center, R, half):
 
 
 @njit
-def _box_dist2(s, al, dl, half) -> float:
-    """Squared distance of the point al + s dl (box frame) to the box [−half, half]."""
+def _box_dist2(s, a0, a1, a2, d0, d1, d2, half) -> float:
+    """Squared distance of the point a + s d (box frame) to the box [−half, half]."""
     total = 0.0
-    for i in range(3):
-        p = al[i] + s * dl[i]
-        excess = abs(p) - half[i]
-        if excess > 0.0:
-            total += excess * excess
+    e = abs(a0 + s * d0) - half[0]
+    if e > 0.0:
+        total += e * e
+    e = abs(a1 + s * d1) - half[1]
+    if e > 0.0:
+        total += e * e
+    e = abs(a2 + s * d2) - half[2]
+    if e > 0.0:
+        total += e * e
     return total
+
+
+@njit
+def _knot(m, a0, a1, a2, d0, d1, d2, half):
+    """Knot ``m`` (0..7) of :func:`closest_segment_box`: 0 and 1, then where coordinate (m − 2) // 2
+    crosses its face plane −h (m even) or +h (m odd) inside (0, 1); (False, 0) when it does not."""
+    if m == 0:
+        return True, 0.0
+    if m == 1:
+        return True, 1.0
+    i = (m - 2) // 2
+    sign = -1.0 if m % 2 == 0 else 1.0
+    a = a0 if i == 0 else (a1 if i == 1 else a2)
+    d = d0 if i == 0 else (d1 if i == 1 else d2)
+    if abs(d) > 1e-15:
+        s = (sign * half[i] - a) / d
+        if 0.0 < s < 1.0:
+            return True, s
+    return False, 0.0
+
+
+@njit
+def _piece_term(p, a, d, h):
+    """(num, den) of coordinate a + s d on the piece whose midpoint puts it at p."""
+    if p > h:
+        return d * (a - h), d * d
+    if p < -h:
+        return d * (a + h), d * d
+    return 0.0, 0.0
 
 
 @njit
@@ -125,49 +158,45 @@ def closest_segment_box(a, b, center, R, half) -> float:
     convex piecewise quadratic of s whose pieces meet where a coordinate crosses
     a face plane (a_i + s d_i = ±h_i); each piece is minimised in closed form, so
     the result is exact (an iteration of alternating projections converged at
-    rate cos² of the angle to a face and stopped centimetres short).
+    rate cos² of the angle to a face and stopped centimetres short). Of equal
+    minima the smallest s. Allocation-free (the hot path): the at most 8 knots are
+    enumerated by :func:`_knot`, each piece is a knot and the next knot above it.
     """
-    al = np.empty(3)
-    dl = np.empty(3)
-    for i in range(3):
-        al[i] = (a[0] - center[0]) * R[0, i] + (a[1] - center[1]) * R[1, i] + (a[2] - center[2]) * R[2, i]
-        dl[i] = (b[0] - a[0]) * R[0, i] + (b[1] - a[1]) * R[1, i] + (b[2] - a[2]) * R[2, i]
-    knots = np.empty(8)
-    knots[0] = 0.0
-    knots[1] = 1.0
-    m = 2
-    for i in range(3):
-        if abs(dl[i]) > 1e-15:
-            for sign in (-1.0, 1.0):
-                s = (sign * half[i] - al[i]) / dl[i]
-                if 0.0 < s < 1.0:
-                    knots[m] = s
-                    m += 1
-    knots[:m].sort()
+    cx, cy, cz = a[0] - center[0], a[1] - center[1], a[2] - center[2]
+    ex, ey, ez = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    a0 = cx * R[0, 0] + cy * R[1, 0] + cz * R[2, 0]
+    a1 = cx * R[0, 1] + cy * R[1, 1] + cz * R[2, 1]
+    a2 = cx * R[0, 2] + cy * R[1, 2] + cz * R[2, 2]
+    d0 = ex * R[0, 0] + ey * R[1, 0] + ez * R[2, 0]
+    d1 = ex * R[0, 1] + ey * R[1, 1] + ez * R[2, 1]
+    d2 = ex * R[0, 2] + ey * R[1, 2] + ez * R[2, 2]
     best_s = 0.0
-    best = _box_dist2(0.0, al, dl, half)
-    for k in range(m):
-        f = _box_dist2(knots[k], al, dl, half)
-        if f < best:
-            best, best_s = f, knots[k]
-        if k + 1 < m:
-            lo, hi = knots[k], knots[k + 1]
-            mid = 0.5 * (lo + hi)
-            num = 0.0
-            den = 0.0
-            for i in range(3):
-                p = al[i] + mid * dl[i]
-                if p > half[i]:
-                    num += dl[i] * (al[i] - half[i])
-                    den += dl[i] * dl[i]
-                elif p < -half[i]:
-                    num += dl[i] * (al[i] + half[i])
-                    den += dl[i] * dl[i]
-            if den > 0.0:
-                s = min(hi, max(lo, -num / den))
-                f = _box_dist2(s, al, dl, half)
-                if f < best:
-                    best, best_s = f, s
+    best = _box_dist2(0.0, a0, a1, a2, d0, d1, d2, half)
+    for m in range(8):
+        ok, lo = _knot(m, a0, a1, a2, d0, d1, d2, half)
+        if not ok:
+            continue
+        f = _box_dist2(lo, a0, a1, a2, d0, d1, d2, half)
+        if f < best or (f == best and lo < best_s):
+            best, best_s = f, lo
+        hi = np.inf  # the next knot above lo: the piece [lo, hi]
+        for k in range(8):
+            ok_k, s_k = _knot(k, a0, a1, a2, d0, d1, d2, half)
+            if ok_k and lo < s_k < hi:
+                hi = s_k
+        if hi == np.inf:
+            continue
+        mid = 0.5 * (lo + hi)
+        n0, w0 = _piece_term(a0 + mid * d0, a0, d0, half[0])
+        n1, w1 = _piece_term(a1 + mid * d1, a1, d1, half[1])
+        n2, w2 = _piece_term(a2 + mid * d2, a2, d2, half[2])
+        num = n0 + n1 + n2
+        den = w0 + w1 + w2
+        if den > 0.0:
+            s = min(hi, max(lo, -num / den))
+            f = _box_dist2(s, a0, a1, a2, d0, d1, d2, half)
+            if f < best or (f == best and s < best_s):
+                best, best_s = f, s
     return best_s
 
 

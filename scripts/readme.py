@@ -72,6 +72,9 @@ def _pct(rate: float | None, digits: int = 1) -> str:
 
 BENCH_ROWS = (  # figure, what it is, how it is shown
     ("step_us", "one integration step, one obstacle, every forcelet on (median)", "{:.1f} µs", "≤ {:g} µs"),
+    ("step_us_panda", "the same on the Panda (10 fitted capsules)", "{:.1f} µs", "≤ {:g} µs"),
+    ("step_us_xarm7", "the same on the xArm7 (7 capsules)", "{:.1f} µs", "≤ {:g} µs"),
+    ("step_us_ur5", "the same on the UR5 (6 capsules)", "{:.1f} µs", "≤ {:g} µs"),
     ("rerun_ms", "a 20 s movement (800 steps) from scratch", "{:.1f} ms", "≤ {:g} ms"),
     ("edit_to_plot_ms", "gain change → new plot data in the workbench", "{:.1f} ms", "≤ {:g} ms"),
     ("survey_s", "the 4536-movement survey, `--workers 2`", "{:.1f} s", "≤ {:g} s (stretch 30 s)"),
@@ -92,6 +95,15 @@ def benchmarks_block(bench: dict) -> str:
                       f"all forcelets {fig['profile_forcelets_us']:.1f} µs; the python-fcl referee "
                       f"({fig['profile_referee_call_us']:.0f} µs a call) is asked only when a capsule comes within "
                       f"contact range."]
+    arms = [n for n in ("panda", "xarm7", "ur5") if f"step_ratio_{n}" in fig]
+    if arms:
+        ratios = ", ".join(f"{n} ×{fig[f'step_ratio_{n}']:.2f}" for n in arms)
+        lines += ["", f"Each robot's step against CoRA's, timed in the same turns (the machine's speed drifts): {ratios}."]
+    names = [n for n in ("cora", "panda", "xarm7", "ur5") if f"referee_ms_{n}" in fig]
+    if names:
+        checks = ", ".join(f"{n} {fig[f'referee_ms_{n}']:.2f} ms ({fig[f'referee_plain_ms_{n}']:.2f})" for n in names)
+        lines += ["", f"The referee's full check of the robot's own collision geometry, at the steps a verdict asks "
+                      f"about (median; in brackets without its exact culling): {checks}."]
     return "\n".join(lines) + "\n"
 
 
