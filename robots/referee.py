@@ -96,6 +96,19 @@ def _outside_distance(x0, x1, x2, kind, params):
 
 
 @njit
+def ball_bounds(centres, radii, R_o, c_o, kind, params, out):
+    """``out`` (N,) := each ball's (world centres (N, 3), radii (N,)) distance to the obstacle at
+    (R_o, c_o) less its radius: a lower bound of the distance of whatever the ball holds."""
+    for k in range(centres.shape[0]):
+        d0 = centres[k, 0] - c_o[0]
+        d1 = centres[k, 1] - c_o[1]
+        d2 = centres[k, 2] - c_o[2]
+        out[k] = _outside_distance(R_o[0, 0] * d0 + R_o[1, 0] * d1 + R_o[2, 0] * d2,
+                                   R_o[0, 1] * d0 + R_o[1, 1] * d1 + R_o[2, 1] * d2,
+                                   R_o[0, 2] * d0 + R_o[1, 2] * d1 + R_o[2, 2] * d2, kind, params) - radii[k]
+
+
+@njit
 def _outside_mapped(x, M, t, kind, params):
     """:func:`_outside_distance` of point ``x`` mapped into the obstacle's frame by x ↦ M x + t."""
     return _outside_distance(M[0, 0] * x[0] + M[0, 1] * x[1] + M[0, 2] * x[2] + t[0],
@@ -161,11 +174,9 @@ class CollisionReferee:
         self._clusters = {i: triangle_clusters(e) for i, e in enumerate(elements) if e.kind == "mesh" and cull}
         self._clustered = {i: len(e.mesh().faces) > CLUSTERED_ABOVE_TRIANGLES for i, e in enumerate(elements)
                            if e.kind == "mesh"}
-        self._ball_centre, self._ball_radius = [], []  # a ball holding each element, element frame
-        for e in elements:
-            centre, radius = _element_ball(e)
-            self._ball_centre.append(centre)
-            self._ball_radius.append(radius)
+        balls = [_element_ball(e) for e in elements]  # a ball holding each element: centre in its link's frame
+        self._ball_centre_link = np.array([e.R_link_element @ c + e.p_link_element for e, (c, _) in zip(elements, balls)])
+        self._ball_radius = np.array([r for _, r in balls])
         self._obstacles = []
         self._obstacle_frames = []  # (rotation, centre, kind, half extents) for the triangle bounds
         for obstacle in self.obstacles:
@@ -174,35 +185,44 @@ class CollisionReferee:
             self._obstacle_frames.append((rotation, np.asarray(obstacle.center, dtype=float), *_shape_params(obstacle)))
         self._distance_request = fcl.DistanceRequest(enable_signed_distance=True)
         self._collision_request = fcl.CollisionRequest()
-        self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # element i's world pose
-        self._link_rotation: dict[int, np.ndarray] = {}  # the world rotation of element i's link
+        self._link_poses: list[tuple[np.ndarray, np.ndarray]] = []  # each segment's link, world
+        self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # element i's world pose, when asked
 
-    def _place(self, q, elements: list[int]) -> None:
-        """The world pose of each given element at ``q`` (its fcl object is placed by :meth:`_put`)."""
-        poses = self.robot.segment_link_poses(q)
+    def _place(self, q) -> None:
+        """The world pose of every segment's link at ``q``; the elements' are derived when needed."""
+        self._link_poses = self.robot.segment_link_poses(q)
         self._poses = {}
-        self._link_rotation = {}
-        for i in elements:
+
+    def _pose(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Element i's world pose (rotation, translation)."""
+        pose = self._poses.get(i)
+        if pose is None:
             e = self.robot.collision_elements[i]
-            R, p = poses[self._segment[i]]
-            self._poses[i] = (R @ e.R_link_element, R @ e.p_link_element + p)
-            self._link_rotation[i] = R
+            R, p = self._link_poses[self._segment[i]]
+            pose = self._poses[i] = (R @ e.R_link_element, R @ e.p_link_element + p)
+        return pose
 
     def _put(self, i: int) -> None:
         """Place element i's fcl object at its pose."""
-        R_e, p_e = self._poses[i]
+        R_e, p_e = self._pose(i)
         if self._is_cylinder[i]:  # placed by its axis, as fcl's cylinder is symmetric about it
-            axis = self._link_rotation[i] @ self.robot.collision_elements[i].R_link_element[:, 2]
+            axis = self._link_poses[self._segment[i]][0] @ self.robot.collision_elements[i].R_link_element[:, 2]
             self._links[i].setTransform(fcl.Transform(rotation_from_z(axis), p_e))
         else:
             self._links[i].setTransform(fcl.Transform(R_e, p_e))
 
-    def _ball_bound(self, i: int, j: int) -> float:
-        """A lower bound of element i's distance to obstacle j: that of a ball that holds the element."""
-        R_e, p_e = self._poses[i]
-        R_o, c_o, kind, params = self._obstacle_frames[j]
-        x = R_o.T @ (R_e @ self._ball_centre[i] + p_e - c_o)
-        return float(_outside_distance(x[0], x[1], x[2], kind, params)) - self._ball_radius[i]
+    def _ball_bounds(self, elements: list[int]) -> list[tuple[float, int, int]]:
+        """(lower bound, element, obstacle) of every pair: the distance of the ball that holds the element."""
+        R = np.array([self._link_poses[self._segment[i]][0] for i in elements])
+        p = np.array([self._link_poses[self._segment[i]][1] for i in elements])
+        centres = np.einsum("kab,kb->ka", R, self._ball_centre_link[elements]) + p
+        radii = self._ball_radius[elements]
+        out = []
+        for j, (R_o, c_o, kind, params) in enumerate(self._obstacle_frames):
+            bounds = np.empty(len(elements))
+            ball_bounds(centres, radii, R_o, c_o, kind, params, bounds)
+            out += [(float(b), i, j) for b, i in zip(bounds, elements)]
+        return out
 
     def _exact(self, i: int, j: int) -> tuple[float, bool]:
         link_obj, obs_obj = self._links[i], self._obstacles[j]
@@ -217,7 +237,7 @@ class CollisionReferee:
     def _mesh_bounds(self, i: int, j: int) -> tuple[float, float, np.ndarray]:
         """(lower bound, upper bound, lower bound of each triangle cluster) of mesh i to obstacle j."""
         tc = self._clusters[i]
-        R_e, p_e = self._poses[i]
+        R_e, p_e = self._pose(i)
         R_o, c_o, kind, params = self._obstacle_frames[j]
         M = R_o.T @ R_e  # element frame → obstacle frame: x_o = R_o^T (R_e x + p_e − c_o)
         t = R_o.T @ (p_e - c_o)
@@ -253,7 +273,7 @@ class CollisionReferee:
         else:
             wanted = set(segments)
             elements = [i for i, s in enumerate(self._segment) if s in wanted]
-        self._place(q, elements)
+        self._place(q)
         pairs = [(i, j) for i in elements for j in range(len(self._obstacles))]
         collided = False
         dist = {}
@@ -268,7 +288,7 @@ class CollisionReferee:
             # nearest bound first, while they can matter
             upper = float("inf")  # the nearest distance is at most this
             bounded = []
-            for coarse, i, j in sorted((self._ball_bound(i, j), i, j) for i, j in pairs):
+            for coarse, i, j in sorted(self._ball_bounds(elements)):
                 if coarse > CULL_MARGIN_M and coarse > upper + CULL_MARGIN_M:
                     break  # this pair and every later one: apart, and farther than the nearest
                 if self._is_mesh[i]:
