@@ -92,6 +92,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from benchmarks import bench_edit_to_plot, bench_engine, bench_robots
 
+    load_before = os.getloadavg()[0]
     figures: dict = {}
     figures.update(bench_engine.run())
     figures.update(bench_robots.run())
@@ -100,7 +101,9 @@ def main(argv: list[str] | None = None) -> int:
         figures.update(survey(args.survey_limit))
     result = {
         "machine": {"host": platform.node(), "cpu_count": os.cpu_count(), "python": platform.python_version(),
-                    "platform": platform.platform(), "processor": platform.processor()},
+                    "platform": platform.platform(), "processor": platform.processor(),
+                    # the 1-minute load average when the run began and ended: the machine is shared
+                    "load_avg_1min": [round(load_before, 2), round(os.getloadavg()[0], 2)]},
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "commit": _commit(),
         "figures": figures,

@@ -84,8 +84,10 @@ BENCH_ROWS = (  # figure, what it is, how it is shown
 
 def benchmarks_block(bench: dict) -> str:
     fig, targets = bench["figures"], bench.get("targets", {})
+    load = bench.get("machine", {}).get("load_avg_1min")
+    load_text = f", load average {load[0]:g} at the start and {load[1]:g} at the end" if load else ""
     lines = [f"Measured by `make bench` on {_date(bench.get('date', ''))}, {_commit(bench.get('commit'))}, "
-             f"{bench.get('machine', {}).get('cpu_count', '?')} cores (`benchmarks/results.json`):", "",
+             f"{bench.get('machine', {}).get('cpu_count', '?')} cores{load_text} (`benchmarks/results.json`):", "",
              "| figure | measured | target |", "|---|---|---|"]
     for key, what, shown, target in BENCH_ROWS:
         value = shown.format(fig[key]) if key in fig else "not measured"
