@@ -44,12 +44,13 @@ def test_example_robot_data_is_found_from_its_distribution():
     assert resolve_uri(uri, Path("/nonexistent")) == share / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
 
 
-@pytest.mark.parametrize("name, n, tool, n_segments", [
-    ("panda", 7, "panda_hand_tcp", 16), ("xarm7", 7, "link_eef", 7), ("ur5", 6, "tool0", 6)])
-def test_bundled_arm_loads(name, n, tool, n_segments):
+@pytest.mark.parametrize("name, n, tool, n_segments, n_elements", [
+    ("panda", 7, "panda_hand_tcp", 10, 16), ("xarm7", 7, "link_eef", 7, 7), ("ur5", 6, "tool0", 6, 6)])
+def test_bundled_arm_loads(name, n, tool, n_segments, n_elements):
     robot = robots.load(name)
     assert robot.name == name and robot.n_joints == n and robot.tool_frame == tool
-    assert len(robot.segments) == len(robot.collision_elements) == n_segments
+    assert len(robot.segments) == n_segments
+    assert len(robot.collision_elements) == len(robot.element_segment) == n_elements
     assert robot.urdf_path.is_relative_to(erd_share_dir())
     assert robot.within_limits(robot.start_posture_rad)
     # no segment sits on the base: each is moved by a joint
@@ -102,8 +103,10 @@ def _element_points_link(element, n=360) -> np.ndarray:
 @pytest.mark.parametrize("name", ("cora", *ARMS))
 def test_every_collision_vertex_lies_inside_its_capsule(name):
     robot = robots.load(name)
-    assert len(robot.segments) == len(robot.collision_elements) > 0
-    for seg, element, slack in zip(robot.segments, robot.collision_elements, robot.segment_slack_m):
+    assert len(robot.collision_elements) == len(robot.element_segment) > 0
+    assert sorted(set(robot.element_segment)) == list(range(len(robot.segments)))  # each segment encloses some
+    for k, element in zip(robot.element_segment, robot.collision_elements):
+        seg, slack = robot.segments[k], robot.segment_slack_m[k]
         assert seg.link == element.link and slack == 0.0
         cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
         pts = _element_points_link(element)
@@ -135,7 +138,8 @@ def test_fit_of_a_sampled_cylinder_recovers_it():
 def test_capsule_volume_is_within_a_factor_of_the_mesh(arm):
     from robots.collision_geometry import element_volume_m3, mesh_is_closed
 
-    closed = [(s, e) for s, e in zip(arm.segments, arm.collision_elements) if e.kind == "mesh" and mesh_is_closed(e)]
+    closed = [(arm.segments[k], e) for k, e in zip(arm.element_segment, arm.collision_elements)
+              if e.kind == "mesh" and mesh_is_closed(e)]
     assert len(closed) >= 5
     for seg, element in closed:
         cap = capsule_fit.CapsuleFit(seg.a_link_m, seg.b_link_m, seg.radius_m)
@@ -150,7 +154,7 @@ def test_referee_measures_the_mesh_not_the_capsule(panda):
     q = panda.start_posture_rad
     k = [s.name for s in panda.segments].index("panda_link4")
     R, p = panda.segment_link_poses(q)[k]
-    element = panda.collision_elements[k]
+    element = panda.collision_elements[panda.element_segment.index(k)]
     mesh = element.mesh().copy()
     mesh.apply_transform(np.block([[R @ element.R_link_element, (R @ element.p_link_element + p)[:, None]],
                                    [np.zeros((1, 3)), np.ones((1, 1))]]))
@@ -173,7 +177,7 @@ def test_referee_mesh_in_contact(panda):
     q = panda.start_posture_rad
     k = [s.name for s in panda.segments].index("panda_link4")
     R, p = panda.segment_link_poses(q)[k]
-    e = panda.collision_elements[k]
+    e = panda.collision_elements[panda.element_segment.index(k)]
     vertex = R @ (e.R_link_element @ e.mesh().vertices[0] + e.p_link_element) + p
     report = robots.CollisionReferee(panda, [robots.Sphere(vertex, 0.01)]).check(q)
     assert report.in_collision and report.clearance_m == 0.0
@@ -360,17 +364,64 @@ def test_bundled_descriptions_name_only_known_keys():
 
 
 def test_referee_shortcut_gives_the_full_answer(arm, rng):
-    """Skipping meshes whose capsule bound is beyond the nearest pair changes no report."""
+    """Skipping pairs and triangle clusters by their bounds changes no report."""
     obstacles = [robots.Sphere([0.4, 0.1, 0.4], 0.06), robots.Cylinder([0.3, -0.3, 0.3], [0, 0, 1], 0.04, 0.6)]
     pruned = robots.CollisionReferee(arm, obstacles)
-    full = robots.CollisionReferee(arm, obstacles)
-    full._bounds = {}  # no lower bounds: every mesh pair computed
+    full = robots.CollisionReferee(arm, obstacles, cull=False)  # every pair computed on the whole geometry
     collisions = 0
     for q in rng.uniform(arm.lower_rad, arm.upper_rad, (60, arm.n_joints)):
         a, b = pruned.check(q), full.check(q)
         assert a == b
         collisions += a.in_collision
     assert 0 < collisions < 60
+
+
+@pytest.mark.parametrize("name", ("cora", *ARMS))
+def test_culled_referee_is_the_plain_check_near_the_arm(name, rng):
+    """Obstacles of every shape placed within a few cm of the arm (many in contact, many just
+    apart): the culled referee reports what the plain check on the whole geometry reports, the
+    same contact decisions, links and clearances, also for a few segments only."""
+    robot = robots.load(name)
+    outcomes = {True: 0, False: 0}
+    for trial in range(45):
+        q = rng.uniform(robot.lower_rad, robot.upper_rad)
+        points = robot.segment_points(q)
+        centre = points[rng.integers(len(points))] + rng.normal(size=3) * 0.06
+        obstacles = [(robots.Sphere(centre, 0.04), robots.Cylinder(centre, rng.normal(size=3), 0.03, 0.3),
+                      robots.Box(centre, [0.08, 0.04, 0.2], rng.normal(size=3)))[trial % 3]]
+        if trial % 5 == 0:
+            obstacles.append(robots.Sphere(points[rng.integers(len(points))] + [0.0, 0.0, 0.1], 0.05))
+        culled = robots.CollisionReferee(robot, obstacles)
+        plain = robots.CollisionReferee(robot, obstacles, cull=False)
+        a, b = culled.check(q), plain.check(q)
+        assert a == b, (q, obstacles)
+        outcomes[a.in_collision] += 1
+        some = sorted(rng.choice(len(robot.segments), size=2, replace=False).tolist())
+        assert culled.check(q, segments=some) == plain.check(q, segments=some)
+    assert min(outcomes.values()) >= 8, outcomes  # both kinds of answer were tested
+
+
+def test_merged_links_give_one_capsule_per_link(panda, tmp_path):
+    """The Panda's fingers: four boxes each, one capsule around them (enclosure: the test above)."""
+    names = [s.name for s in panda.segments]
+    assert names[-2:] == ["panda_leftfinger", "panda_rightfinger"] and len(names) == 10
+    finger = names.index("panda_leftfinger")
+    assert [panda.collision_elements[i].kind for i, k in enumerate(panda.element_segment) if k == finger] == ["box"] * 4
+    _write_arm(tmp_path)
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nmerged_links: [l2]\n")
+    robot = robots.load(tmp_path / "robot.yaml")
+    assert [s.name for s in robot.segments] == ["l1", "l2", "l3"] and robot.element_segment == (0, 1, 1, 2)
+    # the capsule holds the mesh (a 0.3 m box along x) and the sphere (r 0.04 at x 0.3)
+    cap = robot.segments[1]
+    mesh, sphere = robot.collision_elements[1], robot.collision_elements[2]
+    pts = np.vstack([to_link(mesh, support_points_element(mesh)), _element_points_link(sphere)])
+    assert capsule_fit.outside_m(pts, capsule_fit.CapsuleFit(cap.a_link_m, cap.b_link_m, cap.radius_m)).max() <= 1e-9
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nmerged_links: [tip]\n")
+    with pytest.raises(robots.RobotError, match="merged_links: link 'tip' carries no segments"):
+        robots.load(tmp_path / "robot.yaml")
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nmerged_links: l2\n")
+    with pytest.raises(robots.RobotError, match="merged_links must be a list"):
+        robots.load(tmp_path / "robot.yaml")
 
 
 def test_readme_example_description_uses_known_keys():
