@@ -453,6 +453,9 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     return traj
 
 
+VERDICT_BOUND_TOLERANCE_M = 1e-6  # a bound this far above the best exact clearance ends the checks
+
+
 def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, collision_link: str,
              referee: robots.CollisionReferee, dt_s: float) -> Verdict:
     last = len(traj) - 1
@@ -461,11 +464,18 @@ def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, col
         if collision_link:
             min_clearance = referee.check(traj.q[last]).clearance_m
         else:
-            # the capsule clearance bounds the exact one from below: ask the referee at the
-            # steps nearest to the closest approach
+            # the capsule clearance (less each segment's slack) bounds the exact one from below:
+            # of the 16 steps nearest to the closest approach, ask the referee in the order of that
+            # bound and stop once the bound reaches the nearest exact clearance found, so the minimum
+            # is the one over all 16 with fewer checks (docs/MEASUREMENTS.md § verdict-referee-early-stop)
             nearest = traj.clearance.min(axis=1)
-            order = np.argsort(nearest)[:16]
-            min_clearance = min(referee.check(traj.q[k]).clearance_m for k in order)
+            candidates = np.argsort(nearest)[:16]
+            bound_m = (traj.clearance[candidates] - referee.robot.segment_slack_m[None, :]).min(axis=1)
+            order = np.argsort(bound_m, kind="stable")
+            for k, lower_m in zip(candidates[order], bound_m[order]):
+                if lower_m > min_clearance + VERDICT_BOUND_TOLERANCE_M:
+                    break
+                min_clearance = min(min_clearance, referee.check(traj.q[k]).clearance_m)
     margins = np.minimum(traj.margin_upper, traj.margin_lower)
     return Verdict(
         outcome=outcome,

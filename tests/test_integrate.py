@@ -285,3 +285,33 @@ def test_random_scenes_never_give_nan_and_always_a_verdict(cora, u, dq0, target,
 @given(duration=st.floats(0.5, 60.0), **scene_args)
 def test_random_scenes_never_give_nan_and_always_a_verdict_long(cora, u, dq0, target, axis, obstacles, sw, duration):
     check_random_scene(cora, u, dq0, target, axis, obstacles, sw, duration)
+
+
+class _CountingReferee:
+    """A referee that counts its full checks (the verdict's early stop is judged by their number)."""
+
+    def __init__(self, referee):
+        self._referee, self.robot, self.obstacles, self.checks = referee, referee.robot, referee.obstacles, 0
+
+    def check(self, q):
+        self.checks += 1
+        return self._referee.check(q)
+
+
+@pytest.mark.parametrize("scene_ref", ["default", "s2-t17-o13", "s0-t3-o22", "s5-t20-o4"])
+def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(scene_ref):
+    import robots
+    from forcelets.integrate import REACHED, _verdict
+    from scenes.survey import design
+
+    scene = scenes.load(scenes.bundled_path(scene_ref)) if scene_ref == "default" else design.case(scene_ref)
+    traj = scenes.simulate(scene)
+    assert not traj.verdict.collision_link
+    referee = _CountingReferee(robots.CollisionReferee(scene.load_robot(), list(scene.obstacles)))
+    verdict = _verdict(traj, traj.verdict.outcome, REACHED, 0, "", referee, scene.dt_s)
+    nearest_steps = np.argsort(traj.clearance.min(axis=1))[:16]
+    exact_m = [referee._referee.check(traj.q[k]).clearance_m for k in nearest_steps]
+    assert verdict.min_clearance_m == min(exact_m) == traj.verdict.min_clearance_m
+    assert 1 <= referee.checks <= 16
+    if scene_ref == "default":  # its nearest step's exact clearance is below every other step's bound
+        assert referee.checks == 1
