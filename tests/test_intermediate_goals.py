@@ -234,3 +234,28 @@ def test_workbench_draws_the_goals_and_a_drag_makes_them_the_users():
         assert app.wait_current(60)
         assert app.scene.intermediate_goals == ((0.5, 0.1, 0.4),)
         assert np.allclose(app.goal_markers.gizmos[0].position, (0.5, 0.1, 0.4))
+
+
+def test_workbench_a_goal_added_by_hand_is_the_users_and_clearing_gives_the_planner_back():
+    from workbench import goals_view
+    from workbench.app import App
+
+    scene = scenes.load_bundled("default")
+    assert not scene.switches.intermediate_goals and not scene.intermediate_goals
+    with App(scene, port=0, light=True, autoplay=False) as app:
+        assert app.wait_results(1, 60)
+        start_tool = app.shown.traj.p_tool[0].copy()
+        app.add_goal()
+        assert app.wait_current(60)
+        expected = goals_view.new_goal_position(start_tool, scene.target_position)
+        assert app.scene.switches.intermediate_goals and app.scene.intermediate_goals == (expected,)
+        assert app.controls.switch_boxes["intermediate_goals"].value is True
+        assert len(app.goal_markers.gizmos) == 1 and app.goal_markers.source == "scene"
+        assert np.allclose(app.goal_markers.gizmos[0].position, expected)
+        app.add_goal()  # a second one goes after the first
+        assert app.wait_current(60)
+        assert len(app.scene.intermediate_goals) == 2 and app.scene.intermediate_goals[0] == expected
+        app.edit(goals_view.clear_goals)
+        assert app.wait_current(60)
+        assert app.scene.intermediate_goals == () and app.scene.switches.intermediate_goals
+        assert app.shown.traj.plan.source != "scene"  # the planner's choice again

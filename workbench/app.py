@@ -187,6 +187,8 @@ class App:
         on_value(c.target_pos, lambda s, v: edits.move_target(s, position=v), Sync.TARGET | Sync.TARGET_GIZMO)
         on_value(c.target_axis, lambda s, v: edits.move_target(s, axis=v), Sync.TARGET | Sync.TARGET_GIZMO)
         c.add_button.on_click(lambda ev: q.user(ev, self.add_obstacle, c.add_kind.value))
+        c.add_goal_button.on_click(lambda ev: q.user(ev, self.add_goal))
+        c.clear_goals_button.on_click(lambda ev: q.user(ev, self.edit, goals_view.clear_goals, Sync.SWITCHES))
         for name, box in c.switch_boxes.items():
             on_value(box, lambda s, v, name=name: edits.set_switch(s, name, bool(v)))
         on_value(c.damping_dropdown, lambda s, v: edits.set_switch(s, "damping", v))
@@ -401,6 +403,13 @@ class App:
                 obs = self.scene.obstacles[i]
                 with self.queue.quietly():
                     gizmo.wxyz = tuple(edits.obstacle_wxyz(obs))
+
+    def add_goal(self) -> None:
+        """A goal of the user's own, above the middle of the drawn movement's straight route."""
+        shown = self.shown
+        p_start = shown.traj.p_tool[0] if shown is not None else self.scene.target_position
+        position = goals_view.new_goal_position(p_start, self.scene.target_position)
+        self.edit(lambda s: goals_view.add_goal(s, self.goal_markers.goals, position), Sync.SWITCHES)
 
     def _on_goal_drag(self, i: int, position) -> None:
         self.edit(lambda s: goals_view.place_goal(s, self.goal_markers.goals, i, position), Sync.SWITCHES)

@@ -25,7 +25,8 @@ import viser
 import forcelets
 import scenes
 
-__all__ = ["GoalMarkers", "goal_stage_column", "place_goal", "verdict_line"]
+__all__ = ["GoalMarkers", "add_goal", "clear_goals", "goal_stage_column", "new_goal_position", "place_goal",
+           "verdict_line"]
 
 PLANNER_COLOR = (150, 60, 200)  # the planner's goals
 USER_COLOR = (240, 140, 20)  # the scene's own (placed by hand)
@@ -42,6 +43,30 @@ def place_goal(scene: scenes.Scene, shown_goals, index: int, position) -> scenes
     goals[index] = tuple(float(x) for x in position)
     return scene.with_changes(intermediate_goals=tuple(goals),
                               switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+
+
+def add_goal(scene: scenes.Scene, shown_goals, position) -> scenes.Scene:
+    """The scene with the drawn goals ``shown_goals`` ((G, 3) m) as its own and one more at
+    ``position`` after them (the last before the target), intermediate goals switched on."""
+    goals = [tuple(float(x) for x in g) for g in np.asarray(shown_goals, dtype=float).reshape(-1, 3)]
+    goals.append(tuple(float(x) for x in position))
+    return scene.with_changes(intermediate_goals=tuple(goals),
+                              switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+
+
+def clear_goals(scene: scenes.Scene) -> scenes.Scene:
+    """The scene without goals of its own: with the switch on, the planner chooses again."""
+    return scene.with_changes(intermediate_goals=())
+
+
+NEW_GOAL_LIFT_M = 0.15  # a new goal: this far above the midpoint of the tool's start and the target
+
+
+def new_goal_position(p_world_tool_start, p_world_target) -> tuple[float, float, float]:
+    """Where a goal placed by hand first appears (m, world): above the middle of the straight route,
+    for the user to drag where the arm should pass."""
+    mid = 0.5 * (np.asarray(p_world_tool_start, dtype=float) + np.asarray(p_world_target, dtype=float))
+    return (float(mid[0]), float(mid[1]), float(mid[2] + NEW_GOAL_LIFT_M))
 
 
 def goal_stage_column(traj: forcelets.Trajectory) -> np.ndarray:

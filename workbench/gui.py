@@ -53,6 +53,12 @@ The blue line is the tool's path. *Playback* animates the arm along the movement
 **Verdict**: reached / collision (with the link) / joint limit / timeout / stuck / diverged, with
 the minimum exact clearance, minimum joint margin, clamp events, final distance and γ.
 
+**Intermediate goals** (beyond the paper; *Gains* › switch): when the direct movement fails, a
+planner tries goals around the obstacle and draws the ones it uses as purple balls; the arm
+reaches for each in turn, then the target (the plots mark each switch). Drag a ball, or *Add
+intermediate goal* in *Scene*, to place goals of your own (orange): the planner leaves them alone
+until *Clear my goals*.
+
 **Robot**: the dropdown in *Scene* switches the arm (CoRA, Franka Panda, UFactory xArm7, UR5)
 and loads that robot's default scene. The scene you leave is kept while the workbench runs:
 switching back brings it back as you left it. A scene file with `robot: panda`, or with the
@@ -102,6 +108,8 @@ class Controls:
     obstacles_folder: viser.GuiFolderHandle
     add_kind: viser.GuiDropdownHandle[str]
     add_button: viser.GuiButtonHandle
+    add_goal_button: viser.GuiButtonHandle
+    clear_goals_button: viser.GuiButtonHandle
     # Gains tab
     switch_boxes: dict[str, viser.GuiCheckboxHandle]
     damping_dropdown: viser.GuiDropdownHandle[str]
@@ -189,6 +197,12 @@ def build_controls(server: viser.ViserServer, scene, scene_path: Path | None) ->
         with obstacles_folder:
             add_kind = gui.add_dropdown("New obstacle", edits.OBSTACLE_KINDS, initial_value="cylinder")
             add_button = gui.add_button("Add obstacle", icon=viser.Icon.PLUS)
+        with gui.add_folder("Intermediate goals", expand_by_default=False):
+            add_goal_button = gui.add_button("Add intermediate goal", icon=viser.Icon.PLUS,
+                                             hint="A goal of your own (the planner then leaves the goals alone); "
+                                                  "drag its marker to where the tool should pass")
+            clear_goals_button = gui.add_button("Clear my goals", icon=viser.Icon.TRASH,
+                                                hint="Remove the scene's own goals: the planner chooses again")
 
     with tabs.add_tab("Gains", viser.Icon.ADJUSTMENTS):
         with gui.add_folder("Forcelets"):
@@ -221,6 +235,7 @@ def build_controls(server: viser.ViserServer, scene, scene_path: Path | None) ->
                     save_here_button=save_here_button,
                     duration_slider=duration_slider, target_pos=target_pos, target_axis=target_axis,
                     obstacles_folder=obstacles_folder, add_kind=add_kind, add_button=add_button,
+                    add_goal_button=add_goal_button, clear_goals_button=clear_goals_button,
                     switch_boxes=switch_boxes, damping_dropdown=damping_dropdown, limits_dropdown=limits_dropdown,
                     presets=presets, gain_sliders=gain_sliders, plots=plot_handles)
 
