@@ -1,8 +1,9 @@
-"""``workbench survey [--limit N | --sample N --seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]``.
+"""``workbench survey [--robot NAME] [--limit N | --sample N --seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]``.
 
 The paper's systematic survey (scenes/survey/): 4536 movements, or the first N, or a random
-sample; on a local process pool or a Dask cluster. Writes DIR/survey.json and DIR/survey.png
-and prints the headline (``N/4536 reached with all constraints met (P%)``) and the failure classes.
+sample; on a local process pool or a Dask cluster; on CoRA, or on another bundled robot in the
+design scaled to its reach (docs/SURVEY.md). Writes DIR/survey.json and DIR/survey.png and prints
+the headline (``N/4536 reached with all constraints met (P%)``) and the failure classes.
 """
 
 from __future__ import annotations
@@ -16,6 +17,9 @@ import time
 def register(sub) -> None:
     p = sub.add_parser("survey", help="run the systematic survey (4536 movements) and write its report",
                        description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--robot", default="cora", metavar="NAME",
+                   help="the robot (default cora; panda, xarm7, ur5: the design scaled to its reach, "
+                        "the starts of scenes/data/survey_starts_NAME.yaml)")
     sel = p.add_mutually_exclusive_group()
     sel.add_argument("--limit", type=int, metavar="N", help="only the first N cases (in index order)")
     sel.add_argument("--sample", type=int, metavar="N", help="a random sample of N cases (see --seed)")
@@ -45,7 +49,7 @@ def _survey(args: argparse.Namespace) -> int:
         return 2
     chunk_size = args.chunk_size or survey.CHUNK_SIZE
     try:
-        selection = survey.select(limit=args.limit, sample=args.sample, seed=args.seed)
+        selection = survey.select(limit=args.limit, sample=args.sample, seed=args.seed, robot=args.robot)
     except ValueError as exc:
         print(f"workbench survey: {exc}", file=sys.stderr)
         return 2
@@ -68,13 +72,14 @@ def _survey(args: argparse.Namespace) -> int:
         where = f"Dask scheduler {args.scheduler} ({workers} worker threads)"
     else:
         where = f"{workers} local worker processes"
-    print(f"survey: {len(selection)} movements on {where} -> {args.out}", flush=True)
+    on = "" if args.robot == "cora" else f" of {args.robot}"
+    print(f"survey: {len(selection)} movements{on} on {where} -> {args.out}", flush=True)
     t0 = time.perf_counter()
     try:
         with tqdm(total=len(selection), unit="mvt", disable=args.no_progress, file=sys.stderr,
                   smoothing=0.05) as bar:
             results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
-                                        progress=bar.update)
+                                        progress=bar.update, robot=args.robot)
     except KeyboardInterrupt:
         print("survey: interrupted", file=sys.stderr)
         return 130
@@ -83,7 +88,7 @@ def _survey(args: argparse.Namespace) -> int:
             client.close()
     elapsed = time.perf_counter() - t0
     summary = survey.summarize(results, elapsed_s=elapsed, workers=workers, scheduler=args.scheduler or "",
-                               selection=described, chunk_size=chunk_size)
+                               selection=described, chunk_size=chunk_size, robot=args.robot)
     json_path, png_path = survey.write_report(args.out, summary)
     print(survey.headline(summary))
     print("failures by class:")

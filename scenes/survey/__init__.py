@@ -14,9 +14,13 @@ Three rooms (docs/SURVEY.md gives the design):
 >>> scene = survey.case("s2-t17-o13")                # a scenes.Scene (defaults, 60 s, dt 0.025)
 >>> results = survey.run_survey(survey.select(sample=50, seed=1))   # doctest: +SKIP
 >>> summary = survey.summarize(results); survey.write_report("out", summary)   # doctest: +SKIP
+>>> survey.case("s2-t17-o13", robot="panda")      # the same case in the Panda's scaled design  # doctest: +SKIP
 """
 
 from scenes.survey.design import (
+    CORA_REACH_M,
+    CORA_SHOULDER_M,
+    DEFAULT_ROBOT,
     DT_S,
     DURATION_S,
     FORWARD_DISTANCE_M,
@@ -37,6 +41,7 @@ from scenes.survey.design import (
     TARGET_Y_M,
     TARGET_Z_M,
     TARGETS,
+    Design,
     SurveyCase,
     case,
     case_id,
@@ -46,12 +51,16 @@ from scenes.survey.design import (
     obstacle,
     obstacle_centres,
     parse_id,
+    scaled_point,
     select,
     start_configurations,
     start_position,
     starts_data,
+    starts_path,
+    survey_design,
 )
 from scenes.survey.report import (
+    ROBOT_TITLES,
     failure_lines,
     headline,
     outcome_counts,
@@ -64,7 +73,8 @@ from scenes.survey.report import (
 )
 from scenes.survey.run import CHUNK_SIZE, ERROR, run_survey, simulate_case, simulate_chunk
 
-__all__ = ["CHUNK_SIZE", "DT_S", "DURATION_S", "ERROR", "FORWARD_DISTANCE_M", "GRID", "N_CASES", "N_OBSTACLES",
+__all__ = ["CHUNK_SIZE", "CORA_REACH_M", "CORA_SHOULDER_M", "DEFAULT_ROBOT", "DT_S", "Design", "ROBOT_TITLES",
+           "scaled_point", "survey_design", "starts_path", "DURATION_S", "ERROR", "FORWARD_DISTANCE_M", "GRID", "N_CASES", "N_OBSTACLES",
            "N_STARTS", "N_TARGETS", "OBSTACLE_LENGTH_M", "OBSTACLE_RADIUS_M", "PAPER", "STARTS_PATH", "START_NAMES",
            "START_Y_M", "START_Z_M", "TARGETS", "TARGET_AXIS", "TARGET_X_M", "TARGET_Y_M", "TARGET_Z_M", "SurveyCase",
            "case", "case_id", "case_record", "cases", "failure_lines", "grid_frame", "headline", "obstacle",

@@ -1,4 +1,4 @@
-"""``python -m scenes.survey --regenerate-starts``: solve the six start postures again."""
+"""``python -m scenes.survey --regenerate-starts [--robot NAME]``: solve the six start postures again."""
 
 from __future__ import annotations
 
@@ -13,7 +13,10 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m scenes.survey",
                                 description="The survey's start postures (run the survey with `workbench survey`).")
     p.add_argument("--regenerate-starts", action="store_true",
-                   help="solve the six start postures again and rewrite scenes/data/survey_starts.yaml")
+                   help="solve the six start postures again and rewrite scenes/data/survey_starts.yaml "
+                        "(survey_starts_NAME.yaml for --robot NAME)")
+    p.add_argument("--robot", default="cora", choices=sorted(starts.ARMS),
+                   help="whose starts (default cora; the others in the design scaled to their reach)")
     p.add_argument("--out", type=Path, default=None, help="write the starts file here instead")
     p.add_argument("--restarts", type=int, default=None, help="inverse-kinematics restarts per start")
     p.add_argument("--workers", type=int, default=2)
@@ -21,7 +24,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.regenerate_starts:
         p.print_help()
         return 2
-    starts.regenerate(args.out, restarts=args.restarts or starts.RESTARTS, workers=args.workers)
+    starts.regenerate(args.out, restarts=args.restarts or starts.RESTARTS, workers=args.workers, robot=args.robot)
     return 0
 
 

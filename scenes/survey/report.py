@@ -16,29 +16,26 @@ import forcelets
 from scenes import provenance
 from scenes.io import atomic_write
 from scenes.survey.design import (
+    DEFAULT_ROBOT,
     DT_S,
     DURATION_S,
-    FORWARD_DISTANCE_M,
     GRID,
     N_OBSTACLES,
     N_STARTS,
     N_TARGETS,
-    OBSTACLE_LENGTH_M,
-    OBSTACLE_RADIUS_M,
     PAPER,
     START_NAMES,
     TARGET_AXIS,
-    TARGET_X_M,
-    TARGET_Y_M,
-    TARGET_Z_M,
-    TARGETS,
     case,
     case_record,
     starts_data,
+    survey_design,
 )
 from scenes.survey.run import ERROR
 
-__all__ = ["RESULTS_FIELDS", "failure_lines", "headline", "outcome_counts", "read_results", "results_record",
+ROBOT_TITLES = {"cora": "CoRA", "panda": "Franka Panda", "xarm7": "UFactory xArm7", "ur5": "UR5"}
+
+__all__ = ["ROBOT_TITLES", "RESULTS_FIELDS", "failure_lines", "headline", "outcome_counts", "read_results", "results_record",
            "summarize", "write_figure", "write_report", "write_results"]
 
 
@@ -48,21 +45,31 @@ def _rate(rows: list[dict]) -> dict:
     return {"cases": n, "reached": ok, "success_rate": (ok / n) if n else None}
 
 
+def robot_title(robot: str) -> str:
+    return ROBOT_TITLES.get(robot, robot)
+
+
 def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, workers: int | None = None,
-              scheduler: str = "", selection: dict | None = None, chunk_size: int | None = None) -> dict:
+              scheduler: str = "", selection: dict | None = None, chunk_size: int | None = None,
+              robot: str = DEFAULT_ROBOT) -> dict:
     """The survey's summary (survey.json): counts, rates by start, target and grid position, setup."""
     outcomes = Counter(r["outcome"] for r in results)
     classes = list(forcelets.OUTCOMES) + ([ERROR] if outcomes.get(ERROR) else [])
     classes += sorted(k for k in outcomes if k not in classes)
     n = len(results)
     reached = outcomes.get("reached", 0)
-    recs = [case_record(r["id"]) for r in results]
+    recs = [case_record(r["id"], robot) for r in results]
+    d = survey_design(robot)
     by = lambda key, keys: {  # noqa: E731
         k: _rate([r for r, c in zip(results, recs) if key(c) == k]) for k in keys}
-    sample_scene = case(recs[0]) if recs else case(0)
-    starts = starts_data()
+    sample_scene = case(recs[0]) if recs else case(0, robot)
+    starts = starts_data(robot)
+    title = "Systematic survey (Reimann, Iossifidis, Schöner, ICRA 2011, section III.A)"
+    if robot != DEFAULT_ROBOT:
+        title += f" on the {robot_title(robot)}, in the design scaled to its reach (k = {d.scale:.4f})"
     return {
-        "title": "Systematic survey (Reimann, Iossifidis, Schöner, ICRA 2011, section III.A)",
+        "title": title,
+        "robot": robot,
         "cases": n,
         "reached": reached,
         "success_rate": reached / n if n else None,
@@ -76,7 +83,7 @@ def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, worker
                                                     if c.start == s and r["outcome"] != "reached"))
                               for s in range(N_STARTS)},
         "by_start": {f"s{s}": by(lambda c: c.start, [s])[s] | {"name": START_NAMES[s]} for s in range(N_STARTS)},
-        "by_target": {f"t{t}": by(lambda c: c.target, [t])[t] | {"position_m": list(TARGETS[t])}
+        "by_target": {f"t{t}": by(lambda c: c.target, [t])[t] | {"position_m": list(d.targets[t])}
                       for t in range(N_TARGETS)},
         "by_obstacle": {f"o{o}": by(lambda c: c.obstacle, [o])[o] | {"ijk": list(GRID[o])}
                         for o in range(N_OBSTACLES)},
@@ -90,12 +97,13 @@ def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, worker
         "scheduler": scheduler or "local process pool",
         "chunk_size": chunk_size,
         "setup": {
-            "forward_distance_m": starts.get("forward_distance_m", FORWARD_DISTANCE_M),
-            "starts_file": "scenes/data/survey_starts.yaml",
+            "forward_distance_m": starts.get("forward_distance_m", d.forward_distance_m),
+            "starts_file": f"scenes/data/{d.starts_path.name}",
+            **({} if robot == DEFAULT_ROBOT else {"design": starts["design"]}),
             "duration_s": DURATION_S,
             "dt_s": DT_S,
-            "obstacle": {"shape": "cylinder", "axis": list(TARGET_AXIS), "radius_m": OBSTACLE_RADIUS_M,
-                         "length_m": OBSTACLE_LENGTH_M},
+            "obstacle": {"shape": "cylinder", "axis": list(TARGET_AXIS), "radius_m": d.obstacle_radius_m,
+                         "length_m": d.obstacle_length_m},
             "gains": sample_scene.gains().flat(),
             "switches": sample_scene.switches.as_dict(),
             "criteria": forcelets.Criteria()._asdict(),
@@ -109,10 +117,13 @@ def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, worker
 
 
 def headline(summary: dict) -> str:
-    """E.g. ``4423/4536 reached with all constraints met (97.5%)``."""
+    """E.g. ``4423/4536 reached with all constraints met (97.5%)`` (CoRA's), ``Franka Panda: 4400/4536
+    reached with all constraints met (97.0%)`` (another robot's: named)."""
     n, ok = summary["cases"], summary["reached"]
     rate = f"{100.0 * ok / n:.1f}%" if n else "n/a"
-    return f"{ok}/{n} reached with all constraints met ({rate})"
+    robot = summary.get("robot", DEFAULT_ROBOT)
+    named = "" if robot == DEFAULT_ROBOT else f"{robot_title(robot)}: "
+    return f"{named}{ok}/{n} reached with all constraints met ({rate})"
 
 
 def failure_lines(summary: dict) -> list[str]:
@@ -135,6 +146,8 @@ def write_figure(summary: dict, path: str | Path) -> Path:
     from matplotlib.figure import Figure
 
     path = Path(path)
+    robot = summary.get("robot", DEFAULT_ROBOT)
+    d = survey_design(robot)
     cmap = matplotlib.colormaps["RdYlGn"].with_extremes(bad="#dddddd")
     fig = Figure(figsize=(16, 12.5), layout="constrained")
     gs = fig.add_gridspec(3, 6, height_ratios=[1.0, 1.0, 0.9])
@@ -167,13 +180,15 @@ def write_figure(summary: dict, path: str | Path) -> Path:
     fig.colorbar(im, ax=fig.axes, shrink=0.6, label="success rate", location="right")
 
     ax = fig.add_subplot(gs[1, 0:4])
-    rows = [(x, z) for x in TARGET_X_M for z in TARGET_Z_M[::-1]]
-    m = np.full((len(rows), len(TARGET_Y_M)), math.nan)
+    rows = [(x, z) for x in d.target_x_m for z in d.target_z_m[::-1]]
+    m = np.full((len(rows), len(d.target_y_m)), math.nan)
     text = np.full(m.shape, "", dtype=object)
-    for t, (x, y, z) in enumerate(TARGETS):
-        m[rows.index((x, z)), TARGET_Y_M.index(y)], text[rows.index((x, z)), TARGET_Y_M.index(y)] = \
+    for t, (x, y, z) in enumerate(d.targets):
+        m[rows.index((x, z)), d.target_y_m.index(y)], text[rows.index((x, z)), d.target_y_m.index(y)] = \
             label(summary["by_target"][f"t{t}"])
-    cell(ax, m, text, [f"y={y:+.1f}" for y in TARGET_Y_M], [f"x={x:.1f} z={z:.1f}" for x, z in rows],
+    digits = 1 if robot == DEFAULT_ROBOT else 3
+    cell(ax, m, text, [f"y={y:+.{digits}f}" for y in d.target_y_m],
+         [f"x={x:.{digits}f} z={z:.{digits}f}" for x, z in rows],
          "success by target (m; y > 0 is the robot's left)")
 
     ax = fig.add_subplot(gs[1, 4:6])
@@ -227,7 +242,11 @@ def write_figure(summary: dict, path: str | Path) -> Path:
     elif sel_text == "limit":
         sel_text = f"first {sel.get('n')} cases"
     paper = summary["paper"]
-    fig.suptitle(f"CoRA systematic survey: {headline(summary)}  —  paper: {paper['reached']}/{paper['cases']} "
+    if robot == DEFAULT_ROBOT:
+        first = f"CoRA systematic survey: {headline(summary)}"
+    else:
+        first = f"{robot_title(robot)} systematic survey (CoRA's design × {d.scale:.3f}): {headline(summary)}"
+    fig.suptitle(f"{first}  —  paper{'' if robot == DEFAULT_ROBOT else ' (CoRA)'}: {paper['reached']}/{paper['cases']} "
                  f"({100 * paper['success_rate']:.1f}%)\n"
                  f"{sel_text}; {summary['date']}; commit {summary['git'].get('commit', '')[:10]}"
                  f"{' (modified)' if summary['git'].get('dirty') else ''}; "
@@ -259,9 +278,14 @@ def results_record(summary: dict) -> dict:
     fields = summary["case_fields"]
     keep = [fields.index(f) for f in RESULTS_FIELDS]
     git = summary.get("git", {})
+    robot = summary.get("robot", DEFAULT_ROBOT)
     return {
         "title": summary["title"],
-        "regenerate": "make results (runs `workbench survey --workers 2`, then `python -m scripts.readme results`)",
+        **({} if robot == DEFAULT_ROBOT else {"robot": robot, "scale": summary["setup"]["design"]["scale"]}),
+        "regenerate": ("make results (runs `workbench survey --workers 2`, then `python -m scripts.readme results`)"
+                       if robot == DEFAULT_ROBOT else
+                       f"make results-robots (runs `workbench survey --robot {robot} --workers 2`, then "
+                       f"`python -m scripts.readme results --survey-robot {robot} ...`)"),
         "date": summary["date"],
         "git": {"commit": git.get("commit", ""), "dirty": git.get("dirty"), "modified": git.get("modified", [])},
         "machine": {k: summary["machine"].get(k) for k in ("cpu_count", "platform", "python", "numpy")},

@@ -33,9 +33,10 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
-def simulate_case(key: str | int | SurveyCase) -> dict:
-    """Simulate one case in this process and return its small result record."""
-    rec = key if isinstance(key, SurveyCase) else case_record(key)
+def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT) -> dict:
+    """Simulate one case in this process and return its small result record (an id or index: on
+    ``robot``'s design; a :class:`SurveyCase` carries its robot)."""
+    rec = key if isinstance(key, SurveyCase) else case_record(key, robot)
     t0 = time.perf_counter()
     out = {"id": rec.id, "index": rec.index}
     try:
@@ -60,22 +61,31 @@ def simulate_case(key: str | int | SurveyCase) -> dict:
     return out
 
 
-def simulate_chunk(keys: Sequence[str | int]) -> list[dict]:
-    """One task of the runner: simulate a chunk of cases (given by id or index)."""
-    return [simulate_case(k) for k in keys]
+def simulate_chunk(keys: Sequence[str | int], robot: str = design.DEFAULT_ROBOT) -> list[dict]:
+    """One task of the runner: simulate a chunk of cases (given by id or index) on ``robot``."""
+    return [simulate_case(k, robot) for k in keys]
 
 
 def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor | None = None, *,
                workers: int | None = None, chunk_size: int = CHUNK_SIZE,
-               progress: Callable[[int], object] | None = None) -> list[dict]:
+               progress: Callable[[int], object] | None = None, robot: str | None = None) -> list[dict]:
     """Simulate every case of ``selection`` and return their results in the selection's order.
 
     ``executor``: any ``concurrent.futures.Executor`` (e.g. ``distributed.Client(addr).get_executor()``);
     None makes a local process pool of ``workers`` processes (default: the CPU count) for the call.
     Each task is a chunk of ``chunk_size`` case ids. ``progress(n)`` is called with the number of
-    cases each finished chunk held (e.g. a tqdm bar's ``update``).
+    cases each finished chunk held (e.g. a tqdm bar's ``update``). ``robot``: whose design (default:
+    the robot of the selection's :class:`SurveyCase` records, else CoRA); one robot per call.
     """
-    ids = [c.id if isinstance(c, SurveyCase) else case_record(c).id for c in selection]
+    selection = list(selection)
+    robots_given = {c.robot for c in selection if isinstance(c, SurveyCase)}
+    if robot is None:
+        if len(robots_given) > 1:
+            raise ValueError(f"a survey runs on one robot; the selection holds {sorted(robots_given)}")
+        robot = robots_given.pop() if robots_given else design.DEFAULT_ROBOT
+    elif robots_given - {robot}:
+        raise ValueError(f"run_survey(robot={robot!r}) got cases of {sorted(robots_given - {robot})}")
+    ids = [c.id if isinstance(c, SurveyCase) else case_record(c, robot).id for c in selection]
     if chunk_size < 1:
         raise ValueError(f"chunk_size must be at least 1, got {chunk_size}")
     chunks = [ids[i:i + chunk_size] for i in range(0, len(ids), chunk_size)]
@@ -86,7 +96,7 @@ def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor |
     results: dict[str, dict] = {}
     futures = []
     try:
-        futures = {executor.submit(simulate_chunk, chunk): len(chunk) for chunk in chunks}
+        futures = {executor.submit(simulate_chunk, chunk, robot): len(chunk) for chunk in chunks}
         for future in as_completed(futures):
             for r in future.result():
                 results[r["id"]] = r

@@ -45,6 +45,21 @@ limits. The starts file records what each start got (README.md quotes it, genera
 
 Why the hand-in-front bound and the bounded SLSQP (the left starts' earlier behind-the-back basin,
 and what it cost the survey) is measured in docs/MEASUREMENTS.md.
+
+**Any robot** (``--regenerate-starts --robot NAME``, the file ``scenes/data/survey_starts_NAME.yaml``).
+The same programme, the same objective and bounds, on the scaled design (:func:`design.make_design`:
+the shoulder point and the reach are measured here, :func:`shoulder_point`, :func:`reach`, and stored
+in the file's ``design`` block). What it needs of the arm is robot data, :data:`ARMS`: the tool frame's
+approach axis, the frames at the shoulder, elbow and wrist (for the upper arm's and forearm's
+directions, the elbow's bend and the joints' height above the mapped table, k · 0.09 m), and the joint
+that turns the whole arm about the vertical base axis (the "trunk": at most 90°, and the hand in front
+of the arm's front, (cos θ, sin θ, 0) at that joint's angle θ). Self-contact is judged on the robot's
+own capsules instead of CoRA's cylinders: every pair of segments on links that are neither one rigid
+body nor joined by one joint, less the pairs whose fitted capsules already touch in the description's
+start posture (a posture the robot holds without self-contact, so such a contact is the fit's, not the
+arm's). The clearance to the obstacles is the exact referee's on all of the robot's links, asked only
+where a capsule (less how far its geometry can stick out of it) comes within reach. CoRA's programme
+is exactly the one above (its starts file does not change).
 """
 
 from __future__ import annotations
@@ -53,8 +68,10 @@ import datetime as _dt
 import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
+import pinocchio as pin
 import yaml
 from scipy.optimize import least_squares, minimize
 
@@ -91,6 +108,29 @@ SELF_PAIRS = ((0, 2), (0, 3), (0, 4), (1, 3), (1, 4), (2, 4))  # non-adjacent se
 
 _EX = np.array([1.0, 0.0, 0.0])
 _EZ = np.array([0.0, 0.0, 1.0])
+
+
+class Arm(NamedTuple):
+    """What the posture programme needs to know of a robot's arm (robot data, :data:`ARMS`)."""
+
+    approach_axis_in_tool: tuple[float, float, float]  # the hand's approach axis, tool frame
+    shoulder: str  # the frame at the shoulder joint the upper arm turns about
+    elbow: str
+    wrist: str
+    trunk_joint: int | None  # the joint that turns the whole arm about the vertical base axis
+    human_arm: bool = True  # a human's arm: the upper arm hangs down, the forearm points forward
+
+
+# CoRA: the tool frame's x is the approach (docs/CORA.md); its self-contact is judged on CHAIN.
+# Panda, xArm7, UR5: the flange's z is the approach (robots/descriptions/NAME.yaml); shoulder, elbow
+# and wrist are the frames of the joints that bend the arm (Panda/xArm7: 2, 4, 6; UR5: 2, 3, 4).
+ARMS = {
+    "cora": Arm((1.0, 0.0, 0.0), "upper_arm_link", "forearm_link", "wrist_link", 0),
+    "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0),
+    "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0),
+    # the UR5 is no human arm (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
+    "ur5": Arm((0.0, 0.0, 1.0), "upper_arm_link", "forearm_link", "wrist_1_link", 0, human_arm=False),
+}
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -190,9 +230,11 @@ def _posture_constraints(robot: robots.Robot, q) -> np.ndarray:
     ])
 
 
-def start_obstacles(p0: np.ndarray) -> list[robots.Cylinder]:
+def start_obstacles(p0: np.ndarray, d: design.Design | None = None) -> list[robots.Cylinder]:
     """The 27 obstacles of every target for the start at ``p0`` (28 · 27 = 756), target-major."""
-    return [design.obstacle(c) for g in design.TARGETS for c in design.obstacle_centres(p0, np.array(g))]
+    d = d if d is not None else design.survey_design()
+    return [robots.Cylinder(c, design.TARGET_AXIS, d.obstacle_radius_m, d.obstacle_length_m)
+            for g in d.targets for c in design.obstacle_centres(p0, np.array(g))]
 
 
 def _segments_distance(a0, a1, b0, b1) -> np.ndarray:
@@ -249,22 +291,191 @@ class _Clearance:
         return min(self.cap, referee.check(q, segments=self.robot_segments).clearance_m)
 
 
-def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Robot | None = None) -> dict:
-    """The posture for the tool point at ``p0``: the best feasible optimum of the module's programme."""
+# ---------------------------------------------------------------------------- any robot: geometry and posture
+
+
+def shoulder_point(robot: robots.Robot) -> tuple[float, float, float]:
+    """c: the base axis (x = y = 0) at the height of the first joint whose axis is horizontal, in the
+    description's start posture (CoRA: the shoulder roll at 0.4205 m)."""
+    q = robot.start_posture_rad if robot.start_posture_rad is not None else np.zeros(robot.n_joints)
+    data = robot.model.createData()
+    pin.computeJointJacobians(robot.model, data, np.asarray(q, dtype=float))
+    for j in range(1, robot.model.njoints):
+        axis = pin.getJointJacobian(robot.model, data, j, pin.ReferenceFrame.WORLD)[3:, robot.model.joints[j].idx_v]
+        if abs(float(axis @ _EZ)) < 1e-3 * float(np.linalg.norm(axis)):
+            return (0.0, 0.0, round(float(data.oMi[j].translation[2]), 6))
+    raise ValueError(f"robot {robot.name}: no joint with a horizontal axis (no shoulder)")
+
+
+def reach(robot: robots.Robot, shoulder_m, samples: int = 2000, seed: int = SEED) -> float:
+    """The farthest the tool point gets from the shoulder point within the joint limits (m): the best of
+    ``samples`` seeded random postures, each of the best 8 then climbed by bounded L-BFGS-B."""
+    c = np.asarray(shoulder_m, dtype=float)
+    lo, hi = robot.lower_rad, robot.upper_rad
+    rng = np.random.default_rng(seed)
+    qs = rng.uniform(lo, hi, size=(samples, robot.n_joints))
+    dist = np.array([np.linalg.norm(robot.tool_pose(q)[0] - c) for q in qs])
+    best = 0.0
+    for q in qs[np.argsort(-dist)[:8]]:
+        res = minimize(lambda x: -float(np.linalg.norm(robot.tool_pose(x)[0] - c)), q, method="L-BFGS-B",
+                       bounds=list(zip(lo, hi)))
+        best = max(best, -float(res.fun))
+    return round(best, 4)
+
+
+def robot_design(robot: robots.Robot, name: str) -> design.Design:
+    """The scaled design of ``robot`` from its measured shoulder point and reach (CoRA: the constants)."""
+    if name == design.DEFAULT_ROBOT:
+        return design.survey_design(name)
+    c = shoulder_point(robot)
+    return design.make_design(name, c, reach(robot, c))
+
+
+def _rigid_body(robot: robots.Robot, link: str) -> int:
+    return robot.model.frames[robot.model.getFrameId(link)].parentJoint
+
+
+def self_pairs(robot: robots.Robot) -> tuple[tuple[int, int], ...]:
+    """The segment pairs whose distance the programme bounds (docs: the module's 'any robot'): links
+    neither one rigid body nor joined by one joint, less the pairs already touching in the description's
+    start posture."""
+    body = [_rigid_body(robot, seg.link) for seg in robot.segments]
+    parents = robot.model.parents
+    q_home = robot.start_posture_rad if robot.start_posture_rad is not None else np.zeros(robot.n_joints)
+    pts = robot.segment_points(q_home)
+    radii = robot.segment_radii_m
+    out = []
+    for i in range(len(body)):
+        for j in range(i + 1, len(body)):
+            if body[i] == body[j] or parents[body[i]] == body[j] or parents[body[j]] == body[i]:
+                continue
+            gap = _segment_distance(pts[2 * i], pts[2 * i + 1], pts[2 * j], pts[2 * j + 1]) - radii[i] - radii[j]
+            if gap >= MIN_SELF_DISTANCE_M:
+                out.append((i, j))
+    return tuple(out)
+
+
+class _ArmPosture:
+    """The posture of any robot's arm (:data:`ARMS`), the counterpart of :func:`posture` for CoRA."""
+
+    def __init__(self, robot: robots.Robot, arm: Arm, d: design.Design):
+        self.robot, self.arm, self.d = robot, arm, d
+        self.approach_in_tool = np.array(arm.approach_axis_in_tool, dtype=float)
+        self.pairs = self_pairs(robot)
+        self.pair_i = np.array([i for i, _ in self.pairs], dtype=int)
+        self.pair_j = np.array([j for _, j in self.pairs], dtype=int)
+        self.radii = robot.segment_radii_m
+        self.min_height_m = d.table_z_m + d.scale * MIN_JOINT_HEIGHT_M
+        self.frame_ids = {name: robot.model.getFrameId(name) for name in (arm.shoulder, arm.elbow, arm.wrist)}
+        self.tool_id = robot.model.getFrameId(robot.tool_frame)
+
+    def posture(self, q) -> dict:
+        robot = self.robot
+        pin.framesForwardKinematics(robot.model, robot._data, np.asarray(q, dtype=float))
+        pts = {name: robot._data.oMf[fid].translation.copy() for name, fid in self.frame_ids.items()}
+        tool = robot._data.oMf[self.tool_id]
+        p_tool, R_tool = tool.translation.copy(), tool.rotation
+        return {"points": pts, "tool": p_tool, "approach": R_tool @ self.approach_in_tool,
+                "grasp": R_tool @ self.robot.grasp_axis_in_tool,
+                "upper_arm": _unit(pts[self.arm.elbow] - pts[self.arm.shoulder]),
+                "forearm": _unit(pts[self.arm.wrist] - pts[self.arm.elbow])}
+
+    def trunk(self, q) -> float:
+        return float(q[self.arm.trunk_joint]) if self.arm.trunk_joint is not None else 0.0
+
+    def self_gaps(self, q) -> np.ndarray:
+        pts = self.robot.segment_points(q)
+        i, j = self.pair_i, self.pair_j
+        return (_pairwise_segments_distance(pts[2 * i], pts[2 * i + 1], pts[2 * j], pts[2 * j + 1])
+                - self.radii[i] - self.radii[j] - MIN_SELF_DISTANCE_M)
+
+    def constraints(self, q) -> np.ndarray:
+        P = self.posture(q)
+        bend = math.acos(float(np.clip(P["upper_arm"] @ P["forearm"], -1.0, 1.0)))
+        rows = [
+            P["approach"] @ _EX - math.cos(math.radians(MAX_APPROACH_DEG)),
+            P["grasp"] @ _EZ - math.cos(math.radians(MAX_GRASP_TILT_DEG)),
+            bend - math.radians(MIN_ELBOW_BEND_DEG),
+            P["points"][self.arm.elbow][2] - self.min_height_m,
+            P["points"][self.arm.wrist][2] - self.min_height_m,
+        ]
+        if self.arm.human_arm:
+            rows += [-(P["upper_arm"] @ _EZ) - math.sin(math.radians(MIN_UPPER_ARM_DOWN_DEG)), P["forearm"] @ _EX]
+        if self.arm.trunk_joint is not None:
+            rows += [math.radians(MAX_TRUNK_TURN_DEG) - self.trunk(q), math.radians(MAX_TRUNK_TURN_DEG) + self.trunk(q),
+                     hand_off_front_cos(self.trunk(q), P["tool"]) - math.cos(math.radians(MAX_HAND_OFF_FRONT_DEG))]
+        return np.concatenate([np.array(rows, dtype=float), self.self_gaps(q)])
+
+
+class _CapsuleClearance:
+    """The clearance of the robot's capsules to the obstacles, less how far each link's geometry can
+    stick out of its capsule (0 where the capsules enclose it): a lower bound of the exact clearance,
+    capped at ``cap``. The programme holds it above MIN_CLEARANCE_M, so the exact clearance is too
+    (:func:`describe` records the exact referee's); the referee itself, on meshes, is too slow to ask
+    at every function evaluation of the optimiser."""
+
+    def __init__(self, robot: robots.Robot, obstacles, cap: float):
+        self.robot, self.cap = robot, cap
+        centres = np.array([o.center for o in obstacles])
+        half = np.array([0.5 * o.length * o.axis for o in obstacles])
+        n_seg, n_obs = len(robot.segments), len(centres)
+        self.seg = np.repeat(np.arange(n_seg), n_obs)
+        self.b0, self.b1 = np.tile(centres - half, (n_seg, 1)), np.tile(centres + half, (n_seg, 1))
+        self.gap = np.tile(np.array([o.radius for o in obstacles]), n_seg) \
+            + np.repeat(robot.segment_radii_m + robot.segment_slack_m, n_obs)
+
+    def __call__(self, q) -> float:
+        pts = self.robot.segment_points(q)
+        a0, a1 = pts[0::2][self.seg], pts[1::2][self.seg]
+        return min(self.cap, float((_pairwise_segments_distance(a0, a1, self.b0, self.b1) - self.gap).min()))
+
+
+def _pairwise_segments_distance(a0, a1, b0, b1) -> np.ndarray:
+    """Distances between segments a0[m]–a1[m] and b0[m]–b1[m] (arrays (M, 3)), vectorised."""
+    d1, d2, r = a1 - a0, b1 - b0, a0 - b0
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    den = a * e - b * b
+    ok = den > 1e-12
+    s = np.where(ok, np.clip((b * f - c * e) / np.where(ok, den, 1.0), 0.0, 1.0), 0.0)
+    e_safe = np.where(e > 1e-18, e, 1.0)
+    a_safe = np.where(a > 1e-18, a, 1.0)
+    t = (b * s + f) / e_safe
+    s = np.where(t < 0.0, np.clip(-c / a_safe, 0.0, 1.0), np.where(t > 1.0, np.clip((b - c) / a_safe, 0.0, 1.0), s))
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(a0 + s[:, None] * d1 - (b0 + t[:, None] * d2), axis=1)
+
+
+def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Robot | None = None,
+                d: design.Design | None = None) -> dict:
+    """The posture for the tool point at ``p0``: the best feasible optimum of the module's programme
+    (on CoRA by default; on another robot, in its scaled design ``d``, measured when not given)."""
     robot = robot if robot is not None else robots.load("cora")
+    cora = robot.name == design.DEFAULT_ROBOT
+    d = d if d is not None else robot_design(robot, robot.name)
     p0 = np.asarray(p0, dtype=float)
     lo, hi = robot.lower_rad, robot.upper_rad
     n = robot.n_joints
-    obstacles = start_obstacles(p0)
-    clearance = _Clearance(robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
+    obstacles = start_obstacles(p0, d)
+    if cora:
+        clearance = _Clearance(robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
+        posture_of = lambda q: posture(robot, q)  # noqa: E731
+        constraints_of = lambda q: _posture_constraints(robot, q)  # noqa: E731
+    else:
+        arm = _ArmPosture(robot, ARMS[robot.name], d)
+        clearance = _CapsuleClearance(robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
+        posture_of, constraints_of = arm.posture, arm.constraints
 
     def objective(x):
-        P = posture(robot, x[:n])
+        P = posture_of(x[:n])
         return -(x[n] + W_APPROACH * float(P["approach"] @ _EX) + W_GRASP * float(P["grasp"] @ _EZ))
 
     def inequalities(x):
         q, t = x[:n], x[n]
-        return np.concatenate([q - lo - t, hi - q - t, _posture_constraints(robot, q),
+        return np.concatenate([q - lo - t, hi - q - t, constraints_of(q),
                                [clearance(q) - MIN_CLEARANCE_M]])
 
     constraints = [{"type": "eq", "fun": lambda x: robot.tool_pose(x[:n])[0] - p0},
@@ -273,9 +484,11 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
     # could leave the box (t and θ ran off to 1e5–1e10 in most restarts) and lose feasible optima.
     bounds = [(float(a), float(b)) for a, b in zip(lo, hi)] + [T_BOUNDS]
     rng = np.random.default_rng(seed)
+    mid = 0.5 * (lo + hi)
     best, feasible = None, 0
     for _ in range(restarts):
-        q_init = rng.uniform(lo, hi) * 0.9
+        # the middle 90 % of each joint's range (CoRA's ranges are symmetric: 0.9 × the limits)
+        q_init = rng.uniform(lo, hi) * 0.9 if cora else mid + 0.9 * (rng.uniform(lo, hi) - mid)
         q_init = least_squares(lambda q: robot.tool_pose(q)[0] - p0, q_init, bounds=(lo, hi)).x
         res = minimize(objective, np.append(q_init, T_INIT), method="SLSQP", bounds=bounds,
                        constraints=constraints, options={"maxiter": 300, "ftol": 1e-9})
@@ -287,16 +500,22 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
             if best is None or res.fun < best.fun:
                 best = res
     if best is None:
-        raise RuntimeError(f"no feasible posture for the start at {p0.tolist()}")
-    return describe(robot, best.x[:n], p0, obstacles) | {"restarts": restarts, "feasible_optima": feasible}
+        raise RuntimeError(f"no feasible posture for the start at {p0.tolist()} on {robot.name}")
+    return describe(robot, best.x[:n], p0, obstacles, d) | {"restarts": restarts, "feasible_optima": feasible}
 
 
-def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
+def describe(robot: robots.Robot, q, p0, obstacles=None, d: design.Design | None = None) -> dict:
     """What a start posture achieved (the record stored in the starts file)."""
+    cora = robot.name == design.DEFAULT_ROBOT
+    d = d if d is not None else design.survey_design(robot.name)
     q = np.asarray(q, dtype=float)
     p0 = np.asarray(p0, dtype=float)
-    obstacles = obstacles if obstacles is not None else start_obstacles(p0)
-    P = posture(robot, q)
+    obstacles = obstacles if obstacles is not None else start_obstacles(p0, d)
+    if cora:
+        P, trunk_rad = posture(robot, q), q[0]
+    else:
+        arm = _ArmPosture(robot, ARMS[robot.name], d)
+        P, trunk_rad = arm.posture(q), arm.trunk(q)
     margins = joint_margins(robot, q)
     per_target = []
     worst = (math.inf, "", -1)
@@ -324,7 +543,7 @@ def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
         "grasp_axis_tilt_deg": round(tilt, 2),
         "upper_arm_below_horizontal_deg": round(down, 2),
         "hand_off_torso_front_deg": round(math.degrees(math.acos(float(np.clip(
-            hand_off_front_cos(q[0], P["tool"]), -1.0, 1.0)))), 2),
+            hand_off_front_cos(trunk_rad, P["tool"]), -1.0, 1.0)))), 2),
         "elbow_bend_deg": round(bend, 2),
         "min_clearance_m": round(worst[0], 5),
         "min_clearance_link": worst[1],
@@ -334,13 +553,18 @@ def describe(robot: robots.Robot, q, p0, obstacles=None) -> dict:
 
 
 def _solve_indexed(args) -> dict:
-    s, restarts, seed = args
-    return solve_start(design.start_position(s), restarts=restarts, seed=seed)
+    s, restarts, seed = args[:3]
+    if len(args) == 3:  # CoRA
+        return solve_start(design.start_position(s), restarts=restarts, seed=seed)
+    name, d = args[3:]
+    return solve_start(d.start_positions[s], restarts=restarts, seed=seed, robot=robots.load(name), d=d)
 
 
 def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = SEED, workers: int = 2,
-               log=None) -> dict:
-    """Solve the six starts again and write the starts file (``path``: default the bundled one)."""
+               log=None, robot: str = design.DEFAULT_ROBOT) -> dict:
+    """Solve the six starts again and write the starts file (``path``: default the robot's bundled one)."""
+    if robot != design.DEFAULT_ROBOT:
+        return _regenerate_robot(robot, path, restarts, seed, workers, log)
     log = log if log is not None else (lambda text: print(text, flush=True))
     path = Path(path) if path is not None else design.STARTS_PATH
     log(f"forward distance: tool-ball contacts per candidate distance (hand radius {HAND_RADIUS_M} m)")
@@ -403,10 +627,94 @@ def regenerate(path: Path | None = None, restarts: int = RESTARTS, seed: int = S
 
 
 def write_starts_file(path: Path, data: dict) -> None:
+    robot = data.get("robot", design.DEFAULT_ROBOT)
     header = ("# The six initial configurations of the systematic survey (scenes/survey/).\n"
               "# Found by inverse kinematics, see scenes/survey/starts.py; regenerate with\n"
-              "#   python -m scenes.survey --regenerate-starts\n"
-              "# min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.\n")
+              "#   python -m scenes.survey --regenerate-starts\n" if robot == design.DEFAULT_ROBOT else
+              f"# The six initial configurations of the systematic survey on {robot} (scenes/survey/),\n"
+              "# in the design scaled to its reach (the design block). Found by inverse kinematics, see\n"
+              f"# scenes/survey/starts.py; regenerate with\n#   {data['regenerate']}\n")
+    header += "# min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.\n"
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, width=100, allow_unicode=True))
+
+
+def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, workers: int, log) -> dict:
+    """The starts of a robot other than CoRA: its design measured, then the same programme."""
+    log = log if log is not None else (lambda text: print(text, flush=True))
+    if name not in ARMS:
+        raise ValueError(f"no arm data for robot {name!r} (scenes/survey/starts.py ARMS knows {', '.join(ARMS)})")
+    path = Path(path) if path is not None else design.starts_path(name)
+    robot = robots.load(name)
+    d = robot_design(robot, name)
+    log(f"{name}: shoulder point {list(d.shoulder_m)} m, reach {d.reach_m} m, scale k = {d.scale:.4f} "
+        f"(CoRA's reach {design.CORA_REACH_M} m); forward distance {d.forward_distance_m} m, obstacle "
+        f"{2 * d.obstacle_radius_m:.4f} x {d.obstacle_length_m:.4f} m, table at z = {d.table_z_m} m")
+    pairs = self_pairs(robot)
+    log(f"inverse kinematics of {design.N_STARTS} starts, {restarts} restarts each ...")
+    starts = []
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        jobs = [(s, restarts, seed, name, d) for s in range(design.N_STARTS)]
+        for s, rec in enumerate(pool.map(_solve_indexed, jobs)):
+            starts.append({"index": s, "name": design.START_NAMES[s], **rec})
+            log(f"  s{s} {design.START_NAMES[s]:<11} margin {rec['min_joint_margin_rad']:.3f} rad "
+                f"({', '.join(rec['min_joint_margin_joints'])}), hand {rec['approach_off_forward_deg']:.0f}° off "
+                f"forward, clearance {rec['min_clearance_m']:.4f} m, {rec['feasible_optima']} feasible optima")
+    arm = ARMS[name]
+    segs = [seg.name for seg in robot.segments]
+    data = {
+        "robot": name,
+        "generated": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "regenerate": f"python -m scenes.survey --regenerate-starts --robot {name}",
+        "design": {
+            "shoulder_m": list(d.shoulder_m),
+            "reach_m": d.reach_m,
+            "scale": round(d.scale, 6),
+            "rule": ("CoRA's design mapped about the shoulder point c (the base axis at the height of the first "
+                     "horizontal joint axis): p -> c + k (p - c_cora), k = reach / CoRA's reach (the farthest "
+                     "the tool point gets from c within the joint limits); the obstacle's radius and length "
+                     "times k; see docs/SURVEY.md"),
+            "forward_distance_m": d.forward_distance_m,
+            "start_positions_m": [list(p) for p in d.start_positions],
+            "target_x_m": list(d.target_x_m), "target_y_m": list(d.target_y_m), "target_z_m": list(d.target_z_m),
+            "obstacle_radius_m": d.obstacle_radius_m,
+            "obstacle_length_m": d.obstacle_length_m,
+            "table_z_m": d.table_z_m,
+        },
+        "forward_distance_m": d.forward_distance_m,
+        "forward_distance_reason": ("CoRA's 0.30 m times k (the whole design is scaled; not chosen by any "
+                                    "success rate). The postures found there are checked with the exact "
+                                    "referee (min_clearance_m below)."),
+        "ik": {
+            "objective": ("maximise min_j margin_j + W_APPROACH * (approach . x) + W_GRASP * (grasp . z) "
+                          f"over the {robot.n_joints} joints (margin_j: distance of joint j to its nearer limit)"),
+            "W_APPROACH": W_APPROACH,
+            "W_GRASP": W_GRASP,
+            "arm": {"approach_axis_in_tool": list(arm.approach_axis_in_tool), "shoulder": arm.shoulder,
+                    "elbow": arm.elbow, "wrist": arm.wrist,
+                    "trunk_joint": None if arm.trunk_joint is None else robot.joint_names[arm.trunk_joint]},
+            "constraints": {
+                "tool_point": "at the start position",
+                "approach_max_off_forward_deg": MAX_APPROACH_DEG,
+                "grasp_axis_max_tilt_deg": MAX_GRASP_TILT_DEG,
+                "upper_arm_min_below_horizontal_deg": MIN_UPPER_ARM_DOWN_DEG,
+                "elbow_min_bend_deg": MIN_ELBOW_BEND_DEG,
+                "forearm": "not pointing backward (forearm . x >= 0)",
+                "elbow_and_wrist_min_height_above_table_m": round(d.scale * MIN_JOINT_HEIGHT_M, 6),
+                "trunk_max_turn_deg": MAX_TRUNK_TURN_DEG,
+                "hand_max_off_arm_front_deg": MAX_HAND_OFF_FRONT_DEG,
+                "self_distance_min_m": MIN_SELF_DISTANCE_M,
+                "self_pairs": [f"{segs[i]} / {segs[j]}" for i, j in pairs],
+                "obstacle_clearance_min_m": MIN_CLEARANCE_M,
+            },
+            "solver": (f"scipy.optimize.minimize SLSQP with t <= margin_j, bounded to the joint ranges and "
+                       f"t in {list(T_BOUNDS)}; {restarts} restarts from numpy default_rng({seed}) uniform in "
+                       "the middle 90 % of each joint's range, each first brought to the start position by "
+                       "scipy.optimize.least_squares; best feasible optimum kept"),
+        },
+        "starts": starts,
+    }
+    write_starts_file(path, data)
+    log(f"wrote {path}")
+    return data

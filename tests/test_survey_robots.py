@@ -1,0 +1,148 @@
+"""The survey on the other bundled robots: the scaled design, the stored starts, the stored results.
+
+CoRA's survey itself is tests/test_survey.py; here, that the scaled design is CoRA's mapped by a
+similarity about the shoulder point (and exactly CoRA's on CoRA), that each robot's stored starts
+are what their file claims, and that a handful of each robot's stored results is what the engine
+gives now (docs/results/survey_NAME.json, the way tests/test_survey.py holds CoRA's).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robots
+from scenes import survey
+from scenes.survey import starts as survey_starts
+from workbench import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+ROBOTS = ("panda", "xarm7", "ur5")
+WITH_STARTS = tuple(r for r in ROBOTS if survey.starts_path(r).is_file())
+WITH_RESULTS = tuple(r for r in ROBOTS if (ROOT / "docs" / "results" / f"survey_{r}.json").is_file())
+
+
+def test_every_bundled_robot_has_its_starts():
+    assert WITH_STARTS == ROBOTS
+
+
+def test_cora_design_is_exactly_the_constants():
+    d = survey.survey_design("cora")
+    assert d.scale == 1.0 and d.targets == survey.TARGETS and d.table_z_m == 0.0
+    assert d.start_positions == tuple(tuple(float(v) for v in survey.start_position(s)) for s in range(6))
+    assert (d.obstacle_radius_m, d.obstacle_length_m) == (survey.OBSTACLE_RADIUS_M, survey.OBSTACLE_LENGTH_M)
+    assert d.starts_path == survey.STARTS_PATH
+    assert survey.case_record("s2-t17-o13").robot == "cora"
+
+
+def test_the_shoulder_point_and_reach_of_cora_are_the_design_constants():
+    cora = robots.load("cora")
+    assert survey_starts.shoulder_point(cora) == pytest.approx(survey.CORA_SHOULDER_M, abs=1e-9)
+    assert survey_starts.reach(cora, survey.CORA_SHOULDER_M, samples=300) == pytest.approx(survey.CORA_REACH_M, abs=2e-4)
+
+
+@pytest.mark.parametrize("robot", WITH_STARTS)
+def test_the_scaled_design_is_a_similarity_about_the_shoulder(robot):
+    d = survey.survey_design(robot)
+    data = survey.starts_data(robot)["design"]
+    assert d.scale == pytest.approx(data["reach_m"] / survey.CORA_REACH_M) == pytest.approx(data["scale"])
+    cora = survey.survey_design("cora")
+    c_cora, c = np.array(survey.CORA_SHOULDER_M), np.array(d.shoulder_m)
+    for mine, theirs in ((d.start_positions, cora.start_positions), (d.targets, cora.targets)):
+        np.testing.assert_allclose(np.array(mine) - c, d.scale * (np.array(theirs) - c_cora), atol=2e-6)
+    assert d.obstacle_radius_m == pytest.approx(d.scale * survey.OBSTACLE_RADIUS_M, abs=1e-6)
+    assert d.obstacle_length_m == pytest.approx(d.scale * survey.OBSTACLE_LENGTH_M, abs=1e-6)
+    for key in ("s0-t0-o0", "s2-t17-o13", "s5-t27-o26"):
+        mine, theirs = survey.case_record(key, robot), survey.case_record(key)
+        assert (mine.id, mine.index, mine.ijk, mine.robot) == (theirs.id, theirs.index, theirs.ijk, robot)
+        np.testing.assert_allclose(np.array(mine.obstacle_center) - c,
+                                   d.scale * (np.array(theirs.obstacle_center) - c_cora), atol=2e-6)
+    scene = survey.case("s2-t17-o13", robot=robot)
+    assert scene.robot == robot and scene.start == survey.start_configurations(robot)[2]
+    assert survey.case(survey.case_record("s2-t17-o13", robot)) == scene
+
+
+@pytest.mark.parametrize("robot", WITH_STARTS)
+def test_a_stored_start_is_what_its_file_claims(robot):
+    """Each start: the tool at its start point, within the limits, the margin and axes the file states;
+    and the exact referee's clearance, for the target the file names as the nearest, is the file's."""
+    arm = robots.load(robot)
+    data = survey.starts_data(robot)
+    d = survey.survey_design(robot)
+    for rec in data["starts"]:
+        q = np.array(rec["q_rad"])
+        assert arm.within_limits(q)
+        np.testing.assert_allclose(arm.tool_pose(q)[0], d.start_positions[rec["index"]], atol=1e-6)
+        margins = survey_starts.joint_margins(arm, q)
+        assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-6) and margins.min() > 0
+        assert rec["approach_off_forward_deg"] <= survey_starts.MAX_APPROACH_DEG + 1e-3
+        assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-3
+        assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-5
+    worst = min(data["starts"], key=lambda r: r["min_clearance_m"])
+    t = int(worst["min_clearance_case"].split("-")[0][1:])
+    obstacles = survey_starts.start_obstacles(np.array(d.start_positions[worst["index"]]), d)[27 * t: 27 * (t + 1)]
+    report = robots.CollisionReferee(arm, obstacles).check(np.array(worst["q_rad"]))
+    assert report.clearance_m == pytest.approx(worst["min_clearance_m"], abs=1e-5)
+
+
+def test_a_robot_without_starts_is_a_clear_error(capsys, tmp_path):
+    with pytest.raises(ValueError, match="no survey starts for robot 'nosuch'"):
+        survey.select(limit=1, robot="nosuch")
+    assert cli.main(["survey", "--robot", "nosuch", "--limit", "1", "--out", str(tmp_path)]) == 2
+    assert "regenerate-starts --robot nosuch" in capsys.readouterr().err
+
+
+def test_cli_survey_names_the_robot(tmp_path, capsys):
+    assert cli.main(["survey", "--robot", "panda", "--limit", "2", "--workers", "1", "--no-progress",
+                     "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "Franka Panda: " in out and "/2 reached with all constraints met" in out
+    summary = json.loads((tmp_path / "survey.json").read_text())
+    assert summary["robot"] == "panda" and "Franka Panda" in summary["title"]
+    assert summary["setup"]["starts_file"] == "scenes/data/survey_starts_panda.yaml"
+    assert summary["setup"]["design"]["scale"] == pytest.approx(survey.survey_design("panda").scale)
+    assert (tmp_path / "survey.png").stat().st_size > 10_000
+
+
+def test_a_survey_runs_on_one_robot():
+    with pytest.raises(ValueError, match="one robot"):
+        survey.run_survey([survey.case_record(0), survey.case_record(0, "panda")])
+
+
+# ---------------------------------------------------------------------------- the stored results
+
+
+@pytest.mark.parametrize("robot", WITH_RESULTS)
+def test_the_stored_results_count_their_cases(robot):
+    stored = survey.read_results(ROOT / "docs" / "results" / f"survey_{robot}.json")
+    assert stored["robot"] == robot
+    counts = survey.outcome_counts(stored)
+    assert counts == {k: v for k, v in stored["outcomes"].items() if v}
+    assert stored["reached"] == counts.get("reached", 0) == sum(s["reached"] for s in stored["by_start"].values())
+    assert stored["cases"] == len(stored["case_results"])
+    ids = [r[0] for r in stored["case_results"]]
+    assert ids == sorted(ids, key=lambda i: survey.case_record(i).index) and len(set(ids)) == len(ids)
+
+
+@pytest.mark.parametrize("robot", WITH_RESULTS)
+def test_a_few_stored_cases_give_the_same_outcome_now(robot):
+    """Two reached cases and one of each of up to two failure classes, per robot (cheap: the referee
+    on meshes is slow); the integration is deterministic."""
+    stored = survey.read_results(ROOT / "docs" / "results" / f"survey_{robot}.json")
+    fields = stored["case_fields"]
+    rows = {r[0]: dict(zip(fields, r)) for r in stored["case_results"]}
+    by_outcome: dict[str, list[str]] = {}
+    for cid, row in rows.items():
+        by_outcome.setdefault(row["outcome"], []).append(cid)
+    rng = np.random.default_rng(2011)
+    failures = sorted((k for k in by_outcome if k != "reached"), key=lambda k: -len(by_outcome[k]))[:2]
+    picked = list(rng.choice(sorted(by_outcome.get("reached", []), key=lambda i: rows[i]["time_s"])[:200], size=2,
+                             replace=False))
+    picked += [rng.choice(by_outcome[k]) for k in failures]
+    for cid in picked:
+        now = survey.simulate_case(str(cid), robot)
+        assert (now["outcome"], now["time_s"], now["clamp_events"]) == \
+            (rows[cid]["outcome"], rows[cid]["time_s"], rows[cid]["clamp_events"]), (robot, cid)
