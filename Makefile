@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: install run test test-quick lint browser bench survey results readme clean
+.PHONY: install run test test-quick lint browser bench survey survey-robots results readme clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -37,10 +37,16 @@ bench: $(STAMP)
 survey: $(STAMP)
 	$(BIN)/workbench survey --workers 2 --out survey-out
 
+# the survey on the other bundled robots, each in CoRA's design scaled to its reach (docs/SURVEY.md)
+SURVEY_ROBOTS := panda xarm7 ur5
+survey-robots: $(STAMP)
+	for r in $(SURVEY_ROBOTS); do $(BIN)/workbench survey --robot $$r --workers 2 --out survey-out-$$r || exit 1; done
+
 # the results files README.md quotes (docs/results/), then README.md itself; see scripts/readme.py
-results: survey
+results: survey survey-robots
 	$(BIN)/workbench showcase all --out showcase-out
 	$(BIN)/python -m scripts.readme results --survey survey-out/survey.json --showcases showcase-out
+	for r in $(SURVEY_ROBOTS); do $(BIN)/python -m scripts.readme results --survey survey-out-$$r/survey.json || exit 1; done
 	$(BIN)/python -m scripts.readme
 
 # README.md's measured figures from the results files as they are (benchmarks/results.json: make bench)

@@ -119,6 +119,7 @@ class Arm(NamedTuple):
     wrist: str
     trunk_joint: int | None  # the joint that turns the whole arm about the vertical base axis
     human_arm: bool = True  # a human's arm: the upper arm hangs down, the forearm points forward
+    exact_clearance: bool = False  # the optimiser asks the exact referee (else the capsules' lower bound)
 
 
 # CoRA: the tool frame's x is the approach (docs/CORA.md); its self-contact is judged on CHAIN.
@@ -129,7 +130,10 @@ ARMS = {
     "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0),
     "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0),
     # the UR5 is no human arm (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
-    "ur5": Arm((0.0, 0.0, 1.0), "upper_arm_link", "forearm_link", "wrist_1_link", 0, human_arm=False),
+    # and its capsules are fat for its meshes (the front starts have no feasible posture on the capsules'
+    # clearance): the optimiser asks the exact referee where the capsules come near, as CoRA's does
+    "ur5": Arm((0.0, 0.0, 1.0), "upper_arm_link", "forearm_link", "wrist_1_link", 0, human_arm=False,
+               exact_clearance=True),
 }
 
 
@@ -430,6 +434,30 @@ class _CapsuleClearance:
         return min(self.cap, float((_pairwise_segments_distance(a0, a1, self.b0, self.b1) - self.gap).min()))
 
 
+class _ExactClearance(_CapsuleClearance):
+    """min(cap, the exact referee's clearance), the referee asked only about the obstacles that the
+    capsule bound of :class:`_CapsuleClearance` puts within ``cap`` (the others cannot be nearer)."""
+
+    def __init__(self, robot: robots.Robot, obstacles, cap: float):
+        super().__init__(robot, obstacles, cap)
+        self.obstacles = list(obstacles)
+        self._referees: dict[tuple[int, ...], robots.CollisionReferee] = {}
+
+    def __call__(self, q) -> float:
+        pts = self.robot.segment_points(q)
+        a0, a1 = pts[0::2][self.seg], pts[1::2][self.seg]
+        bound = (_pairwise_segments_distance(a0, a1, self.b0, self.b1) - self.gap).reshape(len(self.robot.segments), -1)
+        key = tuple(np.flatnonzero(bound.min(axis=0) < self.cap).tolist())
+        if not key:
+            return self.cap
+        referee = self._referees.get(key)
+        if referee is None:
+            if len(self._referees) > 512:
+                self._referees.clear()
+            referee = self._referees[key] = robots.CollisionReferee(self.robot, [self.obstacles[m] for m in key])
+        return min(self.cap, referee.check(q).clearance_m)
+
+
 def _pairwise_segments_distance(a0, a1, b0, b1) -> np.ndarray:
     """Distances between segments a0[m]–a1[m] and b0[m]–b1[m] (arrays (M, 3)), vectorised."""
     d1, d2, r = a1 - a0, b1 - b0, a0 - b0
@@ -466,7 +494,8 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
         constraints_of = lambda q: _posture_constraints(robot, q)  # noqa: E731
     else:
         arm = _ArmPosture(robot, ARMS[robot.name], d)
-        clearance = _CapsuleClearance(robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
+        clearance = (_ExactClearance if arm.arm.exact_clearance else _CapsuleClearance)(
+            robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
         posture_of, constraints_of = arm.posture, arm.constraints
 
     def objective(x):
