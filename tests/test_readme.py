@@ -41,10 +41,15 @@ def test_every_block_is_filled_from_its_file(readme_script):
     changed["benchmarks"]["figures"]["step_us"] += 1.0
     changed["showcases"]["showcases"]["damping"]["measured"]["ratio"] += 1.0
     changed["survey-starts"]["starts"][0]["min_joint_margin_rad"] += 0.1
+    measured = [rec for rec in changed["survey-robots"].values() if rec is not None]
+    if measured:
+        measured[0]["reached"] -= 1
     before = {m.group("name"): m.group("body") for m in readme_script.BLOCK.finditer(text)}
     after = {m.group("name"): m.group("body") for m in readme_script.BLOCK.finditer(readme_script.render(text, changed))}
     assert set(before) == set(after) == set(readme_script.RENDER)
     for name in readme_script.RENDER:
+        if name == "survey-robots" and not measured:
+            continue  # no docs/results/survey_NAME.json yet: the block says "not measured"
         assert before[name] != after[name], name
 
 

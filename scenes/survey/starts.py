@@ -94,6 +94,7 @@ MIN_CLEARANCE_M = 0.01
 MAX_TRUNK_TURN_DEG = 90.0
 MAX_HAND_OFF_FRONT_DEG = 90.0
 RESTARTS = 40
+MAX_RESTARTS_FACTOR = 4  # restarts go on, up to this many times RESTARTS, until one is feasible
 T_BOUNDS = (-1.0, 2.0)  # rad, the bounds of the min-margin variable t (every margin is ≤ π/2 or π)
 T_INIT = -0.5  # rad, below every margin of the seed, so the margin rows start satisfied
 SEED = 2011
@@ -127,9 +128,12 @@ class Arm(NamedTuple):
 # and wrist are the frames of the joints that bend the arm (Panda/xArm7: 2, 4, 6; UR5: 2, 3, 4).
 ARMS = {
     "cora": Arm((1.0, 0.0, 0.0), "upper_arm_link", "forearm_link", "wrist_link", 0),
-    "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0),
-    "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0),
-    # the UR5 is no human arm (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
+    # Panda, xArm7: their forearm and hand are long against the scaled front start (0.24 and 0.19 m before
+    # the base): with the upper arm down and the forearm forward the Panda's front-low start has no feasible
+    # posture (0 of 40 restarts; docs/MEASUREMENTS.md § survey-robots-starts), so they drop those two bounds
+    "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0, human_arm=False),
+    "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0, human_arm=False),
+    # the UR5 is no human arm either (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
     # and its capsules are fat for its meshes (the front starts have no feasible posture on the capsules'
     # clearance): the optimiser asks the exact referee where the capsules come near, as CoRA's does
     "ur5": Arm((0.0, 0.0, 1.0), "upper_arm_link", "forearm_link", "wrist_1_link", 0, human_arm=False,
@@ -514,8 +518,10 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
     bounds = [(float(a), float(b)) for a, b in zip(lo, hi)] + [T_BOUNDS]
     rng = np.random.default_rng(seed)
     mid = 0.5 * (lo + hi)
-    best, feasible = None, 0
-    for _ in range(restarts):
+    best, feasible, tried = None, 0, 0
+    # ``restarts`` restarts; where none of them is feasible, more, up to MAX_RESTARTS_FACTOR times as many
+    while tried < restarts or (best is None and tried < MAX_RESTARTS_FACTOR * restarts):
+        tried += 1
         # the middle 90 % of each joint's range (CoRA's ranges are symmetric: 0.9 × the limits)
         q_init = rng.uniform(lo, hi) * 0.9 if cora else mid + 0.9 * (rng.uniform(lo, hi) - mid)
         q_init = least_squares(lambda q: robot.tool_pose(q)[0] - p0, q_init, bounds=(lo, hi)).x
@@ -530,7 +536,7 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
                 best = res
     if best is None:
         raise RuntimeError(f"no feasible posture for the start at {p0.tolist()} on {robot.name}")
-    return describe(robot, best.x[:n], p0, obstacles, d) | {"restarts": restarts, "feasible_optima": feasible}
+    return describe(robot, best.x[:n], p0, obstacles, d) | {"restarts": tried, "feasible_optima": feasible}
 
 
 def describe(robot: robots.Robot, q, p0, obstacles=None, d: design.Design | None = None) -> dict:
