@@ -57,9 +57,11 @@ of the arm's front, (cos θ, sin θ, 0) at that joint's angle θ). Self-contact 
 own capsules instead of CoRA's cylinders: every pair of segments on links that are neither one rigid
 body nor joined by one joint, less the pairs whose fitted capsules already touch in the description's
 start posture (a posture the robot holds without self-contact, so such a contact is the fit's, not the
-arm's). The clearance to the obstacles is the exact referee's on all of the robot's links, asked only
-where a capsule (less how far its geometry can stick out of it) comes within reach. CoRA's programme
-is exactly the one above (its starts file does not change).
+arm's). The clearance to the obstacles is the capsules' (less how far the geometry can stick out
+of them), a lower bound of the exact one, or, where ``Arm.exact_clearance`` says so, the exact
+referee's on all of the robot's links, asked where that bound comes near. CoRA's human-arm bounds
+(upper arm down, forearm forward) apply where ``Arm.human_arm`` says so (CoRA only: see ARMS).
+CoRA's programme is exactly the one above (its starts file does not change).
 """
 
 from __future__ import annotations
@@ -130,8 +132,10 @@ ARMS = {
     "cora": Arm((1.0, 0.0, 0.0), "upper_arm_link", "forearm_link", "wrist_link", 0),
     # Panda, xArm7: their forearm and hand are long against the scaled front start (0.24 and 0.19 m before
     # the base): with the upper arm down and the forearm forward the Panda's front-low start has no feasible
-    # posture (0 of 40 restarts; docs/MEASUREMENTS.md § survey-robots-starts), so they drop those two bounds
-    "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0, human_arm=False),
+    # posture (0 of 40 restarts; docs/MEASUREMENTS.md § survey-robots-starts), so they drop those two bounds;
+    # the Panda's hand capsule is fat for its mesh (front-high: no feasible posture on the capsules' clearance)
+    "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0, human_arm=False,
+                 exact_clearance=True),
     "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0, human_arm=False),
     # the UR5 is no human arm either (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
     # and its capsules are fat for its meshes (the front starts have no feasible posture on the capsules'
