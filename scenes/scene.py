@@ -305,6 +305,19 @@ class _ReadOnlyDict(dict):
 # ---------------------------------------------------------------------------- the scene
 
 
+def _bounded_list(value: Any, key: str, what: str, maximum: int, plural: str) -> list:
+    """``value`` as a list (an array's rows too), refused when it is not a list or has more than
+    ``maximum`` items: the error names ``key``."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (Mapping, str)) or not isinstance(value, Iterable):
+        raise SceneError(f"must be {what}, got {_show(value)}", key)
+    value = list(value)
+    if len(value) > maximum:
+        raise SceneError(f"at most {maximum} {plural} are allowed, got {len(value)}", key)
+    return value
+
+
 @dataclass(frozen=True, eq=False)
 class Scene:
     """One movement task, as a scene file describes it. Construction validates (SceneError).
@@ -343,27 +356,13 @@ class Scene:
         put("start", _vector("start", self.start, None, "joint angles in rad"))
         put("target_position", _position("target.position", self.target_position))
         put("target_axis", _axis("target.axis", self.target_axis))
-        obstacles = self.obstacles
-        if isinstance(obstacles, np.ndarray):
-            obstacles = obstacles.tolist()
-        if isinstance(obstacles, (Mapping, str)) or not isinstance(obstacles, Iterable):
-            raise SceneError(f"must be a list of obstacles, got {_show(obstacles)}", "obstacles")
-        obstacles = list(obstacles)
-        if len(obstacles) > MAX_OBSTACLES:
-            raise SceneError(f"at most {MAX_OBSTACLES} obstacles are allowed, got {len(obstacles)}", "obstacles")
+        obstacles = _bounded_list(self.obstacles, "obstacles", "a list of obstacles", MAX_OBSTACLES, "obstacles")
         # shapes are rebuilt from their mapping: the same checks and unit axes for every source
         put("obstacles", tuple(
             obstacle_from_dict(o if isinstance(o, Mapping) else obstacle_to_dict(o), f"obstacles[{i}]")
             for i, o in enumerate(obstacles)))
-        goals = self.intermediate_goals
-        if isinstance(goals, np.ndarray):
-            goals = goals.tolist()
-        if isinstance(goals, (Mapping, str)) or not isinstance(goals, Iterable):
-            raise SceneError(f"must be a list of points [x, y, z] (m), got {_show(goals)}", "intermediate_goals")
-        goals = list(goals)
-        if len(goals) > MAX_INTERMEDIATE_GOALS:
-            raise SceneError(f"at most {MAX_INTERMEDIATE_GOALS} intermediate goals are allowed, got {len(goals)}",
-                             "intermediate_goals")
+        goals = _bounded_list(self.intermediate_goals, "intermediate_goals", "a list of points [x, y, z] (m)",
+                              MAX_INTERMEDIATE_GOALS, "intermediate goals")
         put("intermediate_goals", tuple(_position(f"intermediate_goals[{i}]", g) for i, g in enumerate(goals)))
         if not isinstance(self.switches, forcelets.Switches):
             put("switches", switches_from_dict(self.switches))

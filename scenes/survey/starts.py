@@ -267,6 +267,16 @@ def _segments_distance(a0, a1, b0, b1) -> np.ndarray:
     return np.linalg.norm(a0 + s[:, None] * d1 - (b0 + t[:, None] * d2), axis=1)
 
 
+def _referee_for(cache: dict, robot: robots.Robot, obstacles, key: tuple[int, ...]) -> robots.CollisionReferee:
+    """The exact referee of ``obstacles[m] for m in key``, kept in ``cache`` (emptied past 512)."""
+    referee = cache.get(key)
+    if referee is None:
+        if len(cache) > 512:
+            cache.clear()
+        referee = cache[key] = robots.CollisionReferee(robot, [obstacles[m] for m in key])
+    return referee
+
+
 class _Clearance:
     """min(cap, exact clearance of the arm to the obstacles), cheaply: the exact referee is asked
     only about obstacles whose capsule distance to an arm segment (a lower bound) is below ``cap``
@@ -295,11 +305,7 @@ class _Clearance:
         key = tuple(np.flatnonzero(near).tolist())
         if not key:
             return self.cap
-        referee = self._referees.get(key)
-        if referee is None:
-            if len(self._referees) > 512:
-                self._referees.clear()
-            referee = self._referees[key] = robots.CollisionReferee(self.robot, [self.obstacles[m] for m in key])
+        referee = _referee_for(self._referees, self.robot, self.obstacles, key)
         return min(self.cap, referee.check(q, segments=self.robot_segments).clearance_m)
 
 
@@ -458,12 +464,7 @@ class _ExactClearance(_CapsuleClearance):
         key = tuple(np.flatnonzero(bound.min(axis=0) < self.cap).tolist())
         if not key:
             return self.cap
-        referee = self._referees.get(key)
-        if referee is None:
-            if len(self._referees) > 512:
-                self._referees.clear()
-            referee = self._referees[key] = robots.CollisionReferee(self.robot, [self.obstacles[m] for m in key])
-        return min(self.cap, referee.check(q).clearance_m)
+        return min(self.cap, _referee_for(self._referees, self.robot, self.obstacles, key).check(q).clearance_m)
 
 
 def _pairwise_segments_distance(a0, a1, b0, b1) -> np.ndarray:
