@@ -25,7 +25,6 @@ forcelet to the final target and run the same local dynamics. This module is tha
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -76,4 +75,4 @@ def switch_goal(goals, target, d, i):
 
 def distance_to_final(p_tool, goals: GoalArrays) -> float:
     """|g_final − p| (m), for a verdict that ended before the last switch."""
-    return float(math.sqrt(sum((float(goals.final_target_m[r]) - float(p_tool[r])) ** 2 for r in range(3))))
+    return float(np.linalg.norm(goals.final_target_m - np.asarray(p_tool, dtype=float)))

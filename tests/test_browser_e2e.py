@@ -117,6 +117,32 @@ def wait_frame(page) -> None:
     """Two animation frames: whatever the page holds now has been drawn."""
     page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
+def settled_pixels(page, box, timeout: float = 20.0) -> np.ndarray:
+    """The 3D view's pixels once two screenshots, frames apart, agree."""
+    last = None
+
+    def still():
+        nonlocal last
+        wait_frame(page)
+        now = view_pixels(page, box)
+        same = last is not None and differing(now, last) == 0
+        last = now
+        return same
+    assert wait_for(still, timeout=timeout), "the 3D view never settled"
+    return last
+
+
+def wait_view(page, box, accept, timeout: float) -> tuple[bool, np.ndarray | None]:
+    """Screenshots of the 3D view, a frame apart, until ``accept(pixels)``: (accepted, the last one)."""
+    last = None
+
+    def accepted():
+        nonlocal last
+        wait_frame(page)
+        last = view_pixels(page, box)
+        return accept(last)
+    return wait_for(accepted, timeout=timeout), last
+
 
 def robot_visibility_in_page(page) -> bool | None:
     return page.evaluate("""() => { const t = window.__viserSceneTree; if (!t) return null;
@@ -140,42 +166,20 @@ def test_the_view_shows_the_robot_and_hiding_it_changes_the_pixels(browser, app)
         box = view_box(page)
         assert box["width"] > 200 and box["height"] > 200, box
         total = int(box["width"]) * int(box["height"])
-        wait_frame(page)
-        shown = view_pixels(page, box)
-
-        def settled():
-            nonlocal shown
-            wait_frame(page)
-            now = view_pixels(page, box)
-            still = differing(now, shown) == 0
-            shown = now
-            return still
-        assert wait_for(settled, timeout=20), "the 3D view never settled"
+        shown = settled_pixels(page, box)
         # the view is not blank: some pixels are far from the background colour of its corner
         assert (np.abs(shown - shown[2, 2]).max(axis=2) > DIFF_LEVEL).sum() > 0.05 * total
 
         app.stage.arm.urdf_view.show_visual = False  # the robot's visual scene nodes (/robot/visual), server side
         assert wait_for(lambda: robot_visibility_in_page(page) is False, timeout=20)
-        hidden = None
-
-        def robot_gone():
-            nonlocal hidden
-            wait_frame(page)
-            hidden = view_pixels(page, box)
-            return differing(hidden, shown) > 0.01 * total
-        assert wait_for(robot_gone, timeout=20), f"hiding the robot changed {differing(hidden, shown)} pixels"
+        gone, hidden = wait_view(page, box, lambda px: differing(px, shown) > 0.01 * total, timeout=20)
+        assert gone, f"hiding the robot changed {differing(hidden, shown)} pixels"
         changed = differing(hidden, shown)
 
         app.stage.arm.urdf_view.show_visual = True
         assert wait_for(lambda: robot_visibility_in_page(page) is True, timeout=20)
-        back = None
-
-        def robot_back():
-            nonlocal back
-            wait_frame(page)
-            back = view_pixels(page, box)
-            return differing(back, shown) <= 0.002 * total
-        assert wait_for(robot_back, timeout=20), f"{differing(back, shown)} pixels differ after showing the robot again"
+        is_back, back = wait_view(page, box, lambda px: differing(px, shown) <= 0.002 * total, timeout=20)
+        assert is_back, f"{differing(back, shown)} pixels differ after showing the robot again"
         assert differing(back, hidden) > 0.9 * changed  # the robot's pixels are back, not some other change
     finally:
         page.close()
@@ -293,21 +297,6 @@ def test_a_scene_goes_in_by_upload_and_comes_back_by_download(browser, app, tmp_
         page.close()
 
 
-def settled_pixels(page, box, timeout: float = 20.0) -> np.ndarray:
-    """The 3D view's pixels once two screenshots, frames apart, agree."""
-    last = None
-
-    def still():
-        nonlocal last
-        wait_frame(page)
-        now = view_pixels(page, box)
-        same = last is not None and differing(now, last) == 0
-        last = now
-        return same
-    assert wait_for(still, timeout=timeout), "the 3D view never settled"
-    return last
-
-
 def pick_in_dropdown(page, label: str, option: str) -> None:
     """Choose ``option`` in a dropdown as a person does: open it, click the option."""
     control_of(page, label).click()
@@ -335,15 +324,8 @@ def _switch_robot_in_the_page(page, app, box, name: str) -> None:
     empty = settled_pixels(page, box)
     app.stage.arm.urdf_view.show_visual = True
     assert wait_for(lambda: robot_visibility_in_page(page) is True, timeout=20)
-    shown = None
-
-    def robot_appears():
-        nonlocal shown
-        wait_frame(page)
-        shown = view_pixels(page, box)
-        return differing(shown, empty) > 0.01 * total
-    assert wait_for(robot_appears, timeout=30), \
-        f"{name}: showing the robot changed only {differing(shown, empty)} of {total} pixels"
+    appeared, shown = wait_view(page, box, lambda px: differing(px, empty) > 0.01 * total, timeout=30)
+    assert appeared, f"{name}: showing the robot changed only {differing(shown, empty)} of {total} pixels"
 
 
 def test_switching_to_each_bundled_robot_shows_it_and_its_movement_reaches(browser, app):
