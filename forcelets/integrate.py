@@ -466,16 +466,19 @@ def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, col
         else:
             # the capsule clearance (less each segment's slack) bounds the exact one from below:
             # of the 16 steps nearest to the closest approach, ask the referee in the order of that
-            # bound and stop once the bound reaches the nearest exact clearance found, so the minimum
-            # is the one over all 16 with fewer checks (docs/MEASUREMENTS.md § verdict-referee-early-stop)
+            # bound and stop once the bound reaches the nearest exact clearance found, and ask it only
+            # about the segments whose own bound is within it, so the minimum is the one over all 16
+            # with fewer and smaller checks (docs/MEASUREMENTS.md § verdict-referee-early-stop)
             nearest = traj.clearance.min(axis=1)
             candidates = np.argsort(nearest)[:16]
-            bound_m = (traj.clearance[candidates] - referee.robot.segment_slack_m[None, :]).min(axis=1)
-            order = np.argsort(bound_m, kind="stable")
-            for k, lower_m in zip(candidates[order], bound_m[order]):
-                if lower_m > min_clearance + VERDICT_BOUND_TOLERANCE_M:
+            segment_bound_m = traj.clearance[candidates] - referee.robot.segment_slack_m[None, :]
+            bound_m = segment_bound_m.min(axis=1)
+            for row in np.argsort(bound_m, kind="stable"):
+                within_m = min_clearance + VERDICT_BOUND_TOLERANCE_M
+                if bound_m[row] > within_m:
                     break
-                min_clearance = min(min_clearance, referee.check(traj.q[k]).clearance_m)
+                near = None if math.isinf(within_m) else np.flatnonzero(segment_bound_m[row] <= within_m).tolist()
+                min_clearance = min(min_clearance, referee.check(traj.q[candidates[row]], segments=near).clearance_m)
     margins = np.minimum(traj.margin_upper, traj.margin_lower)
     return Verdict(
         outcome=outcome,

@@ -96,16 +96,33 @@ def _outside_distance(x0, x1, x2, kind, params):
 
 
 @njit
-def ball_bounds(centres, radii, R_o, c_o, kind, params, out):
-    """``out`` (N,) := each ball's (world centres (N, 3), radii (N,)) distance to the obstacle at
-    (R_o, c_o) less its radius: a lower bound of the distance of whatever the ball holds."""
-    for k in range(centres.shape[0]):
-        d0 = centres[k, 0] - c_o[0]
-        d1 = centres[k, 1] - c_o[1]
-        d2 = centres[k, 2] - c_o[2]
-        out[k] = _outside_distance(R_o[0, 0] * d0 + R_o[1, 0] * d1 + R_o[2, 0] * d2,
-                                   R_o[0, 1] * d0 + R_o[1, 1] * d1 + R_o[2, 1] * d2,
-                                   R_o[0, 2] * d0 + R_o[1, 2] * d1 + R_o[2, 2] * d2, kind, params) - radii[k]
+def element_poses_and_ball_bounds(link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link,
+                                  ball_radius, elements, obs_R, obs_c, obs_kind, obs_params, R_out, p_out, bounds):
+    """For every element k of ``elements``: its world pose ``R_out[k]``, ``p_out[k]`` (from its link's
+    world pose) and, in ``bounds[k, j]``, the distance to obstacle j of the ball that holds it, less
+    the ball's radius: a lower bound of the distance of whatever the ball holds; one pass, no allocation."""
+    for k in range(elements.shape[0]):
+        i = elements[k]
+        L = element_link[i]
+        for r in range(3):
+            for c in range(3):
+                R_out[k, r, c] = link_R[L, r, 0] * R_link_element[i, 0, c] + link_R[L, r, 1] * R_link_element[i, 1, c] \
+                    + link_R[L, r, 2] * R_link_element[i, 2, c]
+            p_out[k, r] = link_R[L, r, 0] * p_link_element[i, 0] + link_R[L, r, 1] * p_link_element[i, 1] \
+                + link_R[L, r, 2] * p_link_element[i, 2] + link_p[L, r]
+        b = ball_centre_link[i]
+        x0 = link_R[L, 0, 0] * b[0] + link_R[L, 0, 1] * b[1] + link_R[L, 0, 2] * b[2] + link_p[L, 0]
+        x1 = link_R[L, 1, 0] * b[0] + link_R[L, 1, 1] * b[1] + link_R[L, 1, 2] * b[2] + link_p[L, 1]
+        x2 = link_R[L, 2, 0] * b[0] + link_R[L, 2, 1] * b[1] + link_R[L, 2, 2] * b[2] + link_p[L, 2]
+        for j in range(obs_c.shape[0]):
+            d0 = x0 - obs_c[j, 0]
+            d1 = x1 - obs_c[j, 1]
+            d2 = x2 - obs_c[j, 2]
+            Ro = obs_R[j]
+            bounds[k, j] = _outside_distance(Ro[0, 0] * d0 + Ro[1, 0] * d1 + Ro[2, 0] * d2,
+                                             Ro[0, 1] * d0 + Ro[1, 1] * d1 + Ro[2, 1] * d2,
+                                             Ro[0, 2] * d0 + Ro[1, 2] * d1 + Ro[2, 2] * d2,
+                                             obs_kind[j], obs_params[j]) - ball_radius[i]
 
 
 @njit
@@ -177,52 +194,64 @@ class CollisionReferee:
         balls = [_element_ball(e) for e in elements]  # a ball holding each element: centre in its link's frame
         self._ball_centre_link = np.array([e.R_link_element @ c + e.p_link_element for e, (c, _) in zip(elements, balls)])
         self._ball_radius = np.array([r for _, r in balls])
+        # the elements' placements in their links, and their links, as arrays for the compiled pass
+        self._element_link = np.array(self._segment, dtype=np.int64)
+        self._R_link_element = np.array([e.R_link_element for e in elements], dtype=float).reshape(-1, 3, 3)
+        self._p_link_element = np.array([e.p_link_element for e in elements], dtype=float).reshape(-1, 3)
+        self._all_elements = np.arange(len(elements), dtype=np.int64)
+        n_links = len(robot.segments)
+        self._link_R = np.zeros((n_links, 3, 3))  # each segment's link, world, at the configuration asked
+        self._link_p = np.zeros((n_links, 3))
+        self._R = np.zeros((len(elements), 3, 3))  # each element's world pose (rows: the elements asked)
+        self._p = np.zeros((len(elements), 3))
+        self._row = np.zeros(len(elements), dtype=np.int64)  # element i → its row in _R, _p
         self._obstacles = []
         self._obstacle_frames = []  # (rotation, centre, kind, half extents) for the triangle bounds
         for obstacle in self.obstacles:
             shape, rotation = _fcl_shape(obstacle)
             self._obstacles.append(fcl.CollisionObject(shape, fcl.Transform(rotation, obstacle.center)))
             self._obstacle_frames.append((rotation, np.asarray(obstacle.center, dtype=float), *_shape_params(obstacle)))
+        self._obs_R = np.array([f[0] for f in self._obstacle_frames], dtype=float).reshape(-1, 3, 3)
+        self._obs_c = np.array([f[1] for f in self._obstacle_frames], dtype=float).reshape(-1, 3)
+        self._obs_kind = np.array([f[2] for f in self._obstacle_frames], dtype=np.int64)
+        self._obs_params = np.zeros((len(self._obstacle_frames), 3))
+        for j, f in enumerate(self._obstacle_frames):
+            self._obs_params[j, :len(f[3])] = f[3]
         self._distance_request = fcl.DistanceRequest(enable_signed_distance=True)
         self._collision_request = fcl.CollisionRequest()
-        self._link_poses: list[tuple[np.ndarray, np.ndarray]] = []  # each segment's link, world
-        self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # element i's world pose, when asked
 
     def _place(self, q) -> None:
-        """The world pose of every segment's link at ``q``; the elements' are derived when needed."""
-        self._link_poses = self.robot.segment_link_poses(q)
-        self._poses = {}
+        """The world pose of every segment's link at ``q``; the elements' follow in :meth:`_ball_bounds`."""
+        for k, (R, p) in enumerate(self.robot.segment_link_poses(q)):
+            self._link_R[k] = R
+            self._link_p[k] = p
 
     def _pose(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """Element i's world pose (rotation, translation)."""
-        pose = self._poses.get(i)
-        if pose is None:
-            e = self.robot.collision_elements[i]
-            R, p = self._link_poses[self._segment[i]]
-            pose = self._poses[i] = (R @ e.R_link_element, R @ e.p_link_element + p)
-        return pose
+        """Element i's world pose (rotation, translation), as :meth:`_ball_bounds` computed it."""
+        k = self._row[i]
+        return self._R[k], self._p[k]
 
     def _put(self, i: int) -> None:
         """Place element i's fcl object at its pose."""
         R_e, p_e = self._pose(i)
         if self._is_cylinder[i]:  # placed by its axis, as fcl's cylinder is symmetric about it
-            axis = self._link_poses[self._segment[i]][0] @ self.robot.collision_elements[i].R_link_element[:, 2]
-            self._links[i].setTransform(fcl.Transform(rotation_from_z(axis), p_e))
+            self._links[i].setTransform(fcl.Transform(rotation_from_z(R_e[:, 2]), p_e))
         else:
             self._links[i].setTransform(fcl.Transform(R_e, p_e))
 
-    def _ball_bounds(self, elements: list[int]) -> list[tuple[float, int, int]]:
-        """(lower bound, element, obstacle) of every pair: the distance of the ball that holds the element."""
-        R = np.array([self._link_poses[self._segment[i]][0] for i in elements])
-        p = np.array([self._link_poses[self._segment[i]][1] for i in elements])
-        centres = np.einsum("kab,kb->ka", R, self._ball_centre_link[elements]) + p
-        radii = self._ball_radius[elements]
-        out = []
-        for j, (R_o, c_o, kind, params) in enumerate(self._obstacle_frames):
-            bounds = np.empty(len(elements))
-            ball_bounds(centres, radii, R_o, c_o, kind, params, bounds)
-            out += [(float(b), i, j) for b, i in zip(bounds, elements)]
-        return out
+    def _ball_bounds(self, elements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The elements' world poses, and the lower bound of every (element, obstacle) pair: the
+        distance of the ball that holds the element; returned as the pairs' bounds, nearest first
+        (ties: element, then obstacle), and their flat indices (element row × obstacles + obstacle)."""
+        bounds = np.empty((len(elements), len(self._obstacles)))
+        element_poses_and_ball_bounds(self._link_R, self._link_p, self._element_link, self._R_link_element,
+                                      self._p_link_element, self._ball_centre_link, self._ball_radius, elements,
+                                      self._obs_R, self._obs_c, self._obs_kind, self._obs_params, self._R, self._p,
+                                      bounds)
+        self._row[elements] = np.arange(len(elements))
+        flat = bounds.ravel()
+        order = np.argsort(flat, kind="stable")
+        return flat[order], order
 
     def _exact(self, i: int, j: int) -> tuple[float, bool]:
         link_obj, obs_obj = self._links[i], self._obstacles[j]
@@ -269,12 +298,14 @@ class CollisionReferee:
         if not self._obstacles:
             return ClearanceReport(float("inf"), "", -1, False)
         if segments is None:
-            elements = list(range(len(self._links)))
+            elements = self._all_elements
         else:
             wanted = set(segments)
-            elements = [i for i, s in enumerate(self._segment) if s in wanted]
+            elements = np.array([i for i, s in enumerate(self._segment) if s in wanted], dtype=np.int64)
         self._place(q)
-        pairs = [(i, j) for i in elements for j in range(len(self._obstacles))]
+        n_obs = len(self._obstacles)
+        coarse_sorted, flat = self._ball_bounds(elements)
+        pairs = [(int(i), j) for i in elements for j in range(n_obs)]
         collided = False
         dist = {}
         if not self.cull:
@@ -288,7 +319,8 @@ class CollisionReferee:
             # nearest bound first, while they can matter
             upper = float("inf")  # the nearest distance is at most this
             bounded = []
-            for coarse, i, j in sorted(self._ball_bounds(elements)):
+            for coarse, f in zip(coarse_sorted.tolist(), flat.tolist()):
+                i, j = int(elements[f // n_obs]), f % n_obs
                 if coarse > CULL_MARGIN_M and coarse > upper + CULL_MARGIN_M:
                     break  # this pair and every later one: apart, and farther than the nearest
                 if self._is_mesh[i]:

@@ -288,23 +288,26 @@ def test_random_scenes_never_give_nan_and_always_a_verdict_long(cora, u, dq0, ta
 
 
 class _CountingReferee:
-    """A referee that counts its full checks (the verdict's early stop is judged by their number)."""
+    """A referee that counts its checks and the segments looked at (the verdict's early stop is
+    judged by their number)."""
 
     def __init__(self, referee):
         self._referee, self.robot, self.obstacles, self.checks = referee, referee.robot, referee.obstacles, 0
+        self.segments_looked_at = 0
 
-    def check(self, q):
+    def check(self, q, segments=None):
         self.checks += 1
-        return self._referee.check(q)
+        self.segments_looked_at += len(self.robot.segments) if segments is None else len(segments)
+        return self._referee.check(q, segments=segments)
 
 
-@pytest.mark.parametrize("scene_ref", ["default", "s2-t17-o13", "s0-t3-o22", "s5-t20-o4"])
+@pytest.mark.parametrize("scene_ref", ["default", "default-panda", "s2-t17-o13", "s0-t3-o22", "s5-t20-o4"])
 def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(scene_ref):
     import robots
     from forcelets.integrate import REACHED, _verdict
     from scenes.survey import design
 
-    scene = scenes.load(scenes.bundled_path(scene_ref)) if scene_ref == "default" else design.case(scene_ref)
+    scene = scenes.load(scenes.bundled_path(scene_ref)) if scene_ref.startswith("default") else design.case(scene_ref)
     traj = scenes.simulate(scene)
     assert not traj.verdict.collision_link
     referee = _CountingReferee(robots.CollisionReferee(scene.load_robot(), list(scene.obstacles)))
@@ -313,5 +316,7 @@ def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(sc
     exact_m = [referee._referee.check(traj.q[k]).clearance_m for k in nearest_steps]
     assert verdict.min_clearance_m == min(exact_m) == traj.verdict.min_clearance_m
     assert 1 <= referee.checks <= 16
+    # after the first, a check looks only at the segments whose bound is within the nearest found
+    assert referee.segments_looked_at < referee.checks * len(referee.robot.segments) or referee.checks == 1
     if scene_ref == "default":  # its nearest step's exact clearance is below every other step's bound
         assert referee.checks == 1
