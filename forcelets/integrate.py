@@ -468,7 +468,8 @@ def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, col
             # of the 16 steps nearest to the closest approach, ask the referee in the order of that
             # bound and stop once the bound reaches the nearest exact clearance found, and ask it only
             # about the segments whose own bound is within it, so the minimum is the one over all 16
-            # with fewer and smaller checks (docs/MEASUREMENTS.md § verdict-referee-early-stop)
+            # with fewer and smaller checks (docs/MEASUREMENTS.md § verdict-referee-early-stop and
+            # docs/MEASUREMENTS.md § verdict-segment-restriction)
             nearest = traj.clearance.min(axis=1)
             candidates = np.argsort(nearest)[:16]
             segment_bound_m = traj.clearance[candidates] - referee.robot.segment_slack_m[None, :]

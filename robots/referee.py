@@ -100,7 +100,8 @@ def element_poses_and_ball_bounds(link_R, link_p, element_link, R_link_element, 
                                   ball_radius, elements, obs_R, obs_c, obs_kind, obs_params, R_out, p_out, bounds):
     """For every element k of ``elements``: its world pose ``R_out[k]``, ``p_out[k]`` (from its link's
     world pose) and, in ``bounds[k, j]``, the distance to obstacle j of the ball that holds it, less
-    the ball's radius: a lower bound of the distance of whatever the ball holds; one pass, no allocation."""
+    the ball's radius: a lower bound of the distance of whatever the ball holds; one pass, no allocation
+    (docs/MEASUREMENTS.md § verdict-segment-restriction)."""
     for k in range(elements.shape[0]):
         i = elements[k]
         L = element_link[i]
