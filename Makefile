@@ -25,8 +25,9 @@ browser:
 lint: $(STAMP)
 	$(BIN)/ruff check robots forcelets scenes workbench benchmarks tests scripts
 
+# the test files on every core (pytest-xdist), each file on one worker, so its module fixtures are built once
 test: $(STAMP) browser lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 test-quick: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow and not browser"

@@ -8,6 +8,9 @@
   the straight line to each. CoRA's own movements are the ones of ``step_us``. The robots take
   turns, movement by movement (the machine's speed drifts), and ``step_ratio_<robot>`` is the
   robot's figure over CoRA's, taken in the same turns.
+- ``verdict_ms_<robot>`` (cora too): the verdict's share of a movement (its exact minimum clearance,
+  forcelets.integrate's ``_verdict``, asked again of each movement's trajectory), median over the
+  four movements, taken in turns; the rest of ``step_us`` is the integration on the capsules.
 - ``referee_ms_<robot>`` (cora too): one full check of the robot's collision geometry
   (robots.CollisionReferee.check), median over the configurations that a verdict asks about (the
   16 steps of each movement nearest to the obstacle); ``referee_plain_ms_<robot>`` the same
@@ -31,6 +34,7 @@ import numpy as np
 import forcelets
 import robots
 from benchmarks import bench_engine
+from forcelets.integrate import REACHED, _verdict
 from robots import capsule_fit
 from robots.collision_geometry import element_volume_m3, mesh_is_closed
 
@@ -97,6 +101,17 @@ def step_and_referee(names=NAMES, min_steps: int = 10_000, referee_rounds: int =
         else:
             out["step_us_cora_interleaved"] = statistics.median(per_step[n])
         out[f"segments_{n}"] = len(arms[n].segments)
+    # the verdict alone, on each movement's trajectory
+    verdict_ms = {n: [] for n in arms}
+    for _ in range(referee_rounds):
+        for n, r in arms.items():
+            for task, traj in trajectories[n]:
+                referee = robots.CollisionReferee(r, task.obstacles)
+                t0 = time.perf_counter()
+                _verdict(traj, traj.verdict.outcome, REACHED, 0, "", referee, 0.025)
+                verdict_ms[n].append(1e3 * (time.perf_counter() - t0))
+    for n in arms:
+        out[f"verdict_ms_{n}"] = statistics.median(verdict_ms[n])
     # the referee on the configurations a verdict asks about
     fast_ms = {n: [] for n in arms}
     plain_ms = {n: [] for n in arms}
