@@ -148,3 +148,24 @@ def test_a_few_stored_cases_give_the_same_outcome_now(robot):
         now = survey.simulate_case(str(cid), robot)
         assert (now["outcome"], now["time_s"], now["clamp_events"]) == \
             (rows[cid]["outcome"], rows[cid]["time_s"], rows[cid]["clamp_events"]), (robot, cid)
+
+
+# ---------------------------------------------------------------------------- the start programme's clearance
+
+
+def test_the_exact_clearance_has_a_slope_out_of_a_contact():
+    """The optimiser's exact clearance (Panda: a mesh referee) is the referee's where it is positive, and
+    the capsule bound (negative, varying) where the referee reads contact, which is flat 0 for a mesh."""
+    arm = robots.load("panda")
+    q = np.array(arm.start_posture_rad)  # the hand points down
+    p_tool = arm.tool_pose(q)[0]
+    through = lambda dx: [robots.Cylinder(p_tool + np.array([dx, 0.0, 0.0]), (0.0, 0.0, 1.0), 0.03, 0.2)]  # noqa: E731
+    for dx in (0.0, 0.05):
+        assert robots.CollisionReferee(arm, through(dx)).check(q).clearance_m == 0.0  # flat: contact
+    inside, less = (survey_starts._ExactClearance(arm, through(dx), cap=0.04)(q) for dx in (0.0, 0.05))
+    assert inside == pytest.approx(survey_starts._CapsuleClearance(arm, through(0.0), cap=0.04)(q))
+    assert inside < less < 0.0  # the slope: less deep, higher
+    below = [robots.Cylinder(p_tool + np.array([0.0, 0.0, -0.09]), (0.0, 0.0, 1.0), 0.03, 0.1)]
+    exact = robots.CollisionReferee(arm, below).check(q).clearance_m
+    assert 0.0 < exact < 0.04 and survey_starts._ExactClearance(arm, below, cap=0.04)(q) == pytest.approx(exact)
+    assert survey_starts._CapsuleClearance(arm, below, cap=0.04)(q) < exact  # not the bound: the referee's

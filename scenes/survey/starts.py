@@ -450,7 +450,13 @@ class _CapsuleClearance:
 
 class _ExactClearance(_CapsuleClearance):
     """min(cap, the exact referee's clearance), the referee asked only about the obstacles that the
-    capsule bound of :class:`_CapsuleClearance` puts within ``cap`` (the others cannot be nearer)."""
+    capsule bound of :class:`_CapsuleClearance` puts within ``cap`` (the others cannot be nearer).
+
+    Where the referee reads contact, the capsule bound instead (≤ 0 there, being a lower bound): fcl gives
+    a mesh in contact no penetration depth, so the exact clearance is 0 all through a contact, a flat
+    violated constraint that SLSQP cannot leave (a seed in contact stayed there); the bound has a slope out
+    of it. Where the exact clearance is positive the value is exactly it, so the feasible set is the exact
+    referee's (docs/MEASUREMENTS.md § survey-panda-starts)."""
 
     def __init__(self, robot: robots.Robot, obstacles, cap: float):
         super().__init__(robot, obstacles, cap)
@@ -464,7 +470,8 @@ class _ExactClearance(_CapsuleClearance):
         key = tuple(np.flatnonzero(bound.min(axis=0) < self.cap).tolist())
         if not key:
             return self.cap
-        return min(self.cap, _referee_for(self._referees, self.robot, self.obstacles, key).check(q).clearance_m)
+        exact = min(self.cap, _referee_for(self._referees, self.robot, self.obstacles, key).check(q).clearance_m)
+        return exact if exact > 0.0 else min(0.0, float(bound.min()))
 
 
 def _pairwise_segments_distance(a0, a1, b0, b1) -> np.ndarray:
