@@ -60,7 +60,9 @@ start posture (a posture the robot holds without self-contact, so such a contact
 arm's). The clearance to the obstacles is the capsules' (less how far the geometry can stick out
 of them), a lower bound of the exact one, or, where ``Arm.exact_clearance`` says so, the exact
 referee's on all of the robot's links, asked where that bound comes near. CoRA's human-arm bounds
-(upper arm down, forearm forward) apply where ``Arm.human_arm`` says so (CoRA only: see ARMS).
+(upper arm down, forearm forward) apply where ``Arm.human_arm`` says so (CoRA only: see ARMS), the grasp
+axis's tilt bound where ``Arm.grasp_tilt_bound`` does (all but the Panda: see ARMS). Where the exact referee
+reads contact (0 all through it, for a mesh) the optimiser takes the capsule bound, which has a slope out of it.
 CoRA's programme is exactly the one above (its starts file does not change).
 """
 
@@ -123,6 +125,7 @@ class Arm(NamedTuple):
     trunk_joint: int | None  # the joint that turns the whole arm about the vertical base axis
     human_arm: bool = True  # a human's arm: the upper arm hangs down, the forearm points forward
     exact_clearance: bool = False  # the optimiser asks the exact referee (else the capsules' lower bound)
+    grasp_tilt_bound: bool = True  # the grasp axis within MAX_GRASP_TILT_DEG of vertical (else only W_GRASP pulls)
 
 
 # CoRA: the tool frame's x is the approach (docs/CORA.md); its self-contact is judged on CHAIN.
@@ -133,9 +136,15 @@ ARMS = {
     # Panda, xArm7: their forearm and hand are long against the scaled front start (0.24 and 0.19 m before
     # the base): with the upper arm down and the forearm forward the Panda's front-low start has no feasible
     # posture (0 of 40 restarts; docs/MEASUREMENTS.md § survey-robots-starts), so they drop those two bounds;
-    # the Panda's hand capsule is fat for its mesh (front-high: no feasible posture on the capsules' clearance)
+    # the Panda's hand capsule is fat for its mesh (front-high: no feasible posture on the capsules' clearance).
+    # The Panda's hand is 0.2 m wide across the fingers' travel and 0.21 m from the wrist flange to the tool
+    # point: held with the grasp axis within 30° of vertical at the front-high start (0.24 m before the base,
+    # the wrist pulled off the base column), it cannot clear the obstacles by MIN_CLEARANCE_M (no feasible
+    # posture in 24 restarts on the exact referee; the bound and the clearance bind together, and without the
+    # bound the clearance is 0.04 m), so the Panda drops that bound and W_GRASP alone keeps the grasp axis up
+    # (docs/MEASUREMENTS.md § survey-panda-starts)
     "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0, human_arm=False,
-                 exact_clearance=True),
+                 exact_clearance=True, grasp_tilt_bound=False),
     "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0, human_arm=False),
     # the UR5 is no human arm either (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
     # and its capsules are fat for its meshes (the front starts have no feasible posture on the capsules'
@@ -412,11 +421,12 @@ class _ArmPosture:
         bend = math.acos(float(np.clip(P["upper_arm"] @ P["forearm"], -1.0, 1.0)))
         rows = [
             P["approach"] @ _EX - math.cos(math.radians(MAX_APPROACH_DEG)),
-            P["grasp"] @ _EZ - math.cos(math.radians(MAX_GRASP_TILT_DEG)),
             bend - math.radians(MIN_ELBOW_BEND_DEG),
             P["points"][self.arm.elbow][2] - self.min_height_m,
             P["points"][self.arm.wrist][2] - self.min_height_m,
         ]
+        if self.arm.grasp_tilt_bound:
+            rows.append(P["grasp"] @ _EZ - math.cos(math.radians(MAX_GRASP_TILT_DEG)))
         if self.arm.human_arm:
             rows += [-(P["upper_arm"] @ _EZ) - math.sin(math.radians(MIN_UPPER_ARM_DOWN_DEG)), P["forearm"] @ _EX]
         if self.arm.trunk_joint is not None:
@@ -744,16 +754,19 @@ def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, wo
             "constraints": {
                 "tool_point": "at the start position",
                 "approach_max_off_forward_deg": MAX_APPROACH_DEG,
-                "grasp_axis_max_tilt_deg": MAX_GRASP_TILT_DEG,
-                "upper_arm_min_below_horizontal_deg": MIN_UPPER_ARM_DOWN_DEG,
+                "grasp_axis_max_tilt_deg": MAX_GRASP_TILT_DEG if arm.grasp_tilt_bound else "not bounded (ARMS)",
+                "upper_arm_min_below_horizontal_deg": MIN_UPPER_ARM_DOWN_DEG if arm.human_arm else "not bounded (ARMS)",
                 "elbow_min_bend_deg": MIN_ELBOW_BEND_DEG,
-                "forearm": "not pointing backward (forearm . x >= 0)",
+                "forearm": "not pointing backward (forearm . x >= 0)" if arm.human_arm else "not bounded (ARMS)",
                 "elbow_and_wrist_min_height_above_table_m": round(d.scale * MIN_JOINT_HEIGHT_M, 6),
                 "trunk_max_turn_deg": MAX_TRUNK_TURN_DEG,
                 "hand_max_off_arm_front_deg": MAX_HAND_OFF_FRONT_DEG,
                 "self_distance_min_m": MIN_SELF_DISTANCE_M,
                 "self_pairs": [f"{segs[i]} / {segs[j]}" for i, j in pairs],
                 "obstacle_clearance_min_m": MIN_CLEARANCE_M,
+                "obstacle_clearance_in_optimiser": ("the exact referee's where the capsules come near (the capsule "
+                                                    "bound where it reads contact)" if arm.exact_clearance else
+                                                    "the capsules' lower bound of the exact clearance"),
             },
             "solver": (f"scipy.optimize.minimize SLSQP with t <= margin_j, bounded to the joint ranges and "
                        f"t in {list(T_BOUNDS)}; {restarts} restarts from numpy default_rng({seed}) uniform in "
