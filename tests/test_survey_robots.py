@@ -79,8 +79,11 @@ def test_a_stored_start_is_what_its_file_claims(robot):
         margins = survey_starts.joint_margins(arm, q)
         assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-6) and margins.min() > 0
         assert rec["approach_off_forward_deg"] <= survey_starts.MAX_APPROACH_DEG + 1e-3
-        assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-3
+        if survey_starts.ARMS[robot].grasp_tilt_bound:  # the Panda's is dropped (scenes/survey/starts.py ARMS)
+            assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-3
         assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-5
+        P = survey_starts._ArmPosture(arm, survey_starts.ARMS[robot], d).posture(q)  # the file's axes are the posture's
+        assert rec["grasp_axis"] == pytest.approx(P["grasp"].tolist(), abs=1e-4)
     worst = min(data["starts"], key=lambda r: r["min_clearance_m"])
     t = int(worst["min_clearance_case"].split("-")[0][1:])
     obstacles = survey_starts.start_obstacles(np.array(d.start_positions[worst["index"]]), d)[27 * t: 27 * (t + 1)]
