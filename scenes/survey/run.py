@@ -20,7 +20,7 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 import numpy as np
 
 import robots
-from scenes.simulation import simulate
+from scenes.planners import simulate_with
 from scenes.survey import design
 from scenes.survey.design import SurveyCase, case_record
 
@@ -35,10 +35,12 @@ def _finite(x: float) -> float | None:
 
 
 def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT,
-                  intermediate_goals: bool = False) -> dict:
+                  intermediate_goals: bool = False, planner: str = "attractor", pink_set=None) -> dict:
     """Simulate one case in this process and return its small result record (an id or index: on
     ``robot``'s design; a :class:`SurveyCase` carries its robot; with ``intermediate_goals``: the
-    planner on, and its compute in ``planner_ms``)."""
+    planner on, and its compute in ``planner_ms``). ``planner``: "attractor" (the engine) or "pink"
+    (the baseline, with the gain set ``pink_set``: scenes/planners.py); the record adds the path
+    length of the tool (``path_m``) and its peak speed (``peak_speed_m_s``)."""
     rec = key if isinstance(key, SurveyCase) else case_record(key, robot)
     t0 = time.perf_counter()
     out = {"id": rec.id, "index": rec.index}
@@ -53,8 +55,10 @@ def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT
                        min_clearance_m=_finite(start.clearance_m), collision_link=start.link,
                        start_in_collision=True, final_distance_m=None, steps=0)
         else:
-            traj = simulate(scene)
+            traj = simulate_with(scene, planner, pink_set)
             v = traj.verdict
+            out.update(path_m=round(float(np.linalg.norm(np.diff(traj.p_tool, axis=0), axis=1).sum()), 5),
+                       peak_speed_m_s=round(float(traj.speed.max()), 5))
             if traj.plan is not None:
                 out.update(planner_ms=round(1000.0 * traj.plan.compute_s, 3), goals=len(traj.goals))
             out.update(outcome=v.outcome, time_s=float(v.time_s), reached=bool(v.reached),
@@ -70,15 +74,15 @@ def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT
 
 
 def simulate_chunk(keys: Sequence[str | int], robot: str = design.DEFAULT_ROBOT,
-                   intermediate_goals: bool = False) -> list[dict]:
+                   intermediate_goals: bool = False, planner: str = "attractor", pink_set=None) -> list[dict]:
     """One task of the runner: simulate a chunk of cases (given by id or index) on ``robot``."""
-    return [simulate_case(k, robot, intermediate_goals) for k in keys]
+    return [simulate_case(k, robot, intermediate_goals, planner, pink_set) for k in keys]
 
 
 def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor | None = None, *,
                workers: int | None = None, chunk_size: int = CHUNK_SIZE,
                progress: Callable[[int], object] | None = None, robot: str | None = None,
-               intermediate_goals: bool = False) -> list[dict]:
+               intermediate_goals: bool = False, planner: str = "attractor", pink_set=None) -> list[dict]:
     """Simulate every case of ``selection`` and return their results in the selection's order.
 
     ``executor``: any ``concurrent.futures.Executor`` (e.g. ``distributed.Client(addr).get_executor()``);
@@ -86,6 +90,7 @@ def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor |
     Each task is a chunk of ``chunk_size`` case ids. ``progress(n)`` is called with the number of
     cases each finished chunk held (e.g. a tqdm bar's ``update``). ``robot``: whose design (default:
     the robot of the selection's :class:`SurveyCase` records, else CoRA); one robot per call.
+    ``planner``, ``pink_set``: which planner moves the cases (:func:`simulate_case`).
     """
     selection = list(selection)
     robots_given = {c.robot for c in selection if isinstance(c, SurveyCase)}
@@ -106,7 +111,7 @@ def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor |
     results: dict[str, dict] = {}
     futures = []
     try:
-        futures = {executor.submit(simulate_chunk, chunk, robot, intermediate_goals): len(chunk)
+        futures = {executor.submit(simulate_chunk, chunk, robot, intermediate_goals, planner, pink_set): len(chunk)
                    for chunk in chunks}
         for future in as_completed(futures):
             for r in future.result():

@@ -1,0 +1,318 @@
+"""A baseline planner to compare with: differential inverse kinematics by pink (a QP on pinocchio).
+
+Not the attractor dynamics approach: the comparison the survey runs beside it (``--planner pink``).
+It needs the optional extra ``baselines`` (``pip install attractor-workbench[baselines]``: pin-pink
+and the QP solver daqp); pink is imported only when a movement is planned, so the rest of the
+package works without it.
+
+The problem, as a pink user sets it up for a reach with a grasp axis:
+
+- a ``FrameTask`` on a frame at the tool point whose z axis is the grasp axis: position cost, and
+  orientation cost on the two axes normal to the grasp axis only (zero about it), so that only the
+  tilt γ counts. Its target is the target point with the orientation that tilts the current grasp
+  axis onto the object axis by the shortest rotation (the axis has no sign), renewed every step;
+- a small ``PostureTask`` towards the start posture;
+- ``ConfigurationLimit`` (the robot's joint limits) and ``VelocityLimit`` (one speed for every joint);
+- a ``SelfCollisionBarrier`` over a pinocchio geometry model of the robot's URDF collision elements
+  and the obstacles, one pair per moving element and obstacle;
+- q ← q + v Δt with the scene's Δt, up to its time limit.
+
+It is judged by the engine's own verdict, step for step: each state's behavioural variables (d, γ,
+the tool speed, the capsule clearances, the joint margins) are computed by
+:func:`forcelets.compose.compose` and judged by the engine's ``_advance`` (so the same referee,
+joint-limit clamp, reach, γ and rest thresholds, stuck and cycle rules), with θ̈ set to
+(v − θ̇)/Δt so that its step θ̇ ← θ̇ + Δt θ̈, θ ← θ + Δt θ̇ is pink's q ← q + v Δt. The result is
+the engine's :class:`forcelets.integrate.Trajectory` (its forcelet magnitudes are zero: no forcelet
+acted). A step whose QP has no solution keeps the arm still (v = 0), as a controller would.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+import robots
+from forcelets._jit import njit
+from forcelets.compose import (
+    S_DAMP_W,
+    S_IOTA_D,
+    S_IOTA_GAMMA,
+    S_MAG_DAMP,
+    S_MAG_LIM,
+    S_MAG_OBS,
+    S_MAG_ORI,
+    S_MAG_POS,
+    S_RHO,
+    S_W_GAMMA,
+    Gains,
+    RecordRow,
+    RobotArrays,
+    Scratch,
+    Switches,
+    compose,
+)
+from forcelets.integrate import (
+    _STATUS_OUTCOME,
+    C_CHECKED,
+    C_CLAMP,
+    C_NO_PROGRESS,
+    CHECK_COLLISION,
+    CONTINUE,
+    P_MAX_SPEED,
+    TIMEOUT,
+    Criteria,
+    Record,
+    Run,
+    Task,
+    Trajectory,
+    _advance,
+    _verdict,
+)
+from robots.geometry import Box, Cylinder, Sphere, rotation_from_z
+
+__all__ = ["GAIN_SETS", "NATURAL", "SPEED_MATCHED", "PinkGains", "PinkUnavailable", "available", "integrate_pink"]
+
+GRASP_FRAME = "pink_grasp"  # the frame the FrameTask moves: at the tool point, z along the grasp axis
+QP_SOLVER = "daqp"
+
+
+class PinkUnavailable(ImportError):
+    """pink or daqp is not installed (the optional extra ``baselines``)."""
+
+
+class PinkGains(NamedTuple):
+    """The baseline's set-up (units in the names; costs in pink's [cost]/[unit])."""
+
+    frame_gain: float = 1.0  # FrameTask gain α in (0, 1]: 1 is dead-beat (pink's default)
+    position_cost: float = 1.0  # per m
+    tilt_cost: float = 1.0  # per rad, about the two axes normal to the grasp axis (0 about it)
+    posture_cost: float = 1e-3  # per rad, towards the start posture
+    velocity_limit_rad_s: float = 0.5  # every joint
+    config_limit_gain: float = 0.5  # ConfigurationLimit's gain in (0, 1]
+    barrier_gain: float = 5.0  # SelfCollisionBarrier gain
+    barrier_d_min_m: float = 0.02  # the barrier's margin
+    safe_displacement_gain: float = 1.0
+    barriers: bool = True  # False: no collision barrier (the QP does not know the obstacles)
+
+    def flat(self) -> dict:
+        return self._asdict()
+
+
+# The two gain sets the comparison runs (chosen on the survey's even case indices:
+# docs/MEASUREMENTS.md § pink-baseline-gains).
+NATURAL = PinkGains()
+SPEED_MATCHED = PinkGains(frame_gain=0.3, velocity_limit_rad_s=0.1)
+GAIN_SETS = {"natural": NATURAL, "speed-matched": SPEED_MATCHED}
+
+
+def available() -> bool:
+    """Whether pink and daqp can be imported."""
+    try:
+        _import_pink()
+    except PinkUnavailable:
+        return False
+    return True
+
+
+def _import_pink():
+    try:
+        import daqp  # noqa: F401  (qpsolvers finds it by name)
+        import pink
+        from pink import barriers, limits, tasks
+    except ImportError as exc:
+        raise PinkUnavailable(f"the pink baseline needs the optional extra 'baselines' "
+                              f"(pip install 'attractor-workbench[baselines]'): {exc}") from None
+    return pink, tasks, limits, barriers
+
+
+def _shape(kind: str, element) -> object:
+    import coal
+
+    if kind == "cylinder":
+        return coal.Cylinder(element.radius_m, element.length_m)
+    if kind == "sphere":
+        return coal.Sphere(element.radius_m)
+    if kind == "box":
+        return coal.Box(*(float(s) for s in element.size_m))
+    mesh = element.mesh().convex_hull  # a mesh as its convex hull (the barrier wants convex shapes)
+    bvh = coal.BVHModelOBBRSS()
+    bvh.beginModel(len(mesh.faces), len(mesh.vertices))
+    bvh.addVertices(np.asarray(mesh.vertices, dtype=float))
+    bvh.addTriangles(np.asarray(mesh.faces, dtype=np.int64))
+    bvh.endModel()
+    bvh.buildConvexRepresentation(False)
+    return bvh.convex
+
+
+def _obstacle_object(k: int, obstacle) -> pin.GeometryObject:
+    import coal
+
+    if isinstance(obstacle, Cylinder):
+        shape, placement = coal.Cylinder(obstacle.radius, obstacle.length), pin.SE3(
+            rotation_from_z(obstacle.axis), np.asarray(obstacle.center, dtype=float))
+    elif isinstance(obstacle, Sphere):
+        shape, placement = coal.Sphere(obstacle.radius), pin.SE3(np.eye(3), np.asarray(obstacle.center, dtype=float))
+    elif isinstance(obstacle, Box):
+        shape, placement = coal.Box(*(float(s) for s in obstacle.size)), pin.SE3(
+            obstacle.rotation(), np.asarray(obstacle.center, dtype=float))
+    else:
+        raise TypeError(f"the pink baseline cannot model an obstacle of type {type(obstacle).__name__}")
+    return pin.GeometryObject(f"obstacle_{k}", 0, 0, placement, shape)
+
+
+def collision_model(robot: robots.Robot, model: pin.Model, obstacles) -> pin.GeometryModel:
+    """A geometry model of the robot's URDF collision elements (on ``model``'s frames) and the
+    obstacles (fixed in the world), with one collision pair per moving element and obstacle."""
+    geom = pin.GeometryModel()
+    element_ids = []
+    for element in robot.collision_elements:
+        frame_id = model.getFrameId(element.link)
+        frame = model.frames[frame_id]
+        if frame.parentJoint == 0:  # fixed to the base: no velocity can change its distance
+            continue
+        placement = frame.placement * pin.SE3(np.asarray(element.R_link_element, dtype=float),
+                                              np.asarray(element.p_link_element, dtype=float))
+        obj = pin.GeometryObject(element.name, frame.parentJoint, frame_id, placement, _shape(element.kind, element))
+        element_ids.append(geom.addGeometryObject(obj))
+    for k, obstacle in enumerate(obstacles):
+        o = geom.addGeometryObject(_obstacle_object(k, obstacle))
+        for e in element_ids:
+            geom.addCollisionPair(pin.CollisionPair(e, o))
+    return geom
+
+
+def _grasp_model(robot: robots.Robot) -> pin.Model:
+    """A copy of the robot's model with the grasp frame added and the robot's joint limits."""
+    model = pin.Model(robot.model)
+    tool_id = model.getFrameId(robot.tool_frame)
+    tool = model.frames[tool_id]
+    placement = tool.placement * pin.SE3(rotation_from_z(robot.grasp_axis_in_tool), np.zeros(3))
+    model.addFrame(pin.Frame(GRASP_FRAME, tool.parentJoint, tool_id, placement, pin.FrameType.OP_FRAME))
+    model.lowerPositionLimit[:] = robot.lower_rad
+    model.upperPositionLimit[:] = robot.upper_rad
+    return model
+
+
+def _tilt_target(R_world_grasp: np.ndarray, axis_world_obj: np.ndarray) -> np.ndarray:
+    """The orientation that tilts the grasp axis (R's z) onto ±the object axis by the shortest rotation."""
+    z = R_world_grasp[:, 2]
+    a = axis_world_obj if float(z @ axis_world_obj) >= 0.0 else -axis_world_obj
+    u = np.cross(z, a)
+    s = float(np.linalg.norm(u))
+    c = min(1.0, max(-1.0, float(z @ a)))
+    if s < 1e-12:
+        return R_world_grasp.copy()
+    return pin.exp3(u / s * math.atan2(s, c)) @ R_world_grasp
+
+
+@njit
+def _judge(run, i, v, fresh):
+    """State i (its kinematics in ``run.kin``): with ``fresh``, compose its behavioural variables into
+    its record row and set θ̈ = (v − θ̇)/Δt; then the engine's verdict and step (``_advance``)."""
+    rec = run.record
+    row = RecordRow(rec.scalars[i], rec.margin_upper[i], rec.margin_lower[i], rec.clearance[i])
+    if fresh:
+        compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
+        s = row.scalars
+        for k in (S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W, S_MAG_POS, S_MAG_ORI, S_MAG_OBS,
+                  S_MAG_DAMP, S_MAG_LIM):
+            s[k] = 0.0
+        for j in range(v.shape[0]):
+            run.ddq[j] = (v[j] - run.kin.dq[j]) / run.dt
+    return _advance(run, row, i)
+
+
+def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = NATURAL, duration_s: float = 60.0,
+                   dt_s: float = 0.025, criteria: Criteria = Criteria(),
+                   should_stop: Callable[[], bool] | None = None, chunk_steps: int = 200) -> Trajectory:
+    """Plan the movement of ``task`` from rest at ``q0`` by pink and judge it as the engine judges its
+    own (module docstring). ``should_stop``: polled every ``chunk_steps`` steps; True raises
+    :class:`forcelets.integrate.Cancelled`. Intermediate goals of the task are not followed."""
+    from forcelets.integrate import Cancelled
+
+    pink, tasks, limits, barriers = _import_pink()
+    n = robot.n_joints
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise ValueError(f"duration must be a positive number of seconds, got {duration_s!r}")
+    if not (math.isfinite(dt_s) and 0 < dt_s <= duration_s):
+        raise ValueError(f"dt must be positive and at most the duration, got {dt_s!r}")
+    q = np.array(q0, dtype=float).reshape(-1)
+    if q.shape != (n,) or not np.all(np.isfinite(q)):
+        raise ValueError(f"start state needs {n} finite joint values")
+    if len(task.intermediate_goals):
+        raise ValueError("the pink baseline does not follow intermediate goals")
+
+    model = _grasp_model(robot)
+    geom = collision_model(robot, model, task.obstacles) if pink_gains.barriers else None
+    has_pairs = geom is not None and len(geom.collisionPairs) > 0
+    configuration = pink.Configuration(model, model.createData(), q,
+                                       collision_model=geom if has_pairs else None)
+    frame_task = tasks.FrameTask(GRASP_FRAME, position_cost=pink_gains.position_cost,
+                                 orientation_cost=[pink_gains.tilt_cost, pink_gains.tilt_cost, 0.0],
+                                 gain=pink_gains.frame_gain)
+    posture_task = tasks.PostureTask(cost=pink_gains.posture_cost)
+    posture_task.set_target(q.copy())
+    ik_limits = [limits.ConfigurationLimit(model, config_limit_gain=pink_gains.config_limit_gain),
+                 limits.VelocityLimit(model, np.full(model.nv, pink_gains.velocity_limit_rad_s))]
+    ik_barriers = [barriers.SelfCollisionBarrier(len(geom.collisionPairs), gain=pink_gains.barrier_gain,
+                                                 safe_displacement_gain=pink_gains.safe_displacement_gain,
+                                                 d_min=pink_gains.barrier_d_min_m)] if has_pairs else []
+    p_target = np.asarray(task.target_position, dtype=float)
+    axis_obj = np.asarray(task.target_axis, dtype=float)
+    from pink.exceptions import NoSolutionFound
+
+    i_max = int(round(duration_s / dt_s))
+    n_seg = len(robot.segments)
+    kin = robot.new_state()
+    kin.q[:] = q
+    kin.dq[:] = 0.0
+    crit = Criteria(*map(float, criteria))
+    run = Run(float(dt_s), i_max, kin, RobotArrays.of(robot), task.arrays(), Gains(), Switches().codes(), crit,
+              np.zeros(n), Scratch.new(n), Record.new(i_max + 1, n, n_seg), np.zeros(4, dtype=np.int64),
+              np.zeros(3), task.goal_arrays())
+    run.counters[C_CHECKED] = -1
+    referee = robots.CollisionReferee(robot, task.obstacles)
+    rec = run.record
+    v = np.zeros(n)
+    collision_link = ""
+    i = 0
+    while True:
+        if should_stop is not None and i % chunk_steps == 0 and i and should_stop():
+            raise Cancelled()
+        configuration.update(kin.q)
+        R = configuration.get_transform_frame_to_world(GRASP_FRAME).rotation
+        frame_task.set_target(pin.SE3(_tilt_target(R, axis_obj), p_target))
+        try:
+            v[:] = pink.solve_ik(configuration, [frame_task, posture_task], dt_s, solver=QP_SOLVER, limits=ik_limits,
+                                 barriers=ik_barriers, safety_break=False)
+        except NoSolutionFound:
+            v[:] = 0.0
+        robot.kinematics(kin.q, kin.dq, out=kin)
+        status = _judge(run, i, v, True)
+        while status == CHECK_COLLISION:
+            close = [k for k in range(n_seg) if rec.clearance[i, k] <= crit.referee_margin_m + run.arm.segment_slack_m[k]]
+            report = referee.check(rec.q[i], segments=close)
+            if report.in_collision:
+                collision_link = report.link
+                break
+            run.counters[C_CHECKED] = i
+            status = _judge(run, i, v, False)
+        if collision_link or status != CONTINUE:
+            break
+        i += 1
+
+    rows = i + 1
+    outcome = "collision" if collision_link else _STATUS_OUTCOME[status]
+    if status == TIMEOUT and run.counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
+            and run.progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
+        outcome = "cycle"
+    t = np.arange(rows) * dt_s
+    traj = Trajectory(t, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows], rec.margin_upper[:rows],
+                      rec.margin_lower[:rows], rec.clearance[:rows], None, tuple(s.name for s in robot.segments),
+                      robot.joint_names)
+    traj.verdict = _verdict(traj, outcome, status, int(run.counters[C_CLAMP]), collision_link, referee, dt_s)
+    return traj

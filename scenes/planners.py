@@ -1,0 +1,64 @@
+"""Which planner moves a scene: the attractor engine (:func:`scenes.simulate`) or the pink baseline
+(:func:`forcelets.baseline_pink.integrate_pink`, the optional extra ``baselines``).
+
+>>> import scenes
+>>> from scenes.planners import simulate_with
+>>> traj = simulate_with(scenes.load_bundled("default"), "pink")   # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import forcelets
+from scenes.scene import Scene
+from scenes.simulation import simulate
+
+__all__ = ["PLANNERS", "pink_gains", "planner_gains", "simulate_with"]
+
+PLANNERS = ("attractor", "pink")
+
+
+def pink_gains(name_or_gains=None):
+    """The pink gain set named (``natural``, ``speed-matched``; None: natural), or the one given."""
+    from forcelets.baseline_pink import GAIN_SETS, NATURAL, PinkGains
+
+    if name_or_gains is None:
+        return NATURAL
+    if isinstance(name_or_gains, PinkGains):
+        return name_or_gains
+    if isinstance(name_or_gains, dict):
+        return PinkGains(**name_or_gains)
+    try:
+        return GAIN_SETS[name_or_gains]
+    except KeyError:
+        raise ValueError(f"unknown pink gain set {name_or_gains!r}; known: {', '.join(GAIN_SETS)}") from None
+
+
+def planner_gains(scene: Scene, planner: str, pink_set=None) -> dict:
+    """The gains a planner runs a scene with, flat (for survey.json)."""
+    if planner == "pink":
+        return pink_gains(pink_set).flat()
+    return scene.gains().flat()
+
+
+def simulate_with(scene: Scene, planner: str = "attractor", pink_set=None, **kwargs: Any) -> forcelets.Trajectory:
+    """The scene's movement by ``planner``: "attractor" is :func:`scenes.simulate` (keyword arguments
+    go through); "pink" plans it with the pink baseline from rest at the scene's start, with the gain
+    set ``pink_set`` (a name of ``forcelets.baseline_pink.GAIN_SETS``, a ``PinkGains``, or None:
+    natural), the scene's Δt and time limit, judged by the engine's verdict. ``should_stop`` goes
+    through to either."""
+    if planner == "attractor":
+        return simulate(scene, **kwargs)
+    if planner != "pink":
+        raise ValueError(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
+    from forcelets.baseline_pink import integrate_pink
+
+    unknown = set(kwargs) - {"should_stop", "chunk_steps", "criteria"}
+    if unknown:
+        raise ValueError(f"the pink planner takes no {', '.join(sorted(unknown))}")
+    task = scene.task()
+    if len(task.intermediate_goals):
+        task = task.with_goals(())
+    return integrate_pink(scene.load_robot(), task, scene.start, pink_gains(pink_set), duration_s=scene.duration_s,
+                          dt_s=scene.dt_s, **kwargs)

@@ -1,0 +1,98 @@
+"""The pink baseline (forcelets/baseline_pink.py, scenes/planners.py): its verdicts are the engine's."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import forcelets
+from scenes import survey
+from scenes.planners import PLANNERS, pink_gains, simulate_with
+
+pytest.importorskip("pink")
+pytest.importorskip("daqp")
+
+from forcelets.baseline_pink import NATURAL, PinkGains, collision_model  # noqa: E402
+
+# a case whose direct line runs through the obstacle: without the barrier the arm hits it at once
+CASE = "s0-t3-o5"
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return survey.case(CASE)
+
+
+@pytest.fixture(scope="module")
+def free_reach(scene):
+    return simulate_with(scene.with_changes(obstacles=()), "pink")
+
+
+def test_a_free_reach_succeeds_by_the_engines_criteria(scene, free_reach):
+    v = free_reach.verdict
+    crit = forcelets.Criteria()
+    assert v.outcome == "reached" and v.reached
+    assert np.linalg.norm(free_reach.p_tool[-1] - np.asarray(scene.target_position)) <= crit.reach_tol_m
+    assert free_reach.d[-1] == pytest.approx(np.linalg.norm(free_reach.p_tool[-1] - scene.target_position))
+    assert free_reach.gamma[-1] <= crit.gamma_tol_rad
+    assert free_reach.speed[-1] <= crit.speed_tol_m_s
+    assert v.clamp_events == 0
+    # it ends at the first state that meets the criteria: the one before did not
+    assert not (free_reach.d[-2] <= crit.reach_tol_m and free_reach.speed[-2] <= crit.speed_tol_m_s
+                and free_reach.gamma[-2] <= crit.gamma_tol_rad)
+
+
+def test_each_step_is_q_plus_v_dt_within_the_velocity_limit(scene, free_reach):
+    dq = np.diff(free_reach.q, axis=0) / scene.dt_s
+    np.testing.assert_allclose(dq, free_reach.dq[1:], atol=1e-9)
+    assert np.abs(free_reach.dq).max() <= NATURAL.velocity_limit_rad_s + 1e-9
+    assert np.abs(free_reach.dq).max() > 0.5 * NATURAL.velocity_limit_rad_s  # it moved at speed
+
+
+def test_without_the_barrier_the_referee_finds_a_collision_and_with_it_none(scene):
+    bare = simulate_with(scene, "pink", PinkGains(barriers=False))
+    assert bare.verdict.outcome == "collision" and bare.verdict.collision_link
+    assert bare.verdict.min_clearance_m <= 0.0
+    guarded = simulate_with(scene.with_changes(duration_s=1.5), "pink")
+    assert guarded.verdict.outcome != "collision"
+    assert guarded.verdict.min_clearance_m > 0.0
+    assert len(guarded) > len(bare)  # it went on past the step where the bare one hit the obstacle
+
+
+def test_the_geometry_model_pairs_every_moving_element_with_every_obstacle(scene):
+    robot = scene.load_robot()
+    geom = collision_model(robot, robot.model, scene.obstacles)
+    moving = [g for g in geom.geometryObjects if not g.name.startswith("obstacle_")]
+    assert 0 < len(moving) <= len(robot.collision_elements)
+    assert len(geom.collisionPairs) == len(moving) * len(scene.obstacles)
+    assert all(g.parentJoint > 0 for g in moving)
+
+
+def test_planner_choice_and_gain_sets_are_checked(scene):
+    assert PLANNERS == ("attractor", "pink")
+    with pytest.raises(ValueError, match="unknown planner 'rrt'"):
+        simulate_with(scene, "rrt")
+    with pytest.raises(ValueError, match="unknown pink gain set 'fast'"):
+        pink_gains("fast")
+    assert pink_gains("speed-matched").velocity_limit_rad_s < pink_gains("natural").velocity_limit_rad_s
+
+
+def test_the_survey_runs_pink_cases_with_the_same_record(scene):
+    rec = survey.simulate_case(CASE, planner="pink", pink_set=PinkGains(barriers=False))
+    assert rec["outcome"] == "collision" and not rec["start_in_collision"]
+    assert rec["steps"] > 0 and rec["path_m"] > 0 and rec["peak_speed_m_s"] > 0
+
+
+def test_pink_is_imported_only_inside_functions():
+    """The core works without the extra: no module-level import of pink, daqp or qpsolvers."""
+    for path in (ROOT / "forcelets" / "baseline_pink.py", ROOT / "scenes" / "planners.py",
+                 ROOT / "scenes" / "survey" / "run.py"):
+        tree = ast.parse(path.read_text())
+        top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+        names = {a.name.split(".")[0] for n in top if isinstance(n, ast.Import) for a in n.names}
+        names |= {(n.module or "").split(".")[0] for n in top if isinstance(n, ast.ImportFrom)}
+        assert not names & {"pink", "daqp", "qpsolvers"}, path
