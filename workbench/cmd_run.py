@@ -1,4 +1,5 @@
-"""``workbench run SCENE [--json] [--trajectory FILE.csv|FILE.npz] [--intermediate-goals]``: one scene, headless."""
+"""``workbench run SCENE [--json] [--trajectory FILE.csv|FILE.npz] [--intermediate-goals] [--planner attractor|pink]``:
+one scene, headless."""
 
 from __future__ import annotations
 
@@ -44,6 +45,11 @@ def register(sub) -> None:
     p.add_argument("--intermediate-goals", action="store_true",
                    help="switch intermediate goals on (as 'forcelets: {intermediate_goals: true}' in the scene "
                         "does): the scene's own goals, or the planner's where the movement needs them")
+    p.add_argument("--planner", choices=("attractor", "pink"), default="attractor",
+                   help="attractor (the engine, default) or pink: the QP-IK baseline (the optional extra "
+                        "'baselines'), judged by the engine's verdict")
+    p.add_argument("--pink-gains", default=None, metavar="SET",
+                   help="the pink baseline's gain set: natural (default) or speed-matched")
     p.set_defaults(func=_run)
 
 
@@ -73,8 +79,16 @@ def _run(args: argparse.Namespace) -> int:
         return _error(str(exc))
     if getattr(args, "intermediate_goals", False):
         scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+    planner = getattr(args, "planner", "attractor")
     try:
-        traj = scenes.simulate(scene)
+        if planner == "attractor":
+            traj = scenes.simulate(scene)
+        else:
+            from scenes.planners import simulate_with
+
+            traj = simulate_with(scene, planner, getattr(args, "pink_gains", None))
+    except ImportError as exc:  # the baseline's optional extra is missing
+        return _error(str(exc))
     except (ValueError, forcelets.Cancelled) as exc:  # the engine refused the scene
         return _error(f"{args.scene}: {exc}")
     verdict = traj.verdict
@@ -84,7 +98,12 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as exc:
             return _error(f"--trajectory: cannot write '{args.trajectory}': {exc.strerror or exc}")
     if args.json:
-        print(json.dumps(verdict_dict(verdict, scene, traj), allow_nan=False))
+        out = verdict_dict(verdict, scene, traj)
+        if planner != "attractor":
+            from scenes.planners import planner_gains
+
+            out["baseline"] = {"planner": planner, "gains": planner_gains(scene, planner, args.pink_gains)}
+        print(json.dumps(out, allow_nan=False))
     else:
         print(describe(verdict))
         if traj.plan is not None:

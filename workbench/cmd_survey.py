@@ -1,9 +1,12 @@
-"""``workbench survey [--robot NAME] [--limit N | --sample N --seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]``.
+"""``workbench survey [--robot NAME] [--limit N | --sample N --seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]
+[--planner attractor|pink|attractor,pink [--pink-gains SET]]``.
 
 The paper's systematic survey (scenes/survey/): 4536 movements, or the first N, or a random
 sample; on a local process pool or a Dask cluster; on CoRA, or on another bundled robot in the
 design scaled to its reach (docs/SURVEY.md). Writes DIR/survey.json and DIR/survey.png and prints
 the headline (``N/4536 reached with all constraints met (P%)``) and the failure classes.
+With ``--planner attractor,pink`` each planner runs the same cases into DIR/attractor/ and DIR/pink/,
+and DIR/comparison.json and DIR/comparison.png put them side by side (scenes/survey/compare.py).
 """
 
 from __future__ import annotations
@@ -37,12 +40,15 @@ def register(sub) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--intermediate-goals", action="store_true",
                    help="intermediate goals on: the planner adds them where a movement needs them")
+    p.add_argument("--planner", default="attractor", metavar="NAME[,NAME]",
+                   help="attractor (the engine, default), pink (the QP-IK baseline, the optional extra "
+                        "'baselines'), or both comma-separated: a comparison report")
+    p.add_argument("--pink-gains", default=None, metavar="SET",
+                   help="the pink baseline's gain set: natural (default) or speed-matched")
     p.set_defaults(func=_survey)
 
 
 def _survey(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from scenes import survey
 
     if args.sample is not None and args.sample < 0 or args.limit is not None and args.limit < 0:
@@ -64,6 +70,56 @@ def _survey(args: argparse.Namespace) -> int:
     else:
         described = {"kind": "all", "n": survey.N_CASES}
 
+    from scenes.planners import PLANNERS
+
+    planners = [name.strip() for name in args.planner.split(",") if name.strip()]
+    unknown = [name for name in planners if name not in PLANNERS]
+    if not planners or unknown or len(set(planners)) != len(planners):
+        print(f"workbench survey: --planner takes {', '.join(PLANNERS)} or several of them comma-separated, "
+              f"got {args.planner!r}", file=sys.stderr)
+        return 2
+    if "pink" in planners:
+        from scenes.planners import pink_gains
+
+        try:
+            pink_gains(args.pink_gains)
+        except (ValueError, ImportError) as exc:
+            print(f"workbench survey: {exc}", file=sys.stderr)
+            return 2
+    if len(planners) == 1:
+        return _survey_one(args, selection, described, chunk_size, planners[0], Path(args.out))
+    from scenes.survey import compare
+
+    results_by = {}
+    gains_by = {}
+    for name in planners:
+        status = _survey_one(args, selection, described, chunk_size, name, Path(args.out) / name, results_by)
+        if status:
+            return status
+        gains_by[name] = _gains(name, args, selection)
+    comparison = compare.compare(results_by, robot=args.robot, gains_by_planner=gains_by, selection=described)
+    json_path, png_path = compare.write_comparison(args.out, comparison)
+    print("comparison:")
+    for line in compare.comparison_lines(comparison):
+        print(line)
+    print(f"wrote {json_path} and {png_path}")
+    return 0
+
+
+def _gains(planner: str, args: argparse.Namespace, selection) -> dict:
+    from scenes import survey
+    from scenes.planners import planner_gains
+
+    scene = survey.case(selection[0]) if selection else survey.case(0, args.robot)
+    return planner_gains(scene, planner, args.pink_gains)
+
+
+def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size: int, planner: str, out: Path,
+                results_by: dict | None = None) -> int:
+    from tqdm import tqdm
+
+    from scenes import survey
+
     client = None
     executor = None
     workers = args.workers or os.cpu_count() or 1
@@ -77,14 +133,16 @@ def _survey(args: argparse.Namespace) -> int:
     else:
         where = f"{workers} local worker processes"
     on = "" if args.robot == "cora" else f" of {args.robot}"
-    print(f"survey: {len(selection)} movements{on} on {where} -> {args.out}", flush=True)
+    by = "" if planner == "attractor" else f" by {planner}"
+    print(f"survey: {len(selection)} movements{on}{by} on {where} -> {out}", flush=True)
     t0 = time.perf_counter()
     try:
         with tqdm(total=len(selection), unit="mvt", disable=args.no_progress, file=sys.stderr,
                   smoothing=0.05) as bar:
             results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
                                         progress=bar.update, robot=args.robot,
-                                        intermediate_goals=args.intermediate_goals)
+                                        intermediate_goals=args.intermediate_goals, planner=planner,
+                                        pink_set=args.pink_gains if planner == "pink" else None)
     except KeyboardInterrupt:
         print("survey: interrupted", file=sys.stderr)
         return 130
@@ -96,7 +154,17 @@ def _survey(args: argparse.Namespace) -> int:
                                selection=described, chunk_size=chunk_size, robot=args.robot)
     if args.intermediate_goals:  # the cases' scenes have the switch off: the flag turned it on
         summary["setup"]["switches"]["intermediate_goals"] = True
-    json_path, png_path = survey.write_report(args.out, summary)
+    from scenes.survey.compare import planner_stats
+
+    stats = planner_stats(results)
+    summary["planner"] = {"name": planner, "gain_set": (args.pink_gains or "natural") if planner == "pink" else "default",
+                          "gains": _gains(planner, args, selection)}
+    summary["compute"] = {"steps": stats["steps"], "us_per_step": stats["us_per_step"],
+                          "median_path_m": stats["median_path_m"],
+                          "median_peak_speed_m_s": stats["median_peak_speed_m_s"]}
+    if results_by is not None:
+        results_by[planner] = results
+    json_path, png_path = survey.write_report(out, summary)
     print(survey.headline(summary))
     print("failures by class:")
     for line in survey.failure_lines(summary):
@@ -106,7 +174,7 @@ def _survey(args: argparse.Namespace) -> int:
 
         planner = compute_summary(r["planner_ms"] for r in results if "planner_ms" in r)
         planner["cases"] = [[r["id"], r["outcome"], r.get("planner_ms"), r.get("goals")] for r in results]
-        (Path(args.out) / "planner.json").write_text(json.dumps(planner) + "\n")
+        (out / "planner.json").write_text(json.dumps(planner) + "\n")
         if planner["movements"]:
             print("planner: median {median_ms:.1f} ms, p95 {p95_ms:.1f} ms, max {max_ms:.0f} ms per movement"
                   .format(**planner))

@@ -55,7 +55,9 @@ def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT
                        min_clearance_m=_finite(start.clearance_m), collision_link=start.link,
                        start_in_collision=True, final_distance_m=None, steps=0)
         else:
+            t_sim = time.perf_counter()
             traj = simulate_with(scene, planner, pink_set)
+            out["sim_s"] = round(time.perf_counter() - t_sim, 5)  # the movement alone (compute per step)
             v = traj.verdict
             out.update(path_m=round(float(np.linalg.norm(np.diff(traj.p_tool, axis=0), axis=1).sum()), 5),
                        peak_speed_m_s=round(float(traj.speed.max()), 5))
