@@ -1,4 +1,4 @@
-"""The ``workbench`` command line: ``serve`` (the default), ``run``, ``survey``, ``showcase``.
+"""The ``workbench`` command line: ``serve`` (the default), ``run``, ``survey``, ``showcase``, ``sweep``.
 
 Each subcommand lives in its own module with a ``register(subparsers)`` that adds
 its parser and sets ``func``; list it in ``COMMANDS``.
@@ -15,6 +15,7 @@ COMMANDS = [
     "workbench.cmd_run",
     "workbench.cmd_showcase",
     "workbench.cmd_survey",
+    "workbench.cmd_sweep",
 ]
 
 

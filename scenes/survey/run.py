@@ -35,17 +35,21 @@ def _finite(x: float) -> float | None:
 
 
 def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT,
-                  intermediate_goals: bool = False, planner: str = "attractor", pink_set=None) -> dict:
+                  intermediate_goals: bool = False, planner: str = "attractor", pink_set=None,
+                  gains: dict | None = None) -> dict:
     """Simulate one case in this process and return its small result record (an id or index: on
     ``robot``'s design; a :class:`SurveyCase` carries its robot; with ``intermediate_goals``: the
     planner on, and its compute in ``planner_ms``). ``planner``: "attractor" (the engine) or "pink"
     (the baseline, with the gain set ``pink_set``: scenes/planners.py); the record adds the path
-    length of the tool (``path_m``) and its peak speed (``peak_speed_m_s``)."""
+    length of the tool (``path_m``) and its peak speed (``peak_speed_m_s``). ``gains``: the engine's
+    gain overrides (flat names, as a scene's ``gains:``) for every case (a sweep's point)."""
     rec = key if isinstance(key, SurveyCase) else case_record(key, robot)
     t0 = time.perf_counter()
     out = {"id": rec.id, "index": rec.index}
     try:
         scene = design.case(rec)  # looked up on the module, so that a test can substitute the scene
+        if gains:
+            scene = scene.with_gains(**gains)
         if intermediate_goals:
             scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
         robot = scene.load_robot()  # cached per worker (scenes.scene.load_robot)
@@ -76,15 +80,17 @@ def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT
 
 
 def simulate_chunk(keys: Sequence[str | int], robot: str = design.DEFAULT_ROBOT,
-                   intermediate_goals: bool = False, planner: str = "attractor", pink_set=None) -> list[dict]:
+                   intermediate_goals: bool = False, planner: str = "attractor", pink_set=None,
+                   gains: dict | None = None) -> list[dict]:
     """One task of the runner: simulate a chunk of cases (given by id or index) on ``robot``."""
-    return [simulate_case(k, robot, intermediate_goals, planner, pink_set) for k in keys]
+    return [simulate_case(k, robot, intermediate_goals, planner, pink_set, gains) for k in keys]
 
 
 def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor | None = None, *,
                workers: int | None = None, chunk_size: int = CHUNK_SIZE,
                progress: Callable[[int], object] | None = None, robot: str | None = None,
-               intermediate_goals: bool = False, planner: str = "attractor", pink_set=None) -> list[dict]:
+               intermediate_goals: bool = False, planner: str = "attractor", pink_set=None,
+               gains: dict | None = None) -> list[dict]:
     """Simulate every case of ``selection`` and return their results in the selection's order.
 
     ``executor``: any ``concurrent.futures.Executor`` (e.g. ``distributed.Client(addr).get_executor()``);
@@ -92,7 +98,8 @@ def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor |
     Each task is a chunk of ``chunk_size`` case ids. ``progress(n)`` is called with the number of
     cases each finished chunk held (e.g. a tqdm bar's ``update``). ``robot``: whose design (default:
     the robot of the selection's :class:`SurveyCase` records, else CoRA); one robot per call.
-    ``planner``, ``pink_set``: which planner moves the cases (:func:`simulate_case`).
+    ``planner``, ``pink_set``: which planner moves the cases; ``gains``: the engine's gain overrides
+    (:func:`simulate_case`).
     """
     selection = list(selection)
     robots_given = {c.robot for c in selection if isinstance(c, SurveyCase)}
@@ -113,7 +120,8 @@ def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor |
     results: dict[str, dict] = {}
     futures = []
     try:
-        futures = {executor.submit(simulate_chunk, chunk, robot, intermediate_goals, planner, pink_set): len(chunk)
+        futures = {executor.submit(simulate_chunk, chunk, robot, intermediate_goals, planner, pink_set,
+                                   gains): len(chunk)
                    for chunk in chunks}
         for future in as_completed(futures):
             for r in future.result():
