@@ -12,7 +12,8 @@ The problem, as a pink user sets it up for a reach with a grasp axis:
   tilt γ counts. Its target is the target point with the orientation that tilts the current grasp
   axis onto the object axis by the shortest rotation (the axis has no sign), renewed every step;
 - a small ``PostureTask`` towards the start posture;
-- ``ConfigurationLimit`` (the robot's joint limits) and ``VelocityLimit`` (one speed for every joint);
+- ``ConfigurationLimit`` (the robot's joint limits) and ``VelocityLimit`` (the URDF's joint speeds,
+  or one speed for every joint);
 - a ``SelfCollisionBarrier`` over a pinocchio geometry model of the robot's URDF collision elements
   and the obstacles, one pair per moving element and obstacle;
 - q ← q + v Δt with the scene's Δt, up to its time limit.
@@ -91,7 +92,7 @@ class PinkGains(NamedTuple):
     position_cost: float = 1.0  # per m
     tilt_cost: float = 1.0  # per rad, about the two axes normal to the grasp axis (0 about it)
     posture_cost: float = 1e-3  # per rad, towards the start posture
-    velocity_limit_rad_s: float = 0.5  # every joint
+    velocity_limit_rad_s: float | None = None  # every joint; None: the URDF's limits (pink's default)
     config_limit_gain: float = 0.5  # ConfigurationLimit's gain in (0, 1]
     barrier_gain: float = 5.0  # SelfCollisionBarrier gain
     barrier_d_min_m: float = 0.02  # the barrier's margin
@@ -105,7 +106,7 @@ class PinkGains(NamedTuple):
 # The two gain sets the comparison runs (chosen on the survey's even case indices:
 # docs/MEASUREMENTS.md § pink-baseline-gains).
 NATURAL = PinkGains()
-SPEED_MATCHED = PinkGains(frame_gain=0.3, velocity_limit_rad_s=0.1)
+SPEED_MATCHED = PinkGains(velocity_limit_rad_s=0.1)
 GAIN_SETS = {"natural": NATURAL, "speed-matched": SPEED_MATCHED}
 
 
@@ -257,7 +258,8 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
     posture_task = tasks.PostureTask(cost=pink_gains.posture_cost)
     posture_task.set_target(q.copy())
     ik_limits = [limits.ConfigurationLimit(model, config_limit_gain=pink_gains.config_limit_gain),
-                 limits.VelocityLimit(model, np.full(model.nv, pink_gains.velocity_limit_rad_s))]
+                 limits.VelocityLimit(model, None if pink_gains.velocity_limit_rad_s is None
+                                      else np.full(model.nv, pink_gains.velocity_limit_rad_s))]
     ik_barriers = [barriers.SelfCollisionBarrier(len(geom.collisionPairs), gain=pink_gains.barrier_gain,
                                                  safe_displacement_gain=pink_gains.safe_displacement_gain,
                                                  d_min=pink_gains.barrier_d_min_m)] if has_pairs else []

@@ -15,7 +15,7 @@ from scenes.planners import PLANNERS, pink_gains, simulate_with
 pytest.importorskip("pink")
 pytest.importorskip("daqp")
 
-from forcelets.baseline_pink import NATURAL, PinkGains, collision_model  # noqa: E402
+from forcelets.baseline_pink import NATURAL, SPEED_MATCHED, PinkGains, collision_model  # noqa: E402
 
 # a case whose direct line runs through the obstacle: without the barrier the arm hits it at once
 CASE = "s0-t3-o5"
@@ -49,8 +49,10 @@ def test_a_free_reach_succeeds_by_the_engines_criteria(scene, free_reach):
 def test_each_step_is_q_plus_v_dt_within_the_velocity_limit(scene, free_reach):
     dq = np.diff(free_reach.q, axis=0) / scene.dt_s
     np.testing.assert_allclose(dq, free_reach.dq[1:], atol=1e-9)
-    assert np.abs(free_reach.dq).max() <= NATURAL.velocity_limit_rad_s + 1e-9
-    assert np.abs(free_reach.dq).max() > 0.5 * NATURAL.velocity_limit_rad_s  # it moved at speed
+    limit = scene.load_robot().model.velocityLimit  # the natural set keeps the URDF's joint speeds
+    assert NATURAL.velocity_limit_rad_s is None
+    assert np.all(np.abs(free_reach.dq) <= limit + 1e-9)
+    assert np.abs(free_reach.dq).max() > 0.5 * limit.min()  # it moved at speed
 
 
 def test_without_the_barrier_the_referee_finds_a_collision_and_with_it_none(scene):
@@ -78,7 +80,8 @@ def test_planner_choice_and_gain_sets_are_checked(scene):
         simulate_with(scene, "rrt")
     with pytest.raises(ValueError, match="unknown pink gain set 'fast'"):
         pink_gains("fast")
-    assert pink_gains("speed-matched").velocity_limit_rad_s < pink_gains("natural").velocity_limit_rad_s
+    assert pink_gains("speed-matched") is SPEED_MATCHED and pink_gains(None) is NATURAL
+    assert pink_gains({"barriers": False}) == NATURAL._replace(barriers=False)
 
 
 def test_the_survey_runs_pink_cases_with_the_same_record(scene):

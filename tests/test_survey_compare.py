@@ -67,7 +67,9 @@ def test_cli_survey_with_both_planners_writes_both_results_and_the_comparison(tm
         assert [r[0] for r in summary["case_results"]] == [c.id for c in survey.select(limit=2)]
     pink_summary = json.loads((out / "pink" / "survey.json").read_text())
     assert pink_summary["planner"]["gain_set"] == "natural"
-    assert pink_summary["planner"]["gains"]["velocity_limit_rad_s"] > 0
+    from forcelets.baseline_pink import NATURAL
+
+    assert pink_summary["planner"]["gains"] == NATURAL.flat()
     assert data["gains"]["pink"] == pink_summary["planner"]["gains"]
     assert (out / "comparison.png").read_bytes()[:4] == b"\x89PNG"
     assert "comparison:" in printed and "only pink reached" in printed
