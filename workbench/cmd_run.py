@@ -84,7 +84,9 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as exc:
             return _error(f"--trajectory: cannot write '{args.trajectory}': {exc.strerror or exc}")
     if args.json:
-        print(json.dumps(verdict_dict(verdict, scene, traj), allow_nan=False))
+        out = verdict_dict(verdict, scene, traj)
+        out["explanation"] = explanation_dict(traj, scene)
+        print(json.dumps(out, allow_nan=False))
     else:
         print(describe(verdict))
         if traj.plan is not None:
@@ -111,6 +113,13 @@ def verdict_dict(verdict, scene=None, traj=None) -> dict:
         out["planner"] = {"source": traj.plan.source, "compute_ms": 1000.0 * traj.plan.compute_s,
                           "rollouts": traj.plan.rollouts}
     return out
+
+
+def explanation_dict(traj, scene) -> dict:
+    """The verdict in words (:func:`scenes.explain.explain`), as JSON values (inf and NaN as None)."""
+    from scenes.explain import explain
+
+    return {k: _finite_or_none(v) for k, v in explain(traj, scene).as_dict().items()}
 
 
 def describe_plan(traj) -> str:
