@@ -26,7 +26,7 @@ from forcelets.joint_limits import joint_limits
 from forcelets.obstacles import keep_off_tool_task, obstacle_avoidance
 from forcelets.orientation import orientation
 from forcelets.reaching import reaching
-from robots.distance import closest_segment_obstacle
+from robots.distance import SHAPE_CAPSULE, closest_segment_obstacle
 
 __all__ = ["FORCELETS", "Breakdown", "breakdown", "target_at_row"]
 
@@ -41,9 +41,11 @@ class Breakdown(NamedTuple):
     a_world_tool_parts: np.ndarray  # (5, 3) m/s², J_tool F_i
     p_world_tool: np.ndarray  # (3,) m
     axis_world_grasp: np.ndarray  # (3,) unit grasp axis
-    p_world_segment_closest: np.ndarray  # (S, 3) m, each segment's point closest to its nearest obstacle
+    p_world_segment_closest: np.ndarray  # (S, 3) m, each segment's axis point closest to its nearest obstacle
+    p_world_obstacle_closest: np.ndarray  # (S, 3) m, that obstacle's core point closest to it
     a_world_segment_obstacle: np.ndarray  # (S, 3) m/s², J_q F_obs^S at that point (zero where it does not act)
     clearance_m: np.ndarray  # (S,) m, capsule model (inf without obstacles)
+    p_world_segment_ends: np.ndarray  # (S, 2, 3) m, each segment's axis end points
 
     @property
     def ddq(self) -> np.ndarray:
@@ -83,6 +85,7 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
         parts[I_ORIENTATION] = f
 
     points = np.zeros((n_seg, 3))
+    near = np.zeros((n_seg, 3))
     a_seg = np.zeros((n_seg, 3))
     clearance = np.full(n_seg, np.inf)
     obstacles = task.obstacles
@@ -95,14 +98,17 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
         total = obstacle_avoidance(ends, J_ends, kin.dq, arm.segment_radius_m[k:k + 1].copy(), obstacles,
                                    gains.obstacles, f, one, Jq, work_n, work3)
         clearance[k] = one[0]
-        s_best, p_best, best = 0.5, 0.5 * (ends[0] + ends[1]), np.inf
+        s_best, p_best, o_best, best = 0.5, 0.5 * (ends[0] + ends[1]), 0.5 * (ends[0] + ends[1]), np.inf
         for m in range(obstacles.kind.shape[0]):
             s, ox, oy, oz = closest_segment_obstacle(ends[0], ends[1], obstacles, m)
             p = ends[0] + s * (ends[1] - ends[0])
-            gap = float(np.linalg.norm(np.array([ox, oy, oz]) - p))
+            o = np.array([ox, oy, oz])
+            r_o = obstacles.radius[m] if obstacles.kind[m] == SHAPE_CAPSULE else 0.0
+            gap = float(np.linalg.norm(o - p)) - r_o
             if gap < best:
-                s_best, p_best, best = s, p, gap
+                s_best, p_best, o_best, best = s, p, o, gap
         points[k] = p_best
+        near[k] = o_best
         if not sw.obstacles or total <= 0.0:
             continue
         keep_off_tool_task(f, d, kin.J_tool, kin.J_omega_tool, task.target_axis, gains.obstacles, T, G, y)
@@ -119,4 +125,4 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
                  np.zeros(n), np.zeros(n), dt_s)
     parts[I_JOINT_LIMITS] = f
     return Breakdown(parts, parts @ kin.J_tool.T, kin.p_world_tool.copy(), kin.axis_world_grasp.copy(), points,
-                     a_seg, clearance)
+                     near, a_seg, clearance, kin.points_world.reshape(n_seg, 2, 3).copy())

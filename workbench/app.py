@@ -46,8 +46,9 @@ import viser
 
 import forcelets
 import scenes
-from workbench import edits, goals_view, gui, plots, stage, verdict
+from workbench import arrows, edits, goals_view, gui, plots, stage, verdict
 from workbench.edit_queue import EditQueue
+from workbench.failure_view import FailureView
 from workbench.playback import Playback, Shown
 from workbench.runner import Runner
 from workbench.saver import Saver
@@ -105,8 +106,10 @@ class App:
         stage.frame_camera(self.server, stage.camera_view(self.stage.arm, scene), move_clients=False)
         self.controls = gui.build_controls(self.server, scene, self.scene_path)
         self.goal_markers = goals_view.GoalMarkers(self.server, self._on_goal_drag)
-        self.playback = Playback(self.server, self.controls.playback, self.controls.plots,
-                                 lambda shown, k: stage.pose(self.stage.arm, shown, k), playing=autoplay)
+        self.arrows = arrows.ArrowView(self.server, arrows.build_controls(self.server))
+        self.playback = Playback(self.server, self.controls.playback, self.controls.plots, self._pose, playing=autoplay)
+        self.failure = FailureView(self.server, self.controls.verdict_md, self.controls.error_md, self.playback,
+                                   self.arrows, lambda: [nodes.shape for nodes in self.stage.obstacles])
         self._wire()
         self._mirror(scene, Sync.WHOLE_SCENE)
 
@@ -461,6 +464,14 @@ class App:
     def _work(self, scene: scenes.Scene, should_stop: Callable[[], bool]) -> forcelets.Trajectory:
         return scenes.simulate(scene, should_stop=should_stop)
 
+    def _pose(self, shown: Shown, k: int) -> None:
+        """Row ``k`` of the drawn movement: the arm, and the forcelets' arrows (workbench/arrows.py)."""
+        stage.pose(self.stage.arm, shown, k)
+        try:
+            self.arrows.show(shown, k)
+        except Exception as exc:  # noqa: BLE001 - the arrows never stop playback; the page says why
+            self.arrows.failed(exc)
+
     def _on_run_error(self, generation: int, scene: scenes.Scene, exc: BaseException) -> None:
         self.controls.verdict_md.content = verdict.error_markdown(f"{type(exc).__name__}: {exc}")
         with self._result_cond:
@@ -486,7 +497,9 @@ class App:
             stage.draw_path(self.stage, traj.p_tool)
             poser = self.stage.arm.poser
             quats = poser.quaternions(traj.q) if poser.fast else np.zeros((len(traj), 0, 4))
-            self.playback.show(Shown(generation, scene, traj, quats, data, elapsed_s))
+            shown = Shown(generation, scene, traj, quats, data, elapsed_s)
+            self.failure.show(shown)  # explained on a thread of its own (first: wait_current then sees it pending)
+            self.playback.show(shown)
         with self._result_cond:
             self.results += 1
             self._result_cond.notify_all()

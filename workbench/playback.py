@@ -107,6 +107,20 @@ class Playback:
         self._show_time(t, force_plots=False)
         return t
 
+    def seek(self, t: float) -> float:
+        """Pause and show time ``t`` (s, clipped to the drawn movement); returns the time shown."""
+        shown = self.shown
+        if shown is None:
+            return 0.0
+        t = float(np.clip(t, 0.0, float(shown.traj.t[-1])))
+        self.t_s = t
+        if self.playing:
+            self.toggle(False)
+        step = float(shown.scene.dt_s)
+        self._move_slider(round(t / step) * step)
+        self._show_time(t, force_plots=True)
+        return t
+
     def _move_slider(self, t: float) -> None:
         self._local.moving = True
         try:
