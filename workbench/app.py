@@ -46,9 +46,10 @@ import viser
 
 import forcelets
 import scenes
-from workbench import arrows, edits, goals_view, gui, plots, stage, verdict
+from workbench import arrows, edits, goals_view, gui, plot_seek, plots, stage, verdict
 from workbench.edit_queue import EditQueue
 from workbench.failure_view import FailureView
+from workbench.phase import PhaseView
 from workbench.playback import Playback, Shown
 from workbench.runner import Runner
 from workbench.saver import Saver
@@ -110,6 +111,8 @@ class App:
         self.playback = Playback(self.server, self.controls.playback, self.controls.plots, self._pose, playing=autoplay)
         self.failure = FailureView(self.server, self.controls.verdict_md, self.controls.error_md, self.playback,
                                    self.arrows, lambda: [nodes.shape for nodes in self.stage.obstacles])
+        self.phase = PhaseView(self.server)
+        plot_seek.install(self.server)
         self._wire()
         self._mirror(scene, Sync.WHOLE_SCENE)
 
@@ -500,6 +503,7 @@ class App:
             shown = Shown(generation, scene, traj, quats, data, elapsed_s)
             self.failure.show(shown)  # explained on a thread of its own (first: wait_current then sees it pending)
             self.playback.show(shown)
+            self.phase.show(shown)  # drawn on a thread of its own
         with self._result_cond:
             self.results += 1
             self._result_cond.notify_all()

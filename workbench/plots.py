@@ -30,6 +30,7 @@ class Series:
     label: str
     scale: str
     color: str
+    fill: str = ""  # a fill under the line (the stacked plot), or none
 
 
 @dataclass(frozen=True)
@@ -42,8 +43,10 @@ class Plot:
     def uplot_series(self) -> tuple[dict, ...]:
         out = [dict(X_SERIES)]
         for s in self.series:
-            out.append({"label": s.label, "stroke": s.color, "width": 1.5, "scale": s.scale,
-                        "points": {"show": False}})
+            series = {"label": s.label, "stroke": s.color, "width": 1.5, "scale": s.scale, "points": {"show": False}}
+            if s.fill:
+                series["fill"] = s.fill
+            out.append(series)
         out.append(dict(PLAYHEAD_SERIES))
         return tuple(out)
 
@@ -67,6 +70,9 @@ class Plot:
 BLUE, ORANGE, GREEN, RED, PURPLE, BROWN = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                            "#8c564b")
 
+STACK = (("reaching", "reaching", BLUE), ("orientation", "orientation", ORANGE),
+         ("obstacles", "obstacles", RED), ("damping", "damping", GREEN), ("joint_limits", "joint limits", PURPLE))
+
 PLOTS: tuple[Plot, ...] = (
     Plot("goal", "Distance to target d and grasp-axis angle γ",
          (Series("d", "d (m)", "m", BLUE), Series("gamma", "γ (rad)", "rad", ORANGE),
@@ -83,6 +89,12 @@ PLOTS: tuple[Plot, ...] = (
           Series("mag_obstacles", "obstacles (m/s²)", "f", RED), Series("mag_damping", "damping", "f", GREEN),
           Series("mag_joint_limits", "joint limits", "f", PURPLE)),
          (("f", "rad/s²"),)),
+    # stacked: series k is the sum of the first k magnitudes, drawn from the top down so that each band
+    # between two lines is one forcelet's ‖F‖ (the obstacle forcelet's Σ f_obs, m/s², as recorded)
+    Plot("stacked", "Forcelet magnitudes stacked: their balance over time",
+         tuple(Series(f"stack_{name}", f"…+ {label}", "f", color, fill=color + "b0")
+               for name, label, color in reversed(STACK)),
+         (("f", "Σ‖F‖"),)),
 )
 PLOT_KEYS = tuple(p.key for p in PLOTS)
 
@@ -93,6 +105,10 @@ def plot_columns(traj: forcelets.Trajectory) -> dict[str, np.ndarray]:
     for name in ("d", "gamma", "w_gamma", "mag_reaching", "mag_orientation", "mag_obstacles",
                  "mag_damping", "mag_joint_limits"):
         cols[name] = getattr(traj, name)
+    total = np.zeros(len(traj))
+    for name, _, _ in STACK:
+        total = total + np.nan_to_num(getattr(traj, f"mag_{name}"))
+        cols[f"stack_{name}"] = total
     cols["goal_stage"] = goals_view.goal_stage_column(traj)  # NaN without intermediate goals
     if traj.margin_upper.size:
         cols["joint_margin"] = np.minimum(traj.margin_upper, traj.margin_lower).min(axis=1)
