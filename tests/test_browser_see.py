@@ -1,0 +1,95 @@
+"""Seeing the dynamics in a real browser (issue 16), in one page of one app: the forcelet arrows appear
+and follow playback, a click on a plot seeks playback, hovering shows values, and the explanations of
+the bundled failing scene and of a survey collision name the joint and the link, with the button to
+the moment. Helpers and fixtures are tests/test_browser_e2e.py's (one chromium per module)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from workbench import arrows, plots
+
+HERE = Path(__file__).resolve().parent
+
+
+def _module(name: str, file: str):
+    spec = importlib.util.spec_from_file_location(name, HERE / file)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+e2e = _module("browser_e2e_recipe_see", "test_browser_e2e.py")
+browser, app = e2e.browser, e2e.app
+wait_for, open_page, TIMEOUT = e2e.wait_for, e2e.open_page, e2e.TIMEOUT
+
+pytestmark = pytest.mark.browser
+
+GOAL_TITLE = next(p.title for p in plots.PLOTS if p.key == "goal")
+COLLIDING_CASE = "s0-t3-o10"
+
+
+def arrows_mask(page, box, app, t_s: float) -> np.ndarray:
+    """Pixels of the 3D view at time ``t_s`` that the arrows change (all families on, then off)."""
+    app.playback.seek(t_s)
+    on = e2e.settled_pixels(page, box)
+    for b in app.arrows.controls.boxes.values():
+        b.value = False
+    off = e2e.settled_pixels(page, box)
+    for b in app.arrows.controls.boxes.values():
+        b.value = True
+    return np.abs(on - off).max(axis=2) > e2e.DIFF_LEVEL
+
+
+def page_text(page) -> str:
+    return page.evaluate("() => document.body.innerText")
+
+
+def test_arrows_follow_playback_plots_seek_and_failures_are_explained(browser, app):
+    page = open_page(browser, app)
+    try:
+        assert wait_for(lambda: page.evaluate(
+            "() => !!(window.__viserSceneTree && window.__viserSceneTree.getState()['/forcelet_arrows/tool'])"))
+        box = e2e.view_box(page)
+        early, late = arrows_mask(page, box, app, 2.0), arrows_mask(page, box, app, 6.0)
+        assert early.sum() > 100 and late.sum() > 100, (early.sum(), late.sum())  # the arrows are drawn
+        assert (early != late).sum() > 100  # and they moved with the time shown
+
+        # hovering a plot shows the values there; a click seeks playback to the time under the pointer
+        over = page.locator(".u-over").first
+        ob = over.bounding_box()
+        page.mouse.move(ob["x"] + 0.3 * ob["width"], ob["y"] + 0.5 * ob["height"])
+        assert wait_for(lambda: page.evaluate("""(title) => {
+            for (const u of Object.values(window.__viserTestpoints.uplots)) {
+                const el = u.chart.root.querySelector('.u-title');
+                if (el && el.textContent === title) return u.chart.cursor.idx != null
+                    && u.chart.root.querySelectorAll('.u-legend .u-value')[1].textContent.trim() !== '--';
+            } return false; }""", GOAL_TITLE))
+        before = app.playback.t_s
+        expected = page.evaluate("""(w) => { const u = Object.values(window.__viserTestpoints.uplots)[0].chart;
+            return u.posToVal(w, 'x'); }""", 0.7 * ob["width"])
+        page.mouse.click(ob["x"] + 0.7 * ob["width"], ob["y"] + 0.5 * ob["height"])
+        assert wait_for(lambda: abs(app.playback.t_s - expected) < 0.05), (app.playback.t_s, expected)
+        assert abs(app.playback.t_s - before) > 0.5
+
+        # the bundled failing scene: the elbow, joint 5, and the joint-limit forcelet
+        app.load_bundled("failure-elbow-limit")
+        assert app.wait_current(TIMEOUT) and app.failure.done.wait(TIMEOUT)
+        assert "joint_limits" in app.failure.explanation.forcelets
+        assert wait_for(lambda: "the joint-limit forcelet on joint 5 (elbow)" in page_text(page))
+
+        # a survey case that collides: the link and the obstacle, and the button to the moment
+        app.load_case(COLLIDING_CASE)
+        assert app.wait_current(TIMEOUT) and app.failure.done.wait(TIMEOUT)
+        assert app.shown.traj.verdict.outcome == "collision"
+        assert wait_for(lambda: "hand_link touched obstacle 1 (cylinder)" in page_text(page))
+        page.get_by_role("button", name="Show the moment").click()
+        assert wait_for(lambda: app.playback.t_s == pytest.approx(app.shown.traj.verdict.time_s))
+        assert wait_for(lambda: tuple(app.stage.obstacles[0].shape.color) == arrows.HIGHLIGHT_COLOR)
+        assert float(app.failure.highlight.line.points[0, 0, 2]) > -1.0  # the link's line is drawn
+    finally:
+        page.close()
