@@ -33,16 +33,17 @@ GOAL_TITLE = next(p.title for p in plots.PLOTS if p.key == "goal")
 COLLIDING_CASE = "s0-t3-o10"
 
 
-def arrows_mask(page, box, app, t_s: float) -> np.ndarray:
-    """Pixels of the 3D view at time ``t_s`` that the arrows change (all families on, then off)."""
+def arrow_pixels(page, box, app, t_s: float, on: bool = True) -> np.ndarray:
+    """The 3D view's settled pixels at time ``t_s``, the arrows on or off (the robot hidden: only the
+    arrows move near the tool, and a software frame is cheap)."""
     app.playback.seek(t_s)
-    on = e2e.settled_pixels(page, box)
     for b in app.arrows.controls.boxes.values():
-        b.value = False
-    off = e2e.settled_pixels(page, box)
-    for b in app.arrows.controls.boxes.values():
-        b.value = True
-    return np.abs(on - off).max(axis=2) > e2e.DIFF_LEVEL
+        b.value = on
+    return e2e.settled_pixels(page, box)
+
+
+def changed(a: np.ndarray, b: np.ndarray) -> int:
+    return int((np.abs(a - b).max(axis=2) > e2e.DIFF_LEVEL).sum())
 
 
 def page_text(page) -> str:
@@ -55,9 +56,13 @@ def test_arrows_follow_playback_plots_seek_and_failures_are_explained(browser, a
         assert wait_for(lambda: page.evaluate(
             "() => !!(window.__viserSceneTree && window.__viserSceneTree.getState()['/forcelet_arrows/tool'])"))
         box = e2e.view_box(page)
-        early, late = arrows_mask(page, box, app, 2.0), arrows_mask(page, box, app, 6.0)
-        assert early.sum() > 100 and late.sum() > 100, (early.sum(), late.sum())  # the arrows are drawn
-        assert (early != late).sum() > 100  # and they moved with the time shown
+        app.stage.arm.urdf_view.show_visual = False
+        early = arrow_pixels(page, box, app, 2.0)
+        late = arrow_pixels(page, box, app, 6.0)
+        late_off = arrow_pixels(page, box, app, 6.0, on=False)
+        app.stage.arm.urdf_view.show_visual = True
+        assert changed(late, late_off) > 100  # the arrows are drawn
+        assert changed(early, late) > 100  # and they follow the time shown (the arm hidden, nothing else moves)
 
         # hovering a plot shows the values there; a click seeks playback to the time under the pointer
         over = page.locator(".u-over").first
