@@ -9,6 +9,15 @@ pauses the playback at ``--at`` of the movement's duration, opens Debian's chrom
 robot mesh is in the page and the view has settled, and saves the page as a PNG. Shadows are on
 (``--light`` turns them off, as the tests do), so a frame takes about a second in software WebGL.
 Needs the ``test`` extra (playwright, Pillow).
+
+The README's pictures of issue 16 (the arrows, an explained failure):
+
+    python -m scripts.workbench_screenshot --robot cora --at obstacle --out docs/workbench-arrows.png
+    python -m scripts.workbench_screenshot --case s0-t3-o10 --moment --out docs/workbench-failure.png
+
+``--scene NAME`` or ``--case ID`` take a bundled scene or a survey case instead of the robot's
+default; ``--at obstacle`` pauses at the closest approach to an obstacle (after the first second);
+``--moment`` presses *Show the moment* of the explained failure (workbench/failure_view.py).
 """
 
 from __future__ import annotations
@@ -37,18 +46,33 @@ def _wait(predicate, timeout_s: float, what: str) -> None:
         time.sleep(0.05)
 
 
-def screenshot(robot: str, out: Path, at: float = 0.6, light: bool = False, timeout_s: float = 400.0) -> Path:
+def screenshot(robot: str, out: Path, at: float | str = 0.6, light: bool = False, timeout_s: float = 400.0,
+               scene_name: str | None = None, case: str | None = None, moment: bool = False) -> Path:
     from PIL import Image
     from playwright.sync_api import sync_playwright
 
     from workbench.app import App
 
     chromium = shutil.which("chromium") or "/usr/bin/chromium"
-    scene = scenes.load_bundled(scenes.io.default_scene_name(robot))
+    if case is not None:
+        from scenes import survey
+
+        scene = survey.case(case)
+    else:
+        scene = scenes.load_bundled(scene_name or scenes.io.default_scene_name(robot))
     with App(scene=scene, port=0, light=light, autoplay=False) as app:
         if not app.wait_results(1, timeout_s):
             raise TimeoutError("no movement was drawn")
-        app.controls.playback.time_slider.value = round(at * float(app.shown.traj.t[-1]) / 0.025) * 0.025
+        traj = app.shown.traj
+        if at == "obstacle":  # the closest approach after the first second, where the obstacle forcelet acts
+            nearest = np.where(traj.t > 1.0, traj.clearance.min(axis=1), np.inf)
+            t_at = float(traj.t[int(np.argmin(nearest))])
+        else:
+            t_at = float(at) * float(traj.t[-1])
+        app.controls.playback.time_slider.value = round(t_at / 0.025) * 0.025
+        if moment:
+            _wait(app.failure.done.is_set, timeout_s, "the explanation")
+            app.failure.go_to_moment()
         meshes = [m.name for m in app.stage.arm.urdf_view._meshes]
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=chromium, headless=True, args=ARGS)
@@ -84,12 +108,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="panda", help="a bundled robot (default: panda)")
     parser.add_argument("--out", type=Path, default=Path("docs/workbench-panda.png"))
-    parser.add_argument("--at", type=float, default=0.6, help="playback time as a share of the movement (0.6)")
+    parser.add_argument("--at", default="0.6", help="playback time as a share of the movement (0.6), or 'obstacle': "
+                                                    "the closest approach to an obstacle")
+    parser.add_argument("--scene", help="a bundled scene instead of the robot's default")
+    parser.add_argument("--case", help="a survey case id instead of the robot's default scene")
+    parser.add_argument("--moment", action="store_true", help="press 'Show the moment' of the explained failure")
     parser.add_argument("--light", action="store_true", help="no shadows, no environment map")
     parser.add_argument("--timeout", type=float, default=400.0, help="seconds each wait may take (400: a shadowed "
                                                                       "frame of the Panda in software WebGL is slow)")
     args = parser.parse_args(argv)
-    print(screenshot(args.robot, args.out, args.at, args.light, args.timeout))
+    at = args.at if args.at == "obstacle" else float(args.at)
+    print(screenshot(args.robot, args.out, at, args.light, args.timeout, args.scene, args.case, args.moment))
     return 0
 
 

@@ -43,7 +43,7 @@ FAMILIES = {"tool": "Forcelets at the tool (J F_i)", "push": "Obstacle push at s
             "clearance": "Segment clearance colours", "axes": "Grasp and object axes"}
 PARKED = np.array([0.0, 0.0, -50.0])  # m: where an arrow not drawn waits (far below the table)
 MIN_LENGTH_M = 0.004  # an arrow shorter than this is not drawn
-DEFAULT_SCALE = 0.05  # m per m/s²
+DEFAULT_SCALE = 0.1  # m per m/s²
 AXIS_LENGTH_M = 0.12
 GRASP_COLOR = (30, 170, 60)
 OBJECT_COLOR = (255, 150, 0)

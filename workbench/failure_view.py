@@ -4,7 +4,8 @@ Under the verdict: the explanation's text (:func:`scenes.explain.explain`) and *
 which pauses playback at the explanation's time and highlights the colliding link and the obstacle
 it touched (:class:`workbench.arrows.Highlight`). The explanation takes the forcelets apart at up
 to 40 states and may ask the referee (tens to hundreds of ms), so it is computed on a thread of
-its own after the result is drawn, never before the plots; a newer result makes it stale.
+its own after the result is drawn, never before the plots, and only once no newer result came
+for :data:`SETTLE_S` (while the user drags a slider nothing competes with the re-runs).
 """
 
 from __future__ import annotations
@@ -24,6 +25,19 @@ _MARKUP = {**{ord(c): "\\" + c for c in "\\`*_[]#|~"}, ord("<"): "&lt;", ord(">"
 def plain(text: str) -> str:
     """``text`` shown as it is in markdown (names from a robot file may hold markup characters)."""
     return " ".join(str(text).splitlines()).translate(_MARKUP)
+
+
+SETTLE_S = 0.3  # the explanation and the phase view wait this long for a newer result (edits in a row)
+
+
+def _restart(timer: threading.Timer | None, fn, *args) -> threading.Timer:
+    """``fn(*args)`` in SETTLE_S on a thread of its own, instead of what ``timer`` was to run."""
+    if timer is not None:
+        timer.cancel()
+    timer = threading.Timer(SETTLE_S, fn, args)
+    timer.daemon = True
+    timer.start()
+    return timer
 
 
 class FailureView:
@@ -59,7 +73,7 @@ class FailureView:
             self.button.visible = False
             self.done.set()
             return
-        threading.Thread(target=self._explain, args=(shown,), name="workbench-explain", daemon=True).start()
+        self._timer = _restart(getattr(self, "_timer", None), self._explain, shown)
 
     def _explain(self, shown) -> None:
         try:

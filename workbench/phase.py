@@ -19,6 +19,8 @@ import threading
 import numpy as np
 import viser
 
+from workbench.failure_view import _restart
+
 HELP = ("**Phase view.** Left: heading φ against φ̇ with the transport law φ̇ = −α_φ sin φ (eq. 7). Right: "
         "distance d against ḋ with the regime thresholds a_d, b_d and the transport speed −v_des. The right "
         "one shows the attractor best: transport runs along ḋ = −v_des, stabilization falls into (0, 0); "
@@ -71,7 +73,7 @@ def render_png(traj, scene, width_px: int = 880, height_px: int = 400) -> bytes:
 
 
 class PhaseView:
-    """The phase image in its own folder, redrawn on a thread after each result."""
+    """The phase image in its own folder, redrawn on a thread once the results settle (SETTLE_S)."""
 
     def __init__(self, server: viser.ViserServer):
         gui = server.gui
@@ -86,7 +88,7 @@ class PhaseView:
         with self._lock:
             self._latest = shown
             self.drawn.clear()
-        threading.Thread(target=self._draw, args=(shown,), name="workbench-phase", daemon=True).start()
+        self._timer = _restart(getattr(self, "_timer", None), self._draw, shown)
 
     def _draw(self, shown) -> None:
         import matplotlib.image
