@@ -51,16 +51,15 @@ def page_text(page) -> str:
 
 
 def test_arrows_follow_playback_plots_seek_and_failures_are_explained(browser, app):
+    app.stage.arm.urdf_view.show_visual = False  # the arm hidden from the start: cheap software frames
     page = open_page(browser, app)
     try:
         assert wait_for(lambda: page.evaluate(
             "() => !!(window.__viserSceneTree && window.__viserSceneTree.getState()['/forcelet_arrows/tool'])"))
         box = e2e.view_box(page)
-        app.stage.arm.urdf_view.show_visual = False
         early = arrow_pixels(page, box, app, 2.0)
         late = arrow_pixels(page, box, app, 6.0)
         late_off = arrow_pixels(page, box, app, 6.0, on=False)
-        app.stage.arm.urdf_view.show_visual = True
         assert changed(late, late_off) > 100  # the arrows are drawn
         assert changed(early, late) > 100  # and they follow the time shown (the arm hidden, nothing else moves)
 

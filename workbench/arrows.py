@@ -17,7 +17,8 @@ updated in place every frame (never re-created):
 Arrow lengths are the accelerations times the *arrow scale* (m per m/s²). An arrow too short to
 see (or a family switched off in the legend) is parked far below the table: the arrays keep their
 size, so a frame is one assignment per family. :class:`Highlight` marks the colliding link and
-obstacle of an explained failure (:mod:`scenes.explain`).
+obstacle of an explained failure (:mod:`scenes.explain`). What a frame costs with every family on:
+docs/MEASUREMENTS.md § workbench-arrows-frame.
 """
 
 from __future__ import annotations
