@@ -16,7 +16,7 @@ The README's pictures of issue 16 (the arrows, an explained failure):
     python -m scripts.workbench_screenshot --case s0-t3-o10 --moment --out docs/workbench-failure.png
 
 ``--scene NAME`` or ``--case ID`` take a bundled scene or a survey case instead of the robot's
-default; ``--at obstacle`` pauses at the closest approach to an obstacle (after the first second);
+default; ``--at obstacle`` pauses where the obstacle forcelet acts most (its recorded Σ f_obs, after the first second);
 ``--moment`` presses *Show the moment* of the explained failure (workbench/failure_view.py).
 """
 
@@ -64,9 +64,8 @@ def screenshot(robot: str, out: Path, at: float | str = 0.6, light: bool = False
         if not app.wait_results(1, timeout_s):
             raise TimeoutError("no movement was drawn")
         traj = app.shown.traj
-        if at == "obstacle":  # the closest approach after the first second, where the obstacle forcelet acts
-            nearest = np.where(traj.t > 1.0, traj.clearance.min(axis=1), np.inf)
-            t_at = float(traj.t[int(np.argmin(nearest))])
+        if at == "obstacle":  # where the obstacle forcelet acts most, after the first second
+            t_at = float(traj.t[int(np.argmax(np.where(traj.t >= 1.0, traj.mag_obstacles, -1.0)))])
         else:
             t_at = float(at) * float(traj.t[-1])
         app.controls.playback.time_slider.value = round(t_at / 0.025) * 0.025
@@ -109,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--robot", default="panda", help="a bundled robot (default: panda)")
     parser.add_argument("--out", type=Path, default=Path("docs/workbench-panda.png"))
     parser.add_argument("--at", default="0.6", help="playback time as a share of the movement (0.6), or 'obstacle': "
-                                                    "the closest approach to an obstacle")
+                                                    "where the obstacle forcelet acts most")
     parser.add_argument("--scene", help="a bundled scene instead of the robot's default")
     parser.add_argument("--case", help="a survey case id instead of the robot's default scene")
     parser.add_argument("--moment", action="store_true", help="press 'Show the moment' of the explained failure")

@@ -48,14 +48,19 @@ def render_png(traj, scene, width_px: int = 880, height_px: int = 400) -> bytes:
     ax_phi, ax_d = fig.subplots(1, 2)
     colors = np.linspace(0.0, 1.0, len(traj))
     moving = np.asarray(traj.speed) > 1e-3
+    ax_phi.plot(cols["phi"][moving], cols["dphi"][moving], color="0.8", lw=0.5, zorder=0)
     ax_phi.scatter(cols["phi"][moving], cols["dphi"][moving], c=colors[moving], cmap="viridis", s=4)
     phis = np.linspace(0.0, max(float(np.nanmax(cols["phi"][moving], initial=0.5)), 0.5), 100)
     ax_phi.plot(phis, -g.alpha_phi * np.sin(phis), color="#d62728", lw=1.2, label="φ̇ = −α_φ sin φ")
     ax_phi.set_xlabel("φ (rad)")
     ax_phi.set_ylabel("φ̇ (rad/s)")
-    ax_phi.set_ylim(-3.0 * g.alpha_phi * 0.5, 2.0)
+    rates = cols["dphi"][moving]
+    low = float(np.nanpercentile(rates, 2)) if rates.size else 0.0
+    high = float(np.nanpercentile(rates, 98)) if rates.size else 0.0
+    ax_phi.set_ylim(min(-1.1 * g.alpha_phi, low), max(2.0, high))
     ax_phi.legend(loc="upper right", fontsize=8)
     ax_phi.set_title("heading", fontsize=10)
+    ax_d.plot(cols["d"], cols["dd"], color="0.8", lw=0.5, zorder=0)
     ax_d.scatter(cols["d"], cols["dd"], c=colors, cmap="viridis", s=4)
     ax_d.axvspan(0.0, g.a_d, color="#2ca02c", alpha=0.12, label=f"stabilization (d < a_d = {g.a_d:g} m)")
     ax_d.axvspan(g.b_d, max(float(np.nanmax(cols["d"])), g.b_d) * 1.05, color="#1f77b4", alpha=0.08,
