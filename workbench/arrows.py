@@ -230,7 +230,9 @@ def _arrows(starts: np.ndarray, vectors: np.ndarray, on: bool) -> np.ndarray:
     starts = np.asarray(starts, dtype=float)
     vectors = np.asarray(vectors, dtype=float)
     out = np.stack([starts, starts + vectors], axis=1)
-    short = ~on | (np.linalg.norm(vectors, axis=1) < MIN_LENGTH_M)
+    short = np.linalg.norm(vectors, axis=1) < MIN_LENGTH_M
+    if not on:
+        short[:] = True
     out[short] = PARKED
     return out.astype(np.float32)
 
