@@ -10,10 +10,11 @@ robot mesh is in the page and the view has settled, and saves the page as a PNG.
 (``--light`` turns them off, as the tests do), so a frame takes about a second in software WebGL.
 Needs the ``test`` extra (playwright, Pillow).
 
-The README's pictures of issue 16 (the arrows, an explained failure):
+The README's pictures of issue 16 (the arrows at 2.5 s of the default scene, where the obstacle
+forcelet pushes the hand aside; an explained failure), light mode:
 
-    python -m scripts.workbench_screenshot --robot cora --at obstacle --out docs/workbench-arrows.png
-    python -m scripts.workbench_screenshot --case s0-t3-o10 --moment --out docs/workbench-failure.png
+    python -m scripts.workbench_screenshot --robot cora --at 0.26 --light --out docs/workbench-arrows.png
+    python -m scripts.workbench_screenshot --case s0-t3-o10 --moment --light --out docs/workbench-failure.png
 
 ``--scene NAME`` or ``--case ID`` take a bundled scene or a survey case instead of the robot's
 default; ``--at obstacle`` pauses where the obstacle forcelet acts most (its recorded Σ f_obs, after the first second);
