@@ -141,6 +141,8 @@ class App:
         if self.saver is not None:
             self.saver.close()
         self.playback.close()
+        self.failure.close()
+        self.phase.close()
         self.server.stop()
 
     def __enter__(self) -> App:

@@ -75,6 +75,12 @@ class FailureView:
             return
         self._timer = _restart(getattr(self, "_timer", None), self._explain, shown)
 
+    def close(self) -> None:
+        """No explanation is started from now on (the app closes)."""
+        timer = getattr(self, "_timer", None)
+        if timer is not None:
+            timer.cancel()
+
     def _explain(self, shown) -> None:
         try:
             e = explain(shown.traj, shown.scene)

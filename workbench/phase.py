@@ -95,6 +95,11 @@ class PhaseView:
             self.drawn.clear()
         self._timer = _restart(getattr(self, "_timer", None), self._draw, shown)
 
+    def close(self) -> None:
+        timer = getattr(self, "_timer", None)
+        if timer is not None:
+            timer.cancel()
+
     def _draw(self, shown) -> None:
         import matplotlib.image
 
