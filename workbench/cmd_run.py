@@ -103,6 +103,8 @@ def _run(args: argparse.Namespace) -> int:
             from scenes.planners import planner_gains
 
             out["baseline"] = {"planner": planner, "gains": planner_gains(scene, planner, args.pink_gains)}
+        else:  # the explanation reads the engine's forcelets, which a baseline does not run on
+            out["explanation"] = explanation_dict(traj, scene)
         print(json.dumps(out, allow_nan=False))
     else:
         print(describe(verdict))
@@ -130,6 +132,13 @@ def verdict_dict(verdict, scene=None, traj=None) -> dict:
         out["planner"] = {"source": traj.plan.source, "compute_ms": 1000.0 * traj.plan.compute_s,
                           "rollouts": traj.plan.rollouts}
     return out
+
+
+def explanation_dict(traj, scene) -> dict:
+    """The verdict in words (:func:`scenes.explain.explain`), as JSON values (inf and NaN as None)."""
+    from scenes.explain import explain
+
+    return {k: _finite_or_none(v) for k, v in explain(traj, scene).as_dict().items()}
 
 
 def describe_plan(traj) -> str:
