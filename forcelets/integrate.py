@@ -63,6 +63,7 @@ from forcelets.compose import (
 )
 from forcelets.goals import DEFAULT_SWITCH_RADIUS_M, G_INDEX, GoalArrays, distance_to_final, switch_goal
 from forcelets.joint_limits import LIMITS_CLIP, clamp
+from forcelets.motion import KIND_WAYPOINTS, Motion, MotionArrays, motion_arrays, place
 from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_arrays, chain_kinematics
 from robots.distance import obstacle_arrays
 from robots.records import record_eq, record_hash
@@ -93,6 +94,8 @@ class Task:
     obstacles: tuple = ()
     intermediate_goals: np.ndarray = ()
     goal_switch_radius_m: float = DEFAULT_SWITCH_RADIUS_M
+    obstacle_motions: tuple = ()  # one forcelets.motion.Motion or None per obstacle, or () (none moves)
+    target_motion: Motion | None = None  # waypoints of the target (its target_position is the first)
 
     __eq__ = record_eq
     __hash__ = record_hash
@@ -118,6 +121,41 @@ class Task:
         if not (isinstance(r, (int, float)) and math.isfinite(r) and r > 0):
             raise ValueError(f"goal switch radius must be a positive number of metres, got {r!r}")
         object.__setattr__(self, "goal_switch_radius_m", float(r))
+        motions = tuple(self.obstacle_motions)
+        if motions and len(motions) != len(self.obstacles):
+            raise ValueError(f"obstacle motions must be one per obstacle ({len(self.obstacles)}), got {len(motions)}")
+        if any(m is not None and not isinstance(m, Motion) for m in motions):
+            raise ValueError("obstacle motions must be forcelets.motion.Motion or None")
+        object.__setattr__(self, "obstacle_motions", motions if any(m is not None for m in motions) else ())
+        if self.target_motion is not None and (not isinstance(self.target_motion, Motion)
+                                               or self.target_motion.kind != KIND_WAYPOINTS):
+            raise ValueError("the target moves by waypoints only (a forcelets.motion.Motion of waypoints)")
+
+    @property
+    def moving(self) -> bool:
+        """Something in the task moves (an obstacle or the target)."""
+        return bool(self.obstacle_motions) or self.target_motion is not None
+
+    def motion_arrays(self, dt_s: float, velocity_seen: bool = True) -> MotionArrays:
+        """The motions as the loop reads them (forcelets/motion.py)."""
+        return motion_arrays(self.obstacles, self.obstacle_motions, self.target_motion, dt_s, velocity_seen)
+
+    def obstacle_centers(self, t_s) -> np.ndarray:
+        """Every obstacle's centre at times ``t_s`` ((N,) s): (N, M, 3) m."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        out = np.empty((t.size, len(self.obstacles), 3))
+        motions = self.obstacle_motions or (None,) * len(self.obstacles)
+        for k, (obs, mo) in enumerate(zip(self.obstacles, motions)):
+            out[:, k] = obs.center if mo is None else \
+                np.asarray(obs.center) + mo.position(obs.center, t) - mo.start_m(obs.center)
+        return out
+
+    def target_positions(self, t_s) -> np.ndarray:
+        """The target's position at times ``t_s`` ((N,) s): (N, 3) m."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        if self.target_motion is None:
+            return np.tile(self.target_position, (t.size, 1))
+        return self.target_motion.position(self.target_position, t)
 
     def arrays(self) -> TaskArrays:
         """The task as the arrays compiled code reads."""
@@ -130,7 +168,8 @@ class Task:
     def with_goals(self, goals, switch_radius_m: float | None = None) -> Task:
         """A copy with these intermediate goals ((G, 3) m) instead."""
         radius = self.goal_switch_radius_m if switch_radius_m is None else switch_radius_m
-        return Task(self.target_position, self.target_axis, self.obstacles, goals, radius)
+        return Task(self.target_position, self.target_axis, self.obstacles, goals, radius, self.obstacle_motions,
+                    self.target_motion)
 
 
 class Criteria(NamedTuple):
@@ -191,6 +230,8 @@ class Trajectory:
     goals: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))  # (G, 3) m, the intermediate goals
     goal_switch_t: tuple[float, ...] = ()  # s, when each intermediate goal was done (as many as were)
     plan: object = None  # what the planner did (forcelets.detour.Plan), when one ran
+    obstacle_positions: np.ndarray | None = None  # (N, M, 3) m, each obstacle's centre per step, when any moves
+    target_positions: np.ndarray | None = None  # (N, 3) m, the target per step, when anything moves
 
     def __getattr__(self, name: str):
         if name in SCALARS:
@@ -217,6 +258,13 @@ class Trajectory:
         for k in range(self.clearance.shape[1]):
             name = self.segment_names[k] if k < len(self.segment_names) else str(k)
             cols[f"clearance_{name}"] = self.clearance[:, k]
+        if self.obstacle_positions is not None:  # a scene that moves: where each obstacle and the target were
+            for k in range(self.obstacle_positions.shape[1]):
+                for i, axis in enumerate("xyz"):
+                    cols[f"obstacle{k + 1}_{axis}"] = self.obstacle_positions[:, k, i]
+        if self.target_positions is not None:
+            for i, axis in enumerate("xyz"):
+                cols[f"target_{axis}"] = self.target_positions[:, i]
         return cols
 
 
@@ -254,6 +302,7 @@ class Run(NamedTuple):
     counters: np.ndarray  # (4,) int64, see C_*
     progress: np.ndarray  # (3,) float, see P_*
     goals: GoalArrays  # the intermediate goals; the loop writes task.target_position at a switch
+    motion: MotionArrays  # the moving obstacles and target (forcelets/motion.py); moving == 0: none
 
 
 @njit(inline="always")
@@ -294,7 +343,7 @@ def _advance(run, row, i):
     orientation_on = run.sw.orientation != 0
     goals = run.goals
     if goals.state[G_INDEX] >= goals.points_m.shape[0] and d <= crit.reach_tol_m and speed <= crit.speed_tol_m_s \
-            and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad):
+            and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad) and i >= run.motion.target_rest_step:
         return REACHED
     gamma = scalars[S_GAMMA] if orientation_on else 0.0
     if i == 0 or d < progress[P_REF_D] - crit.progress_m or gamma < progress[P_REF_GAMMA] - crit.progress_rad:
@@ -305,7 +354,8 @@ def _advance(run, row, i):
     else:
         counters[C_NO_PROGRESS] += 1
         progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
-        if counters[C_NO_PROGRESS] * run.dt >= crit.progress_window_s and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s:
+        if counters[C_NO_PROGRESS] * run.dt >= crit.progress_window_s and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s \
+                and i >= run.motion.rest_step:
             return STUCK
     if i >= run.i_max:
         return TIMEOUT
@@ -324,6 +374,15 @@ def _advance(run, row, i):
     return CONTINUE
 
 
+@njit
+def _move(motion, task, goals, t):
+    """The obstacles and the target where they are at time t (forcelets/motion.py). A moving target
+    is the reaching target once the intermediate goals are done, and always the final one."""
+    if place(motion, task.obstacles, goals.final_target_m, t) and goals.state[G_INDEX] >= goals.points_m.shape[0]:
+        for r in range(3):
+            task.target_position[r] = goals.final_target_m[r]
+
+
 @njit(inline="always")
 def _step(run, i):
     """State i (its kinematics filled in ``run.kin``): compose θ̈ into its record row, then advance.
@@ -333,6 +392,8 @@ def _step(run, i):
     """
     rec = run.record
     row = RecordRow(rec.scalars[i], rec.margin_upper[i], rec.margin_lower[i], rec.clearance[i])
+    if run.motion.moving != 0:
+        _move(run.motion, run.task, run.goals, i * run.dt)
     compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
     return _advance(run, row, i)
 
@@ -371,12 +432,13 @@ class Cancelled(Exception):
 def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switches: Switches = Switches(),
               duration_s: float = 60.0, dt_s: float = 0.025, dq0=None, criteria: Criteria = Criteria(),
               path: str = "compiled", should_stop: Callable[[], bool] | None = None,
-              chunk_steps: int = 200) -> Trajectory:
+              chunk_steps: int = 200, obstacle_velocity_seen: bool = True) -> Trajectory:
     """Integrate one movement from (q0, dq0) and judge it; see the module docstring.
 
     ``path``: "compiled" (default) or "reference" (pinocchio, Python loop).
     ``should_stop``: polled every ``chunk_steps`` steps; when it returns True the run
-    raises :class:`Cancelled`.
+    raises :class:`Cancelled`. ``obstacle_velocity_seen`` False: the obstacle forcelet is not told how
+    moving obstacles move (a measurement's control, forcelets/motion.py).
     """
     n = robot.n_joints
     if not (math.isfinite(duration_s) and duration_s > 0):
@@ -399,9 +461,12 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     task_arrays = task.arrays()
     if goals.points_m.shape[0]:  # the loop writes the current goal here: a copy, not the Task's array
         task_arrays = task_arrays._replace(target_position=goals.points_m[0].copy())
+    elif task.target_motion is not None:  # the loop moves the target here: a copy, likewise
+        task_arrays = task_arrays._replace(target_position=task.target_position.copy())
+    motion = task.motion_arrays(dt_s, obstacle_velocity_seen)
     run = Run(float(dt_s), i_max, kin, RobotArrays.of(robot), task_arrays, gains, switches.codes(), crit,
               np.zeros(n), Scratch.new(n), Record.new(i_max + 1, n, n_seg), np.zeros(4, dtype=np.int64),
-              np.zeros(3), goals)
+              np.zeros(3), goals, motion)
     run.counters[C_CHECKED] = -1
     referee = robots.CollisionReferee(robot, task.obstacles)
     chain: ChainArrays | None = None
@@ -428,6 +493,8 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
             continue
         if status == CHECK_COLLISION:
             close = [k for k in range(n_seg) if rec.clearance[i, k] <= crit.referee_margin_m + run.arm.segment_slack_m[k]]
+            if motion.moving:  # the obstacles where they are at step i
+                referee.place_obstacles(task.obstacle_centers(i * dt_s)[0])
             report = referee.check(rec.q[i], segments=close)
             if report.in_collision:
                 collision_link = report.link
@@ -446,8 +513,12 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
                       rec.margin_lower[:rows], rec.clearance[:rows], None, tuple(s.name for s in robot.segments),
                       robot.joint_names)
     traj.goals = goals.points_m
+    if task.moving:
+        traj.obstacle_positions = task.obstacle_centers(t)
+        traj.target_positions = task.target_positions(t)
     traj.goal_switch_t = tuple(float(s) * dt_s for s in goals.state[1:] if s >= 0)
-    traj.verdict = _verdict(traj, outcome, status, int(run.counters[C_CLAMP]), collision_link, referee, dt_s)
+    traj.verdict = _verdict(traj, outcome, status, int(run.counters[C_CLAMP]), collision_link, referee, dt_s,
+                            traj.obstacle_positions if task.moving else None)
     if goals.pending:  # ended before the last switch: the final distance is to the target, not to a goal
         traj.verdict = dataclasses.replace(traj.verdict, final_distance_m=distance_to_final(traj.p_tool[-1], goals))
     return traj
@@ -457,11 +528,14 @@ VERDICT_BOUND_TOLERANCE_M = 1e-6  # a bound this far above the best exact cleara
 
 
 def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, collision_link: str,
-             referee: robots.CollisionReferee, dt_s: float) -> Verdict:
+             referee: robots.CollisionReferee, dt_s: float, obstacle_centers: np.ndarray | None = None) -> Verdict:
+    """``obstacle_centers`` (N, M, 3): where moving obstacles are at each step (None: at rest)."""
     last = len(traj) - 1
     min_clearance = math.inf
     if traj.clearance.shape[1] and referee.obstacles:
         if collision_link:
+            if obstacle_centers is not None:
+                referee.place_obstacles(obstacle_centers[last])
             min_clearance = referee.check(traj.q[last]).clearance_m
         else:
             # the capsule clearance (less each segment's slack) bounds the exact one from below:
@@ -475,6 +549,8 @@ def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, col
             for k, lower_m in zip(candidates[order], bound_m[order]):
                 if lower_m > min_clearance + VERDICT_BOUND_TOLERANCE_M:
                     break
+                if obstacle_centers is not None:
+                    referee.place_obstacles(obstacle_centers[k])
                 min_clearance = min(min_clearance, referee.check(traj.q[k]).clearance_m)
     margins = np.minimum(traj.margin_upper, traj.margin_lower)
     return Verdict(

@@ -10,9 +10,10 @@ Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
   sphere's centre, a box's volume); d_vec = o − q, δ = |d_vec| − r_S − r_O.
   A cylinder is modelled as the capsule around its axis (conservative: the
   exact cylinder lies inside it; the referee judges collisions exactly).
-- u = J_q θ̇, the velocity of q, with J_q = (1 − s) J_A + s J_B interpolating
-  the end points' Jacobians; ψ = ∠(u, d_vec) (0: heading straight at O);
-  m = ⟨u, d̂⟩, the approach speed.
+- u = J_q θ̇ − v_O, the velocity of q relative to the obstacle, with J_q = (1 − s) J_A + s J_B
+  interpolating the end points' Jacobians and v_O the obstacle's velocity (0 for the paper's
+  obstacles, which stand still); ψ = ∠(u, d_vec) (0: heading straight at O); m = ⟨u, d̂⟩, the
+  approach speed.
 - weights: w_δ = 1 − σ(δ, a_δ, b_δ), w_ψ = 1 − σ(ψ, a_ψ, b_ψ), w_m = σ(m, a_m, b_m).
 - direction ê: perpendicular to u in the plane of u and d_vec, away from O
   (the turn that increases ψ), plus κ_up ẑ, normalised.
@@ -58,6 +59,15 @@ class a prototype of this reconstruction showed on the survey
   5-D task). Far from the target the forcelet acts as the paper's. Default
   share 1 within b_task_null = 0.05 m, λ = 0.01 (docs/MEASUREMENTS.md
   § obstacle-task-null-space).
+
+Moving obstacles (beyond the paper; forcelets/motion.py): the forcelet sees each obstacle where it
+is at the step, and u is the segment's velocity **relative to the obstacle**, u = J_q θ̇ − v_O
+(everything above reads u: ψ, m, the speed gate and the direction ê ⟂ u). This is a
+reconstruction beyond the paper **[R]**: the paper's obstacles stand still, where the two are the
+same (v_O = 0 gives the same numbers bit for bit). An obstacle that moves toward a resting arm
+then reads as the arm heading at it (m = |v_O| > 0) and the segment is turned off its path; in
+the world frame (u = J_q θ̇) a resting segment has m = 0 and only the 1 cm push acts, too late
+(docs/MEASUREMENTS.md § moving-obstacle-relative-velocity).
 
 The last two and reaching's ``min_pull_m_s2`` (forcelets/reaching.py) work as
 one; their ablations are in docs/MEASUREMENTS.md § near-target-extensions. A
@@ -158,10 +168,10 @@ def obstacle_avoidance(points, J_points, dq, seg_radius, obstacles, g, out, clea
                 dhx, dhy, dhz = dx / dist, dy / dist, dz / dist
             else:
                 dhx, dhy, dhz = 0.0, 0.0, 1.0
-            # velocity of q and its Jacobian
-            ux = 0.0
-            uy = 0.0
-            uz = 0.0
+            # velocity of q relative to the obstacle (0 for one at rest) and q's Jacobian
+            ux = -obstacles.velocity[m_i, 0]
+            uy = -obstacles.velocity[m_i, 1]
+            uz = -obstacles.velocity[m_i, 2]
             for j in range(n):
                 j0 = (1.0 - s) * J_points[ia, 0, j] + s * J_points[ib, 0, j]
                 j1 = (1.0 - s) * J_points[ia, 1, j] + s * J_points[ib, 1, j]

@@ -32,6 +32,7 @@ class ObstacleArrays(NamedTuple):
     center: np.ndarray  # (M, 3) every shape's centre
     R: np.ndarray  # (M, 3, 3) box rotation (identity otherwise)
     half: np.ndarray  # (M, 3) box half edge lengths (0 otherwise)
+    velocity: np.ndarray  # (M, 3) m/s, each obstacle's velocity (0: at rest; forcelets/motion.py moves them)
 
 
 def obstacle_arrays(obstacles: tuple[Obstacle, ...] | list[Obstacle]) -> ObstacleArrays:
@@ -58,7 +59,7 @@ def obstacle_arrays(obstacles: tuple[Obstacle, ...] | list[Obstacle]) -> Obstacl
             half[i] = 0.5 * obs.size
         else:
             raise TypeError(f"unsupported obstacle shape: {type(obs).__name__}")
-    return ObstacleArrays(kind, p0, p1, radius, center, R, half)
+    return ObstacleArrays(kind, p0, p1, radius, center, R, half, np.zeros((m, 3)))
 
 
 @njit

@@ -188,6 +188,15 @@ class CollisionReferee:
         self._link_poses: list[tuple[np.ndarray, np.ndarray]] = []  # each segment's link, world
         self._poses: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # element i's world pose, when asked
 
+    def place_obstacles(self, centers_m) -> None:
+        """Move the obstacles (rigidly, their orientation kept) to these centres ((M, 3) m, world): the
+        referee of a scene whose obstacles move is asked at each step with their pose at that time."""
+        centers = np.asarray(centers_m, dtype=float).reshape(len(self._obstacles), 3)
+        for j, (obj, frame) in enumerate(zip(self._obstacles, self._obstacle_frames)):
+            c = centers[j].copy()
+            obj.setTransform(fcl.Transform(frame[0], c))
+            self._obstacle_frames[j] = (frame[0], c, *frame[2:])
+
     def _place(self, q) -> None:
         """The world pose of every segment's link at ``q``; the elements' are derived when needed."""
         self._link_poses = self.robot.segment_link_poses(q)

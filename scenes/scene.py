@@ -27,6 +27,7 @@ import numpy as np
 
 import forcelets
 import robots
+from forcelets.motion import Motion
 from robots.geometry import Box, Cylinder, Obstacle, Sphere
 
 __all__ = ["MAX_DURATION_S", "MAX_STEPS", "Scene", "SceneError", "from_dict", "load_robot"]
@@ -38,11 +39,14 @@ MAX_SIZE_M = 100.0  # m, the largest radius, length or edge
 MAX_OBSTACLES = 100
 MAX_INTERMEDIATE_GOALS = 16
 MAX_TEXT_CHARS = 10_000  # name and description
+MAX_WAYPOINTS = 256  # per motion
+MAX_SPEED_M_S = 10.0  # |velocity| of a moving obstacle: a sanity bound
 
 TOP_KEYS = ("name", "description", "robot", "start", "start_velocity", "target", "obstacles",
             "intermediate_goals", "forcelets", "gains", "duration", "dt")
 REQUIRED_KEYS = ("robot", "start", "target")
-TARGET_KEYS = ("position", "axis")
+TARGET_KEYS = ("position", "axis", "motion")
+MOTION_KEYS = ("velocity", "waypoints")
 SWITCH_MODES = {"damping": tuple(forcelets.DAMPING_MODES), "joint_limits": tuple(forcelets.LIMIT_MODES)}
 SHAPE_KEYS = {
     "cylinder": {"required": ("center", "radius", "length"), "optional": ("axis",)},
@@ -203,6 +207,66 @@ def _join(prefix: str, key: str) -> str:
 # ---------------------------------------------------------------------------- obstacles
 
 
+def motion_from_dict(data: Any, key: str = "motion", velocity_allowed: bool = True) -> Motion:
+    """A motion from its scene-file mapping: ``{velocity: [vx, vy, vz]}`` (m/s, from t = 0) or
+    ``{waypoints: [[t, x, y, z], ...]}`` (s, m; times ascending from 0, the last point held)."""
+    data = _mapping(key, data, "velocity or waypoints")
+    allowed = MOTION_KEYS if velocity_allowed else ("waypoints",)
+    for k in data:
+        if k == "velocity" and not velocity_allowed:
+            raise SceneError("the target moves by waypoints only", _join(key, k))
+    _check_keys(key, data, allowed)
+    if len(data) != 1:
+        raise SceneError(f"must give one of {' or '.join(allowed)}", key)
+    if "velocity" in data:
+        v = _vector(f"{key}.velocity", data["velocity"], 3, "numbers (vx, vy, vz in m/s)")
+        speed = math.sqrt(sum(x * x for x in v))
+        if speed > MAX_SPEED_M_S:
+            raise SceneError(f"must be at most {MAX_SPEED_M_S:g} m/s fast, got {speed:.3g} m/s", f"{key}.velocity")
+        return Motion(velocity_m_s=np.array(v))
+    rows = _bounded_list(data["waypoints"], f"{key}.waypoints", "a list of waypoints [t, x, y, z] (s, m)",
+                         MAX_WAYPOINTS, "waypoints")
+    if not rows:
+        raise SceneError("must hold at least one waypoint [t, x, y, z]", f"{key}.waypoints")
+    times, points = [], []
+    for i, row in enumerate(rows):
+        k = f"{key}.waypoints[{i}]"
+        t, *p = _vector(k, row, 4, "numbers (t in s, x, y, z in m)")
+        _position(k + "[1:]", p)
+        if i == 0 and t != 0.0:
+            raise SceneError(f"the first waypoint's time must be 0, got {_show(t)}", f"{k}[0]")
+        if i > 0 and t <= times[-1]:
+            raise SceneError(f"times must ascend: {_show(t)} s is not after {_show(times[-1])} s", f"{k}[0]")
+        if t > MAX_DURATION_S:
+            raise SceneError(f"must be at most {MAX_DURATION_S:g} s, got {_show(t)}", f"{k}[0]")
+        times.append(t)
+        points.append(p)
+    return Motion(times_s=np.array(times), points_m=np.array(points))
+
+
+def motion_to_dict(motion: Motion) -> dict:
+    """The scene-file mapping of a motion (plain Python floats)."""
+    if motion.velocity_m_s is not None:
+        return {"velocity": [float(x) for x in motion.velocity_m_s]}
+    return {"waypoints": [[float(t), *(float(x) for x in p)] for t, p in zip(motion.times_s, motion.points_m)]}
+
+
+def obstacle_and_motion_from_dict(data: Any, key: str = "obstacle") -> tuple[Obstacle, Motion | None]:
+    """An obstacle and its motion (None: it stands still) from its scene-file mapping. With
+    ``motion: {waypoints: ...}`` the ``center`` is omitted: the first waypoint is the centre at t = 0."""
+    data = _mapping(key, data, "an obstacle with a shape")
+    if "motion" not in data:
+        return obstacle_from_dict(data, key), None
+    motion = motion_from_dict(data["motion"], f"{key}.motion")
+    rest = {k: v for k, v in data.items() if k != "motion"}
+    if motion.velocity_m_s is None:
+        if "center" in rest:
+            raise SceneError("must be omitted when the obstacle moves by waypoints (the first waypoint is "
+                             "its centre at t = 0)", f"{key}.center")
+        rest["center"] = [float(x) for x in motion.points_m[0]]
+    return obstacle_from_dict(rest, key), motion
+
+
 def obstacle_from_dict(data: Any, key: str = "obstacle") -> Obstacle:
     """An obstacle from its scene-file mapping, e.g. ``{shape: sphere, center: [...], radius: 0.05}``."""
     data = _mapping(key, data, "an obstacle with a shape")
@@ -212,7 +276,9 @@ def obstacle_from_dict(data: Any, key: str = "obstacle") -> Obstacle:
     if shape not in SHAPE_KEYS:
         raise SceneError(f"must be one of {', '.join(SHAPE_KEYS)}, got {_show(shape)}", f"{key}.shape")
     spec = SHAPE_KEYS[shape]
-    _check_keys(key, data, ("shape", *spec["required"], *spec["optional"]), spec["required"])
+    _check_keys(key, data, ("shape", *spec["required"], *spec["optional"], "motion"), spec["required"])
+    if "motion" in data:
+        raise SceneError("a moving obstacle is read by obstacle_and_motion_from_dict", f"{key}.motion")
     center = _position(f"{key}.center", data["center"])
     if shape == "sphere":
         return Sphere(center, _positive(f"{key}.radius", data["radius"], "m", MAX_SIZE_M))
@@ -344,6 +410,11 @@ class Scene:
     name: str = ""
     description: str = ""
     base_dir: Path | None = None  # resolves a relative robot path; not part of equality
+    # beyond the paper (forcelets/motion.py): one Motion or None per obstacle (or (): none moves), an
+    # obstacle with waypoints has its first point as its centre; the target's waypoints (its position
+    # is the first point)
+    obstacle_motions: tuple[Motion | None, ...] = ()
+    target_motion: Motion | None = None
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
@@ -357,10 +428,8 @@ class Scene:
         put("target_position", _position("target.position", self.target_position))
         put("target_axis", _axis("target.axis", self.target_axis))
         obstacles = _bounded_list(self.obstacles, "obstacles", "a list of obstacles", MAX_OBSTACLES, "obstacles")
-        # shapes are rebuilt from their mapping: the same checks and unit axes for every source
-        put("obstacles", tuple(
-            obstacle_from_dict(o if isinstance(o, Mapping) else obstacle_to_dict(o), f"obstacles[{i}]")
-            for i, o in enumerate(obstacles)))
+        self._put_obstacles(obstacles)
+        self._put_target_motion()
         goals = _bounded_list(self.intermediate_goals, "intermediate_goals", "a list of points [x, y, z] (m)",
                               MAX_INTERMEDIATE_GOALS, "intermediate goals")
         put("intermediate_goals", tuple(_position(f"intermediate_goals[{i}]", g) for i, g in enumerate(goals)))
@@ -382,6 +451,53 @@ class Scene:
         if self.start_velocity is not None:
             put("start_velocity", _vector("start_velocity", self.start_velocity, None, "joint rates in rad/s"))
         self._check_robot()
+
+    def _put_obstacles(self, obstacles: list) -> None:
+        """Shapes rebuilt from their mapping (the same checks and unit axes for every source), with
+        their motions: from a mapping's ``motion``, or ``obstacle_motions`` (one per obstacle)."""
+        given = _bounded_list(self.obstacle_motions, "obstacle_motions", "a list of motions (or null), one per "
+                              "obstacle", MAX_OBSTACLES, "motions")
+        if given and len(given) != len(obstacles):
+            raise SceneError(f"must hold one motion (or null) per obstacle ({len(obstacles)}), got {len(given)}",
+                             "obstacle_motions")
+        shapes, motions = [], []
+        for i, o in enumerate(obstacles):
+            key = f"obstacles[{i}]"
+            if isinstance(o, Mapping):
+                shape, motion = obstacle_and_motion_from_dict(o, key)
+            else:
+                shape, motion = obstacle_from_dict(obstacle_to_dict(o), key), None
+            if motion is None and given and given[i] is not None:
+                if not isinstance(given[i], Motion):
+                    raise SceneError(f"must be a motion or null, got {_show(given[i])}", f"obstacle_motions[{i}]")
+                motion = motion_from_dict(motion_to_dict(given[i]), f"{key}.motion")
+                if motion.velocity_m_s is None and np.any(motion.points_m[0] != shape.center):
+                    # a shape whose centre is not its path's first point (a drag of it): the path moves with it
+                    motion = Motion(times_s=motion.times_s, points_m=motion.points_m - motion.points_m[0] + shape.center)
+            shapes.append(shape)
+            motions.append(motion)
+        object.__setattr__(self, "obstacles", tuple(shapes))
+        object.__setattr__(self, "obstacle_motions", tuple(motions) if any(m is not None for m in motions) else ())
+
+    def _put_target_motion(self) -> None:
+        motion = self.target_motion
+        if motion is None:
+            return
+        if isinstance(motion, Mapping):
+            motion = motion_from_dict(motion, "target.motion", velocity_allowed=False)
+        elif not isinstance(motion, Motion):
+            raise SceneError(f"must be waypoints, got {_show(motion)}", "target.motion")
+        else:
+            motion = motion_from_dict(motion_to_dict(motion), "target.motion", velocity_allowed=False)
+        if np.any(motion.points_m[0] != np.array(self.target_position)):  # the path moves with the target
+            motion = Motion(times_s=motion.times_s,
+                            points_m=motion.points_m - motion.points_m[0] + np.array(self.target_position))
+        object.__setattr__(self, "target_motion", motion)
+
+    @property
+    def moving(self) -> bool:
+        """An obstacle or the target moves (forcelets/motion.py)."""
+        return bool(self.obstacle_motions) or self.target_motion is not None
 
     def _check_robot(self) -> None:
         try:
@@ -421,7 +537,8 @@ class Scene:
         goals = self.intermediate_goals if self.switches.intermediate_goals else ()
         return forcelets.Task(target_position=np.array(self.target_position),
                               target_axis=np.array(self.target_axis), obstacles=self.obstacles,
-                              intermediate_goals=np.array(goals, dtype=float).reshape(-1, 3))
+                              intermediate_goals=np.array(goals, dtype=float).reshape(-1, 3),
+                              obstacle_motions=self.obstacle_motions, target_motion=self.target_motion)
 
     def load_robot(self) -> robots.Robot:
         """The scene's robot (cached per thread; see :func:`load_robot`)."""
@@ -457,7 +574,15 @@ class Scene:
         if self.start_velocity is not None:
             out["start_velocity"] = list(self.start_velocity)
         out["target"] = {"position": list(self.target_position), "axis": list(self.target_axis)}
+        if self.target_motion is not None:  # the first waypoint is the position
+            del out["target"]["position"]
+            out["target"]["motion"] = motion_to_dict(self.target_motion)
         out["obstacles"] = [obstacle_to_dict(o) for o in self.obstacles]
+        for o, motion in zip(out["obstacles"], self.obstacle_motions):
+            if motion is not None:
+                if motion.velocity_m_s is None:  # the first waypoint is the centre
+                    del o["center"]
+                o["motion"] = motion_to_dict(motion)
         if self.intermediate_goals:
             out["intermediate_goals"] = [list(g) for g in self.intermediate_goals]
         out["forcelets"] = self.switches.as_dict()
@@ -483,7 +608,13 @@ def from_dict(data: Any, base_dir: str | Path | None = None) -> Scene:
         raise SceneError(f"a scene must be a mapping of keys (robot, start, target, ...), got {_show(data)}")
     _check_keys("", data, TOP_KEYS, REQUIRED_KEYS)
     target = _mapping("target", data["target"], "position and axis")
-    _check_keys("target", target, TARGET_KEYS, ("position",))
+    _check_keys("target", target, TARGET_KEYS, () if "motion" in target else ("position",))
+    target_motion = None
+    if "motion" in target:
+        target_motion = motion_from_dict(target["motion"], "target.motion", velocity_allowed=False)
+        if "position" in target:
+            raise SceneError("must be omitted when the target moves by waypoints (the first waypoint is its "
+                             "position at t = 0)", "target.position")
     obstacles = data.get("obstacles") if data.get("obstacles") is not None else []
     if not isinstance(obstacles, list):
         raise SceneError(f"must be a list of obstacles, got {_show(obstacles)}", "obstacles")
@@ -492,7 +623,8 @@ def from_dict(data: Any, base_dir: str | Path | None = None) -> Scene:
     kwargs: dict[str, Any] = dict(
         robot=data["robot"],
         start=data["start"],
-        target_position=target["position"],
+        target_position=target["position"] if target_motion is None else target_motion.points_m[0].tolist(),
+        target_motion=target_motion,
         target_axis=target.get("axis", VERTICAL),
         obstacles=obstacles,
         switches=switches_from_dict(_or_empty(data.get("forcelets"))),

@@ -101,7 +101,8 @@ def default_obstacle(scene, kind: str):
 
 def add_obstacle(scene, kind: str = "cylinder", obstacle=None):
     obstacle = default_obstacle(scene, kind) if obstacle is None else obstacle
-    return dataclasses.replace(scene, obstacles=tuple(scene.obstacles) + (obstacle,))
+    motions = scene.obstacle_motions + (None,) if scene.obstacle_motions else ()  # the new one stands still
+    return dataclasses.replace(scene, obstacles=tuple(scene.obstacles) + (obstacle,), obstacle_motions=motions)
 
 
 def remove_obstacle(scene, index: int):
@@ -109,7 +110,8 @@ def remove_obstacle(scene, index: int):
     if not 0 <= index < len(obstacles):
         raise IndexError(f"no obstacle {index} (the scene has {len(obstacles)})")
     del obstacles[index]
-    return dataclasses.replace(scene, obstacles=tuple(obstacles))
+    motions = scene.obstacle_motions[:index] + scene.obstacle_motions[index + 1:]  # () stays ()
+    return dataclasses.replace(scene, obstacles=tuple(obstacles), obstacle_motions=motions)
 
 
 def _replace_obstacle(scene, index: int, new):
