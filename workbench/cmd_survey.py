@@ -37,6 +37,9 @@ def register(sub) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--intermediate-goals", action="store_true",
                    help="intermediate goals on: the planner adds them where a movement needs them")
+    p.add_argument("--moving-obstacle", type=float, default=None, metavar="SPEED",
+                   help="the obstacle starts 0.15 m to the side of its grid position and crosses the "
+                        "start-target line at SPEED m/s (e.g. 0.05, 0.1, 0.2; docs/SURVEY.md)")
     p.set_defaults(func=_survey)
 
 
@@ -50,6 +53,9 @@ def _survey(args: argparse.Namespace) -> int:
         return 2
     if args.workers is not None and args.workers < 1:
         print("workbench survey: --workers needs a number ≥ 1", file=sys.stderr)
+        return 2
+    if args.moving_obstacle is not None and not (0.0 < args.moving_obstacle <= 10.0):
+        print("workbench survey: --moving-obstacle needs a speed in m/s, above 0 and at most 10", file=sys.stderr)
         return 2
     chunk_size = args.chunk_size or survey.CHUNK_SIZE
     try:
@@ -84,7 +90,8 @@ def _survey(args: argparse.Namespace) -> int:
                   smoothing=0.05) as bar:
             results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
                                         progress=bar.update, robot=args.robot,
-                                        intermediate_goals=args.intermediate_goals)
+                                        intermediate_goals=args.intermediate_goals,
+                                        moving_obstacle_m_s=args.moving_obstacle)
     except KeyboardInterrupt:
         print("survey: interrupted", file=sys.stderr)
         return 130
@@ -96,6 +103,8 @@ def _survey(args: argparse.Namespace) -> int:
                                selection=described, chunk_size=chunk_size, robot=args.robot)
     if args.intermediate_goals:  # the cases' scenes have the switch off: the flag turned it on
         summary["setup"]["switches"]["intermediate_goals"] = True
+    if args.moving_obstacle is not None:  # the cases' obstacles stand still: the flag moved them
+        summary["setup"]["moving_obstacle_m_s"] = args.moving_obstacle
     json_path, png_path = survey.write_report(args.out, summary)
     print(survey.headline(summary))
     print("failures by class:")

@@ -51,11 +51,13 @@ class Showcase:
     variants_text: str = ""
     claims_text: str = ""
     measured_text: Callable[[dict], str] = lambda measured: ""  # the measured numbers (plain) → one line
+    vary: Callable[[Scene, str], Scene] | None = None  # (scene, variant) → the variant's scene, beyond switches
 
     def variant_scenes(self, scene: Scene) -> dict[str, Scene]:
-        """Variant name → ``scene`` with that variant's switch changes."""
-        return {v: scene.with_changes(switches=dataclasses.replace(scene.switches, **changes))
-                for v, changes in self.variants.items()}
+        """Variant name → ``scene`` with that variant's switch changes (and ``vary``'s, when given)."""
+        out = {v: scene.with_changes(switches=dataclasses.replace(scene.switches, **changes))
+               for v, changes in self.variants.items()}
+        return out if self.vary is None else {v: self.vary(s, v) for v, s in out.items()}
 
 
 @dataclass

@@ -23,6 +23,7 @@ import robots
 from scenes.simulation import simulate
 from scenes.survey import design
 from scenes.survey.design import SurveyCase, case_record
+from scenes.survey.moving import moving_case
 
 __all__ = ["CHUNK_SIZE", "ERROR", "run_survey", "simulate_case", "simulate_chunk"]
 
@@ -35,15 +36,18 @@ def _finite(x: float) -> float | None:
 
 
 def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT,
-                  intermediate_goals: bool = False) -> dict:
+                  intermediate_goals: bool = False, moving_obstacle_m_s: float | None = None) -> dict:
     """Simulate one case in this process and return its small result record (an id or index: on
     ``robot``'s design; a :class:`SurveyCase` carries its robot; with ``intermediate_goals``: the
-    planner on, and its compute in ``planner_ms``)."""
+    planner on, and its compute in ``planner_ms``; with ``moving_obstacle_m_s``: the obstacle crossing
+    the start–target line at that speed, :func:`scenes.survey.moving.moving_case`)."""
     rec = key if isinstance(key, SurveyCase) else case_record(key, robot)
     t0 = time.perf_counter()
     out = {"id": rec.id, "index": rec.index}
     try:
         scene = design.case(rec)  # looked up on the module, so that a test can substitute the scene
+        if moving_obstacle_m_s is not None:
+            scene = moving_case(rec, moving_obstacle_m_s)
         if intermediate_goals:
             scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
         robot = scene.load_robot()  # cached per worker (scenes.scene.load_robot)
@@ -70,15 +74,15 @@ def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT
 
 
 def simulate_chunk(keys: Sequence[str | int], robot: str = design.DEFAULT_ROBOT,
-                   intermediate_goals: bool = False) -> list[dict]:
+                   intermediate_goals: bool = False, moving_obstacle_m_s: float | None = None) -> list[dict]:
     """One task of the runner: simulate a chunk of cases (given by id or index) on ``robot``."""
-    return [simulate_case(k, robot, intermediate_goals) for k in keys]
+    return [simulate_case(k, robot, intermediate_goals, moving_obstacle_m_s) for k in keys]
 
 
 def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor | None = None, *,
                workers: int | None = None, chunk_size: int = CHUNK_SIZE,
                progress: Callable[[int], object] | None = None, robot: str | None = None,
-               intermediate_goals: bool = False) -> list[dict]:
+               intermediate_goals: bool = False, moving_obstacle_m_s: float | None = None) -> list[dict]:
     """Simulate every case of ``selection`` and return their results in the selection's order.
 
     ``executor``: any ``concurrent.futures.Executor`` (e.g. ``distributed.Client(addr).get_executor()``);
@@ -106,7 +110,7 @@ def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor |
     results: dict[str, dict] = {}
     futures = []
     try:
-        futures = {executor.submit(simulate_chunk, chunk, robot, intermediate_goals): len(chunk)
+        futures = {executor.submit(simulate_chunk, chunk, robot, intermediate_goals, moving_obstacle_m_s): len(chunk)
                    for chunk in chunks}
         for future in as_completed(futures):
             for r in future.result():
