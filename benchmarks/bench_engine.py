@@ -3,6 +3,8 @@
 - ``step_us``: CoRA with one obstacle and every forcelet on, the compiled loop
   (forcelets.integrate's default path). Each movement's wall time divided by its
   steps; the median over movements, ≥ 10,000 steps in all.
+- ``step_us_moving``: the same movements with the obstacle crossing at 0.1 m/s (a constant velocity
+  along y; forcelets/motion.py), so that the loop places it and the referee follows it every step.
 - ``rerun_ms``: one 20 s movement (800 steps: the target is out of reach, so the
   run goes to its time limit) integrated from scratch through forcelets.integrate,
   as the workbench does after an edit; median of 30.
@@ -36,23 +38,28 @@ TARGETS = [(0.6, 0.0, 0.2), (0.55, 0.25, 0.3), (0.65, -0.3, 0.25), (0.5, 0.1, 0.
 OBSTACLES = [(0.5, -0.1, 0.15), (0.45, 0.1, 0.2), (0.55, -0.2, 0.2), (0.45, 0.0, 0.3)]
 
 
-def _task(target, center) -> forcelets.Task:
-    return forcelets.Task(target, (0, 0, 1), [robots.Cylinder(center, (0, 0, 1), 0.04, 0.30)])
+MOVING_M_S = (0.0, 0.1, 0.0)  # step_us_moving: the obstacle's velocity
 
 
-def step_us(robot, min_steps: int = 10_000) -> dict:
+def _task(target, center, moving: bool = False) -> forcelets.Task:
+    motions = (forcelets.Motion(velocity_m_s=MOVING_M_S),) if moving else ()
+    return forcelets.Task(target, (0, 0, 1), [robots.Cylinder(center, (0, 0, 1), 0.04, 0.30)], obstacle_motions=motions)
+
+
+def step_us(robot, min_steps: int = 10_000, moving: bool = False) -> dict:
     per_step, steps = [], 0
-    forcelets.integrate(robot, _task(TARGETS[0], OBSTACLES[0]), START)  # compile / warm up
+    forcelets.integrate(robot, _task(TARGETS[0], OBSTACLES[0], moving), START)  # compile / warm up
     while steps < min_steps:
         for target, center in zip(TARGETS, OBSTACLES):
-            task = _task(target, center)
+            task = _task(target, center, moving)
             t0 = time.perf_counter()
             traj = forcelets.integrate(robot, task, START)
             elapsed = time.perf_counter() - t0
             n = len(traj) - 1
             per_step.append(1e6 * elapsed / max(n, 1))
             steps += n
-    return {"step_us": statistics.median(per_step), "step_us_steps": steps}
+    key = "step_us_moving" if moving else "step_us"
+    return {key: statistics.median(per_step), f"{key}_steps": steps}
 
 
 def rerun_ms(robot, repeats: int = 30) -> dict:
@@ -120,6 +127,7 @@ def run() -> dict:
     robot = robots.load("cora")
     out = {}
     out.update(step_us(robot))
+    out.update(step_us(robot, moving=True))
     out.update(rerun_ms(robot))
     out.update(profile(robot))
     return out

@@ -11,10 +11,11 @@ from forcelets.compose import GAIN_GROUPS, PAPER, SCALARS, Gains, Switches, gain
 from forcelets.damping import DAMPING_MODES, DampingGains
 from forcelets.integrate import OUTCOMES, Cancelled, Criteria, Task, Trajectory, Verdict, integrate
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains
+from forcelets.motion import Motion
 from forcelets.obstacles import ObstacleGains
 from forcelets.orientation import OrientationGains
 from forcelets.reaching import ReachingGains
 
 __all__ = ["Cancelled", "Criteria", "DAMPING_MODES", "DampingGains", "GAIN_GROUPS", "Gains",
-           "JointLimitGains", "LIMIT_MODES", "OUTCOMES", "ObstacleGains", "OrientationGains", "PAPER",
+           "JointLimitGains", "LIMIT_MODES", "Motion", "OUTCOMES", "ObstacleGains", "OrientationGains", "PAPER",
            "ReachingGains", "SCALARS", "Switches", "Task", "Trajectory", "Verdict", "gain_meta", "integrate"]

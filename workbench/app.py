@@ -46,7 +46,7 @@ import viser
 
 import forcelets
 import scenes
-from workbench import edits, goals_view, gui, plots, stage, verdict
+from workbench import edits, goals_view, gui, live, plots, stage, verdict
 from workbench.edit_queue import EditQueue
 from workbench.playback import Playback, Shown
 from workbench.runner import Runner
@@ -108,6 +108,7 @@ class App:
         self.playback = Playback(self.server, self.controls.playback, self.controls.plots,
                                  lambda shown, k: stage.pose(self.stage.arm, shown, k), playing=autoplay)
         self._wire()
+        self.live = live.attach(self)  # the Live panel: edits go to the running movement while it is on
         self._mirror(scene, Sync.WHOLE_SCENE)
 
         self.playback.start()
@@ -131,6 +132,7 @@ class App:
         if self._closed:
             return
         self._closed = True
+        self.live.close()
         self.runner.close()
         if self.saver is not None:
             self.saver.close()
@@ -259,6 +261,9 @@ class App:
             self._mirror(new, sync)
         self._save(new)
         self._clear_error()
+        if self.live.on:  # live mode: the running movement takes the edit at its next step
+            self.live.set_scene(new)
+            return self.runner.generation
         return self.runner.submit(new)
 
     def _save(self, scene: scenes.Scene) -> None:

@@ -38,8 +38,9 @@ def register(sub) -> None:
     p.add_argument("--intermediate-goals", action="store_true",
                    help="intermediate goals on: the planner adds them where a movement needs them")
     p.add_argument("--moving-obstacle", type=float, default=None, metavar="SPEED",
-                   help="the obstacle starts 0.15 m to the side of its grid position and crosses the "
-                        "start-target line at SPEED m/s (e.g. 0.05, 0.1, 0.2; docs/SURVEY.md)")
+                   help="the obstacle starts 0.15 m to the side of its grid position, crosses the "
+                        "start-target line at SPEED m/s (e.g. 0.05, 0.1, 0.2) and rests 0.15 m beyond "
+                        "(docs/SURVEY.md)")
     p.set_defaults(func=_survey)
 
 

@@ -2,9 +2,12 @@
 
 Each case of the survey, with its obstacle starting :data:`SIDE_OFFSET_M` to the side of its grid
 position, along the grid's e2 (horizontal, perpendicular to the start–target line:
-:func:`scenes.survey.design.grid_frame`), and moving at a constant ``speed_m_s`` along −e2: it
-crosses the straight start–target line, passes its grid position at t = 0.15 m / speed, and goes
-on. Ids, indices and every other number are the survey's (``workbench survey --moving-obstacle SPEED``).
+:func:`scenes.survey.design.grid_frame`), and moving at ``speed_m_s`` along −e2: it crosses the
+straight start–target line, passes its grid position at t = 0.15 m / speed, and comes to rest
+:data:`SIDE_OFFSET_M` beyond it on the other side (waypoints; t = 0.30 m / speed). It stops there
+because an obstacle that went on would sweep the whole workspace in front of the robot and end in
+its trunk, which cannot evade (a constant velocity did: docs/MEASUREMENTS.md § moving-obstacle-survey).
+Ids, indices and every other number are the survey's (``workbench survey --moving-obstacle SPEED``).
 """
 
 from __future__ import annotations
@@ -30,10 +33,12 @@ def moving_case(rec: SurveyCase, speed_m_s: float) -> Scene:
     scene = design.case(rec)
     _, e2, _, _ = design.grid_frame(rec.start_position, rec.target_position)
     obstacle = scene.obstacles[0]
-    start = np.asarray(obstacle.center, dtype=float) + SIDE_OFFSET_M * e2
+    center = np.asarray(obstacle.center, dtype=float)
+    start, end = center + SIDE_OFFSET_M * e2, center - SIDE_OFFSET_M * e2
     moved = type(obstacle)(start, obstacle.axis, obstacle.radius, obstacle.length)
+    path = Motion(times_s=np.array([0.0, 2.0 * SIDE_OFFSET_M / speed_m_s]), points_m=np.array([start, end]))
     return scene.with_changes(
-        obstacles=(moved,), obstacle_motions=(Motion(velocity_m_s=-speed_m_s * e2),),
+        obstacles=(moved,), obstacle_motions=(path,),
         name=f"{scene.name}, obstacle moving at {speed_m_s:g} m/s",
         description=scene.description + f" The obstacle starts {SIDE_OFFSET_M:g} m to the side (e2) and "
-                                        f"crosses the start-target line at {speed_m_s:g} m/s.")
+                                        f"crosses the start-target line at {speed_m_s:g} m/s to rest {SIDE_OFFSET_M:g} m beyond.")
