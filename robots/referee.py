@@ -221,6 +221,16 @@ class CollisionReferee:
         self._distance_request = fcl.DistanceRequest(enable_signed_distance=True)
         self._collision_request = fcl.CollisionRequest()
 
+    def place_obstacles(self, centers_m) -> None:
+        """Move the obstacles (rigidly, their orientation kept) to these centres ((M, 3) m, world): the
+        referee of a scene whose obstacles move is asked at each step with their pose at that time."""
+        centers = np.asarray(centers_m, dtype=float).reshape(len(self._obstacles), 3)
+        for j, (obj, frame) in enumerate(zip(self._obstacles, self._obstacle_frames)):
+            c = centers[j].copy()
+            obj.setTransform(fcl.Transform(frame[0], c))
+            self._obstacle_frames[j] = (frame[0], c, *frame[2:])
+            self._obs_c[j] = c  # the compiled ball bounds read the centres from here
+
     def _place(self, q) -> None:
         """The world pose of every segment's link at ``q``; the elements' follow in :meth:`_ball_bounds`."""
         for k, (R, p) in enumerate(self.robot.segment_link_poses(q)):

@@ -46,7 +46,7 @@ import viser
 
 import forcelets
 import scenes
-from workbench import arrows, edits, goals_view, gui, plot_seek, plots, stage, verdict
+from workbench import arrows, edits, goals_view, gui, live, plot_seek, plots, stage, verdict
 from workbench.edit_queue import EditQueue
 from workbench.failure_view import FailureView
 from workbench.phase import PhaseView
@@ -114,6 +114,7 @@ class App:
         self.phase = PhaseView(self.server)
         plot_seek.install(self.server)
         self._wire()
+        self.live = live.attach(self)  # the Live panel: edits go to the running movement while it is on
         self._mirror(scene, Sync.WHOLE_SCENE)
 
         self.playback.start()
@@ -137,6 +138,7 @@ class App:
         if self._closed:
             return
         self._closed = True
+        self.live.close()
         self.runner.close()
         if self.saver is not None:
             self.saver.close()
@@ -267,6 +269,9 @@ class App:
             self._mirror(new, sync)
         self._save(new)
         self._clear_error()
+        if self.live.on:  # live mode: the running movement takes the edit at its next step
+            self.live.set_scene(new)
+            return self.runner.generation
         return self.runner.submit(new)
 
     def _save(self, scene: scenes.Scene) -> None:

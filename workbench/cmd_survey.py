@@ -45,6 +45,10 @@ def register(sub) -> None:
                         "'baselines'), or both comma-separated: a comparison report")
     p.add_argument("--pink-gains", default=None, metavar="SET",
                    help="the pink baseline's gain set: natural (default) or speed-matched")
+    p.add_argument("--moving-obstacle", type=float, default=None, metavar="SPEED",
+                   help="the obstacle starts 0.15 m to the side of its grid position, crosses the "
+                        "start-target line at SPEED m/s (e.g. 0.05, 0.1, 0.2) and rests 0.15 m beyond "
+                        "(docs/SURVEY.md)")
     p.set_defaults(func=_survey)
 
 
@@ -56,6 +60,9 @@ def _survey(args: argparse.Namespace) -> int:
         return 2
     if args.workers is not None and args.workers < 1:
         print("workbench survey: --workers needs a number ≥ 1", file=sys.stderr)
+        return 2
+    if args.moving_obstacle is not None and not (0.0 < args.moving_obstacle <= 10.0):
+        print("workbench survey: --moving-obstacle needs a speed in m/s, above 0 and at most 10", file=sys.stderr)
         return 2
     chunk_size = args.chunk_size or survey.CHUNK_SIZE
     try:
@@ -142,7 +149,8 @@ def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size
             results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
                                         progress=bar.update, robot=args.robot,
                                         intermediate_goals=args.intermediate_goals, planner=planner,
-                                        pink_set=args.pink_gains if planner == "pink" else None)
+                                        pink_set=args.pink_gains if planner == "pink" else None,
+                                        moving_obstacle_m_s=args.moving_obstacle)
     except KeyboardInterrupt:
         print("survey: interrupted", file=sys.stderr)
         return 130
@@ -164,6 +172,8 @@ def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size
                           "median_peak_speed_m_s": stats["median_peak_speed_m_s"]}
     if results_by is not None:
         results_by[planner] = results
+    if args.moving_obstacle is not None:  # the cases' obstacles stand still: the flag moved them
+        summary["setup"]["moving_obstacle_m_s"] = args.moving_obstacle
     json_path, png_path = survey.write_report(out, summary)
     print(survey.headline(summary))
     print("failures by class:")
