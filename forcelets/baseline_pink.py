@@ -57,20 +57,17 @@ from forcelets.compose import (
     compose,
 )
 from forcelets.integrate import (
-    _STATUS_OUTCOME,
     C_CHECKED,
     C_CLAMP,
-    C_NO_PROGRESS,
     CHECK_COLLISION,
     CONTINUE,
-    P_MAX_SPEED,
-    TIMEOUT,
     Criteria,
     Record,
     Run,
     Task,
     Trajectory,
     _advance,
+    _finished,
     _verdict,
 )
 from robots.geometry import Box, Cylinder, Sphere, rotation_from_z
@@ -246,6 +243,8 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
         raise ValueError(f"start state needs {n} finite joint values")
     if len(task.intermediate_goals):
         raise ValueError("the pink baseline does not follow intermediate goals")
+    if task.moving:  # its barriers are built once, on the obstacles where they stand
+        raise ValueError("the pink baseline does not follow moving obstacles or a moving target")
 
     model = _grasp_model(robot)
     geom = collision_model(robot, model, task.obstacles) if pink_gains.barriers else None
@@ -275,7 +274,7 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
     crit = Criteria(*map(float, criteria))
     run = Run(float(dt_s), i_max, kin, RobotArrays.of(robot), task.arrays(), Gains(), Switches().codes(), crit,
               np.zeros(n), Scratch.new(n), Record.new(i_max + 1, n, n_seg), np.zeros(4, dtype=np.int64),
-              np.zeros(3), task.goal_arrays())
+              np.zeros(3), task.goal_arrays(), task.motion_arrays(dt_s))
     run.counters[C_CHECKED] = -1
     referee = robots.CollisionReferee(robot, task.obstacles)
     rec = run.record
@@ -307,14 +306,6 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
             break
         i += 1
 
-    rows = i + 1
-    outcome = "collision" if collision_link else _STATUS_OUTCOME[status]
-    if status == TIMEOUT and run.counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
-            and run.progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
-        outcome = "cycle"
-    t = np.arange(rows) * dt_s
-    traj = Trajectory(t, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows], rec.margin_upper[:rows],
-                      rec.margin_lower[:rows], rec.clearance[:rows], None, tuple(s.name for s in robot.segments),
-                      robot.joint_names)
+    outcome, traj = _finished(run, robot, i, status, collision_link, crit, dt_s)
     traj.verdict = _verdict(traj, outcome, status, int(run.counters[C_CLAMP]), collision_link, referee, dt_s)
     return traj

@@ -503,15 +503,8 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
             continue
         break
 
-    rows = i + 1
-    outcome = "collision" if collision_link else _STATUS_OUTCOME[status]
-    if status == TIMEOUT and run.counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
-            and run.progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
-        outcome = "cycle"
-    t = np.arange(rows) * dt_s
-    traj = Trajectory(t, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows], rec.margin_upper[:rows],
-                      rec.margin_lower[:rows], rec.clearance[:rows], None, tuple(s.name for s in robot.segments),
-                      robot.joint_names)
+    outcome, traj = _finished(run, robot, i, status, collision_link, crit, dt_s)
+    t = traj.t
     traj.goals = goals.points_m
     if task.moving:
         traj.obstacle_positions = task.obstacle_centers(t)
@@ -522,6 +515,21 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     if goals.pending:  # ended before the last switch: the final distance is to the target, not to a goal
         traj.verdict = dataclasses.replace(traj.verdict, final_distance_m=distance_to_final(traj.p_tool[-1], goals))
     return traj
+
+
+def _finished(run: Run, robot: robots.Robot, i: int, status: int, collision_link: str, crit: Criteria,
+              dt_s: float) -> tuple[str, Trajectory]:
+    """The outcome of a run that ended at step ``i`` and its trajectory (rows 0..i; no verdict yet)."""
+    rows = i + 1
+    rec = run.record
+    outcome = "collision" if collision_link else _STATUS_OUTCOME[status]
+    if status == TIMEOUT and run.counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
+            and run.progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
+        outcome = "cycle"
+    traj = Trajectory(np.arange(rows) * dt_s, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows],
+                      rec.margin_upper[:rows], rec.margin_lower[:rows], rec.clearance[:rows], None,
+                      tuple(s.name for s in robot.segments), robot.joint_names)
+    return outcome, traj
 
 
 VERDICT_BOUND_TOLERANCE_M = 1e-6  # a bound this far above the best exact clearance ends the checks

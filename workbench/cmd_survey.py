@@ -121,24 +121,26 @@ def _gains(planner: str, args: argparse.Namespace, selection) -> dict:
     return planner_gains(scene, planner, args.pink_gains)
 
 
+def executor_of(args) -> tuple:
+    """(Dask client or None, executor or None for local processes, worker count, where in words) for
+    ``--scheduler`` and ``--workers``; the caller closes the client."""
+    if args.scheduler:
+        from distributed import Client
+
+        client = Client(args.scheduler)
+        workers = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values())
+        return client, client.get_executor(), workers, f"Dask scheduler {args.scheduler} ({workers} worker threads)"
+    workers = args.workers or os.cpu_count() or 1
+    return None, None, workers, f"{workers} local worker processes"
+
+
 def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size: int, planner: str, out: Path,
                 results_by: dict | None = None) -> int:
     from tqdm import tqdm
 
     from scenes import survey
 
-    client = None
-    executor = None
-    workers = args.workers or os.cpu_count() or 1
-    if args.scheduler:
-        from distributed import Client
-
-        client = Client(args.scheduler)
-        executor = client.get_executor()
-        workers = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values())
-        where = f"Dask scheduler {args.scheduler} ({workers} worker threads)"
-    else:
-        where = f"{workers} local worker processes"
+    client, executor, workers, where = executor_of(args)
     on = "" if args.robot == "cora" else f" of {args.robot}"
     by = "" if planner == "attractor" else f" by {planner}"
     print(f"survey: {len(selection)} movements{on}{by} on {where} -> {out}", flush=True)

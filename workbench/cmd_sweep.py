@@ -10,7 +10,6 @@ kept in DIR/points/: started again with the same arguments, a sweep computes onl
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 
@@ -40,6 +39,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from scenes import survey, sweep
+    from workbench.cmd_survey import executor_of
 
     try:
         axes = [sweep.parse_gain_axis(text) for text in args.gain]
@@ -52,18 +52,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"workbench sweep: {exc}", file=sys.stderr)
         return 2
-    client = None
-    executor = None
-    workers = args.workers or os.cpu_count() or 1
-    if args.scheduler:
-        from distributed import Client
-
-        client = Client(args.scheduler)
-        executor = client.get_executor()
-        workers = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values())
-        where = f"Dask scheduler {args.scheduler} ({workers} worker threads)"
-    else:
-        where = f"{workers} local worker processes"
+    client, executor, workers, where = executor_of(args)
     print(f"sweep: {len(points)} points x {len(selection)} movements on {where} -> {args.out}", flush=True)
     t0 = time.perf_counter()
     reused = []
