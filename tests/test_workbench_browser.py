@@ -14,6 +14,7 @@ import polling
 import pytest
 
 import scenes
+from workbench import plots
 from workbench.app import App
 
 pytestmark = pytest.mark.browser
@@ -98,7 +99,7 @@ def test_two_tabs_share_one_scene(browser, app):
         for page in (p1, p2):
             page.get_by_role("tab", name="Gains").click()
             assert wait_for(lambda page=page: page.evaluate(
-                "Object.keys((window.__viserTestpoints||{}).uplots||{}).length") == 5)
+                "Object.keys((window.__viserTestpoints||{}).uplots||{}).length") == len(plots.PLOTS))
         before = uplot_series(p2, "Distance to target", 1)
         box = slider_number_box(p1, "v_des (m/s)")
         box.fill("0.3")
