@@ -69,6 +69,7 @@ from forcelets.integrate import (
     _advance,
     _finished,
     _verdict,
+    check_duration,
 )
 from robots.geometry import Box, Cylinder, Sphere, rotation_from_z
 
@@ -234,10 +235,7 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
 
     pink, tasks, limits, barriers = _import_pink()
     n = robot.n_joints
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise ValueError(f"duration must be a positive number of seconds, got {duration_s!r}")
-    if not (math.isfinite(dt_s) and 0 < dt_s <= duration_s):
-        raise ValueError(f"dt must be positive and at most the duration, got {dt_s!r}")
+    check_duration(duration_s, dt_s)
     q = np.array(q0, dtype=float).reshape(-1)
     if q.shape != (n,) or not np.all(np.isfinite(q)):
         raise ValueError(f"start state needs {n} finite joint values")

@@ -429,6 +429,14 @@ class Cancelled(Exception):
     """An integration was cancelled by its ``should_stop`` callback (a newer edit came)."""
 
 
+def check_duration(duration_s: float, dt_s: float) -> None:
+    """A movement's duration and step (s), refused with a message that names the bad one."""
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise ValueError(f"duration must be a positive number of seconds, got {duration_s!r}")
+    if not (math.isfinite(dt_s) and 0 < dt_s <= duration_s):
+        raise ValueError(f"dt must be positive and at most the duration, got {dt_s!r}")
+
+
 def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switches: Switches = Switches(),
               duration_s: float = 60.0, dt_s: float = 0.025, dq0=None, criteria: Criteria = Criteria(),
               path: str = "compiled", should_stop: Callable[[], bool] | None = None,
@@ -441,10 +449,7 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     moving obstacles move (a measurement's control, forcelets/motion.py).
     """
     n = robot.n_joints
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise ValueError(f"duration must be a positive number of seconds, got {duration_s!r}")
-    if not (math.isfinite(dt_s) and 0 < dt_s <= duration_s):
-        raise ValueError(f"dt must be positive and at most the duration, got {dt_s!r}")
+    check_duration(duration_s, dt_s)
     q = np.array(q0, dtype=float).reshape(-1)
     dq = np.zeros(n) if dq0 is None else np.array(dq0, dtype=float).reshape(-1)
     if q.shape != (n,) or dq.shape != (n,):
