@@ -41,6 +41,7 @@ def test_every_block_is_filled_from_its_file(readme_script):
     changed["benchmarks"]["figures"]["step_us"] += 1.0
     changed["showcases"]["showcases"]["damping"]["measured"]["ratio"] += 1.0
     changed["survey-starts"]["starts"][0]["min_joint_margin_rad"] += 0.1
+    changed["dask-scaling"]["runs"][-1]["wall_s"] += 1.0
     measured = [rec for rec in changed["survey-robots"].values() if rec is not None]
     if measured:
         measured[0]["reached"] -= 1
