@@ -91,7 +91,11 @@ def test_not_reached_exits_1_and_says_why(capsys, tmp_path):
     scenes.save(scenes.load(DEFAULT).with_changes(duration_s=1.0), path)
     code, out, err = run(capsys, str(path))
     assert code == 1 and err == ""
-    assert out.startswith("timeout at 1.0 s (final distance ")
+    first, why = out.strip().split("\n")
+    assert first.startswith("timeout at 1.0 s (final distance ")
+    # the second line is the explanation the JSON carries, in words
+    code, out_json, _ = run(capsys, str(path), "--json")
+    assert why == f"why: {json.loads(out_json)['explanation']['text']}" and len(why) > len("why: ")
 
 
 def test_trajectory_csv(capsys, tmp_path):

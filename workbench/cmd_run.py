@@ -110,6 +110,10 @@ def _run(args: argparse.Namespace) -> int:
         print(describe(verdict))
         if traj.plan is not None:
             print(describe_plan(traj))
+        if planner == "attractor" and not verdict.reached:  # why, in words (the JSON's "explanation")
+            from scenes.explain import explain
+
+            print(f"why: {explain(traj, scene).text}")
     return EXIT_REACHED if verdict.outcome == "reached" else EXIT_NOT_REACHED
 
 
