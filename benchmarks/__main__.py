@@ -21,7 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from benchmarks import ROOT, commit
+
 RESULTS = ROOT / "benchmarks" / "results.json"
 TARGETS = {"step_us": 40.0, "step_us_panda": 20.0, "rerun_ms": 40.0, "edit_to_plot_ms": 100.0, "survey_s": 120.0,
            "survey_peak_mb": 1024.0, "survey_goals_s": 120.0, "planner_median_ms": 150.0}
@@ -77,13 +78,6 @@ def survey(limit: int | None) -> dict:
                 "survey_cases": limit or 4536, **{f"survey_{k}": v for k, v in summary.items()}}
 
 
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                              text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -107,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
                     # the 1-minute load average when the run began and ended: the machine is shared
                     "load_avg_1min": [round(load_before, 2), round(os.getloadavg()[0], 2)]},
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "commit": _commit(),
+        "commit": commit(),
         "figures": figures,
         "targets": TARGETS,
     }

@@ -23,7 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from benchmarks import ROOT, commit
+
 RESULTS = ROOT / "docs" / "results" / "dask_scaling.json"
 
 
@@ -43,13 +44,6 @@ def survey_on_cluster(n_workers: int, selection: list[str]) -> dict:
         record = json.loads((Path(out) / "survey.json").read_text())
     return {"workers": n_workers, "wall_s": round(wall_s, 1), "reached": record["reached"], "cases": record["cases"]}
 
-
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                              text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -71,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
         r["speedup"] = round(base / r["wall_s"], 2)
     record = {
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "commit": _commit(),
+        "commit": commit(),
         "machine": {"cpu_count": os.cpu_count(), "python": platform.python_version(),
                     "load_avg_1min": [round(load_before, 2), round(os.getloadavg()[0], 2)]},
         "selection": {"kind": "sample", "n": args.sample, "seed": args.seed} if args.sample else {"kind": "all"},
