@@ -78,7 +78,6 @@ def survey(limit: int | None) -> dict:
                 "survey_cases": limit or 4536, **{f"survey_{k}": v for k, v in summary.items()}}
 
 
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
     parser.add_argument("--skip-survey", action="store_true", help="leave out the full survey")

@@ -45,7 +45,6 @@ def survey_on_cluster(n_workers: int, selection: list[str]) -> dict:
     return {"workers": n_workers, "wall_s": round(wall_s, 1), "reached": record["reached"], "cases": record["cases"]}
 
 
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.bench_scaling", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
