@@ -4,7 +4,7 @@
 #   python -m scenes.survey --regenerate-starts --robot panda
 # min_clearance_m: exact referee (python-fcl) to the 27 obstacles of every target.
 robot: panda
-generated: '2026-12-17T00:20:41Z'
+generated: '2026-12-17T02:34:55Z'
 regenerate: python -m scenes.survey --regenerate-starts --robot panda
 design:
   shoulder_m:
@@ -114,9 +114,15 @@ ik:
     obstacle_clearance_min_m: 0.01
     obstacle_clearance_in_optimiser: the exact referee's where the capsules come near (the capsule bound
       where it reads contact)
+    last_joint_half_turn: 'panda_joint7 at or above 0.0 rad: where the restarts'' best optimum has it
+      below, its half turn (joint 7 + pi: the same tool point, the same hand, the grasp axis reversed:
+      the same line), moved to the nearest posture that meets every row (half_turn_twin); half_turn_of_q_rad
+      is the optimum before. The grasp_axis and its tilt below are the tool frame''s x, so a twin''s tilt
+      reads 180 deg minus the line''s'
   solver: scipy.optimize.minimize SLSQP with t <= margin_j, bounded to the joint ranges and t in [-1.0,
     2.0]; 6 restarts from numpy default_rng(2011) uniform in the middle 90 % of each joint's range, each
-    first brought to the start position by scipy.optimize.least_squares; best feasible optimum kept
+    first brought to the start position by scipy.optimize.least_squares; best feasible optimum kept; then
+    the half turn of the last joint (last_joint_half_turn)
 starts:
 - index: 0
   name: right-low
@@ -127,7 +133,7 @@ starts:
   - -2.160790424494841
   - 1.1528589927289734
   - 1.1068797987765264
-  - -1.9931941560682243
+  - 1.1483984975215689
   tool_position_m:
   - 0.236417
   - -0.315222
@@ -137,9 +143,9 @@ starts:
   - -0.315222
   - 0.119831
   tool_position_error_m: 2.7755575615628914e-17
-  min_joint_margin_rad: 0.904106
+  min_joint_margin_rad: 0.91101
   min_joint_margin_joints:
-  - panda_joint7
+  - panda_joint4
   joint_margins_rad:
   - 1.3666
   - 0.9136
@@ -147,25 +153,25 @@ starts:
   - 0.911
   - 1.7444
   - 1.1244
-  - 0.9041
+  - 1.7489
   approach_axis:
   - 0.7747
   - 0.472
   - 0.4209
   approach_off_forward_deg: 39.23
   grasp_axis:
-  - -0.2395
-  - -0.397
-  - 0.886
-  grasp_axis_tilt_deg: 27.62
+  - 0.2395
+  - 0.397
+  - -0.886
+  grasp_axis_tilt_deg: 152.38
   upper_arm_below_horizontal_deg: -26.72
   hand_off_torso_front_deg: 34.57
   elbow_bend_deg: 97.05
   min_clearance_m: 0.01
-  min_clearance_link: panda_leftfinger
+  min_clearance_link: panda_rightfinger
   min_clearance_case: t3-o2
   min_clearance_per_target_m:
-  - 0.02284
+  - 0.02289
   - 0.01654
   - 0.02416
   - 0.01
@@ -179,7 +185,7 @@ starts:
   - 0.11962
   - 0.10954
   - 0.10249
-  - 0.05551
+  - 0.05554
   - 0.04734
   - 0.05526
   - 0.04205
@@ -193,18 +199,26 @@ starts:
   - 0.14878
   - 0.14262
   - 0.13466
+  half_turn_of_q_rad:
+  - -1.5306658115062062
+  - 0.8491939043290404
+  - 0.04124510017583271
+  - -2.160790424494841
+  - 1.1528589927289734
+  - 1.1068797987765264
+  - -1.9931941560682243
   restarts: 6
   feasible_optima: 3
 - index: 1
   name: right-high
   q_rad:
-  - -0.17185161234852858
-  - 0.6709840466426039
-  - -1.3664245977292913
-  - -2.275498001581816
-  - 1.2391596478835558
-  - 0.7790230384931397
-  - -1.6892488360347924
+  - -0.1718516125014699
+  - 0.6709840464940612
+  - -1.3664245975537284
+  - -2.2754980016599085
+  - 1.2391596479478584
+  - 0.7790230385299324
+  - 1.452343816735836
   tool_position_m:
   - 0.236417
   - -0.315222
@@ -213,7 +227,7 @@ starts:
   - 0.236417
   - -0.315222
   - 0.277442
-  tool_position_error_m: 4.2514113427327475e-11
+  tool_position_error_m: 3.7854726273909284e-11
   min_joint_margin_rad: 0.796302
   min_joint_margin_joints:
   - panda_joint4
@@ -225,26 +239,26 @@ starts:
   - 0.7963
   - 1.6581
   - 0.7965
-  - 1.2081
+  - 1.445
   approach_axis:
   - 0.7081
   - 0.7
   - -0.0928
   approach_off_forward_deg: 44.92
   grasp_axis:
-  - 0.3175
-  - -0.1983
-  - 0.9273
-  grasp_axis_tilt_deg: 21.99
+  - -0.3175
+  - 0.1983
+  - -0.9273
+  grasp_axis_tilt_deg: 158.01
   upper_arm_below_horizontal_deg: -46.55
   hand_off_torso_front_deg: 43.28
   elbow_bend_deg: 103.62
-  min_clearance_m: 0.01004
+  min_clearance_m: 0.01023
   min_clearance_link: panda_hand
   min_clearance_case: t0-o0
   min_clearance_per_target_m:
-  - 0.01004
-  - 0.0158
+  - 0.01023
+  - 0.01602
   - 0.01415
   - 0.02102
   - 0.06142
@@ -257,8 +271,8 @@ starts:
   - 0.02565
   - 0.0896
   - 0.04773
-  - 0.04121
-  - 0.04766
+  - 0.04132
+  - 0.04772
   - 0.04582
   - 0.05248
   - 0.08206
@@ -271,6 +285,14 @@ starts:
   - 0.04717
   - 0.11267
   - 0.07288
+  half_turn_of_q_rad:
+  - -0.17185161234852858
+  - 0.6709840466426039
+  - -1.3664245977292913
+  - -2.275498001581816
+  - 1.2391596478835558
+  - 0.7790230384931397
+  - -1.6892488360347924
   restarts: 6
   feasible_optima: 3
 - index: 2
@@ -354,6 +376,79 @@ starts:
 - index: 3
   name: front-high
   q_rad:
+  - 1.3822139034963243
+  - 1.1011911257346998
+  - -0.4936514260819314
+  - -2.69970633915932
+  - -0.9178513490726365
+  - 0.8471442795030498
+  - 1.7914678280655683
+  tool_position_m:
+  - 0.236417
+  - 0.0
+  - 0.277442
+  achieved_tool_position_m:
+  - 0.236417
+  - 0.0
+  - 0.277442
+  tool_position_error_m: 2.879368942808708e-13
+  min_joint_margin_rad: 0.372094
+  min_joint_margin_joints:
+  - panda_joint4
+  joint_margins_rad:
+  - 1.5151
+  - 0.6616
+  - 2.4036
+  - 0.3721
+  - 1.9794
+  - 0.8646
+  - 1.1058
+  approach_axis:
+  - 0.1832
+  - -0.0801
+  - 0.9798
+  approach_off_forward_deg: 79.44
+  grasp_axis:
+  - 0.9426
+  - -0.2689
+  - -0.1982
+  grasp_axis_tilt_deg: 101.43
+  upper_arm_below_horizontal_deg: -13.86
+  hand_off_torso_front_deg: 79.2
+  elbow_bend_deg: 127.92
+  min_clearance_m: 0.01
+  min_clearance_link: panda_hand
+  min_clearance_case: t8-o6
+  min_clearance_per_target_m:
+  - 0.10403
+  - 0.11067
+  - 0.06688
+  - 0.07349
+  - 0.05388
+  - 0.06067
+  - 0.03271
+  - 0.04387
+  - 0.01
+  - 0.01601
+  - 0.02598
+  - 0.03247
+  - 0.05457
+  - 0.05734
+  - 0.1294
+  - 0.13604
+  - 0.0984
+  - 0.10501
+  - 0.08526
+  - 0.09395
+  - 0.06461
+  - 0.07376
+  - 0.04181
+  - 0.04833
+  - 0.0529
+  - 0.05953
+  - 0.08468
+  - 0.08812
+  half_turn_of_q_rad:
   - 1.3809398315665862
   - 1.1009726906478736
   - -0.4946686890862157
@@ -361,76 +456,85 @@ starts:
   - -0.9160714913237162
   - 0.8461911503611843
   - -1.3530293257695332
-  tool_position_m:
-  - 0.236417
-  - 0.0
-  - 0.277442
-  achieved_tool_position_m:
-  - 0.236417
-  - -0.0
-  - 0.277442
-  tool_position_error_m: 7.28583859910259e-17
-  min_joint_margin_rad: 0.374062
-  min_joint_margin_joints:
-  - panda_joint4
-  joint_margins_rad:
-  - 1.5164
-  - 0.6618
-  - 2.4026
-  - 0.3741
-  - 1.9812
-  - 0.8637
-  - 1.5443
-  approach_axis:
-  - 0.18
-  - -0.0814
-  - 0.9803
-  approach_off_forward_deg: 79.63
-  grasp_axis:
-  - -0.9418
-  - 0.2735
-  - 0.1956
-  grasp_axis_tilt_deg: 78.72
-  upper_arm_below_horizontal_deg: -13.88
-  hand_off_torso_front_deg: 79.12
-  elbow_bend_deg: 127.81
-  min_clearance_m: 0.01
-  min_clearance_link: panda_hand
-  min_clearance_case: t8-o6
-  min_clearance_per_target_m:
-  - 0.1036
-  - 0.11025
-  - 0.06632
-  - 0.07289
-  - 0.05206
-  - 0.06095
-  - 0.03479
-  - 0.04352
-  - 0.01
-  - 0.01627
-  - 0.02627
-  - 0.03278
-  - 0.05393
-  - 0.0567
-  - 0.12881
-  - 0.13549
-  - 0.09809
-  - 0.10468
-  - 0.08462
-  - 0.09423
-  - 0.06677
-  - 0.07352
-  - 0.04227
-  - 0.04873
-  - 0.05322
-  - 0.05985
-  - 0.08403
-  - 0.08747
   restarts: 6
   feasible_optima: 5
 - index: 4
   name: left-low
   q_rad:
+  - 1.2527260053332694
+  - 0.7693956872659595
+  - 0.1716615686883246
+  - -2.077468373999671
+  - -1.0312879668064325
+  - 1.1108983252278442
+  - 1.2392620495058284
+  tool_position_m:
+  - 0.236417
+  - 0.315222
+  - 0.119831
+  achieved_tool_position_m:
+  - 0.236417
+  - 0.315222
+  - 0.119831
+  tool_position_error_m: 3.3150197982325185e-15
+  min_joint_margin_rad: 0.993404
+  min_joint_margin_joints:
+  - panda_joint2
+  - panda_joint4
+  joint_margins_rad:
+  - 1.6446
+  - 0.9934
+  - 2.7256
+  - 0.9943
+  - 1.866
+  - 1.1284
+  - 1.658
+  approach_axis:
+  - 0.6722
+  - -0.7147
+  - 0.1934
+  approach_off_forward_deg: 47.76
+  grasp_axis:
+  - 0.5469
+  - 0.3033
+  - -0.7803
+  grasp_axis_tilt_deg: 141.29
+  upper_arm_below_horizontal_deg: -31.46
+  hand_off_torso_front_deg: 18.65
+  elbow_bend_deg: 92.27
+  min_clearance_m: 0.01
+  min_clearance_link: panda_hand
+  min_clearance_case: t13-o8
+  min_clearance_per_target_m:
+  - 0.11109
+  - 0.10533
+  - 0.1328
+  - 0.12816
+  - 0.15751
+  - 0.14794
+  - 0.1081
+  - 0.09908
+  - 0.06996
+  - 0.05644
+  - 0.02599
+  - 0.01215
+  - 0.0228
+  - 0.01
+  - 0.14393
+  - 0.13682
+  - 0.16225
+  - 0.15614
+  - 0.17903
+  - 0.17019
+  - 0.13501
+  - 0.12705
+  - 0.09206
+  - 0.07855
+  - 0.05793
+  - 0.0447
+  - 0.05499
+  - 0.04146
+  half_turn_of_q_rad:
   - 1.251584748661805
   - 0.7684684072533929
   - 0.17240792987183617
@@ -438,78 +542,84 @@ starts:
   - -1.0303600149150414
   - 1.111993722585849
   - -1.9029684072533934
-  tool_position_m:
-  - 0.236417
-  - 0.315222
-  - 0.119831
-  achieved_tool_position_m:
-  - 0.236417
-  - 0.315222
-  - 0.119831
-  tool_position_error_m: 5.0987742193777795e-14
-  min_joint_margin_rad: 0.994332
-  min_joint_margin_joints:
-  - panda_joint2
-  - panda_joint4
-  - panda_joint7
-  joint_margins_rad:
-  - 1.6457
-  - 0.9943
-  - 2.7249
-  - 0.9943
-  - 1.8669
-  - 1.1295
-  - 0.9943
-  approach_axis:
-  - 0.6715
-  - -0.7159
-  - 0.1913
-  approach_off_forward_deg: 47.82
-  grasp_axis:
-  - -0.546
-  - -0.3035
-  - 0.7808
-  grasp_axis_tilt_deg: 38.66
-  upper_arm_below_horizontal_deg: -31.51
-  hand_off_torso_front_deg: 18.58
-  elbow_bend_deg: 92.27
-  min_clearance_m: 0.01
-  min_clearance_link: panda_hand
-  min_clearance_case: t13-o8
-  min_clearance_per_target_m:
-  - 0.11111
-  - 0.10536
-  - 0.13284
-  - 0.12821
-  - 0.15762
-  - 0.14805
-  - 0.10823
-  - 0.0992
-  - 0.06987
-  - 0.05634
-  - 0.02589
-  - 0.01205
-  - 0.02282
-  - 0.01
-  - 0.14395
-  - 0.13685
-  - 0.16229
-  - 0.15619
-  - 0.17916
-  - 0.17031
-  - 0.13514
-  - 0.12715
-  - 0.09193
-  - 0.07842
-  - 0.05783
-  - 0.04461
-  - 0.055
-  - 0.04147
   restarts: 6
   feasible_optima: 5
 - index: 5
   name: left-high
   q_rad:
+  - 1.4352178260403115
+  - 0.39362893701499585
+  - -0.11939613815862998
+  - -2.0340517975585297
+  - -0.7251514846379777
+  - 1.0387086662613871
+  - 1.3399624888155182
+  tool_position_m:
+  - 0.236417
+  - 0.315222
+  - 0.277442
+  achieved_tool_position_m:
+  - 0.236417
+  - 0.315222
+  - 0.277442
+  tool_position_error_m: 3.495023608834e-13
+  min_joint_margin_rad: 1.037748
+  min_joint_margin_joints:
+  - panda_joint4
+  joint_margins_rad:
+  - 1.4621
+  - 1.3692
+  - 2.7779
+  - 1.0377
+  - 2.1721
+  - 1.0562
+  - 1.5573
+  approach_axis:
+  - 0.3561
+  - -0.9343
+  - -0.0148
+  approach_off_forward_deg: 69.14
+  grasp_axis:
+  - 0.8047
+  - 0.3146
+  - -0.5035
+  grasp_axis_tilt_deg: 120.23
+  upper_arm_below_horizontal_deg: -52.88
+  hand_off_torso_front_deg: 29.1
+  elbow_bend_deg: 89.79
+  min_clearance_m: 0.01
+  min_clearance_link: panda_hand
+  min_clearance_case: t13-o8
+  min_clearance_per_target_m:
+  - 0.10968
+  - 0.10891
+  - 0.12541
+  - 0.1257
+  - 0.15846
+  - 0.15943
+  - 0.10359
+  - 0.10989
+  - 0.04832
+  - 0.05483
+  - 0.02059
+  - 0.02715
+  - 0.01396
+  - 0.01
+  - 0.14315
+  - 0.14206
+  - 0.15674
+  - 0.1564
+  - 0.17959
+  - 0.18478
+  - 0.12155
+  - 0.1275
+  - 0.07484
+  - 0.08114
+  - 0.05339
+  - 0.05903
+  - 0.04677
+  - 0.04339
+  half_turn_of_q_rad:
   - 1.4326925448661652
   - 0.39354289863994574
   - -0.11961614194691803
@@ -517,70 +627,5 @@ starts:
   - -0.7192827699439348
   - 1.0386118448600143
   - -1.8080805760779965
-  tool_position_m:
-  - 0.236417
-  - 0.315222
-  - 0.277442
-  achieved_tool_position_m:
-  - 0.236417
-  - 0.315222
-  - 0.277442
-  tool_position_error_m: 1.8410966031475738e-16
-  min_joint_margin_rad: 1.041098
-  min_joint_margin_joints:
-  - panda_joint4
-  joint_margins_rad:
-  - 1.4646
-  - 1.3693
-  - 2.7777
-  - 1.0411
-  - 2.178
-  - 1.0561
-  - 1.0892
-  approach_axis:
-  - 0.3494
-  - -0.9367
-  - -0.0198
-  approach_off_forward_deg: 69.55
-  grasp_axis:
-  - -0.8024
-  - -0.3101
-  - 0.5099
-  grasp_axis_tilt_deg: 59.34
-  upper_arm_below_horizontal_deg: -52.89
-  hand_off_torso_front_deg: 28.96
-  elbow_bend_deg: 89.59
-  min_clearance_m: 0.01007
-  min_clearance_link: panda_hand
-  min_clearance_case: t13-o8
-  min_clearance_per_target_m:
-  - 0.10967
-  - 0.1089
-  - 0.12548
-  - 0.12577
-  - 0.15857
-  - 0.15954
-  - 0.10305
-  - 0.10938
-  - 0.0478
-  - 0.05431
-  - 0.02017
-  - 0.02673
-  - 0.0147
-  - 0.01007
-  - 0.14315
-  - 0.14205
-  - 0.15678
-  - 0.15645
-  - 0.17904
-  - 0.18427
-  - 0.12099
-  - 0.12697
-  - 0.07433
-  - 0.08065
-  - 0.05298
-  - 0.05824
-  - 0.04687
-  - 0.0433
   restarts: 6
   feasible_optima: 3

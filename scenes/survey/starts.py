@@ -126,6 +126,9 @@ class Arm(NamedTuple):
     human_arm: bool = True  # a human's arm: the upper arm hangs down, the forearm points forward
     exact_clearance: bool = False  # the optimiser asks the exact referee (else the capsules' lower bound)
     grasp_tilt_bound: bool = True  # the grasp axis within MAX_GRASP_TILT_DEG of vertical (else only W_GRASP pulls)
+    # the hand is the same under a half turn of the last joint (its grasp axis has no sign): the start takes the
+    # twin q_last ± π with q_last at or above this (rad), polished by the programme (:func:`half_turn_twin`)
+    last_joint_half_turn_from_rad: float | None = None
 
 
 # CoRA: the tool frame's x is the approach (docs/CORA.md); its self-contact is judged on CHAIN.
@@ -143,8 +146,12 @@ ARMS = {
     # posture in 24 restarts on the exact referee; the bound and the clearance bind together, and without the
     # bound the clearance is 0.04 m), so the Panda drops that bound and W_GRASP alone keeps the grasp axis up
     # (docs/MEASUREMENTS.md § survey-panda-starts)
+    # The Panda's hand and fingers are the same under a half turn of joint 7 (the grasp axis has no sign, the
+    # tool point lies on the joint's axis), and joint 7 spans only ±2.9 rad: the survey's movements from the
+    # front and left starts turn it down by up to 3 rad and held it at its lower limit in half of their failures,
+    # so the start takes the twin with joint 7 at or above 0 (docs/MEASUREMENTS.md § survey-panda-half-turn)
     "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0, human_arm=False,
-                 exact_clearance=True, grasp_tilt_bound=False),
+                 exact_clearance=True, grasp_tilt_bound=False, last_joint_half_turn_from_rad=0.0),
     "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0, human_arm=False),
     # the UR5 is no human arm either (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
     # and its capsules are fat for its meshes (the front starts have no feasible posture on the capsules'
@@ -504,9 +511,11 @@ def _pairwise_segments_distance(a0, a1, b0, b1) -> np.ndarray:
 
 
 def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Robot | None = None,
-                d: design.Design | None = None) -> dict:
+                d: design.Design | None = None, optimum=None) -> dict:
     """The posture for the tool point at ``p0``: the best feasible optimum of the module's programme
-    (on CoRA by default; on another robot, in its scaled design ``d``, measured when not given)."""
+    (on CoRA by default; on another robot, in its scaled design ``d``, measured when not given).
+    ``optimum``: the restarts' best feasible optimum, known (a starts file's ``q_rad``): only the steps after
+    the restarts run (the half turn of :func:`half_turn_twin`), and the record has no restart counts."""
     robot = robot if robot is not None else robots.load("cora")
     cora = robot.name == design.DEFAULT_ROBOT
     d = d if d is not None else robot_design(robot, robot.name)
@@ -542,7 +551,7 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
     mid = 0.5 * (lo + hi)
     best, feasible, tried = None, 0, 0
     # ``restarts`` restarts; where none of them is feasible, more, up to MAX_RESTARTS_FACTOR times as many
-    while tried < restarts or (best is None and tried < MAX_RESTARTS_FACTOR * restarts):
+    while optimum is None and (tried < restarts or (best is None and tried < MAX_RESTARTS_FACTOR * restarts)):
         tried += 1
         # the middle 90 % of each joint's range (CoRA's ranges are symmetric: 0.9 × the limits)
         q_init = rng.uniform(lo, hi) * 0.9 if cora else mid + 0.9 * (rng.uniform(lo, hi) - mid)
@@ -556,9 +565,51 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
             feasible += 1
             if best is None or res.fun < best.fun:
                 best = res
-    if best is None:
+    if optimum is not None:
+        q, extra = np.asarray(optimum, dtype=float), {}
+    elif best is None:
         raise RuntimeError(f"no feasible posture for the start at {p0.tolist()} on {robot.name}")
-    return describe(robot, best.x[:n], p0, obstacles, d) | {"restarts": tried, "feasible_optima": feasible}
+    else:
+        q, extra = best.x[:n], {"restarts": tried, "feasible_optima": feasible}
+    turn_from = None if cora else ARMS[robot.name].last_joint_half_turn_from_rad
+    if turn_from is not None and q[-1] < turn_from:
+        twin = half_turn_twin(q, inequalities, constraints, bounds, turn_from, robot)
+        extra = extra | {"half_turn_of_q_rad": [float(v) for v in q]}
+        q = twin
+    return describe(robot, q, p0, obstacles, d) | extra
+
+
+def half_turn_twin(q, inequalities, constraints, bounds, from_rad: float, robot: robots.Robot):
+    """The start ``q`` with its last joint turned by π to at or above ``from_rad`` (the same tool point and
+    grasp line where the hand is the same under that turn: :data:`ARMS`), polished by the programme's SLSQP
+    with the last joint bounded to [from_rad, its upper limit] (the hand's geometry is not exactly symmetric,
+    so the twin may miss the clearance row by a millimetre): the nearest posture that meets every row."""
+    n = len(q)
+    turned = float(q[-1]) + math.pi
+    hi = float(robot.upper_rad[-1])
+    if not from_rad <= turned <= hi:
+        raise RuntimeError(f"the half turn of {robot.joint_names[-1]} ({turned:.3f} rad) leaves [{from_rad}, {hi}]")
+    q_turned = np.append(q[:-1], turned)
+    x0 = np.append(q_turned, min(float(joint_margins(robot, q_turned).min()), T_BOUNDS[1]))
+    twin_bounds = list(bounds)
+    twin_bounds[n - 1] = (from_rad, hi)
+    # the nearest posture to the twin that meets every row (the programme's objective would wander off along
+    # the clearance's kinks: on the left-low start it left the clearance row 5 mm short)
+    res = minimize(lambda x: float((x[:n] - q_turned) @ (x[:n] - q_turned)), x0, method="SLSQP",
+                   bounds=twin_bounds, constraints=constraints, options={"maxiter": 300, "ftol": 1e-12})
+    p0 = robot.tool_pose(q)[0]
+
+    def feasible(x) -> bool:
+        return (x[n] > 0.0 and from_rad <= x[n - 1] and np.abs(robot.tool_pose(x[:n])[0] - p0).max() < 1e-6
+                and inequalities(x).min() > -1e-6)
+
+    # SLSQP may stop at the clearance's kinks with a feasible point ("positive directional derivative"):
+    # the polished posture where it is feasible, else the plain twin where that is
+    kept = [x for x in (res.x, x0) if feasible(x)]
+    if not kept:
+        raise RuntimeError(f"the half-turned twin of the start at {p0.tolist()} on {robot.name} is not feasible, "
+                           f"nor after polishing ({res.message})")
+    return kept[0][:n]
 
 
 def describe(robot: robots.Robot, q, p0, obstacles=None, d: design.Design | None = None) -> dict:
