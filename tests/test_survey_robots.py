@@ -27,6 +27,7 @@ WITH_RESULTS = tuple(r for r in ROBOTS if (ROOT / "docs" / "results" / f"survey_
 
 def test_every_robot_with_arm_data_is_bundled():
     assert set(survey_starts.ARMS) == {"cora", *ROBOTS}
+    assert WITH_STARTS == ROBOTS  # every bundled robot's starts file is stored (scenes/data/survey_starts_NAME.yaml)
 
 
 def test_cora_design_is_exactly_the_constants():
@@ -67,28 +68,34 @@ def test_the_scaled_design_is_a_similarity_about_the_shoulder(robot):
 
 @pytest.mark.parametrize("robot", WITH_STARTS)
 def test_a_stored_start_is_what_its_file_claims(robot):
-    """Each start: the tool at its start point, within the limits, the margin and axes the file states;
-    and the exact referee's clearance, for the target the file names as the nearest, is the file's."""
+    """Each start: the tool at its start point, within the limits, every posture row of the programme met
+    (no self-contact among them), the margin and axes the file states; and the exact referee's clearance,
+    for the target the file names as each start's nearest, is the file's (so no start is in collision)."""
     arm = robots.load(robot)
     data = survey.starts_data(robot)
     d = survey.survey_design(robot)
+    rows = survey_starts._ArmPosture(arm, survey_starts.ARMS[robot], d)
+    assert len(data["starts"]) == survey.N_STARTS
     for rec in data["starts"]:
         q = np.array(rec["q_rad"])
         assert arm.within_limits(q)
+        assert rows.constraints(q).min() >= -1e-6 and rows.self_gaps(q).min() >= -1e-6
         np.testing.assert_allclose(arm.tool_pose(q)[0], d.start_positions[rec["index"]], atol=1e-6)
         margins = survey_starts.joint_margins(arm, q)
         assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-6) and margins.min() > 0
-        assert rec["approach_off_forward_deg"] <= survey_starts.MAX_APPROACH_DEG + 1e-3
-        if survey_starts.ARMS[robot].grasp_tilt_bound:  # the Panda's is dropped (scenes/survey/starts.py ARMS)
+        if survey_starts.ARMS[robot].approach_bound:  # the UR5's is dropped (scenes/survey/starts.py ARMS)
+            assert rec["approach_off_forward_deg"] <= survey_starts.MAX_APPROACH_DEG + 1e-3
+        if survey_starts.ARMS[robot].grasp_tilt_bound:  # the Panda's and the UR5's are dropped
             assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-3
         assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-5
         P = survey_starts._ArmPosture(arm, survey_starts.ARMS[robot], d).posture(q)  # the file's axes are the posture's
         assert rec["grasp_axis"] == pytest.approx(P["grasp"].tolist(), abs=1e-4)
-    worst = min(data["starts"], key=lambda r: r["min_clearance_m"])
-    t = int(worst["min_clearance_case"].split("-")[0][1:])
-    obstacles = survey_starts.start_obstacles(np.array(d.start_positions[worst["index"]]), d)[27 * t: 27 * (t + 1)]
-    report = robots.CollisionReferee(arm, obstacles).check(np.array(worst["q_rad"]))
-    assert report.clearance_m == pytest.approx(worst["min_clearance_m"], abs=1e-5)
+    for rec in data["starts"]:
+        t = int(rec["min_clearance_case"].split("-")[0][1:])
+        obstacles = survey_starts.start_obstacles(np.array(d.start_positions[rec["index"]]), d)[27 * t: 27 * (t + 1)]
+        report = robots.CollisionReferee(arm, obstacles).check(np.array(rec["q_rad"]))
+        assert report.clearance_m == pytest.approx(rec["min_clearance_m"], abs=1e-5) and report.clearance_m > 0.0
+        assert rec["min_clearance_per_target_m"][t] == pytest.approx(rec["min_clearance_m"], abs=1e-5)
 
 
 def test_a_robot_without_starts_is_a_clear_error(capsys, tmp_path):

@@ -59,9 +59,11 @@ body nor joined by one joint, less the pairs whose fitted capsules already touch
 start posture (a posture the robot holds without self-contact, so such a contact is the fit's, not the
 arm's). The clearance to the obstacles is the capsules' (less how far the geometry can stick out
 of them), a lower bound of the exact one, or, where ``Arm.exact_clearance`` says so, the exact
-referee's on all of the robot's links, asked where that bound comes near. CoRA's human-arm bounds
+referee's on all of the robot's links, asked where that bound comes near; where ``Arm.exact_fallback`` says
+so, the capsules' first and the exact referee's only for a start that they leave without a feasible posture. CoRA's human-arm bounds
 (upper arm down, forearm forward) apply where ``Arm.human_arm`` says so (CoRA only: see ARMS), the grasp
-axis's tilt bound where ``Arm.grasp_tilt_bound`` does (all but the Panda: see ARMS). Where the exact referee
+axis's tilt bound where ``Arm.grasp_tilt_bound`` does (all but the Panda and the UR5: see ARMS), the approach
+axis's bound where ``Arm.approach_bound`` does (all but the UR5). Where the exact referee
 reads contact (0 all through it, for a mesh) the optimiser takes the capsule bound, which has a slope out of it.
 CoRA's programme is exactly the one above (its starts file does not change).
 """
@@ -126,6 +128,8 @@ class Arm(NamedTuple):
     human_arm: bool = True  # a human's arm: the upper arm hangs down, the forearm points forward
     exact_clearance: bool = False  # the optimiser asks the exact referee (else the capsules' lower bound)
     grasp_tilt_bound: bool = True  # the grasp axis within MAX_GRASP_TILT_DEG of vertical (else only W_GRASP pulls)
+    approach_bound: bool = True  # the approach axis within MAX_APPROACH_DEG of forward (else only W_APPROACH pulls)
+    exact_fallback: bool = False  # where the capsule bound leaves a start no feasible posture, the exact referee
 
 
 # CoRA: the tool frame's x is the approach (docs/CORA.md); its self-contact is judged on CHAIN.
@@ -146,11 +150,16 @@ ARMS = {
     "panda": Arm((0.0, 0.0, 1.0), "panda_link2", "panda_link4", "panda_link6", 0, human_arm=False,
                  exact_clearance=True, grasp_tilt_bound=False),
     "xarm7": Arm((0.0, 0.0, 1.0), "link2", "link4", "link6", 0, human_arm=False),
-    # the UR5 is no human arm either (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up)
-    # and its capsules are fat for its meshes (the front starts have no feasible posture on the capsules'
-    # clearance): the optimiser asks the exact referee where the capsules come near, as CoRA's does
+    # the UR5 is no human arm either (its upper and forearm are 0.86 of its reach, CoRA's 0.53; it works elbow up).
+    # Its front-high start (0.24 m before the base, 0.06 m below the shoulder) had no feasible posture with the two
+    # hand bounds as constraints (24 restarts on the exact referee): with 6 joints for the tool point and both hand
+    # axes, SLSQP rarely gets from a seed to where the wrist offsets fit; as for the Panda's grasp tilt, they are
+    # posture preferences, so the UR5 keeps only W_APPROACH and W_GRASP pulling (every optimum is recorded with
+    # its axes). The optimiser takes the capsule bound, as the xArm7's does (the exact clearance is recorded), and
+    # the exact referee only where the fat capsules leave a start no feasible posture (front-low: none in 24
+    # restarts): docs/MEASUREMENTS.md § survey-ur5-starts-rule
     "ur5": Arm((0.0, 0.0, 1.0), "upper_arm_link", "forearm_link", "wrist_1_link", 0, human_arm=False,
-               exact_clearance=True),
+               grasp_tilt_bound=False, approach_bound=False, exact_fallback=True),
 }
 
 
@@ -419,8 +428,8 @@ class _ArmPosture:
     def constraints(self, q) -> np.ndarray:
         P = self.posture(q)
         bend = math.acos(float(np.clip(P["upper_arm"] @ P["forearm"], -1.0, 1.0)))
-        rows = [
-            P["approach"] @ _EX - math.cos(math.radians(MAX_APPROACH_DEG)),
+        rows = [P["approach"] @ _EX - math.cos(math.radians(MAX_APPROACH_DEG))] if self.arm.approach_bound else []
+        rows += [
             bend - math.radians(MIN_ELBOW_BEND_DEG),
             P["points"][self.arm.elbow][2] - self.min_height_m,
             P["points"][self.arm.wrist][2] - self.min_height_m,
@@ -514,51 +523,66 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
     lo, hi = robot.lower_rad, robot.upper_rad
     n = robot.n_joints
     obstacles = start_obstacles(p0, d)
+    cap = MIN_CLEARANCE_M + 0.03
     if cora:
-        clearance = _Clearance(robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
+        clearances = {"": lambda: _Clearance(robot, obstacles, cap=cap)}
         posture_of = lambda q: posture(robot, q)  # noqa: E731
         constraints_of = lambda q: _posture_constraints(robot, q)  # noqa: E731
     else:
         arm = _ArmPosture(robot, ARMS[robot.name], d)
-        clearance = (_ExactClearance if arm.arm.exact_clearance else _CapsuleClearance)(
-            robot, obstacles, cap=MIN_CLEARANCE_M + 0.03)
+        # the clearance kinds to try in turn, each from the same seeds (Arm.exact_clearance, .exact_fallback)
+        clearances = ({"exact referee": lambda: _ExactClearance(robot, obstacles, cap=cap)} if arm.arm.exact_clearance
+                      else {"capsule bound": lambda: _CapsuleClearance(robot, obstacles, cap=cap)})
+        if arm.arm.exact_fallback and not arm.arm.exact_clearance:
+            clearances["exact referee"] = lambda: _ExactClearance(robot, obstacles, cap=cap)
         posture_of, constraints_of = arm.posture, arm.constraints
 
     def objective(x):
         P = posture_of(x[:n])
         return -(x[n] + W_APPROACH * float(P["approach"] @ _EX) + W_GRASP * float(P["grasp"] @ _EZ))
 
-    def inequalities(x):
-        q, t = x[:n], x[n]
-        return np.concatenate([q - lo - t, hi - q - t, constraints_of(q),
-                               [clearance(q) - MIN_CLEARANCE_M]])
-
-    constraints = [{"type": "eq", "fun": lambda x: robot.tool_pose(x[:n])[0] - p0},
-                   {"type": "ineq", "fun": inequalities}]
     # Bounds keep SLSQP inside the joint ranges and t finite: without them its line search
     # could leave the box (t and θ ran off to 1e5–1e10 in most restarts) and lose feasible optima.
     bounds = [(float(a), float(b)) for a, b in zip(lo, hi)] + [T_BOUNDS]
-    rng = np.random.default_rng(seed)
     mid = 0.5 * (lo + hi)
-    best, feasible, tried = None, 0, 0
-    # ``restarts`` restarts; where none of them is feasible, more, up to MAX_RESTARTS_FACTOR times as many
-    while tried < restarts or (best is None and tried < MAX_RESTARTS_FACTOR * restarts):
-        tried += 1
-        # the middle 90 % of each joint's range (CoRA's ranges are symmetric: 0.9 × the limits)
-        q_init = rng.uniform(lo, hi) * 0.9 if cora else mid + 0.9 * (rng.uniform(lo, hi) - mid)
-        q_init = least_squares(lambda q: robot.tool_pose(q)[0] - p0, q_init, bounds=(lo, hi)).x
-        res = minimize(objective, np.append(q_init, T_INIT), method="SLSQP", bounds=bounds,
-                       constraints=constraints, options={"maxiter": 300, "ftol": 1e-9})
-        q = res.x[:n]
-        ok = (res.success and res.x[n] > 0.0 and np.abs(robot.tool_pose(q)[0] - p0).max() < 1e-6
-              and inequalities(res.x).min() > -1e-6)
-        if ok:
-            feasible += 1
-            if best is None or res.fun < best.fun:
-                best = res
+    best, feasible, tried_all = None, 0, 0
+    for kind, make_clearance in clearances.items():
+        clearance = make_clearance()
+
+        def inequalities(x, clearance=clearance):
+            q, t = x[:n], x[n]
+            return np.concatenate([q - lo - t, hi - q - t, constraints_of(q),
+                                   [clearance(q) - MIN_CLEARANCE_M]])
+
+        constraints = [{"type": "eq", "fun": lambda x: robot.tool_pose(x[:n])[0] - p0},
+                       {"type": "ineq", "fun": inequalities}]
+        rng = np.random.default_rng(seed)
+        tried = 0
+        # ``restarts`` restarts; where none of them is feasible, more, up to MAX_RESTARTS_FACTOR times as many
+        while tried < restarts or (best is None and tried < MAX_RESTARTS_FACTOR * restarts):
+            tried += 1
+            # the middle 90 % of each joint's range (CoRA's ranges are symmetric: 0.9 × the limits)
+            q_init = rng.uniform(lo, hi) * 0.9 if cora else mid + 0.9 * (rng.uniform(lo, hi) - mid)
+            q_init = least_squares(lambda q: robot.tool_pose(q)[0] - p0, q_init, bounds=(lo, hi)).x
+            res = minimize(objective, np.append(q_init, T_INIT), method="SLSQP", bounds=bounds,
+                           constraints=constraints, options={"maxiter": 300, "ftol": 1e-9})
+            q = res.x[:n]
+            ok = (res.success and res.x[n] > 0.0 and np.abs(robot.tool_pose(q)[0] - p0).max() < 1e-6
+                  and inequalities(res.x).min() > -1e-6)
+            if ok:
+                feasible += 1
+                if best is None or res.fun < best.fun:
+                    best = res
+        tried_all += tried
+        if best is not None:
+            found_with = kind
+            break
     if best is None:
         raise RuntimeError(f"no feasible posture for the start at {p0.tolist()} on {robot.name}")
-    return describe(robot, best.x[:n], p0, obstacles, d) | {"restarts": tried, "feasible_optima": feasible}
+    found = {"restarts": tried_all, "feasible_optima": feasible}
+    if not cora:
+        found["clearance_in_optimiser"] = found_with
+    return describe(robot, best.x[:n], p0, obstacles, d) | found
 
 
 def describe(robot: robots.Robot, q, p0, obstacles=None, d: design.Design | None = None) -> dict:
@@ -697,6 +721,16 @@ def write_starts_file(path: Path, data: dict) -> None:
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, width=100, allow_unicode=True))
 
 
+def clearance_in_optimiser(arm: Arm) -> str:
+    """What the starts file says of the clearance the optimiser of a robot's starts asks (``Arm`` flags)."""
+    if arm.exact_clearance:
+        return "the exact referee's where the capsules come near (the capsule bound where it reads contact)"
+    return "the capsules' lower bound of the exact clearance" + (
+        "; where it leaves a start no feasible posture, the exact referee's (the capsule bound where it reads "
+        "contact), restarts from the same seeds; each start's clearance_in_optimiser says which"
+        if arm.exact_fallback else "")
+
+
 def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, workers: int, log) -> dict:
     """The starts of a robot other than CoRA: its design measured, then the same programme."""
     log = log if log is not None else (lambda text: print(text, flush=True))
@@ -753,7 +787,7 @@ def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, wo
                     "trunk_joint": None if arm.trunk_joint is None else robot.joint_names[arm.trunk_joint]},
             "constraints": {
                 "tool_point": "at the start position",
-                "approach_max_off_forward_deg": MAX_APPROACH_DEG,
+                "approach_max_off_forward_deg": MAX_APPROACH_DEG if arm.approach_bound else "not bounded (ARMS)",
                 "grasp_axis_max_tilt_deg": MAX_GRASP_TILT_DEG if arm.grasp_tilt_bound else "not bounded (ARMS)",
                 "upper_arm_min_below_horizontal_deg": MIN_UPPER_ARM_DOWN_DEG if arm.human_arm else "not bounded (ARMS)",
                 "elbow_min_bend_deg": MIN_ELBOW_BEND_DEG,
@@ -764,9 +798,7 @@ def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, wo
                 "self_distance_min_m": MIN_SELF_DISTANCE_M,
                 "self_pairs": [f"{segs[i]} / {segs[j]}" for i, j in pairs],
                 "obstacle_clearance_min_m": MIN_CLEARANCE_M,
-                "obstacle_clearance_in_optimiser": ("the exact referee's where the capsules come near (the capsule "
-                                                    "bound where it reads contact)" if arm.exact_clearance else
-                                                    "the capsules' lower bound of the exact clearance"),
+                "obstacle_clearance_in_optimiser": clearance_in_optimiser(arm),
             },
             "solver": (f"scipy.optimize.minimize SLSQP with t <= margin_j, bounded to the joint ranges and "
                        f"t in {list(T_BOUNDS)}; {restarts} restarts from numpy default_rng({seed}) uniform in "
