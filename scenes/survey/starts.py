@@ -156,7 +156,7 @@ ARMS = {
     # axes, SLSQP rarely gets from a seed to where the wrist offsets fit; as for the Panda's grasp tilt, they are
     # posture preferences, so the UR5 keeps only W_APPROACH and W_GRASP pulling (every optimum is recorded with
     # its axes). The optimiser takes the capsule bound, as the xArm7's does (the exact clearance is recorded), and
-    # the exact referee only where the fat capsules leave a start no feasible posture (front-low: none in 24
+    # the exact referee only where the fat capsules leave a start no feasible posture (front-low, left-low: none in 24
     # restarts): docs/MEASUREMENTS.md § survey-ur5-starts-rule
     "ur5": Arm((0.0, 0.0, 1.0), "upper_arm_link", "forearm_link", "wrist_1_link", 0, human_arm=False,
                grasp_tilt_bound=False, approach_bound=False, exact_fallback=True),
