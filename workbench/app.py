@@ -411,6 +411,9 @@ class App:
                 return
             gizmo = self.stage.obstacles[i].gizmo
             position, wxyz = pose if pose is not None else _gizmo_pose(gizmo)
+            if self.live.on:  # the gizmo shows the obstacle now: its motion's reference moves (live.py)
+                position = self.live.drag_obstacle(self.scene, i, position, getattr(event, "phase", "end")) \
+                    .obstacles[i].center
             self.edit(lambda s: edits.move_obstacle(s, i, position, wxyz), Sync.OBSTACLE_INPUTS)
             if getattr(event, "phase", "") == "end":  # a box or cylinder keeps only its axis: snap to it
                 obs = self.scene.obstacles[i]

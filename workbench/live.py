@@ -9,6 +9,13 @@ last :data:`WINDOW_S` seconds and scroll. *Pause*, *Step* and *Reset* (to the sc
 on the live clock. The time from an edit's arrival to the first step that uses it is recorded
 (:attr:`LiveEngine.latencies_s`; docs/MEASUREMENTS.md § live-drag-to-step).
 
+Dragging an obstacle that has its own ``motion`` (:meth:`LiveEngine.drag_obstacle`): the gizmo
+shows where the obstacle is *now*, so a drag moves the motion's reference, not the motion's
+shape: the centre at t = 0 (a velocity motion's, or every waypoint) is shifted by the drag
+(:func:`reference_for`), and released the obstacle moves on with its own motion from where it was
+dropped. While held it stands still where the hand holds it (its velocity 0 for the obstacle
+forcelet). A resting obstacle is simply moved (its reference is where it stands).
+
 A step is the engine's: the compiled kinematics (or pinocchio's), :func:`forcelets.compose.compose`
 (eq. 25), the semi-implicit Euler step and the clamp, the moving obstacles placed by
 :func:`forcelets.motion.place`, and the referee asked when a capsule comes within contact range.
@@ -17,6 +24,7 @@ A contact pauses the live clock (the state it was found in stays shown).
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 from collections.abc import Callable
@@ -32,12 +40,26 @@ from forcelets.motion import place
 from robots.chain import ChainScratch, UnsupportedChain, chain_arrays, chain_kinematics
 from robots.distance import obstacle_arrays
 
-__all__ = ["LiveEngine", "LiveMode", "WINDOW_S", "attach"]
+__all__ = ["LiveEngine", "LiveMode", "WINDOW_S", "attach", "reference_for"]
 
 WINDOW_S = 20.0  # s of history the plots show
 MAX_CATCH_UP_STEPS = 4  # a late tick integrates at most this many steps (then the clock slips)
 RENDER_HZ = 30.0
 PLOTS_HZ = 4.0
+
+
+def reference_for(scene: scenes.Scene, index: int, p_world_m, t_s: float) -> np.ndarray:
+    """The centre at t = 0 (m, world) that puts obstacle ``index`` of ``scene`` at ``p_world_m`` at
+    time ``t_s`` with its own motion: the reference shifted by where it was dropped less where its
+    motion has it. For an obstacle without a motion that is ``p_world_m`` itself."""
+    p = np.asarray(p_world_m, dtype=float).reshape(3)
+    motions = scene.obstacle_motions
+    motion = motions[index] if motions else None
+    if motion is None:
+        return p.copy()
+    center = np.asarray(scene.obstacles[index].center, dtype=float)
+    now = motion.position(center, t_s) - motion.start_m(center) + center
+    return center + (p - now)
 
 
 class LiveEngine:
@@ -49,6 +71,7 @@ class LiveEngine:
         self.window_rows = max(2, int(round(window_s / scene.dt_s)))
         self.latencies_s: list[float] = []
         self._pending: tuple[scenes.Scene, float] | None = None
+        self.held: dict[int, np.ndarray] = {}  # obstacles held by a drag: index -> where (m, world)
         self._build(scene)
         self.reset(q, dq, t_s)
 
@@ -83,6 +106,23 @@ class LiveEngine:
         with self._lock:
             self._pending = (scene, time.perf_counter())
 
+    def drag_obstacle(self, scene: scenes.Scene, index: int, p_world_m, held: bool) -> scenes.Scene:
+        """Obstacle ``index`` dragged to ``p_world_m`` (where it is shown now, m, world) in ``scene``:
+        the scene with its reference moved (:func:`reference_for` at the next step's time), which the
+        running movement takes at its next step. ``held``: the drag goes on (the obstacle stands
+        still there until released); False: released, it moves on with its motion from there."""
+        p = np.asarray(p_world_m, dtype=float).reshape(3)
+        with self._lock:  # the hold and the scene reach the same step
+            obstacles = list(scene.obstacles)
+            obstacles[index] = dataclasses.replace(obstacles[index], center=reference_for(scene, index, p, self.t_s))
+            moved = scene.with_changes(obstacles=tuple(obstacles))
+            if held:
+                self.held[index] = p.copy()
+            else:
+                self.held.pop(index, None)
+            self._pending = (moved, time.perf_counter())
+        return moved
+
     def reset(self, q=None, dq=None, t_s: float = 0.0) -> None:
         """Back to ``q``, ``dq`` (default: the scene's start, at rest) at live time ``t_s``."""
         n = self.robot.n_joints
@@ -104,6 +144,7 @@ class LiveEngine:
         """Integrate one Euler step from the current state; False when a contact stopped it."""
         with self._lock:
             pending, self._pending = self._pending, None
+            held = dict(self.held) if self.held else None
         if pending is not None:
             robot_before = self.robot
             self._build(pending[0])
@@ -115,6 +156,8 @@ class LiveEngine:
         if self.motion.moving:
             if place(self.motion, self.task.obstacles, self.final_target, self.t_s):
                 self.task.target_position[:] = self.final_target
+        if held:  # a drag holds these where the hand is, at rest
+            self._hold(held)
         kin = self.kin
         if self.chain is not None:
             chain_kinematics(self.chain, kin, self.chain_scratch)
@@ -138,7 +181,9 @@ class LiveEngine:
         close = [i for i in range(row.clearance.shape[0])
                  if row.clearance[i] <= crit.referee_margin_m + self.arm.segment_slack_m[i]]
         if close:
-            if self.motion.moving:
+            if held:
+                self.referee.place_obstacles(self.task.obstacles.center.copy())
+            elif self.motion.moving:
                 self.referee.place_obstacles(self.obstacle_task.obstacle_centers(self.t_s)[0])
             report = self.referee.check(kin.q, segments=close)
             if report.in_collision:
@@ -151,6 +196,17 @@ class LiveEngine:
         self.t_s += dt
         self.steps += 1
         return True
+
+    def _hold(self, held: dict[int, np.ndarray]) -> None:
+        obs = self.task.obstacles
+        for i, p in held.items():
+            if i >= obs.center.shape[0]:
+                continue
+            shift = p - obs.center[i]
+            obs.p0[i] += shift
+            obs.p1[i] += shift
+            obs.center[i] = p
+            obs.velocity[i] = 0.0
 
     # ---- what is shown ------------------------------------------------------------------------
 
@@ -175,12 +231,13 @@ class LiveMode:
     """The *Live* panel of the workbench (its folder, switch and buttons) and the real-time thread.
 
     ``pose(q)`` poses the arm, ``draw(traj)`` the plots (a window with the playhead at its end),
-    ``show_obstacles(centers)`` moves the obstacles' nodes, ``state()`` gives (scene, q, dq, t) to
-    start from; ``on_change(on)`` tells the app that live mode went on or off.
+    ``show_obstacles(centers, held)`` moves the obstacles' nodes (not the ``held`` ones, being
+    dragged), ``state()`` gives (scene, q, dq, t) to start from; ``on_change(on)`` tells the app
+    that live mode went on or off.
     """
 
     def __init__(self, server, state: Callable[[], tuple], pose: Callable[[np.ndarray], None],
-                 draw: Callable[[Trajectory], None], show_obstacles: Callable[[np.ndarray], None],
+                 draw: Callable[[Trajectory], None], show_obstacles: Callable[[np.ndarray, tuple], None],
                  on_change: Callable[[bool], None]):
         self._state, self._pose, self._draw, self._show_obstacles, self._on_change = \
             state, pose, draw, show_obstacles, on_change
@@ -235,6 +292,15 @@ class LiveMode:
         if engine is not None:
             engine.set_scene(scene)
 
+    def drag_obstacle(self, scene, index: int, p_world_m, phase: str):
+        """A drag of obstacle ``index``'s gizmo (``phase``: viser's "start", "update" or "end") to
+        ``p_world_m``, where it is shown now: the scene with the obstacle's reference moved
+        (:meth:`LiveEngine.drag_obstacle`), or ``scene`` when live mode is off."""
+        engine = self.engine
+        if engine is None:
+            return scene
+        return engine.drag_obstacle(scene, index, p_world_m, held=phase != "end")
+
     def toggle_pause(self) -> None:
         self.paused = not self.paused
         self.pause_button.label = "Resume" if self.paused else "Pause"
@@ -265,7 +331,7 @@ class LiveMode:
             return
         self._pose(e.kin.q.copy())
         if e.motion.moving:
-            self._show_obstacles(e.obstacle_centers())
+            self._show_obstacles(e.obstacle_centers(), tuple(e.held))  # a held one stays under the pointer
         now = time.monotonic()
         if force_plots or now - getattr(self, "_plots_at", 0.0) >= 1.0 / PLOTS_HZ:
             self._plots_at = now
@@ -335,10 +401,11 @@ def attach(app) -> LiveMode:
             for key, handle in app.controls.plots.items():
                 handle.data = plots.with_playhead(data[key], float(traj.t[-1]))
 
-    def show_obstacles(centers):
+    def show_obstacles(centers, held=()):
         with app.queue.quietly():
-            for nodes, c in zip(app.stage.obstacles, centers):
-                nodes.gizmo.position = tuple(float(v) for v in c)
+            for i, (nodes, c) in enumerate(zip(app.stage.obstacles, centers)):
+                if i not in held:
+                    nodes.gizmo.position = tuple(float(v) for v in c)
 
     def on_change(on: bool):
         if on:
