@@ -2,6 +2,7 @@
 reaches the running movement at the next step, Reset, and the scrolling window."""
 
 import dataclasses
+import threading
 
 import numpy as np
 import pytest
@@ -35,7 +36,9 @@ def test_an_edit_reaches_the_next_step_and_the_movement_goes_on_from_where_it_is
     moved = scene.with_changes(target_position=(0.55, 0.1, 0.25))
     e.set_scene(moved)
     assert not e.latencies_s and np.array_equal(e.task.target_position, scene.target_position)
-    e.step()
+    stepper = threading.Thread(target=e.step)  # as live mode does: on a thread of its own, with its own arm
+    stepper.start()
+    stepper.join()
     assert len(e.latencies_s) == 1 and np.array_equal(e.task.target_position, (0.55, 0.1, 0.25))
     assert np.abs(e.record.q[200] - q_before).max() == 0.0  # not restarted: the state it was in
     for _ in range(1200):

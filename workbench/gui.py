@@ -59,6 +59,15 @@ reaches for each in turn, then the target (the plots mark each switch). Drag a b
 intermediate goal* in *Scene*, to place goals of your own (orange): the planner leaves them alone
 until *Clear my goals*.
 
+**Live** (its folder, the *Live* switch): the arm moves in real time from the state shown, and
+every edit changes the running movement at its next step instead of re-running it from the start;
+the plots show the last 20 s and scroll. *Pause*, *Step* and *Reset* (to the scene's start) act on
+the live clock; a contact pauses it. An obstacle with a `motion` moves on its own. Dragging such an
+obstacle moves its motion's reference: while you hold it, it stands where you hold it; let go, it
+moves on with its own motion from where you dropped it (the scene's centre at t = 0, and each
+waypoint, shift by the drag; the typed centre in *Scene* is that t = 0 centre). Live off: the
+scene, with the drags, is run from its start again.
+
 **Robot**: the dropdown in *Scene* switches the arm (CoRA, Franka Panda, UFactory xArm7, UR5)
 and loads that robot's default scene. The scene you leave is kept while the workbench runs:
 switching back brings it back as you left it. A scene file with `robot: panda`, or with the

@@ -78,12 +78,19 @@ class LiveEngine:
     # ---- the task -----------------------------------------------------------------------------
 
     def _build(self, scene: scenes.Scene) -> None:
-        """Arrays for ``scene`` (the state is kept)."""
+        """Arrays for ``scene`` (the state is kept while the robot is the same: ``scenes.load_robot``
+        gives each thread its own copy of an arm, so an edit built on the live thread is the same robot
+        under another object)."""
+        same_arm = getattr(self, "scene", None) is not None and self.scene.robot_ref == scene.robot_ref
         self.scene = scene
         robot = scene.load_robot()
         if getattr(self, "robot", None) is not robot:
+            old_kin = self.kin if same_arm else None
             self.robot = robot
             self.kin = robot.new_state()
+            if old_kin is not None:
+                self.kin.q[:] = old_kin.q
+                self.kin.dq[:] = old_kin.dq
             try:
                 self.chain = chain_arrays(robot)
             except UnsupportedChain:
@@ -146,9 +153,9 @@ class LiveEngine:
             pending, self._pending = self._pending, None
             held = dict(self.held) if self.held else None
         if pending is not None:
-            robot_before = self.robot
+            robot_before = self.scene.robot_ref
             self._build(pending[0])
-            if self.robot is not robot_before:  # another robot: its own start
+            if self.scene.robot_ref != robot_before:  # another robot: its own start
                 self.reset()
         if self.contact:
             return False
