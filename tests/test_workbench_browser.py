@@ -12,9 +12,10 @@ import shutil
 import numpy as np
 import polling
 import pytest
+from viser import transforms as vtf
 
 import scenes
-from workbench import plots
+from workbench import edits, plots
 from workbench.app import App
 
 pytestmark = pytest.mark.browser
@@ -152,7 +153,21 @@ def _project(camera, box, point):
     return box["x"] + 0.5 * box["width"] + f * pc[0] / pc[2], box["y"] + 0.5 * box["height"] + f * pc[1] / pc[2]
 
 
-def test_dragging_the_target_gizmo_with_the_mouse_reruns(browser, app):
+def _drag(page, camera, box, grab, drop) -> None:
+    """Mouse down at world point ``grab``, ten moves to ``drop``, mouse up."""
+    x0, y0 = _project(camera, box, grab)
+    x1, y1 = _project(camera, box, drop)
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    for k in range(1, 11):
+        page.mouse.move(x0 + (x1 - x0) * k / 10, y0 + (y1 - y0) * k / 10)
+    page.mouse.up()
+
+
+def test_dragging_the_target_gizmo_reruns_and_live_a_drag_of_the_obstacle_changes_the_running_movement(browser, app):
+    """One page: the target dragged with the mouse re-runs the movement; then live mode (workbench/live.py)
+    switched on in the page, the obstacle dragged while the movement runs, and the running movement,
+    not a re-run, takes the drag at its next step, goes another way and still reaches."""
     page = open_page(browser, app)
     try:
         client = next(iter(app.server.get_clients().values()))
@@ -163,13 +178,7 @@ def test_dragging_the_target_gizmo_with_the_mouse_reruns(browser, app):
         axis = np.array(app.scene.target_axis)
         generation = app.runner.generation
         # grab the gizmo's x arrow and pull it 0.1 m along x
-        x0, y0 = _project(client.camera, box, start + [0.6 * 0.18, 0.0, 0.0])
-        x1, y1 = _project(client.camera, box, start + [0.6 * 0.18 + 0.1, 0.0, 0.0])
-        page.mouse.move(x0, y0)
-        page.mouse.down()
-        for k in range(1, 11):
-            page.mouse.move(x0 + (x1 - x0) * k / 10, y0 + (y1 - y0) * k / 10)
-        page.mouse.up()
+        _drag(page, client.camera, box, start + [0.6 * 0.18, 0.0, 0.0], start + [0.6 * 0.18 + 0.1, 0.0, 0.0])
         assert wait_for(lambda: app.scene.target_position[0] > start[0] + 0.07), app.scene.target_position
         assert app.wait_current(TIMEOUT)
         moved = np.array(app.scene.target_position)
@@ -179,5 +188,40 @@ def test_dragging_the_target_gizmo_with_the_mouse_reruns(browser, app):
         assert app.runner.generation > generation
         assert app.shown.scene.target_position == app.scene.target_position
         np.testing.assert_allclose(app.controls.target_pos.value, moved)  # the typed inputs follow the drag
+
+        # live mode: the movement without the obstacle's drag is the one just run (live steps are the
+        # batch integration's bit for bit: tests/test_workbench_live.py)
+        undragged, generation = app.shown.traj, app.runner.generation
+        center = np.array(app.scene.obstacles[0].center)
+        control_of(page, "Live").click()  # the switch in the page
+        assert wait_for(lambda: app.live.on and app.live.engine.steps >= 1, interval=0.002), "live mode never started"
+        engine = app.live.engine
+        app.live.toggle_pause()  # held still for the drag, early in the movement (a click in a loaded page is late)
+        step_at_drag = engine.steps
+        assert step_at_drag < len(undragged) // 2, (step_at_drag, len(undragged))
+        page.get_by_role("button", name="Resume").wait_for(timeout=TIMEOUT * 1000)  # the page shows the pause
+        # grab the obstacle gizmo's x arrow (a vertical cylinder's gizmo is turned: its x is the world's -y)
+        # and pull it back 0.06 m, so the obstacle moves 0.06 m to the left, away from the reach
+        x_gizmo = vtf.SO3(edits.obstacle_wxyz(app.scene.obstacles[0])).as_matrix()[:, 0]
+        _drag(page, client.camera, box, center + 0.6 * 0.16 * x_gizmo, center + (0.6 * 0.16 - 0.06) * x_gizmo)
+        assert wait_for(lambda: app.scene.obstacles[0].center[1] > center[1] + 0.03), app.scene.obstacles[0].center
+        page.get_by_role("button", name="Resume").click()
+        assert wait_for(lambda: engine.latencies_s), "no step of the running movement used the drag"
+        assert engine.task.obstacles.center[0, 1] > center[1] + 0.03  # the running task has it
+        assert wait_for(lambda: engine.reached or bool(engine.contact)), engine.t_s
+        assert engine.reached and not engine.contact
+        assert app.runner.generation == generation  # nothing was re-run from the start
+        window = engine.window()  # the live movement from its start (shorter than the window)
+        assert engine.steps == len(window) and step_at_drag >= 1
+        np.testing.assert_array_equal(window.q[:step_at_drag], undragged.q[:step_at_drag])  # the same until the drag
+        k = min(len(window), len(undragged))
+        assert np.linalg.norm(window.p_tool[:k] - undragged.p_tool[:k], axis=1).max() > 0.02  # then another way
+        # the plots scroll with the live clock: the page's charts end near the live time
+        assert wait_for(lambda: max(page.evaluate(
+            "Object.values(window.__viserTestpoints.uplots).map(u => u.chart.data[0].at(-1))")) > window.t[-1] - 1.0)
+        control_of(page, "Live").click()
+        assert wait_for(lambda: not app.live.on)
+        assert app.wait_current(TIMEOUT)  # off again: the scene, with the drag, is run from its start
+        assert app.runner.generation > generation and app.shown.scene.obstacles[0].center[1] > center[1] + 0.03
     finally:
         page.close()
