@@ -14,7 +14,8 @@ shows where the obstacle is *now*, so a drag moves the motion's reference, not t
 shape: the centre at t = 0 (a velocity motion's, or every waypoint) is shifted by the drag
 (:func:`reference_for`), and released the obstacle moves on with its own motion from where it was
 dropped. While held it stands still where the hand holds it (its velocity 0 for the obstacle
-forcelet). A resting obstacle is simply moved (its reference is where it stands).
+forcelet). A resting obstacle is simply moved (its reference is where it stands);
+docs/MEASUREMENTS.md § live-drag-moving-obstacle.
 
 A step is the engine's: the compiled kinematics (or pinocchio's), :func:`forcelets.compose.compose`
 (eq. 25), the semi-implicit Euler step and the clamp, the moving obstacles placed by
