@@ -140,6 +140,8 @@ class LiveEngine:
         self.t_s = float(t_s)
         self.steps = 0
         self.contact = ""
+        with self._lock:
+            self.held.clear()  # a drag whose release never came (a closed tab) holds nothing after a reset
         rows = self.window_rows
         self.record = Record.new(rows, n, len(self.robot.segments))
         self.times = np.full(rows, np.nan)
