@@ -168,6 +168,7 @@ def test_dragging_the_target_gizmo_reruns_and_live_a_drag_of_the_obstacle_change
     """One page: the target dragged with the mouse re-runs the movement; then live mode (workbench/live.py)
     switched on in the page, the obstacle dragged while the movement runs, and the running movement,
     not a re-run, takes the drag at its next step, goes another way and still reaches."""
+    app.stage.arm.urdf_view.show_visual = False  # the arm hidden: cheap software frames while it moves live
     page = open_page(browser, app)
     try:
         client = next(iter(app.server.get_clients().values()))
