@@ -47,6 +47,7 @@ import viser
 import forcelets
 import scenes
 from workbench import arrows, edits, goals_view, gui, live, plot_seek, plots, stage, verdict
+from workbench.compare_view import CompareView
 from workbench.edit_queue import EditQueue
 from workbench.failure_view import FailureView
 from workbench.phase import PhaseView
@@ -112,6 +113,7 @@ class App:
         self.failure = FailureView(self.server, self.controls.verdict_md, self.controls.error_md, self.playback,
                                    self.arrows, lambda: [nodes.shape for nodes in self.stage.obstacles])
         self.phase = PhaseView(self.server)
+        self.compare = CompareView(self.server, lambda: self.runner.generation)  # pink beside the engine
         plot_seek.install(self.server)
         self._wire()
         self.live = live.attach(self)  # the Live panel: edits go to the running movement while it is on
@@ -145,6 +147,7 @@ class App:
         self.playback.close()
         self.failure.close()
         self.phase.close()
+        self.compare.close()
         self.server.stop()
 
     def __enter__(self) -> App:
@@ -511,6 +514,7 @@ class App:
             self.failure.show(shown)  # explained on a thread of its own (first: wait_current then sees it pending)
             self.playback.show(shown)
             self.phase.show(shown)  # drawn on a thread of its own
+            self.compare.show(shown)  # planned by pink on a thread of its own, when the box is ticked
         with self._result_cond:
             self.results += 1
             self._result_cond.notify_all()

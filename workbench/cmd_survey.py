@@ -1,5 +1,5 @@
 """``workbench survey [--robot NAME] [--limit N | --sample N --seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]
-[--planner attractor|pink|attractor,pink [--pink-gains SET]]``.
+[--planner attractor|pink|attractor,pink [--pink-gains SET[,SET]]]``.
 
 The paper's systematic survey (scenes/survey/): 4536 movements, or the first N, or a random
 sample; on a local process pool or a Dask cluster; on CoRA, or on another bundled robot in the
@@ -7,6 +7,8 @@ design scaled to its reach (docs/SURVEY.md). Writes DIR/survey.json and DIR/surv
 the headline (``N/4536 reached with all constraints met (P%)``) and the failure classes.
 With ``--planner attractor,pink`` each planner runs the same cases into DIR/attractor/ and DIR/pink/,
 and DIR/comparison.json and DIR/comparison.png put them side by side (scenes/survey/compare.py).
+With ``--pink-gains natural,speed-matched`` pink runs once per gain set, into DIR/pink-natural/ and
+DIR/pink-speed-matched/, each a column of the comparison.
 """
 
 from __future__ import annotations
@@ -43,8 +45,9 @@ def register(sub) -> None:
     p.add_argument("--planner", default="attractor", metavar="NAME[,NAME]",
                    help="attractor (the engine, default), pink (the QP-IK baseline, the optional extra "
                         "'baselines'), or both comma-separated: a comparison report")
-    p.add_argument("--pink-gains", default=None, metavar="SET",
-                   help="the pink baseline's gain set: natural (default) or speed-matched")
+    p.add_argument("--pink-gains", default=None, metavar="SET[,SET]",
+                   help="the pink baseline's gain set: natural (default) or speed-matched, or both "
+                        "comma-separated (pink runs once per set)")
     p.add_argument("--moving-obstacle", type=float, default=None, metavar="SPEED",
                    help="the obstacle starts 0.15 m to the side of its grid position, crosses the "
                         "start-target line at SPEED m/s (e.g. 0.05, 0.1, 0.2) and rests 0.15 m beyond "
@@ -85,26 +88,37 @@ def _survey(args: argparse.Namespace) -> int:
         print(f"workbench survey: --planner takes {', '.join(PLANNERS)} or several of them comma-separated, "
               f"got {args.planner!r}", file=sys.stderr)
         return 2
+    pink_sets = [None]
     if "pink" in planners:
         from scenes.planners import pink_gains
 
+        pink_sets = [name.strip() for name in (args.pink_gains or "natural").split(",") if name.strip()]
         try:
-            pink_gains(args.pink_gains)
+            if not pink_sets or len(set(pink_sets)) != len(pink_sets):
+                raise ValueError(f"--pink-gains takes gain set names, each once, got {args.pink_gains!r}")
+            for name in pink_sets:
+                pink_gains(name)
         except (ValueError, ImportError) as exc:
             print(f"workbench survey: {exc}", file=sys.stderr)
             return 2
-    if len(planners) == 1:
-        return _survey_one(args, selection, described, chunk_size, planners[0], Path(args.out))
+    runs = run_names(planners, pink_sets)
+    if len(runs) == 1:
+        (name, planner, pink_set), = runs
+        return _survey_one(args, selection, described, chunk_size, planner, Path(args.out), pink_set=pink_set)
     from scenes.survey import compare
 
     results_by = {}
     gains_by = {}
-    for name in planners:
-        status = _survey_one(args, selection, described, chunk_size, name, Path(args.out) / name, results_by)
+    load_before = os.getloadavg()[0]
+    for name, planner, pink_set in runs:
+        status = _survey_one(args, selection, described, chunk_size, planner, Path(args.out) / name, results_by,
+                             pink_set=pink_set, run_name=name)
         if status:
             return status
-        gains_by[name] = _gains(name, args, selection)
+        gains_by[name] = _gains(planner, args, selection, pink_set)
     comparison = compare.compare(results_by, robot=args.robot, gains_by_planner=gains_by, selection=described)
+    comparison["workers"] = executor_of_workers(args)
+    comparison["load_avg_1min"] = [round(load_before, 2), round(os.getloadavg()[0], 2)]  # a shared machine's, said
     json_path, png_path = compare.write_comparison(args.out, comparison)
     print("comparison:")
     for line in compare.comparison_lines(comparison):
@@ -113,12 +127,31 @@ def _survey(args: argparse.Namespace) -> int:
     return 0
 
 
-def _gains(planner: str, args: argparse.Namespace, selection) -> dict:
+def run_names(planners: list[str], pink_sets: list[str | None]) -> list[tuple[str, str, str | None]]:
+    """(run name, planner, pink gain set) of each run: pink once per gain set, named ``pink`` when
+    there is one set and ``pink-SET`` when there are several."""
+    runs = []
+    for planner in planners:
+        if planner != "pink":
+            runs.append((planner, planner, None))
+        elif len(pink_sets) == 1:
+            runs.append(("pink", "pink", pink_sets[0]))
+        else:
+            runs.extend((f"pink-{name}", "pink", name) for name in pink_sets)
+    return runs
+
+
+def _gains(planner: str, args: argparse.Namespace, selection, pink_set: str | None = None) -> dict:
     from scenes import survey
     from scenes.planners import planner_gains
 
     scene = survey.case(selection[0]) if selection else survey.case(0, args.robot)
-    return planner_gains(scene, planner, args.pink_gains)
+    return planner_gains(scene, planner, pink_set)
+
+
+def executor_of_workers(args) -> int | str:
+    """The worker count the runs had: ``--workers`` (or the CPU count), or the scheduler's address."""
+    return args.scheduler if args.scheduler else (args.workers or os.cpu_count() or 1)
 
 
 def executor_of(args) -> tuple:
@@ -135,14 +168,14 @@ def executor_of(args) -> tuple:
 
 
 def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size: int, planner: str, out: Path,
-                results_by: dict | None = None) -> int:
+                results_by: dict | None = None, pink_set: str | None = None, run_name: str | None = None) -> int:
     from tqdm import tqdm
 
     from scenes import survey
 
     client, executor, workers, where = executor_of(args)
     on = "" if args.robot == "cora" else f" of {args.robot}"
-    by = "" if planner == "attractor" else f" by {planner}"
+    by = "" if planner == "attractor" else f" by {planner}" + (f" ({pink_set} gains)" if pink_set else "")
     print(f"survey: {len(selection)} movements{on}{by} on {where} -> {out}", flush=True)
     t0 = time.perf_counter()
     try:
@@ -151,7 +184,7 @@ def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size
             results = survey.run_survey(selection, executor, workers=workers, chunk_size=chunk_size,
                                         progress=bar.update, robot=args.robot,
                                         intermediate_goals=args.intermediate_goals, planner=planner,
-                                        pink_set=args.pink_gains if planner == "pink" else None,
+                                        pink_set=pink_set if planner == "pink" else None,
                                         moving_obstacle_m_s=args.moving_obstacle)
     except KeyboardInterrupt:
         print("survey: interrupted", file=sys.stderr)
@@ -167,13 +200,13 @@ def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size
     from scenes.survey.compare import planner_stats
 
     stats = planner_stats(results)
-    summary["planner"] = {"name": planner, "gain_set": (args.pink_gains or "natural") if planner == "pink" else "default",
-                          "gains": _gains(planner, args, selection)}
+    summary["planner"] = {"name": planner, "gain_set": (pink_set or "natural") if planner == "pink" else "default",
+                          "gains": _gains(planner, args, selection, pink_set)}
     summary["compute"] = {"steps": stats["steps"], "us_per_step": stats["us_per_step"],
                           "median_path_m": stats["median_path_m"],
                           "median_peak_speed_m_s": stats["median_peak_speed_m_s"]}
     if results_by is not None:
-        results_by[planner] = results
+        results_by[run_name or planner] = results
     if args.moving_obstacle is not None:  # the cases' obstacles stand still: the flag moved them
         summary["setup"]["moving_obstacle_m_s"] = args.moving_obstacle
     json_path, png_path = survey.write_report(out, summary)

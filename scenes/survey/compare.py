@@ -5,7 +5,9 @@ Per planner: reached, failure classes, median movement time, tool path length an
 clearance (of the movements it reached), compute per step (the median over movements of the
 movement's wall time over its steps, the referee and verdict included, so both planners pay the
 same judge); success by start, target and obstacle
-position; and the cases only one planner reached.
+position; and the cases only one planner reached. The same figures on the even and on the odd case
+indices (``halves``): the pink gain sets were chosen on the even half
+(docs/MEASUREMENTS.md § pink-baseline-gains), so the odd half is the one never used for choosing.
 """
 
 from __future__ import annotations
@@ -87,6 +89,9 @@ def compare(results_by_planner: Mapping[str, Sequence[dict]], *, robot: str = DE
         "cases": len(ids),
         "selection": selection or {"kind": "given"},
         "stats": {name: planner_stats(results_by_planner[name]) for name in names},
+        "halves": {half: {name: planner_stats([r for r, c in zip(results_by_planner[name], recs)
+                                                if c.index % 2 == parity]) for name in names}
+                   for half, parity in (("even", 0), ("odd", 1))},
         "reached_by_all": sum(all(reached[n][j] for n in names) for j in range(len(ids))),
         "reached_by_none": sum(not any(reached[n][j] for n in names) for j in range(len(ids))),
         "only_reached_by": only,
