@@ -1,7 +1,8 @@
 """Seeing the dynamics in a real browser (issue 16), in one page of one app: the forcelet arrows appear
 and follow playback, a click on a plot seeks playback, hovering shows values, and the explanations of
 the bundled failing scene and of a survey collision name the joint and the link, with the button to
-the moment. Helpers and fixtures are tests/test_browser_e2e.py's (one chromium per module)."""
+the moment, and ticking *Compare with pink* draws pink's ghost path and verdict. Helpers and fixtures
+are tests/test_browser_e2e.py's (one chromium per module)."""
 
 from __future__ import annotations
 
@@ -95,5 +96,20 @@ def test_arrows_follow_playback_plots_seek_and_failures_are_explained(browser, a
         assert wait_for(lambda: app.playback.t_s == pytest.approx(app.shown.traj.verdict.time_s))
         assert wait_for(lambda: tuple(app.stage.obstacles[0].shape.color) == arrows.HIGHLIGHT_COLOR)
         assert float(app.failure.highlight.line.points[0, 0, 2]) > -1.0  # the link's line is drawn
+
+        # compare with pink (workbench/compare_view.py): on a free reach, which pink plans in a few dozen
+        # steps, ticking the box in the page draws the ghost path and shows pink's verdict
+        if app.compare.reason is None:
+            app.load_bundled("default")
+            app.remove_obstacle(0)
+            assert app.wait_current(TIMEOUT)
+            app.failure.highlight.clear()
+            app.playback.seek(0.0)
+            without = e2e.settled_pixels(page, box)
+            page.get_by_text("Baseline: pink", exact=True).click()  # the folder opens
+            e2e.control_of(page, "Compare with pink").check()
+            assert app.compare.done.wait(TIMEOUT) and app.compare.path.visible
+            assert wait_for(lambda: "pink (natural): reached in" in page_text(page))
+            assert changed(without, e2e.settled_pixels(page, box)) > 50  # the ghost's pixels
     finally:
         page.close()

@@ -4,7 +4,7 @@ A folder of its own (:class:`CompareView`): a checkbox, the pink gain set (``nat
 ``speed-matched``: docs/MEASUREMENTS.md § pink-baseline-gains), pink's verdict, and a plot of d and
 γ of both planners on one time axis. While the box is ticked, every result the engine's runner
 delivers is planned by pink too (:func:`scenes.planners.simulate_with`), and its tool path is drawn
-as a translucent pink ghost beside the engine's blue one.
+as a pale pink ghost beside the engine's blue one.
 
 Pink is about 100 times slower per step than the engine and holds the GIL for most of it (Python,
 numpy, the QP), so it stays off the edit path: it starts only once the engine's results have
@@ -33,8 +33,9 @@ __all__ = ["CHECK_STEPS", "GAIN_SET_NAMES", "GHOST_COLOR", "CompareView", "compa
            "pink_markdown", "unavailable_reason"]
 
 GAIN_SET_NAMES = ("natural", "speed-matched")  # forcelets.baseline_pink.GAIN_SETS, without importing pink
-GHOST_COLOR = (236, 64, 160)  # the ghost path: pink, beside the engine's blue (workbench/stage.py)
-GHOST_OPACITY = 0.55
+# the ghost path: a pale pink beside the engine's blue (workbench/stage.py); viser's line segments have no
+# opacity, so the ghost is pale (pink blended half with white) rather than translucent
+GHOST_COLOR = (245, 160, 207)
 GHOST_NODE = "/compare/pink_path"
 GHOST_POINTS = 400  # as the engine's path (workbench/stage.py PATH_POINTS)
 CHECK_STEPS = 10  # pink polls should_stop every this many steps (≈ 5 ms of its steps on an idle core)
@@ -111,7 +112,7 @@ class CompareView:
         of an older one stops)."""
         gui = server.gui
         self.reason = unavailable_reason()
-        with gui.add_folder("Compare with pink", expand_by_default=False) as self.folder:
+        with gui.add_folder("Baseline: pink", expand_by_default=False) as self.folder:
             self.box = gui.add_checkbox("Compare with pink", False, disabled=self.reason is not None,
                                         hint=self.reason or "plan every re-run with the pink baseline (differential "
                                              "IK, a QP) too: its tool path as a pink ghost, its verdict, its d and γ")
@@ -126,9 +127,8 @@ class CompareView:
                                             {"scale": "rad", "label": "γ (rad)", "size": 48, "side": 1,
                                              "grid": {"show": False}}),
                                       aspect=2.0, visible=False)
-        self.path = server.scene.add_line_segments(GHOST_NODE, np.zeros((1, 2, 3)), GHOST_COLOR, thickness=0.006,
+        self.path = server.scene.add_line_segments(GHOST_NODE, np.zeros((1, 2, 3)), GHOST_COLOR, thickness=0.01,
                                                    visible=False)
-        self._set_opacity(self.path)
         self._engine_generation = engine_generation
         self._lock = threading.Lock()
         self._latest = None  # the newest shown engine result
@@ -140,13 +140,6 @@ class CompareView:
         self.runner = Runner(self._work, self._on_done, self._on_error, name="workbench-pink")
         self.box.on_update(lambda _: self._toggled())
         self.gains_dropdown.on_update(lambda _: self._toggled())
-
-    @staticmethod
-    def _set_opacity(handle) -> None:
-        try:
-            handle.opacity = GHOST_OPACITY
-        except Exception:  # noqa: BLE001 - a viser without node opacity: the colour alone marks the ghost
-            pass
 
     @property
     def on(self) -> bool:
