@@ -41,6 +41,10 @@ def test_the_comparison_counts_what_each_planner_did():
     assert c["by_start"]["s3"]["cases"] == 0 and c["by_start"]["s3"]["pink"] is None
     assert c["by_obstacle"]["o1"] == {"attractor": 1.0, "pink": 0.0, "cases": 1}
     assert c["case_results"][1] == [IDS[1], "reached", "collision", 12.0, 0.5]
+    # the halves by case index (the pink gains were chosen on the even one): s0-t0-o1 alone is odd
+    odd, even = c["halves"]["odd"], c["halves"]["even"]
+    assert odd["attractor"]["cases"] == 1 and odd["attractor"]["reached"] == 1 and odd["pink"]["failures"] == {"collision": 1}
+    assert even["attractor"]["reached"] == 2 and even["pink"]["reached"] == 2 and even["pink"]["cases"] == 3
     lines = compare.comparison_lines(c)
     assert lines[0].startswith("  attractor  3/4 reached (75.0%); failures: timeout 1; median time 10.00 s")
     assert lines[-1] == f"  only pink reached: 1 ({IDS[2]})"
@@ -54,27 +58,34 @@ def test_cli_survey_with_both_planners_writes_both_results_and_the_comparison(tm
     full = survey.design.case
     monkeypatch.setattr(survey.design, "case", lambda key, robot=None: full(key, robot).with_changes(duration_s=1.5))
     out = tmp_path / "cmp"
-    assert cli.main(["survey", "--planner", "attractor,pink", "--limit", "2", "--chunk-size", "1",
-                     "--no-progress", "--out", str(out)]) == 0
+    assert cli.main(["survey", "--planner", "attractor,pink", "--pink-gains", "natural,speed-matched", "--limit", "2",
+                     "--chunk-size", "1", "--no-progress", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     data = json.loads((out / "comparison.json").read_text())
-    assert data["planners"] == ["attractor", "pink"] and data["cases"] == 2
-    for name in ("attractor", "pink"):
+    names = ["attractor", "pink-natural", "pink-speed-matched"]  # pink once per gain set, each a column
+    assert data["planners"] == names and data["cases"] == 2
+    for name in names:
         summary = json.loads((out / name / "survey.json").read_text())
-        assert summary["planner"]["name"] == name
+        assert summary["planner"]["name"] == name.partition("-")[0]
         assert summary["cases"] == 2 and (out / name / "survey.png").stat().st_size > 0
         assert data["stats"][name]["reached"] == summary["reached"]
         assert [r[0] for r in summary["case_results"]] == [c.id for c in survey.select(limit=2)]
-    pink_summary = json.loads((out / "pink" / "survey.json").read_text())
-    assert pink_summary["planner"]["gain_set"] == "natural"
-    from forcelets.baseline_pink import NATURAL
+    from forcelets.baseline_pink import NATURAL, SPEED_MATCHED
 
-    assert pink_summary["planner"]["gains"] == NATURAL.flat()
-    assert data["gains"]["pink"] == pink_summary["planner"]["gains"]
+    for name, gain_set, gains in (("pink-natural", "natural", NATURAL), ("pink-speed-matched", "speed-matched",
+                                                                          SPEED_MATCHED)):
+        pink_summary = json.loads((out / name / "survey.json").read_text())
+        assert pink_summary["planner"]["gain_set"] == gain_set
+        assert pink_summary["planner"]["gains"] == gains.flat() == data["gains"][name]
+    assert set(data["halves"]) == {"even", "odd"} and data["halves"]["odd"]["pink-natural"]["cases"] == 1
+    assert data["load_avg_1min"] and data["workers"]
     assert (out / "comparison.png").read_bytes()[:4] == b"\x89PNG"
-    assert "comparison:" in printed and "only pink reached" in printed
+    assert "comparison:" in printed and "only pink-natural reached" in printed
 
 
 def test_cli_survey_refuses_an_unknown_planner(capsys):
     assert cli.main(["survey", "--planner", "attractor,rrt", "--limit", "1", "--out", "unused"]) == 2
     assert "--planner takes attractor, pink" in capsys.readouterr().err
+    assert cli.main(["survey", "--planner", "pink", "--pink-gains", "natural,natural", "--limit", "1",
+                     "--out", "unused"]) == 2
+    assert "each once" in capsys.readouterr().err
