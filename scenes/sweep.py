@@ -105,11 +105,13 @@ def _point_record(point: dict[str, float], results: list[dict]) -> dict:
 def run_sweep(axes: Sequence[GainAxis], selection: Sequence[design.SurveyCase], out_dir: str | Path, *,
               executor: Executor | None = None, workers: int | None = None, chunk_size: int = CHUNK_SIZE,
               progress: Callable[[int], object] | None = None, robot: str = design.DEFAULT_ROBOT,
-              on_point: Callable[[int, dict, bool], object] | None = None) -> dict:
+              on_point: Callable[[int, dict, bool], object] | None = None, selection_text: dict | None = None,
+              command: str = "") -> dict:
     """Run the survey of ``selection`` at every grid point not yet in ``DIR/points/`` and return the
     sweep record (also written to DIR/sweep.json, with DIR/sweep.png). ``progress(n)``: called with
     the movements done (a stored point counts all of its movements at once); ``on_point(k, record,
-    reused)`` after each point."""
+    reused)`` after each point. ``selection_text`` (e.g. ``{"kind": "sample", "n": 500, "seed": 2}``) and
+    ``command`` (the command line that regenerates it) are stored as they are."""
     out = Path(out_dir)
     points_dir = out / "points"
     points_dir.mkdir(parents=True, exist_ok=True)
@@ -137,6 +139,8 @@ def run_sweep(axes: Sequence[GainAxis], selection: Sequence[design.SurveyCase], 
         "robot": robot,
         "axes": [a._asdict() for a in axes],
         "defaults": {a.name: defaults[a.name] for a in axes},
+        "selection": selection_text or {"kind": "given", "n": len(ids)},
+        "command": command,
         "case_ids": ids,
         "points": records,
         "git": provenance.git_commit(),

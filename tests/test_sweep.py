@@ -50,6 +50,7 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, monkeypatc
     assert expected["defaults"] == {"alpha_obs": survey.case(0).gains().flat()["alpha_obs"],
                                     "kappa_up": survey.case(0).gains().flat()["kappa_up"]}
     assert (whole / "sweep.png").read_bytes()[:4] == b"\x89PNG"
+    assert expected["command"].startswith("workbench sweep --gain alpha_obs=") and expected["selection"]["n"] == 2
 
     # killed while the third point runs: two points are kept, no sweep.json yet
     resumed = tmp_path / "resumed"

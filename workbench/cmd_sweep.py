@@ -61,7 +61,8 @@ def _sweep(args: argparse.Namespace) -> int:
                   smoothing=0.05) as bar:
             record = sweep.run_sweep(axes, selection, args.out, executor=executor, workers=workers,
                                      chunk_size=args.chunk_size or survey.CHUNK_SIZE, progress=bar.update,
-                                     robot=args.robot, on_point=lambda k, rec, was: reused.append(was))
+                                     robot=args.robot, on_point=lambda k, rec, was: reused.append(was),
+                                     selection_text=_selection(args, len(selection)), command=_command(args))
     except KeyboardInterrupt:
         print("sweep: interrupted; the finished points are kept, run it again to go on", file=sys.stderr)
         return 130
@@ -74,3 +75,23 @@ def _sweep(args: argparse.Namespace) -> int:
     print(f"wall time {time.perf_counter() - t0:.1f} s ({kept} of {len(points)} points kept from an earlier run); "
           f"wrote {args.out}/sweep.json and {args.out}/sweep.png")
     return 0
+
+
+def _selection(args: argparse.Namespace, n: int) -> dict:
+    if args.sample is not None:
+        return {"kind": "sample", "n": n, "seed": args.seed}
+    if args.limit is not None:
+        return {"kind": "limit", "n": n}
+    return {"kind": "all", "n": n}
+
+
+def _command(args: argparse.Namespace) -> str:
+    """The command line that regenerates the sweep's record (its result, not where it ran)."""
+    words = ["workbench sweep", *(f"--gain {g}" for g in args.gain)]
+    if args.sample is not None:
+        words.append(f"--sample {args.sample} --seed {args.seed}")
+    elif args.limit is not None:
+        words.append(f"--limit {args.limit}")
+    if args.robot != "cora":
+        words.append(f"--robot {args.robot}")
+    return " ".join(words)
