@@ -182,14 +182,17 @@ def write_sweep_figure(sweep: dict, path: str | Path) -> Path:
         m = rates.reshape(a.n, b.n)
         image = ax.imshow(m, origin="lower", aspect="auto", cmap="viridis",
                           extent=_extent(b.values()) + _extent(a.values()))
+        middle = (np.nanmin(m) + np.nanmax(m)) / 2.0 if np.isfinite(m).any() else 0.0
         for i, va in enumerate(a.values()):
-            for j, vb in enumerate(b.values()):
-                ax.text(vb, va, f"{m[i, j]:.1f}", ha="center", va="center", fontsize=8, color="w")
-        ax.plot([sweep["defaults"][b.name]], [sweep["defaults"][a.name]], "x", color="w", ms=14, mew=3,
-                label="defaults")
+            for j, vb in enumerate(b.values()):  # dark text on the bright cells, white on the dark ones
+                ax.text(vb, va, f"{m[i, j]:.1f} %", ha="center", va="center", fontsize=9,
+                        color="k" if m[i, j] > middle else "w")
+        # the defaults: a frame around their cell (its number stays readable)
+        ax.plot([sweep["defaults"][b.name]], [sweep["defaults"][a.name]], "s", mfc="none", mec="#d62728", ms=34,
+                mew=2.5, label="defaults")
         ax.set_xlabel(b.name)
         ax.set_ylabel(a.name)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="upper right", fontsize=8, markerscale=0.35)
         fig.colorbar(image, ax=ax, label="reached (%)")
     else:
         ax.plot(rates, "o-")
