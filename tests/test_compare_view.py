@@ -97,6 +97,12 @@ def test_ticking_the_box_plans_the_shown_scene_by_pink_and_draws_its_ghost(serve
         expected = simulate_with(scene, "pink", "natural")  # the same movement as the planner gives
         np.testing.assert_allclose(traj.q, expected.q)
         assert view.plot.data[2][0] == pytest.approx(traj.d[0])
+        # a newer engine result: the old ghost goes until pink planned the new scene
+        generation[0] = 2
+        newer = _shown(2, scene.with_changes(target_position=(0.55, -0.1, 0.3)), engine)
+        view.show(newer)
+        assert not view.path.visible and "planning" in view.verdict_md.content
+        assert view.done.wait(TIMEOUT) and view.path.visible and view.traj is not traj
         # unticked: the ghost and the plot go
         view.box.value = False
         assert not view.path.visible and not view.plot.visible and view.verdict_md.content == ""

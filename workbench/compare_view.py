@@ -151,6 +151,9 @@ class CompareView:
             self._latest = shown
             self.done.clear()
         if self.on and not self._closed:
+            if self.path.visible:  # the ghost is of an older scene: hidden until pink planned this one
+                self.path.visible = False
+                self.verdict_md.content = "<small>pink: planning…</small>"
             self._timer = _restart(self._timer, self._submit, shown)
 
     def _toggled(self) -> None:
