@@ -41,6 +41,9 @@ def test_every_block_is_filled_from_its_file(readme_script):
     changed["benchmarks"]["figures"]["step_us"] += 1.0
     changed["showcases"]["showcases"]["damping"]["measured"]["ratio"] += 1.0
     changed["survey-starts"]["starts"][0]["min_joint_margin_rad"] += 0.1
+    changed["baseline"]["stats"]["attractor"]["reached"] -= 1
+    worst = min(changed["sweep"]["points"], key=lambda p: p["reached"])
+    worst["reached"] -= 1
     measured = [rec for rec in changed["survey-robots"].values() if rec is not None]
     if measured:
         measured[0]["reached"] -= 1
