@@ -17,6 +17,7 @@ import scenes
 from scenes.planners import simulate_with
 from workbench import compare_view
 from workbench.playback import Shown
+from workbench.stage import path_segments
 
 TIMEOUT = 60.0
 
@@ -60,12 +61,12 @@ def test_the_plot_puts_both_movements_on_one_time_axis_each_nan_after_its_end(en
 
 def test_the_ghost_joins_the_path_points_in_order():
     p = np.cumsum(np.ones((1000, 3)), axis=0)
-    seg = compare_view.ghost_segments(p, max_points=100)
+    seg = path_segments(p, max_points=100)
     assert seg.shape == (99, 2, 3)
     np.testing.assert_array_equal(seg[0, 0], p[0])
     np.testing.assert_array_equal(seg[-1, 1], p[-1])
     np.testing.assert_array_equal(seg[1:, 0], seg[:-1, 1])  # one unbroken line
-    assert compare_view.ghost_segments(p[:1]).shape == (1, 2, 3)
+    assert path_segments(p[:1]).shape == (1, 2, 3)
 
 
 def test_the_verdict_text_names_the_gain_set_the_outcome_and_the_compute(engine):

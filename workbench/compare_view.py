@@ -25,19 +25,21 @@ import numpy as np
 import viser
 
 import forcelets
+from forcelets import baseline_pink
+from forcelets.baseline_pink import GAIN_SETS
 from workbench import plots, verdict
 from workbench.failure_view import _restart
 from workbench.runner import Runner
+from workbench.stage import path_segments
 
-__all__ = ["CHECK_STEPS", "GAIN_SET_NAMES", "GHOST_COLOR", "CompareView", "compare_data", "ghost_segments",
-           "pink_markdown", "unavailable_reason"]
+__all__ = ["CHECK_STEPS", "GAIN_SET_NAMES", "GHOST_COLOR", "CompareView", "compare_data", "pink_markdown",
+           "unavailable_reason"]
 
-GAIN_SET_NAMES = ("natural", "speed-matched")  # forcelets.baseline_pink.GAIN_SETS, without importing pink
+GAIN_SET_NAMES = tuple(GAIN_SETS)  # natural, speed-matched (pink itself is imported only to run)
 # the ghost path: a pale pink beside the engine's blue (workbench/stage.py); viser's line segments have no
 # opacity, so the ghost is pale (pink blended half with white) rather than translucent
 GHOST_COLOR = (245, 160, 207)
 GHOST_NODE = "/compare/pink_path"
-GHOST_POINTS = 400  # as the engine's path (workbench/stage.py PATH_POINTS)
 CHECK_STEPS = 10  # pink polls should_stop every this many steps (≈ 5 ms of its steps on an idle core)
 PLOT_TITLE = "d and γ: pink beside the engine"
 INSTALL_HINT = "pip install 'attractor-workbench[baselines]'"
@@ -48,19 +50,11 @@ _SERIES = (("engine d (m)", "m", plots.BLUE, None), ("pink d (m)", "m", "#ec40a0
 
 def unavailable_reason() -> str | None:
     """Why pink cannot run here (the extra ``baselines`` is missing), or None when it can."""
-    from forcelets import baseline_pink
-
     try:
         baseline_pink._import_pink()
     except baseline_pink.PinkUnavailable:
         return f"needs the optional extra 'baselines' ({INSTALL_HINT})"
     return None
-
-
-def ghost_segments(p_tool: np.ndarray, max_points: int = GHOST_POINTS) -> np.ndarray:
-    """The tool's path (N, 3) as line segments (M, 2, 3) through at most ``max_points`` of its points."""
-    p = np.asarray(p_tool, dtype=float)[plots.downsample_index(len(p_tool), max_points)]
-    return np.stack([p[:-1], p[1:]], axis=1) if len(p) > 1 else np.zeros((1, 2, 3))
 
 
 def compare_data(engine: forcelets.Trajectory, pink: forcelets.Trajectory,
@@ -132,12 +126,11 @@ class CompareView:
         self._engine_generation = engine_generation
         self._lock = threading.Lock()
         self._latest = None  # the newest shown engine result
-        self._drawn_for = None  # the shown result whose pink movement is drawn
         self._timer: threading.Timer | None = None
         self._closed = False
         self.traj: forcelets.Trajectory | None = None  # pink's drawn movement
         self.done = threading.Event()  # pink's movement of the newest result is drawn (or failed)
-        self.runner = Runner(self._work, self._on_done, self._on_error, name="workbench-pink")
+        self.runner = Runner(self.work, self._on_done, self._on_error, name="workbench-pink")
         self.box.on_update(lambda _: self._toggled())
         self.gains_dropdown.on_update(lambda _: self._toggled())
 
@@ -166,7 +159,6 @@ class CompareView:
             if self.reason is None:
                 self.verdict_md.content = ""
             self.traj = None
-            self._drawn_for = None
             self.done.set()
             return
         self.verdict_md.content = "<small>pink: planning…</small>"
@@ -196,16 +188,13 @@ class CompareView:
                              should_stop=lambda: should_stop() or self.stale(shown, gain_set))
         return traj, time.perf_counter() - t0
 
-    _work = work
-
     def _on_done(self, generation: int, job, result, elapsed_s: float) -> None:
         shown, gain_set = job
         traj, compute_s = result
         if self.stale(shown, gain_set):
             return
         self.traj = traj
-        self._drawn_for = shown
-        self.path.points = ghost_segments(traj.p_tool)
+        self.path.points = path_segments(traj.p_tool)
         self.path.visible = True
         self.plot.data = compare_data(shown.traj, traj)
         self.plot.visible = True

@@ -276,10 +276,15 @@ def show_scene(stage: Stage, scene, parts: Sync) -> None:
                 shape.dimensions = tuple(float(v) for v in obs.size)
 
 
+def path_segments(p_tool: np.ndarray, max_points: int = PATH_POINTS) -> np.ndarray:
+    """A tool path (N, 3) as line segments (M, 2, 3) through at most ``max_points`` of its points."""
+    p = np.asarray(p_tool, dtype=float)[plots.downsample_index(len(p_tool), max_points)]
+    return np.stack([p[:-1], p[1:]], axis=1) if len(p) > 1 else np.zeros((1, 2, 3))
+
+
 def draw_path(stage: Stage, p_tool: np.ndarray) -> None:
     """The tool's path (N, 3), downsampled to :data:`PATH_POINTS`, as line segments."""
-    p = p_tool[plots.downsample_index(len(p_tool), PATH_POINTS)]
-    stage.path_line.points = np.stack([p[:-1], p[1:]], axis=1) if len(p) > 1 else np.zeros((1, 2, 3))
+    stage.path_line.points = path_segments(p_tool)
 
 
 def pose(arm: Arm, shown: Shown, k: int) -> None:

@@ -566,7 +566,6 @@ def solve_start(p0, restarts: int = RESTARTS, seed: int = SEED, robot: robots.Ro
         constraints = [{"type": "eq", "fun": lambda x: robot.tool_pose(x[:n])[0] - p0},
                        {"type": "ineq", "fun": inequalities}]
         if optimum is not None:  # known: only the steps after the restarts, on the first clearance kind
-            found_with = kind
             break
         rng = np.random.default_rng(seed)
         tried = 0
