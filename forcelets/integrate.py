@@ -146,8 +146,7 @@ class Task:
         out = np.empty((t.size, len(self.obstacles), 3))
         motions = self.obstacle_motions or (None,) * len(self.obstacles)
         for k, (obs, mo) in enumerate(zip(self.obstacles, motions)):
-            out[:, k] = obs.center if mo is None else \
-                np.asarray(obs.center) + mo.position(obs.center, t) - mo.start_m(obs.center)
+            out[:, k] = obs.center if mo is None else mo.center_at(obs.center, t)
         return out
 
     def target_positions(self, t_s) -> np.ndarray:

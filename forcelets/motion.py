@@ -102,6 +102,11 @@ class Motion:
         """The position at t = 0: the first waypoint, or ``p0_m`` for a velocity."""
         return np.asarray(p0_m, dtype=float) if self.velocity_m_s is not None else self.points_m[0].copy()
 
+    def center_at(self, center_m, t_s) -> np.ndarray:
+        """Where an obstacle whose scene centre is ``center_m`` is at times ``t_s`` (…, 3): that centre moved
+        by the motion's displacement since t = 0."""
+        return np.asarray(center_m, dtype=float) + self.position(center_m, t_s) - self.start_m(center_m)
+
 
 class MotionArrays(NamedTuple):
     """The motions of a task as the loop reads them (world, m, s). M obstacles, K waypoints at most."""

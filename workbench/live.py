@@ -59,8 +59,7 @@ def reference_for(scene: scenes.Scene, index: int, p_world_m, t_s: float) -> np.
     if motion is None:
         return p.copy()
     center = np.asarray(scene.obstacles[index].center, dtype=float)
-    now = motion.position(center, t_s) - motion.start_m(center) + center
-    return center + (p - now)
+    return center + (p - motion.center_at(center, t_s))
 
 
 class LiveEngine:
