@@ -149,9 +149,14 @@ def _gains(planner: str, args: argparse.Namespace, selection, pink_set: str | No
     return planner_gains(scene, planner, pink_set)
 
 
+def _local_workers(args) -> int:
+    """``--workers``, or the CPU count."""
+    return args.workers or os.cpu_count() or 1
+
+
 def executor_of_workers(args) -> int | str:
     """The worker count the runs had: ``--workers`` (or the CPU count), or the scheduler's address."""
-    return args.scheduler if args.scheduler else (args.workers or os.cpu_count() or 1)
+    return args.scheduler if args.scheduler else _local_workers(args)
 
 
 def executor_of(args) -> tuple:
@@ -163,7 +168,7 @@ def executor_of(args) -> tuple:
         client = Client(args.scheduler)
         workers = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values())
         return client, client.get_executor(), workers, f"Dask scheduler {args.scheduler} ({workers} worker threads)"
-    workers = args.workers or os.cpu_count() or 1
+    workers = _local_workers(args)
     return None, None, workers, f"{workers} local worker processes"
 
 
