@@ -145,8 +145,7 @@ def showcases_block(record: dict) -> str:
 
 
 def survey_block(record: dict) -> str:
-    outcomes = {k: v for k, v in record["outcomes"].items() if k != "reached" and v}
-    failures = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in sorted(outcomes.items(), key=lambda kv: -kv[1]))
+    failures = _failures({k: v for k, v in record["outcomes"].items() if k != "reached"})
     paper = record["paper"]
     by_start = "; ".join(f"{s['name']} {_pct(s['success_rate'])}" for s in record["by_start"].values())
     at_start = record["start_in_collision"]
@@ -154,7 +153,7 @@ def survey_block(record: dict) -> str:
             f"{_commit(record['git'])}, default gains (`docs/results/survey.json`; its wall time is `survey_s` in "
             f"the benchmarks above): **{record['reached']}/{record['cases']} reached "
             f"({_pct(record['success_rate'])})**, against the paper's {paper['reached']}/{paper['cases']} "
-            f"({_pct(paper['success_rate'])}). Failures: {failures or 'none'}; "
+            f"({_pct(paper['success_rate'])}). Failures: {failures}; "
             f"{'no start' if not at_start else f'{at_start} starts'} in collision. By start: {by_start}.\n")
 
 
@@ -194,13 +193,12 @@ def survey_robots_block(records: dict) -> str:
         if rec is None:
             lines.append(f"| {title} | | not measured (`workbench survey --robot {robot}`) | |" + " |" * len(names))
             continue
-        outcomes = {k: v for k, v in rec["outcomes"].items() if k != "reached" and v}
-        failures = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in sorted(outcomes.items(), key=lambda kv: -kv[1]))
+        failures = _failures({k: v for k, v in rec["outcomes"].items() if k != "reached"})
         sel = rec.get("selection") or {}
         sample = "" if sel.get("kind") == "all" else f" (a sample, seed {sel.get('seed')})"
         starts = " | ".join(_pct(rec["by_start"][f"s{s}"]["success_rate"]) for s in range(len(names)))
         lines.append(f"| {title} | CoRA's × {rec['scale']:.3f} | **{rec['reached']}/{rec['cases']} "
-                     f"({_pct(rec['success_rate'])})**{sample} | {failures or 'none'} | {starts} |")
+                     f"({_pct(rec['success_rate'])})**{sample} | {failures} | {starts} |")
         notes.append(f"{title}: `docs/results/survey_{robot}.json`, {_date(rec['date'])}, {_commit(rec['git'])}, "
                      f"{rec['elapsed_s']} s on {rec['workers']} workers")
     text = "\n".join(lines) + "\n"
