@@ -65,7 +65,8 @@ GAIN_GROUPS = {
 
 # The paper's values where the defaults differ (section V and the extensions off):
 PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0, b_speed=0.0,
-                        min_pull_m_s2=0.0, alpha_push=0.0, task_null_share=0.0, lookahead_steps=0.0)
+                        min_pull_m_s2=0.0, alpha_push=0.0, task_null_share=0.0, lookahead_steps=0.0,
+                        ahead_cut=0.0, ahead_rise=0.0)
 
 
 def gain_meta(name: str) -> tuple[str, float, float]:

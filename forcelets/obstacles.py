@@ -69,6 +69,18 @@ then reads as the arm heading at it (m = |v_O| > 0) and the segment is turned of
 the world frame (u = J_q θ̇) a resting segment has m = 0 and only the 1 cm push acts, too late
 (docs/MEASUREMENTS.md § moving-obstacle-relative-velocity).
 
+- ``ahead_cut``, ``ahead_rise`` > 0 (moving obstacles only): of the turn ê its lead along the
+  obstacle's motion across u, ⟨ê, p̂⟩ > 0 with p̂ = (v_O − ⟨v_O, û⟩ û)/|…|, is cut and, by the
+  share ``ahead_rise``, given to a turn upward: ê ← ê − h p̂ + ahead_rise · h ẑ_⟂ with
+  h = ahead_cut · σ(|v_O − ⟨v_O, û⟩ û|, 0, b_ahead) · ⟨ê, p̂⟩ and ẑ_⟂ the unit ẑ ⟂ u, before
+  κ_up is added and ê normalised. A turn that passes behind the obstacle (⟨ê, p̂⟩ ≤ 0) is left
+  alone. The segment then rises over an obstacle that crosses its path rather than running ahead
+  of it: a slow obstacle no longer herds the arm in front of it to where it comes to rest (the
+  0.05 m/s survey's failures). A reconstruction beyond the paper **[R]**; v_O = 0 skips it, so
+  static scenes are bit-identical. Defaults 0.7 and 0.5, chosen on even survey cases at 0.05 m/s;
+  a whole cut, a mirror to pass behind, and more rise did worse (docs/MEASUREMENTS.md
+  § moving-obstacle-ahead-cut).
+
 The last two and reaching's ``min_pull_m_s2`` (forcelets/reaching.py) work as
 one; their ablations are in docs/MEASUREMENTS.md § near-target-extensions. A
 range that grows with the time to contact was measured and dropped
@@ -105,6 +117,9 @@ class ObstacleGains(NamedTuple):
     task_null_share: float = 1.0  # extension: share of F_obs kept out of the tool's task at the target (0 = off, the paper)
     b_task_null: float = 0.05  # m, extension: tool–target distance below which that share fades in
     damping_task_null: float = 0.01  # λ of the pseudoinverse of the tool's task in that projection
+    ahead_cut: float = 0.7  # extension: share of the turn's lead along a moving obstacle's motion taken out (0 = off)
+    b_ahead: float = 0.01  # m/s, extension: the obstacle's speed across u at which that cut is whole
+    ahead_rise: float = 0.5  # extension: share of that cut given to a turn upward, ẑ ⟂ u (0 = none)
 
     META = {
         "alpha_obs": ("m/s²", 0.0, 200.0),
@@ -122,6 +137,9 @@ class ObstacleGains(NamedTuple):
         "task_null_share": ("", 0.0, 1.0),
         "b_task_null": ("m", 0.001, 0.5),
         "damping_task_null": ("", 0.0, 0.2),
+        "ahead_cut": ("", 0.0, 2.0),
+        "b_ahead": ("m/s", 0.001, 0.2),
+        "ahead_rise": ("", 0.0, 2.0),
     }
 
 
@@ -207,7 +225,29 @@ def obstacle_avoidance(points, J_points, dq, seg_radius, obstacles, g, out, clea
                         en = math.sqrt(ex * ex + ey * ey + ez * ez)
                         if en < 1e-6:
                             ex, ey, ez, en = -dhx, -dhy, -dhz, 1.0
-                    ex, ey, ez = ex / en, ey / en, ez / en + g.kappa_up
+                    ex, ey, ez = ex / en, ey / en, ez / en
+                    if g.ahead_cut > 0.0:
+                        # a moving obstacle: p̂ = v_O across û; the turn's lead ahead of the obstacle,
+                        # ⟨ê, p̂⟩ > 0, is cut by h (v_O = 0, a static obstacle: skipped)
+                        vox = obstacles.velocity[m_i, 0]
+                        voy = obstacles.velocity[m_i, 1]
+                        voz = obstacles.velocity[m_i, 2]
+                        cv = vox * uhx + voy * uhy + voz * uhz
+                        px, py, pz = vox - cv * uhx, voy - cv * uhy, voz - cv * uhz
+                        pn = math.sqrt(px * px + py * py + pz * pz)
+                        if pn > 1e-9:
+                            px, py, pz = px / pn, py / pn, pz / pn
+                            lead = ex * px + ey * py + ez * pz
+                            if lead > 0.0:
+                                h = g.ahead_cut * sigmoid(pn, 0.0, g.b_ahead) * lead
+                                ex, ey, ez = ex - h * px, ey - h * py, ez - h * pz
+                                if g.ahead_rise > 0.0:  # what was cut goes, by that share, upward (ẑ ⟂ u)
+                                    zx, zy, zz = -uhz * uhx, -uhz * uhy, 1.0 - uhz * uhz
+                                    zn = math.sqrt(zx * zx + zy * zy + zz * zz)
+                                    if zn > 1e-6:
+                                        r = g.ahead_rise * h / zn
+                                        ex, ey, ez = ex + r * zx, ey + r * zy, ez + r * zz
+                    ez = ez + g.kappa_up
                     en = math.sqrt(ex * ex + ey * ey + ez * ez)
                     fx, fy, fz = f_mag * ex / en, f_mag * ey / en, f_mag * ez / en
             if g.alpha_push > 0.0:

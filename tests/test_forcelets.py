@@ -654,6 +654,58 @@ def test_push_away_acts_on_a_resting_segment_only_within_b_push(cora, q_start, s
     assert total == 0.0 and np.all(F == 0.0)
 
 
+def call_obstacles_moving(cora, kin, obstacle, v_obstacle, g):
+    """:func:`call_obstacles` with the obstacle moving at ``v_obstacle`` (m/s, world)."""
+    arrays = obstacle_arrays([obstacle])
+    arrays.velocity[0] = v_obstacle
+    out = np.zeros(8)
+    total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m, arrays, g, out,
+                               np.full(len(cora.segments), np.inf), np.zeros((3, 8)), np.zeros(8), np.zeros(3))
+    return out, total
+
+
+def test_a_turn_leading_ahead_of_a_moving_obstacle_is_cut(cora, q_start):
+    """Moving obstacles (an extension): eq. 16 reads u = J_q θ̇ − v_O; of the turn ê, its lead along the
+    obstacle's motion across u, ⟨ê, p̂⟩ > 0 with p̂ = v_O ⊥ û, is cut by ``ahead_cut`` before ê is
+    normalised (docs/EQUATIONS.md); a turn that already passes behind, and every turn near an obstacle
+    at rest, is left as it was."""
+    delta, psi = 0.03, 0.5
+    obs, mid, J_q, d_hat = obstacle_beside(cora, q_start, "sphere", delta)  # d̂ horizontal
+    side = unit(np.cross(d_hat, [0, 0, 1.0]))  # horizontal, ⟂ d̂
+    w = 0.2 * (math.cos(psi) * d_hat + math.sin(psi) * side)  # the paper's turn: ê ∝ −sin ψ d̂ + cos ψ side
+    dq = np.linalg.pinv(J_q) @ w
+    kin = cora.kinematics(q_start, dq)
+    g = forcelets.ObstacleGains(damping_obs=0.0)  # J_q F = f ê exactly
+    assert g.ahead_cut > 0 and forcelets.PAPER.obstacles.ahead_cut == 0.0
+    for v_o, cut in ((0.05 * side, True), (-0.05 * side, False)):
+        u = w - v_o
+        f, e_paper = expected_obstacle_push(u, d_hat, delta, g)
+        u_hat = unit(u)
+        p = v_o - (v_o @ u_hat) * u_hat
+        p_hat = unit(p)
+        e = -unit(d_hat - (d_hat @ u_hat) * u_hat)
+        lead = e @ p_hat
+        assert lead > 0.9 if cut else lead < -0.9
+        F_paper, total_paper = call_obstacles_moving(cora, kin, obs, v_o, g._replace(ahead_cut=0.0))
+        np.testing.assert_allclose(J_q @ F_paper, f * e_paper, atol=1e-6 * f)
+        F, total = call_obstacles_moving(cora, kin, obs, v_o, g)
+        assert total == total_paper == pytest.approx(f, rel=1e-6)  # the magnitude is eq. 16's
+        if not cut:
+            np.testing.assert_array_equal(F, F_paper)
+            continue
+        h = g.ahead_cut * sigmoid(np.linalg.norm(p), 0.0, g.b_ahead) * lead
+        up = unit(np.array([0, 0, 1.0]) - u_hat[2] * u_hat)  # ẑ ⟂ u
+        e_cut = e - h * p_hat + g.ahead_rise * h * up
+        np.testing.assert_allclose(J_q @ F, f * unit(e_cut + g.kappa_up * np.array([0, 0, 1.0])), atol=1e-6 * f)
+        assert (J_q @ F) @ p_hat < 0.6 * (J_q @ F_paper) @ p_hat  # less of a lead, more of a rise
+        assert (J_q @ F)[2] > 3.0 * (J_q @ F_paper)[2] > 0.0
+        F_whole, _ = call_obstacles_moving(cora, kin, obs, v_o, g._replace(ahead_cut=1.0))
+        assert abs((J_q @ F_whole) @ p_hat) < 1e-6 * f  # the whole cut: no lead at all
+    # an obstacle at rest: the cut is not even looked at
+    at_rest = call_obstacles(cora, kin, obs, forcelets.ObstacleGains())
+    np.testing.assert_array_equal(at_rest[0], call_obstacles(cora, kin, obs, forcelets.ObstacleGains(ahead_cut=0.0))[0])
+
+
 def test_tool_task_rows_are_position_and_the_two_tilt_rates():
     """With J_ω = [I 0] the tilt rows are the unit vectors e_a, e_b: orthonormal and ⊥ a_obj, so a turn
     about a_obj is not part of the task."""

@@ -27,7 +27,7 @@ from forcelets.motion import Motion
 from scenes.scene import Scene
 from scenes.showcases.common import Claim, Result, Showcase, reached, reaches, time_s
 
-DEVIATION_MIN_M = 0.05  # m; measured 0.14 m (docs/MEASUREMENTS.md § showcase-reactive)
+DEVIATION_MIN_M = 0.05  # m; measured 0.11–0.23 m (docs/MEASUREMENTS.md § moving-obstacle-ahead-cut)
 SPEED_FACTORS = (0.9, 1.1)  # the claims hold with the obstacle this much slower and faster
 
 

@@ -8,9 +8,10 @@ straight start–target line, passes its grid position at t = 0.15 m / speed, an
 because an obstacle that went on would sweep the whole workspace in front of the robot and end in
 its trunk, which cannot evade (a constant velocity did: docs/MEASUREMENTS.md § moving-obstacle-survey).
 Ids, indices and every other number are the survey's (``workbench survey --moving-obstacle SPEED``).
-At 0.05 m/s the slow obstacle herds the arm ahead of it to where it comes to rest; other rest
+At 0.05 m/s the slow obstacle herded the arm ahead of it to where it comes to rest; other rest
 points and the other direction were measured and are no better (docs/MEASUREMENTS.md
-§ moving-obstacle-slow-crossing).
+§ moving-obstacle-slow-crossing); the obstacle forcelet's ``ahead_cut`` answers it
+(docs/MEASUREMENTS.md § moving-obstacle-ahead-cut).
 """
 
 from __future__ import annotations
