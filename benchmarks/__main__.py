@@ -5,7 +5,8 @@
 Figures and targets (issue 7): step_us ≤ 40, rerun_ms ≤ 40, edit_to_plot_ms ≤ 100,
 survey_s ≤ 120 (stretch 30) with --workers 2, survey_peak_mb ≤ 1024; (issue 14) step_us of every
 bundled robot, the Panda's ≤ 20, and the referee's ms per check on each (benchmarks/bench_robots.py);
-with intermediate goals (issue 15) survey_goals_s ≤ 120 and planner_median_ms ≤ 150.
+with intermediate goals (issue 15) survey_goals_s ≤ 120 and planner_median_ms ≤ 150; (issue 18) step_us_moving,
+and live mode's drag → step latency live_drag_to_step_ms ≤ 25 (one step; benchmarks/bench_live.py).
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ from benchmarks import ROOT, commit
 
 RESULTS = ROOT / "benchmarks" / "results.json"
 TARGETS = {"step_us": 40.0, "step_us_panda": 20.0, "rerun_ms": 40.0, "edit_to_plot_ms": 100.0, "survey_s": 120.0,
-           "survey_peak_mb": 1024.0, "survey_goals_s": 120.0, "planner_median_ms": 150.0}
+           "survey_peak_mb": 1024.0, "survey_goals_s": 120.0, "planner_median_ms": 150.0,
+           "live_drag_to_step_ms": 25.0}
 
 
 def _tree_rss_mb(pid: int) -> float:
@@ -84,13 +86,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--survey-limit", type=int, default=None, help="survey only the first N cases")
     args = parser.parse_args(argv)
 
-    from benchmarks import bench_edit_to_plot, bench_engine, bench_goals, bench_robots
+    from benchmarks import bench_edit_to_plot, bench_engine, bench_goals, bench_live, bench_robots
 
     load_before = os.getloadavg()[0]
     figures: dict = {}
     figures.update(bench_engine.run())
     figures.update(bench_robots.run())
     figures.update(bench_edit_to_plot.run())
+    figures.update(bench_live.run())
     if not args.skip_survey:
         figures.update(survey(args.survey_limit))
         figures.update(bench_goals.run(args.survey_limit))  # the survey with intermediate goals (issue 15)

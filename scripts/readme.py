@@ -94,8 +94,12 @@ BENCH_ROWS = (  # figure, what it is, how it is shown
     ("step_us_panda", "the same on the Panda (10 fitted capsules)", "{:.1f} µs", "≤ {:g} µs"),
     ("step_us_xarm7", "the same on the xArm7 (7 capsules)", "{:.1f} µs", "≤ {:g} µs"),
     ("step_us_ur5", "the same on the UR5 (6 capsules)", "{:.1f} µs", "≤ {:g} µs"),
+    ("step_us_moving", "CoRA's step with the obstacle crossing at 0.1 m/s (the referee asked near it)", "{:.1f} µs",
+     "—"),
     ("rerun_ms", "a 20 s movement (800 steps) from scratch", "{:.1f} ms", "≤ {:g} ms"),
     ("edit_to_plot_ms", "gain change → new plot data in the workbench", "{:.1f} ms", "≤ {:g} ms"),
+    ("live_drag_to_step_ms", "live mode: an obstacle's drag → the first step that uses it (median)", "{:.1f} ms",
+     "≤ {:g} ms (one step), plus the network"),
     ("survey_s", "the 4536-movement survey, `--workers 2`", "{:.1f} s", "≤ {:g} s (stretch 30 s)"),
     ("survey_peak_mb", "peak memory of the survey's process tree", "{:.0f} MB", "≤ {:g} MB"),
     ("survey_goals_s", "the survey with `--intermediate-goals`, `--workers 2`", "{:.1f} s", "≤ {:g} s"),
@@ -113,6 +117,10 @@ def benchmarks_block(bench: dict) -> str:
     for key, what, shown, target in BENCH_ROWS:
         value = shown.format(fig[key]) if key in fig else "not measured"
         lines.append(f"| `{key}`: {what} | {value} | {target.format(targets[key]) if key in targets else '—'} |")
+    if "live_drag_to_step_p90_ms" in fig:
+        lines += ["", f"Live mode ({fig.get('live_drag_to_step_edits', '?')} drags, `benchmarks/bench_live.py`): 90th percentile "
+                      f"{fig['live_drag_to_step_p90_ms']:.1f} ms, largest {fig['live_drag_to_step_max_ms']:.1f} ms; the live "
+                      f"clock ran at {fig['live_clock_rate']:.2f} × real time."]
     if {"profile_kinematics_us", "profile_forcelets_us", "profile_referee_call_us"} <= fig.keys():
         lines += ["", f"A step's parts, each in a compiled loop: kinematics {fig['profile_kinematics_us']:.1f} µs, "
                       f"all forcelets {fig['profile_forcelets_us']:.1f} µs; the python-fcl referee "

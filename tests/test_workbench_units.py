@@ -509,3 +509,21 @@ def test_a_robot_validated_in_one_thread_is_not_loaded_again_in_another(monkeypa
     assert loads == [] and other is not first and other._data is not first._data and other.model is first.model
     q = first.start_posture_rad + 0.1
     np.testing.assert_allclose(other.tool_pose(q)[0], real("ur5").tool_pose(q)[0], atol=1e-12)
+
+
+def test_a_closing_view_waits_for_its_drawing_thread():
+    """failure_view._finish (the phase, failure views' close): a timer that has not fired is cancelled, one
+    that already runs is waited for (a drawing thread left inside matplotlib aborts the interpreter's exit)."""
+    from workbench.failure_view import _finish, _restart
+
+    ran = []
+    pending = _restart(None, ran.append, "late")  # fires after SETTLE_S
+    _finish(pending)
+    running = threading.Timer(0.0, lambda: (time.sleep(0.3), ran.append("drawn")))
+    running.start()
+    time.sleep(0.05)
+    _finish(running)
+    assert not running.is_alive() and ran == ["drawn"]
+    time.sleep(0.05)
+    assert not pending.is_alive() and "late" not in ran
+    _finish(None)

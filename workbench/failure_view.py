@@ -40,6 +40,16 @@ def _restart(timer: threading.Timer | None, fn, *args) -> threading.Timer:
     return timer
 
 
+def _finish(timer: threading.Timer | None, wait_s: float = 5.0) -> None:
+    """Cancel ``timer`` and wait (up to ``wait_s``) for it if it already runs, so that a closing app
+    leaves no drawing thread behind: one still inside matplotlib at the interpreter's exit aborts it."""
+    if timer is None:
+        return
+    timer.cancel()
+    if timer.is_alive() and timer is not threading.current_thread():
+        timer.join(wait_s)
+
+
 class FailureView:
     def __init__(self, server: viser.ViserServer, after: viser.GuiMarkdownHandle, before, playback, arrows: ArrowView,
                  obstacle_shapes):
@@ -76,10 +86,8 @@ class FailureView:
         self._timer = _restart(getattr(self, "_timer", None), self._explain, shown)
 
     def close(self) -> None:
-        """No explanation is started from now on (the app closes)."""
-        timer = getattr(self, "_timer", None)
-        if timer is not None:
-            timer.cancel()
+        """No explanation is started from now on, and a running one is waited for (the app closes)."""
+        _finish(getattr(self, "_timer", None))
 
     def _explain(self, shown) -> None:
         try:

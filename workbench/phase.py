@@ -19,7 +19,7 @@ import threading
 import numpy as np
 import viser
 
-from workbench.failure_view import _restart
+from workbench.failure_view import _finish, _restart
 
 HELP = ("**Phase view.** Left: heading φ against φ̇ with the transport law φ̇ = −α_φ sin φ (eq. 7). Right: "
         "distance d against ḋ with the regime thresholds a_d, b_d and the transport speed −v_des. The right "
@@ -96,9 +96,7 @@ class PhaseView:
         self._timer = _restart(getattr(self, "_timer", None), self._draw, shown)
 
     def close(self) -> None:
-        timer = getattr(self, "_timer", None)
-        if timer is not None:
-            timer.cancel()
+        _finish(getattr(self, "_timer", None))
 
     def _draw(self, shown) -> None:
         import matplotlib.image
