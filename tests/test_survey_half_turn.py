@@ -50,3 +50,19 @@ def test_a_half_turn_out_of_range_is_a_clear_error(panda):
     q[-1] = -0.1  # + π = 3.04 rad, beyond joint 7's 2.897
     with pytest.raises(RuntimeError, match="half turn of panda_joint7"):
         survey_starts.half_turn_twin(q, None, None, None, 0.0, panda)
+
+
+def test_the_grasp_tilt_bound_of_a_half_turning_arm_is_on_the_grasp_line(panda):
+    """The half turn reverses the grasp axis: where the arm turns its last joint, the tilt row reads the grasp
+    line, so a posture and its twin meet it alike (a one-signed row would reject every twin of a feasible start)."""
+    d = survey.survey_design("panda")
+    arm = survey_starts.ARMS["panda"]._replace(grasp_tilt_bound=True, max_grasp_tilt_deg=60.0)
+    rows = survey_starts._ArmPosture(panda, arm, d)
+    signed = survey_starts._ArmPosture(panda, arm._replace(last_joint_half_turn_from_rad=None), d)
+    q = np.array(survey.starts_data("panda")["starts"][0]["q_rad"])  # right-low: grasp axis 152° from up
+    twin = np.append(q[:-1], q[-1] - math.pi)
+    k = len(rows.constraints(q)) - len(rows.pairs)  # the posture rows, before the self gaps (the fingers' capsules turn)
+    np.testing.assert_allclose(rows.constraints(q)[:k], rows.constraints(twin)[:k], atol=1e-6)
+    tilt_row = 4  # after the approach row, the elbow bend and the elbow's and wrist's height
+    assert rows.constraints(q)[tilt_row] == pytest.approx(math.cos(math.radians(180 - 152.38)) - 0.5, abs=1e-3)
+    assert signed.constraints(q)[tilt_row] < -1.0 < 0.0 < signed.constraints(twin)[tilt_row]

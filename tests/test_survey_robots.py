@@ -85,8 +85,11 @@ def test_a_stored_start_is_what_its_file_claims(robot):
         assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-6) and margins.min() > 0
         if survey_starts.ARMS[robot].approach_bound:  # the UR5's is dropped (scenes/survey/starts.py ARMS)
             assert rec["approach_off_forward_deg"] <= survey_starts.MAX_APPROACH_DEG + 1e-3
-        if survey_starts.ARMS[robot].grasp_tilt_bound:  # the Panda's and the UR5's are dropped
-            assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-3
+        arm_data = survey_starts.ARMS[robot]
+        if arm_data.grasp_tilt_bound:  # the UR5's is dropped; the Panda's is on the grasp line (either sign)
+            tilt = rec["grasp_axis_tilt_deg"]
+            tilt = min(tilt, 180.0 - tilt) if arm_data.last_joint_half_turn_from_rad is not None else tilt
+            assert tilt <= arm_data.max_grasp_tilt_deg + 1e-3
         assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-5
         P = survey_starts._ArmPosture(arm, survey_starts.ARMS[robot], d).posture(q)  # the file's axes are the posture's
         assert rec["grasp_axis"] == pytest.approx(P["grasp"].tolist(), abs=1e-4)

@@ -127,7 +127,8 @@ class Arm(NamedTuple):
     trunk_joint: int | None  # the joint that turns the whole arm about the vertical base axis
     human_arm: bool = True  # a human's arm: the upper arm hangs down, the forearm points forward
     exact_clearance: bool = False  # the optimiser asks the exact referee (else the capsules' lower bound)
-    grasp_tilt_bound: bool = True  # the grasp axis within MAX_GRASP_TILT_DEG of vertical (else only W_GRASP pulls)
+    grasp_tilt_bound: bool = True  # the grasp axis within max_grasp_tilt_deg of vertical (else only W_GRASP pulls)
+    max_grasp_tilt_deg: float = MAX_GRASP_TILT_DEG  # the tilt bound, where it applies
     approach_bound: bool = True  # the approach axis within MAX_APPROACH_DEG of forward (else only W_APPROACH pulls)
     exact_fallback: bool = False  # where the capsule bound leaves a start no feasible posture, the exact referee
     # the hand is the same under a half turn of the last joint (its grasp axis has no sign): the start takes the
@@ -442,7 +443,10 @@ class _ArmPosture:
             P["points"][self.arm.wrist][2] - self.min_height_m,
         ]
         if self.arm.grasp_tilt_bound:
-            rows.append(P["grasp"] @ _EZ - math.cos(math.radians(MAX_GRASP_TILT_DEG)))
+            up = float(P["grasp"] @ _EZ)
+            # where the hand is the same under the last joint's half turn, the grasp axis is a line (no sign)
+            up = abs(up) if self.arm.last_joint_half_turn_from_rad is not None else up
+            rows.append(up - math.cos(math.radians(self.arm.max_grasp_tilt_deg)))
         if self.arm.human_arm:
             rows += [-(P["upper_arm"] @ _EZ) - math.sin(math.radians(MIN_UPPER_ARM_DOWN_DEG)), P["forearm"] @ _EX]
         if self.arm.trunk_joint is not None:
@@ -840,7 +844,10 @@ def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, wo
             "constraints": {
                 "tool_point": "at the start position",
                 "approach_max_off_forward_deg": MAX_APPROACH_DEG if arm.approach_bound else "not bounded (ARMS)",
-                "grasp_axis_max_tilt_deg": MAX_GRASP_TILT_DEG if arm.grasp_tilt_bound else "not bounded (ARMS)",
+                "grasp_axis_max_tilt_deg": (
+                    "not bounded (ARMS)" if not arm.grasp_tilt_bound else arm.max_grasp_tilt_deg
+                    if arm.last_joint_half_turn_from_rad is None else
+                    f"{arm.max_grasp_tilt_deg:g}, of the grasp line (either sign: the hand is the same under the half turn)"),
                 "upper_arm_min_below_horizontal_deg": MIN_UPPER_ARM_DOWN_DEG if arm.human_arm else "not bounded (ARMS)",
                 "elbow_min_bend_deg": MIN_ELBOW_BEND_DEG,
                 "forearm": "not pointing backward (forearm . x >= 0)" if arm.human_arm else "not bounded (ARMS)",
