@@ -62,7 +62,8 @@ of them), a lower bound of the exact one, or, where ``Arm.exact_clearance`` says
 referee's on all of the robot's links, asked where that bound comes near; where ``Arm.exact_fallback`` says
 so, the capsules' first and the exact referee's only for a start that they leave without a feasible posture. CoRA's human-arm bounds
 (upper arm down, forearm forward) apply where ``Arm.human_arm`` says so (CoRA only: see ARMS), the grasp
-axis's tilt bound where ``Arm.grasp_tilt_bound`` does (all but the Panda and the UR5: see ARMS), the approach
+axis's tilt bound where ``Arm.grasp_tilt_bound`` does (all but the Panda and the UR5: see ARMS; ``Arm.max_grasp_tilt_deg``,
+on the grasp line where the arm half-turns its last joint), the approach
 axis's bound where ``Arm.approach_bound`` does (all but the UR5). Where the exact referee
 reads contact (0 all through it, for a mesh) the optimiser takes the capsule bound, which has a slope out of it.
 CoRA's programme is exactly the one above (its starts file does not change).
@@ -150,7 +151,9 @@ ARMS = {
     # the wrist pulled off the base column), it cannot clear the obstacles by MIN_CLEARANCE_M (no feasible
     # posture in 24 restarts on the exact referee; the bound and the clearance bind together, and without the
     # bound the clearance is 0.04 m), so the Panda drops that bound and W_GRASP alone keeps the grasp axis up
-    # (docs/MEASUREMENTS.md § survey-panda-starts)
+    # (docs/MEASUREMENTS.md § survey-panda-starts); a looser bound, 60° on the grasp line, holds front-low's joints 5
+    # and 6 0.27 rad from their limits, where the movements from the front take the wrist, and gained nothing
+    # (docs/MEASUREMENTS.md § survey-panda-front-starts)
     # The Panda's hand and fingers are the same under a half turn of joint 7 (the grasp axis has no sign, the
     # tool point lies on the joint's axis), and joint 7 spans only ±2.9 rad: the survey's movements from the
     # front and left starts turn it down by up to 3 rad and held it at its lower limit in half of their failures,
