@@ -62,7 +62,8 @@ of them), a lower bound of the exact one, or, where ``Arm.exact_clearance`` says
 referee's on all of the robot's links, asked where that bound comes near; where ``Arm.exact_fallback`` says
 so, the capsules' first and the exact referee's only for a start that they leave without a feasible posture. CoRA's human-arm bounds
 (upper arm down, forearm forward) apply where ``Arm.human_arm`` says so (CoRA only: see ARMS), the grasp
-axis's tilt bound where ``Arm.grasp_tilt_bound`` does (all but the Panda and the UR5: see ARMS), the approach
+axis's tilt bound where ``Arm.grasp_tilt_bound`` does (all but the Panda and the UR5: see ARMS; ``Arm.max_grasp_tilt_deg``,
+on the grasp line where the arm half-turns its last joint), the approach
 axis's bound where ``Arm.approach_bound`` does (all but the UR5). Where the exact referee
 reads contact (0 all through it, for a mesh) the optimiser takes the capsule bound, which has a slope out of it.
 CoRA's programme is exactly the one above (its starts file does not change).
@@ -127,7 +128,8 @@ class Arm(NamedTuple):
     trunk_joint: int | None  # the joint that turns the whole arm about the vertical base axis
     human_arm: bool = True  # a human's arm: the upper arm hangs down, the forearm points forward
     exact_clearance: bool = False  # the optimiser asks the exact referee (else the capsules' lower bound)
-    grasp_tilt_bound: bool = True  # the grasp axis within MAX_GRASP_TILT_DEG of vertical (else only W_GRASP pulls)
+    grasp_tilt_bound: bool = True  # the grasp axis within max_grasp_tilt_deg of vertical (else only W_GRASP pulls)
+    max_grasp_tilt_deg: float = MAX_GRASP_TILT_DEG  # the tilt bound, where it applies
     approach_bound: bool = True  # the approach axis within MAX_APPROACH_DEG of forward (else only W_APPROACH pulls)
     exact_fallback: bool = False  # where the capsule bound leaves a start no feasible posture, the exact referee
     # the hand is the same under a half turn of the last joint (its grasp axis has no sign): the start takes the
@@ -149,7 +151,9 @@ ARMS = {
     # the wrist pulled off the base column), it cannot clear the obstacles by MIN_CLEARANCE_M (no feasible
     # posture in 24 restarts on the exact referee; the bound and the clearance bind together, and without the
     # bound the clearance is 0.04 m), so the Panda drops that bound and W_GRASP alone keeps the grasp axis up
-    # (docs/MEASUREMENTS.md § survey-panda-starts)
+    # (docs/MEASUREMENTS.md § survey-panda-starts); a looser bound, 60° on the grasp line, holds front-low's joints 5
+    # and 6 0.27 rad from their limits, where the movements from the front take the wrist, and gained nothing
+    # (docs/MEASUREMENTS.md § survey-panda-front-starts)
     # The Panda's hand and fingers are the same under a half turn of joint 7 (the grasp axis has no sign, the
     # tool point lies on the joint's axis), and joint 7 spans only ±2.9 rad: the survey's movements from the
     # front and left starts turn it down by up to 3 rad and held it at its lower limit in half of their failures,
@@ -442,7 +446,10 @@ class _ArmPosture:
             P["points"][self.arm.wrist][2] - self.min_height_m,
         ]
         if self.arm.grasp_tilt_bound:
-            rows.append(P["grasp"] @ _EZ - math.cos(math.radians(MAX_GRASP_TILT_DEG)))
+            up = float(P["grasp"] @ _EZ)
+            # where the hand is the same under the last joint's half turn, the grasp axis is a line (no sign)
+            up = abs(up) if self.arm.last_joint_half_turn_from_rad is not None else up
+            rows.append(up - math.cos(math.radians(self.arm.max_grasp_tilt_deg)))
         if self.arm.human_arm:
             rows += [-(P["upper_arm"] @ _EZ) - math.sin(math.radians(MIN_UPPER_ARM_DOWN_DEG)), P["forearm"] @ _EX]
         if self.arm.trunk_joint is not None:
@@ -840,7 +847,10 @@ def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, wo
             "constraints": {
                 "tool_point": "at the start position",
                 "approach_max_off_forward_deg": MAX_APPROACH_DEG if arm.approach_bound else "not bounded (ARMS)",
-                "grasp_axis_max_tilt_deg": MAX_GRASP_TILT_DEG if arm.grasp_tilt_bound else "not bounded (ARMS)",
+                "grasp_axis_max_tilt_deg": (
+                    "not bounded (ARMS)" if not arm.grasp_tilt_bound else arm.max_grasp_tilt_deg
+                    if arm.last_joint_half_turn_from_rad is None else
+                    f"{arm.max_grasp_tilt_deg:g}, of the grasp line (either sign: the hand is the same under the half turn)"),
                 "upper_arm_min_below_horizontal_deg": MIN_UPPER_ARM_DOWN_DEG if arm.human_arm else "not bounded (ARMS)",
                 "elbow_min_bend_deg": MIN_ELBOW_BEND_DEG,
                 "forearm": "not pointing backward (forearm . x >= 0)" if arm.human_arm else "not bounded (ARMS)",
