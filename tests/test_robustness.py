@@ -537,7 +537,7 @@ def test_five_clients_editing_at_once():
     r = load_clients().run(duration_s=4.0)
     assert r["load_server_alive"] and not r["load_client_errors"]
     assert r["load_edits_sent"] >= 390
-    assert r["load_newest_edit_won"], r
+    assert r["load_newest_edit_won"], {k: v for k, v in r.items() if isinstance(v, bool)}  # which part missed
     # the server draws while the edits pour in, not only after the last one: a count, not a rate (the
     # CI machine drew 5 in 4 s under load), so a slow machine passes and a server that waits for quiet fails
     assert r["load_reruns_drawn"] >= 2, r
