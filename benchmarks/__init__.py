@@ -15,3 +15,9 @@ def commit() -> str:
                               text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+
+
+def p90(values) -> float:
+    """The 90th percentile of ``values`` (the value at rank ⌊0.9 (n − 1)⌋ of the sorted list)."""
+    ordered = sorted(values)
+    return ordered[int(0.9 * (len(ordered) - 1))]

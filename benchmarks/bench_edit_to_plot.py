@@ -19,6 +19,8 @@ from pathlib import Path
 if __package__ in (None, ""):  # run as a script from anywhere
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks import p90  # noqa: E402 - after the path, for a run as a script
+
 EDITS = 20
 WARMUP = 3
 DURATION_S = 20.0
@@ -53,7 +55,7 @@ def run(edits: int = EDITS) -> dict:
                 integrate_ms.append(1000.0 * app.shown.elapsed_s)
         return {
             "edit_to_plot_ms": statistics.median(times_ms),
-            "edit_to_plot_p90_ms": sorted(times_ms)[int(0.9 * (len(times_ms) - 1))],
+            "edit_to_plot_p90_ms": p90(times_ms),
             "edit_to_plot_integrate_ms": statistics.median(integrate_ms),
             "edit_to_plot_movement_s": statistics.median(rows) * float(scene.dt_s),
             "edit_to_plot_edits": len(times_ms),

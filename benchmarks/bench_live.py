@@ -20,18 +20,23 @@ from pathlib import Path
 if __package__ in (None, ""):  # run as a script from anywhere
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks import p90  # noqa: E402 - after the path, for a run as a script
+
 MOVES = 40
 GAP_S = 0.06  # s between two edits: a drag's updates, slower than a step so that each is its own
 DURATION_S = 60.0  # s, the time limit: the movement must not end during the moves
+V_DES_M_S = 0.05  # m/s, the reaching speed: slow, so that the movement outlasts the moves
+STEP_M = 0.01  # m, each move of the obstacle (back and forth along y)
 
 
 def run(moves: int = MOVES, gap_s: float = GAP_S) -> dict:
-    import dataclasses
+    import numpy as np
 
     import scenes
+    from workbench import edits
     from workbench.app import App
 
-    scene = scenes.load_bundled("default").with_changes(duration_s=DURATION_S).with_gains(v_des=0.05)
+    scene = scenes.load_bundled("default").with_changes(duration_s=DURATION_S).with_gains(v_des=V_DES_M_S)
     app = App(scene=scene, port=0, light=True, autoplay=False)
     try:
         if not app.wait_results(1, 60.0):
@@ -45,14 +50,8 @@ def run(moves: int = MOVES, gap_s: float = GAP_S) -> dict:
             raise RuntimeError("live mode did not start stepping")
         steps0, t0 = engine.steps, time.perf_counter()
         for k in range(moves):
-            dy = 0.01 if k % 2 == 0 else -0.01
-
-            def move(s, dy=dy):
-                obs = s.obstacles[0]
-                c = (obs.center[0], obs.center[1] + dy, obs.center[2])
-                return s.with_changes(obstacles=(dataclasses.replace(obs, center=c),))
-
-            app.edit(move)
+            dy = STEP_M if k % 2 == 0 else -STEP_M
+            app.edit(lambda s, dy=dy: edits.move_obstacle(s, 0, np.asarray(s.obstacles[0].center) + [0.0, dy, 0.0]))
             time.sleep(gap_s)
         wall = time.perf_counter() - t0
         rate = (engine.steps - steps0) * float(scene.dt_s) / wall
@@ -63,7 +62,7 @@ def run(moves: int = MOVES, gap_s: float = GAP_S) -> dict:
             raise RuntimeError("no step used an edit")
         return {
             "live_drag_to_step_ms": statistics.median(lat_ms),
-            "live_drag_to_step_p90_ms": lat_ms[int(0.9 * (len(lat_ms) - 1))],
+            "live_drag_to_step_p90_ms": p90(lat_ms),
             "live_drag_to_step_max_ms": lat_ms[-1],
             "live_drag_to_step_edits": len(lat_ms),
             "live_clock_rate": rate,
