@@ -25,9 +25,10 @@ browser:
 lint: $(STAMP)
 	$(BIN)/ruff check robots forcelets scenes workbench benchmarks tests scripts
 
-# the test files on every core (pytest-xdist), each file on one worker, so its module fixtures are built once
+# the test files on every core (pytest-xdist), each file on one worker, so its module fixtures are built once,
+# and every test that drives chromium on one worker, one at a time (tests/conftest.py's groups)
 test: $(STAMP) browser lint
-	$(BIN)/python -m pytest -q -n auto --dist loadfile
+	$(BIN)/python -m pytest -q -n auto --dist loadgroup
 
 test-quick: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow and not browser"
@@ -38,16 +39,18 @@ bench: $(STAMP)
 survey: $(STAMP)
 	$(BIN)/workbench survey --workers 2 --out survey-out
 
-# the survey on the other bundled robots, each in CoRA's design scaled to its reach (docs/SURVEY.md)
+# the survey on the other bundled robots, each in CoRA's design scaled to its reach (docs/SURVEY.md), with its
+# default switches; the Panda's again with its default intermediate goals off (the engine alone)
 SURVEY_ROBOTS := panda xarm7 ur5
 survey-robots: $(STAMP)
 	for r in $(SURVEY_ROBOTS); do $(BIN)/workbench survey --robot $$r --workers 2 --out survey-out-$$r || exit 1; done
+	$(BIN)/workbench survey --robot panda --no-intermediate-goals --workers 2 --out survey-out-panda-goals-off
 
 # the results files README.md quotes (docs/results/), then README.md itself; see scripts/readme.py
 results: survey survey-robots
 	$(BIN)/workbench showcase all --out showcase-out
 	$(BIN)/python -m scripts.readme results --survey survey-out/survey.json --showcases showcase-out
-	for r in $(SURVEY_ROBOTS); do $(BIN)/python -m scripts.readme results --survey survey-out-$$r/survey.json || exit 1; done
+	for r in $(SURVEY_ROBOTS) panda-goals-off; do $(BIN)/python -m scripts.readme results --survey survey-out-$$r/survey.json || exit 1; done
 	$(BIN)/python -m scripts.readme
 
 # README.md's measured figures from the results files as they are (benchmarks/results.json: make bench)

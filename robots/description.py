@@ -21,6 +21,9 @@ Every key, with its default (docs/ROBOTS.md has the worked meaning of each):
                        the link frame (m) in place of the fitted one, where a fit is poor ({})
 ``merged_links``       links whose collision elements share one segment, a capsule fitted around
                        all of them, named after the link ([]: one segment per element)
+``defaults``           the robot's own defaults for its scenes: ``forcelets: {switch: value}``
+                       and ``gains: {gain: value}``, over the engine's ({}: the engine's own);
+                       read here as data, checked against the engine's names by scenes/scene.py
 =====================  ==========================================================================
 """
 
@@ -37,8 +40,9 @@ import yaml
 from robots.robot_data import RobotDataError, resolve_uri
 
 KEYS = ("urdf", "name", "package_dirs", "srdf", "tool_frame", "grasp_axis_in_tool", "locked_joints",
-        "start_group_state", "start_posture", "segment_links", "capsule_fit", "capsules", "merged_links")
+        "start_group_state", "start_posture", "segment_links", "capsule_fit", "capsules", "merged_links", "defaults")
 CAPSULE_KEYS = ("a", "b", "radius")
+DEFAULTS_KEYS = ("forcelets", "gains")
 DESCRIPTIONS_DIR = Path(__file__).resolve().parent / "descriptions"
 
 
@@ -71,6 +75,8 @@ class Description:
     capsule_fit: str = "enclosing"
     capsules: dict[str, CapsuleOverride] = field(default_factory=dict)
     merged_links: tuple[str, ...] = ()
+    default_switches: dict[str, bool | str | float] = field(default_factory=dict)
+    default_gains: dict[str, float] = field(default_factory=dict)
 
 
 def _vector3(value, what: str) -> np.ndarray:
@@ -95,6 +101,28 @@ def _joint_values(value, what: str) -> dict[str, float]:
     if not isinstance(value, dict):
         raise DescriptionError(f"{what} must be a mapping joint: value, got {value!r}")
     return {str(k): _number(v, f"{what}.{k}") for k, v in value.items()}
+
+
+def _defaults(value, where: str) -> tuple[dict, dict]:
+    """The ``defaults`` block: its shape only (the names are the engine's, checked by scenes/scene.py)."""
+    if value is None:
+        return {}, {}
+    if not isinstance(value, dict):
+        raise DescriptionError(f"{where}: defaults must be a mapping with 'forcelets' and/or 'gains', got {value!r}")
+    unknown = [k for k in value if k not in DEFAULTS_KEYS]
+    if unknown:
+        raise DescriptionError(f"{where}: defaults: unknown key(s) {', '.join(map(repr, unknown))}; "
+                               f"known keys: {', '.join(DEFAULTS_KEYS)}")
+    switches = value.get("forcelets") or {}
+    if not isinstance(switches, dict) or not all(isinstance(k, str) for k in switches):
+        raise DescriptionError(f"{where}: defaults.forcelets must be a mapping switch: value, got {switches!r}")
+    for k, v in switches.items():
+        if not isinstance(v, bool | str) and not (isinstance(v, int | float) and math.isfinite(v)):
+            raise DescriptionError(f"{where}: defaults.forcelets.{k} must be true/false, a mode or a number, got {v!r}")
+    gains = value.get("gains") or {}
+    if not isinstance(gains, dict) or not all(isinstance(k, str) for k in gains):
+        raise DescriptionError(f"{where}: defaults.gains must be a mapping gain: value, got {gains!r}")
+    return dict(switches), {k: _number(v, f"{where}: defaults.gains.{k}") for k, v in gains.items()}
 
 
 def _resolve(uri, base: Path, package_dirs, what: str) -> Path:
@@ -164,6 +192,7 @@ def parse(desc: dict, source: Path | None, urdf_path: Path | None = None) -> Des
     merged = desc.get("merged_links") or []
     if not isinstance(merged, list) or not all(isinstance(x, str) for x in merged):
         raise DescriptionError(f"{where}: merged_links must be a list of link names, got {merged!r}")
+    default_switches, default_gains = _defaults(desc.get("defaults"), where)
     return Description(
         source=source, urdf_path=urdf_path, name=name, package_dirs=package_dirs, srdf_path=srdf_path,
         tool_frame=tool, grasp_axis_in_tool=grasp,
@@ -171,7 +200,7 @@ def parse(desc: dict, source: Path | None, urdf_path: Path | None = None) -> Des
         start_group_state=group_state,
         start_posture=_joint_values(desc.get("start_posture"), f"{where}: start_posture"),
         segment_links=tuple(links) if links is not None else None, capsule_fit=fit, capsules=capsules,
-        merged_links=tuple(merged))
+        merged_links=tuple(merged), default_switches=default_switches, default_gains=default_gains)
 
 
 def read_yaml(path: Path) -> dict:

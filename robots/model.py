@@ -104,6 +104,10 @@ class Robot:
     collision_elements: tuple[CollisionElement, ...] = ()  # the URDF geometry of the segments, for the referee
     element_segment: tuple[int, ...] = ()  # the segment whose capsule encloses each collision element
     package_dirs: tuple[Path, ...] = ()  # folders for the URDF's package:// URIs
+    # the description's ``defaults`` (docs/ROBOTS.md): switches and gains its scenes start from, over
+    # the engine's own; names and values are checked where a scene is built (scenes/scene.py)
+    default_switches: dict[str, bool | str | float] = field(default_factory=dict)
+    default_gains: dict[str, float] = field(default_factory=dict)
     _segment_slack: tuple[float, ...] = field(default=(), repr=False)
 
     @property
@@ -376,5 +380,7 @@ def _load(name_or_path: str | Path) -> Robot:
         collision_elements=elements,
         element_segment=element_segment,
         package_dirs=desc.package_dirs,
+        default_switches=dict(desc.default_switches),
+        default_gains=dict(desc.default_gains),
         _segment_slack=slack,
     )

@@ -336,6 +336,20 @@ def switches_from_dict(data: Any, key: str = "forcelets") -> forcelets.Switches:
     return forcelets.Switches(**values)
 
 
+def robot_defaults(robot: robots.Robot) -> tuple[dict[str, Any], dict[str, float]]:
+    """A robot's own default switches (a mapping, as a scene's ``forcelets``) and gains (as its
+    ``gains``), from its description's ``defaults`` (docs/ROBOTS.md), checked against the engine's
+    names; an error names the robot and the key. Empty for a robot without defaults (CoRA)."""
+    if not robot.default_switches and not robot.default_gains:
+        return {}, {}
+    try:
+        switches_from_dict(robot.default_switches, "defaults.forcelets")
+        gains = gains_from_dict(robot.default_gains, "defaults.gains")
+    except SceneError as exc:
+        raise SceneError(f"the description of robot '{robot.name}': {exc}", "robot") from None
+    return dict(robot.default_switches), gains
+
+
 def gains_from_dict(data: Any, key: str = "gains") -> dict[str, float]:
     data = _mapping(key, data, "gain name: value")
     names = forcelets.Gains.names()
@@ -399,7 +413,9 @@ class Scene:
     target_position: tuple[float, float, float]  # m, world frame
     target_axis: tuple[float, float, float] = VERTICAL  # object axis (any length, not zero)
     obstacles: tuple[Obstacle, ...] = ()
-    switches: forcelets.Switches = forcelets.Switches()
+    # which forcelets act: a Switches, or a mapping of some switches over the robot's defaults (its
+    # description's ``defaults.forcelets``, docs/ROBOTS.md), or None: the robot's defaults
+    switches: forcelets.Switches | Mapping[str, Any] | None = None
     gain_overrides: Mapping[str, float] = field(default_factory=dict)
     duration_s: float = 60.0
     dt_s: float = 0.025
@@ -433,8 +449,6 @@ class Scene:
         goals = _bounded_list(self.intermediate_goals, "intermediate_goals", "a list of points [x, y, z] (m)",
                               MAX_INTERMEDIATE_GOALS, "intermediate goals")
         put("intermediate_goals", tuple(_position(f"intermediate_goals[{i}]", g) for i, g in enumerate(goals)))
-        if not isinstance(self.switches, forcelets.Switches):
-            put("switches", switches_from_dict(self.switches))
         put("gain_overrides", _ReadOnlyDict(gains_from_dict(self.gain_overrides)))
         duration = _positive("duration", self.duration_s, "s", MAX_DURATION_S)
         dt = _number("dt", self.dt_s)
@@ -450,7 +464,14 @@ class Scene:
         put("dt_s", dt)
         if self.start_velocity is not None:
             put("start_velocity", _vector("start_velocity", self.start_velocity, None, "joint rates in rad/s"))
-        self._check_robot()
+        robot = self._check_robot()
+        default_switches, _ = robot_defaults(robot)
+        if self.switches is None:
+            put("switches", switches_from_dict(default_switches))
+        elif not isinstance(self.switches, forcelets.Switches):
+            given = _mapping("forcelets", self.switches, "which forcelets act")
+            switches_from_dict(given)  # its own errors first, named as the scene's
+            put("switches", switches_from_dict({**default_switches, **given}))
 
     def _put_obstacles(self, obstacles: list) -> None:
         """Shapes rebuilt from their mapping (the same checks and unit axes for every source), with
@@ -499,7 +520,7 @@ class Scene:
         """An obstacle or the target moves (forcelets/motion.py)."""
         return bool(self.obstacle_motions) or self.target_motion is not None
 
-    def _check_robot(self) -> None:
+    def _check_robot(self) -> robots.Robot:
         try:
             robot = load_robot(self.robot_ref)
         except robots.RobotError as exc:
@@ -515,6 +536,7 @@ class Scene:
         if self.start_velocity is not None and len(self.start_velocity) != n:
             raise SceneError(f"must be a list of {n} joint rates (rad/s), got {len(self.start_velocity)} values",
                              "start_velocity")
+        return robot
 
     # -- what the engine needs
 
@@ -529,8 +551,10 @@ class Scene:
         return str(path.resolve())
 
     def gains(self) -> forcelets.Gains:
-        """The default gains with this scene's overrides applied."""
-        return forcelets.Gains().replace(**self.gain_overrides)
+        """The engine's default gains, then the robot's own defaults (docs/ROBOTS.md), then this
+        scene's overrides."""
+        _, robot_gains = robot_defaults(self.load_robot())
+        return forcelets.Gains().replace(**{**robot_gains, **self.gain_overrides})
 
     def task(self) -> forcelets.Task:
         """The engine's task; the scene's intermediate goals are in it only when the switch is on."""
@@ -627,7 +651,7 @@ def from_dict(data: Any, base_dir: str | Path | None = None) -> Scene:
         target_motion=target_motion,
         target_axis=target.get("axis", VERTICAL),
         obstacles=obstacles,
-        switches=switches_from_dict(_or_empty(data.get("forcelets"))),
+        switches=_switches_given(data.get("forcelets")),
         gain_overrides=_or_empty(data.get("gains")),
         base_dir=None if base_dir is None else Path(base_dir),
     )
@@ -638,6 +662,13 @@ def from_dict(data: Any, base_dir: str | Path | None = None) -> Scene:
     if data.get("intermediate_goals") is not None:  # an empty section reads as null: no goals
         kwargs["intermediate_goals"] = data["intermediate_goals"]
     return Scene(**kwargs)
+
+
+def _switches_given(value: Any) -> dict[str, Any]:
+    """A scene file's ``forcelets`` section, checked; the switches it leaves out are the robot's defaults."""
+    given = _mapping("forcelets", _or_empty(value), "which forcelets act")
+    switches_from_dict(given)
+    return dict(given)
 
 
 def _or_empty(value: Any) -> Any:

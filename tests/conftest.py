@@ -12,3 +12,13 @@ def cora() -> robots.Robot:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Groups for ``--dist loadgroup`` (make test): each file is one group, so that its module fixtures
+    are built once, except that every test driving chromium is in one group "browser": two
+    software-rendering browsers at once slow each other about threefold on two cores
+    (docs/MEASUREMENTS.md § ci-browser-group)."""
+    for item in items:
+        group = "browser" if item.get_closest_marker("browser") else item.path.name
+        item.add_marker(pytest.mark.xdist_group(group))

@@ -13,10 +13,12 @@ import trimesh
 
 import forcelets
 import robots
+import scenes
 from robots import capsule_fit
 from robots.collision_geometry import support_points_element, to_link
 from robots.description import srdf_group_state
 from robots.robot_data import erd_share_dir, resolve_uri
+from scenes import survey
 
 ARMS = ("panda", "xarm7", "ur5")
 
@@ -316,6 +318,11 @@ def test_own_arm_with_a_description_and_an_override(tmp_path):
     ("urdf: myarm.urdf\ncapsules: {l1: {a: [0, 0, 0], radius: 0.1}}\n", "capsules.l1 must have exactly the keys"),
     ("urdf: myarm.urdf\ncapsules: {l1: {a: [0, 0, 0], b: [0, 0, 1], radius: -1}}\n", "capsules.l1.radius must be positive"),
     ("urdf: myarm.urdf\ncapsule_fit: snug\n", "capsule_fit must be"),
+    ("urdf: myarm.urdf\ndefaults: [goals]\n", "defaults must be a mapping"),
+    ("urdf: myarm.urdf\ndefaults: {switches: {}}\n", "defaults: unknown key.*'switches'.*forcelets, gains"),
+    ("urdf: myarm.urdf\ndefaults: {forcelets: [obstacles]}\n", "defaults.forcelets must be a mapping"),
+    ("urdf: myarm.urdf\ndefaults: {forcelets: {obstacles: [1]}}\n", "defaults.forcelets.obstacles must be"),
+    ("urdf: myarm.urdf\ndefaults: {gains: {v_des: fast}}\n", "defaults.gains.v_des must be a finite number"),
     ("- urdf: myarm.urdf\n", "must be a mapping"),
 ])
 def test_description_errors_name_the_problem(tmp_path, text, message):
@@ -323,6 +330,43 @@ def test_description_errors_name_the_problem(tmp_path, text, message):
     (tmp_path / "robot.yaml").write_text(text)
     with pytest.raises(robots.RobotError, match=message):
         robots.load(tmp_path / "robot.yaml")
+
+
+def test_a_descriptions_defaults_are_its_scenes_defaults(tmp_path):
+    """``defaults`` (docs/ROBOTS.md): a scene of the robot starts from its switches and gains; what a
+    scene names is its own; the engine's names are checked when a scene of the robot is built."""
+    _write_arm(tmp_path)
+    path = tmp_path / "robot.yaml"
+    path.write_text("urdf: myarm.urdf\ndefaults:\n  forcelets: {intermediate_goals: true, damping: \"off\"}\n"
+                    "  gains: {v_des: 0.15}\n")
+    where = dict(start=(0.0, 0.0, 1.25), target_position=(0.35, 0.1, 0.3))
+    scene = scenes.Scene(robot=str(path), **where)
+    assert scene.switches.intermediate_goals and scene.switches.damping == "off"
+    assert scene.switches.obstacles  # a switch the robot leaves alone is the engine's
+    assert scene.gains().flat()["v_des"] == 0.15 and scene.gains().flat()["b_d"] == forcelets.Gains().flat()["b_d"]
+    own = scenes.Scene(robot=str(path), **where, switches={"damping": "state"}, gain_overrides={"v_des": 0.3})
+    assert own.switches.intermediate_goals and own.switches.damping == "state" and own.gains().flat()["v_des"] == 0.3
+    text = f"robot: {path}\nstart: [0, 0, 1.25]\ntarget: {{position: [0.35, 0.1, 0.3]}}\nforcelets: {{damping: state}}\n"
+    assert scenes.loads(text).switches == own.switches  # a file the same
+    assert scenes.loads(scenes.dumps(own)).switches == own.switches  # saved, every switch is written out
+    assert scenes.load_bundled("default").switches == forcelets.Switches()  # CoRA has none: the paper's engine
+    (tmp_path / "bad1.yaml").write_text("urdf: myarm.urdf\ndefaults: {forcelets: {goals: true}}\n")
+    with pytest.raises(scenes.SceneError, match=r"robot: the description of robot 'myarm': defaults.forcelets.goals"):
+        scenes.Scene(robot=str(tmp_path / "bad1.yaml"), **where)
+    (tmp_path / "bad2.yaml").write_text("urdf: myarm.urdf\ndefaults: {gains: {v_fast: 1.0}}\n")
+    with pytest.raises(scenes.SceneError, match=r"defaults.gains.v_fast: unknown gain"):
+        scenes.Scene(robot=str(tmp_path / "bad2.yaml"), **where)
+
+
+def test_the_pandas_scenes_have_intermediate_goals_on():
+    """The Panda's description turns them on (docs/MEASUREMENTS.md § survey-panda-default-goals), its
+    survey's cases and its default scene with it; a scene can switch them off."""
+    assert robots.load("panda").default_switches == {"intermediate_goals": True}
+    assert scenes.load_bundled("default-panda").switches.intermediate_goals
+    assert survey.case("s2-t17-o13", "panda").switches.intermediate_goals
+    assert not survey.case("s2-t17-o13").switches.intermediate_goals  # CoRA: the paper's engine
+    off = survey.simulate_case("s2-t17-o13", "panda", intermediate_goals=False)
+    assert "planner_ms" not in off and "planner_ms" in survey.simulate_case("s2-t17-o13", "panda")
 
 
 def test_srdf_group_state_that_does_not_exist(tmp_path):

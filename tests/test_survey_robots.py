@@ -22,7 +22,12 @@ from workbench import cli
 ROOT = Path(__file__).resolve().parent.parent
 ROBOTS = ("panda", "xarm7", "ur5")
 WITH_STARTS = tuple(r for r in ROBOTS if survey.starts_path(r).is_file())
-WITH_RESULTS = tuple(r for r in ROBOTS if (ROOT / "docs" / "results" / f"survey_{r}.json").is_file())
+# (robot, results file, intermediate goals): survey_NAME.json ran with the robot's default switches (None),
+# survey_NAME_goals_off.json with its default intermediate goals off (scripts/readme.py)
+WITH_RESULTS = tuple((r, ROOT / "docs" / "results" / f"survey_{r}{suffix}.json", goals)
+                     for r in ROBOTS for suffix, goals in (("", None), ("_goals_off", False))
+                     if (ROOT / "docs" / "results" / f"survey_{r}{suffix}.json").is_file())
+RESULT_IDS = [path.stem for _, path, _ in WITH_RESULTS]
 
 
 def test_every_robot_with_arm_data_is_bundled():
@@ -130,10 +135,13 @@ def test_a_survey_runs_on_one_robot():
 # ---------------------------------------------------------------------------- the stored results
 
 
-@pytest.mark.parametrize("robot", WITH_RESULTS)
-def test_the_stored_results_count_their_cases(robot):
-    stored = survey.read_results(ROOT / "docs" / "results" / f"survey_{robot}.json")
+@pytest.mark.parametrize(("robot", "path", "goals"), WITH_RESULTS, ids=RESULT_IDS)
+def test_the_stored_results_count_their_cases(robot, path, goals):
+    stored = survey.read_results(path)
     assert stored["robot"] == robot
+    by_default = robots.load(robot).default_switches.get("intermediate_goals", False)
+    # a record without "switches" ran before robots had defaults: with the engine's (goals off)
+    assert stored.get("switches", {}).get("intermediate_goals", False) == (by_default if goals is None else goals)
     counts = survey.outcome_counts(stored)
     assert counts == {k: v for k, v in stored["outcomes"].items() if v}
     assert stored["reached"] == counts.get("reached", 0) == sum(s["reached"] for s in stored["by_start"].values())
@@ -142,11 +150,11 @@ def test_the_stored_results_count_their_cases(robot):
     assert ids == sorted(ids, key=lambda i: survey.case_record(i).index) and len(set(ids)) == len(ids)
 
 
-@pytest.mark.parametrize("robot", WITH_RESULTS)
-def test_a_few_stored_cases_give_the_same_outcome_now(robot):
-    """Two reached cases and one of each of up to two failure classes, per robot (cheap: the referee
-    on meshes is slow); the integration is deterministic."""
-    stored = survey.read_results(ROOT / "docs" / "results" / f"survey_{robot}.json")
+@pytest.mark.parametrize(("robot", "path", "goals"), WITH_RESULTS, ids=RESULT_IDS)
+def test_a_few_stored_cases_give_the_same_outcome_now(robot, path, goals):
+    """Two reached cases and one of each of up to two failure classes, per results file (cheap: the
+    referee on meshes is slow); the integration is deterministic."""
+    stored = survey.read_results(path)
     fields = stored["case_fields"]
     rows = {r[0]: dict(zip(fields, r)) for r in stored["case_results"]}
     by_outcome: dict[str, list[str]] = {}
@@ -158,7 +166,7 @@ def test_a_few_stored_cases_give_the_same_outcome_now(robot):
                              replace=False))
     picked += [rng.choice(by_outcome[k]) for k in failures]
     for cid in picked:
-        now = survey.simulate_case(str(cid), robot)
+        now = survey.simulate_case(str(cid), robot, intermediate_goals=goals)
         assert (now["outcome"], now["time_s"], now["clamp_events"]) == \
             (rows[cid]["outcome"], rows[cid]["time_s"], rows[cid]["clamp_events"]), (robot, cid)
 

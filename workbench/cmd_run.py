@@ -42,9 +42,10 @@ def register(sub) -> None:
     p.add_argument("--trajectory", metavar="FILE", type=Path,
                    help="also write the trajectory: FILE.csv (a header row, one column per quantity) or "
                         "FILE.npz (one named array per quantity)")
-    p.add_argument("--intermediate-goals", action="store_true",
+    p.add_argument("--intermediate-goals", action=argparse.BooleanOptionalAction, default=None,
                    help="switch intermediate goals on (as 'forcelets: {intermediate_goals: true}' in the scene "
-                        "does): the scene's own goals, or the planner's where the movement needs them")
+                        "does): the scene's own goals, or the planner's where the movement needs them; "
+                        "--no-intermediate-goals: off (default: the scene's switch)")
     p.add_argument("--planner", choices=("attractor", "pink"), default="attractor",
                    help="attractor (the engine, default) or pink: the QP-IK baseline (the optional extra "
                         "'baselines'), judged by the engine's verdict")
@@ -77,8 +78,9 @@ def _run(args: argparse.Namespace) -> int:
         scene = _load_scene(args.scene)
     except scenes.SceneError as exc:
         return _error(str(exc))
-    if getattr(args, "intermediate_goals", False):
-        scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+    goals = getattr(args, "intermediate_goals", None)
+    if goals is not None:
+        scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=goals))
     planner = getattr(args, "planner", "attractor")
     try:
         if planner == "attractor":

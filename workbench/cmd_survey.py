@@ -40,8 +40,9 @@ def register(sub) -> None:
     p.add_argument("--out", default="survey-out", metavar="DIR",
                    help="where survey.json and survey.png go (default ./survey-out)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--intermediate-goals", action="store_true",
-                   help="intermediate goals on: the planner adds them where a movement needs them")
+    p.add_argument("--intermediate-goals", action=argparse.BooleanOptionalAction, default=None,
+                   help="intermediate goals on (or off): the planner adds them where a movement needs them "
+                        "(default: the robot's own default, docs/ROBOTS.md 'defaults'; on for the Panda)")
     p.add_argument("--planner", default="attractor", metavar="NAME[,NAME]",
                    help="attractor (the engine, default), pink (the QP-IK baseline, the optional extra "
                         "'baselines'), or both comma-separated: a comparison report")
@@ -200,8 +201,8 @@ def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size
     elapsed = time.perf_counter() - t0
     summary = survey.summarize(results, elapsed_s=elapsed, workers=workers, scheduler=args.scheduler or "",
                                selection=described, chunk_size=chunk_size, robot=args.robot)
-    if args.intermediate_goals:  # the cases' scenes have the switch off: the flag turned it on
-        summary["setup"]["switches"]["intermediate_goals"] = True
+    if args.intermediate_goals is not None:  # the flag, over the cases' scenes (the robot's default)
+        summary["setup"]["switches"]["intermediate_goals"] = args.intermediate_goals
     from scenes.survey.compare import planner_stats
 
     stats = planner_stats(results)
@@ -219,7 +220,8 @@ def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size
     print("failures by class:")
     for line in survey.failure_lines(summary):
         print(line)
-    if args.intermediate_goals:  # the planner's compute per movement (forcelets/detour.py)
+    if summary["setup"]["switches"].get("intermediate_goals") and planner == "attractor":
+        # the planner's compute per movement (forcelets/detour.py)
         from forcelets.detour import compute_summary
 
         planner = compute_summary(r["planner_ms"] for r in results if "planner_ms" in r)

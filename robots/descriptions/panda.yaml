@@ -21,3 +21,9 @@ segment_links: [panda_link1, panda_link2, panda_link3, panda_link4, panda_link5,
 # Each finger carries four collision boxes: one capsule fitted around all four (it encloses them),
 # so the forcelets see 10 segments, not 16 (docs/MEASUREMENTS.md § panda-merged-fingers).
 merged_links: [panda_leftfinger, panda_rightfinger]
+# The Panda's own defaults for its scenes, over the engine's: intermediate goals on. Its survey's
+# failures with the paper's engine alone are route traps that a detour beside the obstacle solves
+# (docs/MEASUREMENTS.md § survey-panda-default-goals); scenes can still switch them off.
+defaults:
+  forcelets:
+    intermediate_goals: true

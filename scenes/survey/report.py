@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import forcelets
+import robots
 from scenes import provenance
 from scenes.io import atomic_write
 from scenes.survey.design import (
@@ -279,19 +280,23 @@ def results_record(summary: dict) -> dict:
     keep = [fields.index(f) for f in RESULTS_FIELDS]
     git = summary.get("git", {})
     robot = summary.get("robot", DEFAULT_ROBOT)
+    switches = summary["setup"]["switches"]
+    flag = " --no-intermediate-goals" if (robot != DEFAULT_ROBOT and not switches["intermediate_goals"]
+                                           and robots.load(robot).default_switches.get("intermediate_goals")) else ""
     return {
         "title": summary["title"],
         **({} if robot == DEFAULT_ROBOT else {"robot": robot, "scale": summary["setup"]["design"]["scale"]}),
         "regenerate": ("make results (runs `workbench survey --workers 2`, then `python -m scripts.readme results`)"
                        if robot == DEFAULT_ROBOT else
-                       f"make results-robots (runs `workbench survey --robot {robot} --workers 2`, then "
-                       f"`python -m scripts.readme results --survey-robot {robot} ...`)"),
+                       f"make results (runs `workbench survey --robot {robot}{flag} --workers 2`, then "
+                       f"`python -m scripts.readme results --survey ...`)"),
         "date": summary["date"],
         "git": {"commit": git.get("commit", ""), "dirty": git.get("dirty"), "modified": git.get("modified", [])},
         "machine": {k: summary["machine"].get(k) for k in ("cpu_count", "platform", "python", "numpy")},
         "workers": summary.get("workers"),
         "elapsed_s": summary.get("elapsed_s"),
         "selection": summary.get("selection"),
+        "switches": switches,  # the cases' forcelet switches (a robot's defaults, or a flag's change)
         "cases": summary["cases"],
         "reached": summary["reached"],
         "success_rate": summary["success_rate"],

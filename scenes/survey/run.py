@@ -36,11 +36,12 @@ def _finite(x: float) -> float | None:
 
 
 def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT,
-                  intermediate_goals: bool = False, planner: str = "attractor", pink_set=None,
+                  intermediate_goals: bool | None = None, planner: str = "attractor", pink_set=None,
                   gains: dict | None = None, moving_obstacle_m_s: float | None = None) -> dict:
     """Simulate one case in this process and return its small result record (an id or index: on
-    ``robot``'s design; a :class:`SurveyCase` carries its robot; with ``intermediate_goals``: the
-    planner on, and its compute in ``planner_ms``). ``planner``: "attractor" (the engine) or "pink"
+    ``robot``'s design; a :class:`SurveyCase` carries its robot; ``intermediate_goals`` True or False
+    turns the planner on or off, None leaves the robot's default (docs/ROBOTS.md ``defaults``); where
+    it is on, its compute is in ``planner_ms``). ``planner``: "attractor" (the engine) or "pink"
     (the baseline, with the gain set ``pink_set``: scenes/planners.py); the record adds the path
     length of the tool (``path_m``) and its peak speed (``peak_speed_m_s``). ``gains``: the engine's
     gain overrides (flat names, as a scene's ``gains:``) for every case (a sweep's point). With
@@ -55,8 +56,9 @@ def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT
             scene = moving_case(rec, moving_obstacle_m_s)
         if gains:
             scene = scene.with_gains(**gains)
-        if intermediate_goals:
-            scene = scene.with_changes(switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+        if intermediate_goals is not None and intermediate_goals != scene.switches.intermediate_goals:
+            scene = scene.with_changes(switches=dataclasses.replace(scene.switches,
+                                                                    intermediate_goals=intermediate_goals))
         robot = scene.load_robot()  # cached per worker (scenes.scene.load_robot)
         start = robots.CollisionReferee(robot, scene.obstacles).check(np.array(scene.start))
         if start.in_collision:
@@ -85,7 +87,7 @@ def simulate_case(key: str | int | SurveyCase, robot: str = design.DEFAULT_ROBOT
 
 
 def simulate_chunk(keys: Sequence[str | int], robot: str = design.DEFAULT_ROBOT,
-                   intermediate_goals: bool = False, planner: str = "attractor", pink_set=None,
+                   intermediate_goals: bool | None = None, planner: str = "attractor", pink_set=None,
                    gains: dict | None = None, moving_obstacle_m_s: float | None = None) -> list[dict]:
     """One task of the runner: simulate a chunk of cases (given by id or index) on ``robot``."""
     return [simulate_case(k, robot, intermediate_goals, planner, pink_set, gains, moving_obstacle_m_s) for k in keys]
@@ -94,7 +96,7 @@ def simulate_chunk(keys: Sequence[str | int], robot: str = design.DEFAULT_ROBOT,
 def run_survey(selection: Iterable[SurveyCase | str | int], executor: Executor | None = None, *,
                workers: int | None = None, chunk_size: int = CHUNK_SIZE,
                progress: Callable[[int], object] | None = None, robot: str | None = None,
-               intermediate_goals: bool = False, planner: str = "attractor", pink_set=None,
+               intermediate_goals: bool | None = None, planner: str = "attractor", pink_set=None,
                gains: dict | None = None, moving_obstacle_m_s: float | None = None) -> list[dict]:
     """Simulate every case of ``selection`` and return their results in the selection's order.
 
