@@ -91,7 +91,7 @@ def _date(iso: str) -> str:
 
 
 def _pct(rate: float | None, digits: int = 1) -> str:
-    return "n/a" if rate is None else f"{100.0 * rate:.{digits}f} %"
+    return "n/a" if rate is None else f"{survey.percent(rate, digits)} %"
 
 
 # ---------------------------------------------------------------------------- the blocks

@@ -304,6 +304,12 @@ def test_simulate_case_reports_a_start_in_collision(monkeypatch):
     assert r["id"] == rec.id
 
 
+def test_a_percentage_below_one_never_reads_100():
+    assert survey.percent(4435 / 4536) == "97.8"
+    assert survey.percent(4534 / 4536) == "99.96" and survey.percent(4535 / 4536) == "99.98"
+    assert survey.percent(1.0) == "100.0" and survey.percent(0.0) == "0.0"
+
+
 def test_summary_counts_and_headline():
     ids = ["s0-t0-o0", "s0-t0-o13", "s1-t5-o26", "s5-t27-o13"]
     outcomes = ["reached", "collision", "reached", "timeout"]

@@ -64,6 +64,7 @@ from scenes.survey.report import (
     failure_lines,
     headline,
     outcome_counts,
+    percent,
     read_results,
     results_record,
     summarize,
@@ -78,6 +79,6 @@ __all__ = ["CHUNK_SIZE", "CORA_REACH_M", "CORA_SHOULDER_M", "DEFAULT_ROBOT", "DT
            "N_STARTS", "N_TARGETS", "OBSTACLE_LENGTH_M", "OBSTACLE_RADIUS_M", "PAPER", "STARTS_PATH", "START_NAMES",
            "START_Y_M", "START_Z_M", "TARGETS", "TARGET_AXIS", "TARGET_X_M", "TARGET_Y_M", "TARGET_Z_M", "SurveyCase",
            "case", "case_id", "case_record", "cases", "failure_lines", "grid_frame", "headline", "obstacle",
-           "obstacle_centres", "outcome_counts", "parse_id", "read_results", "results_record", "run_survey", "select",
+           "obstacle_centres", "outcome_counts", "parse_id", "percent", "read_results", "results_record", "run_survey", "select",
            "simulate_case", "simulate_chunk", "start_configurations", "start_position", "starts_data", "summarize",
            "write_figure", "write_report", "write_results"]

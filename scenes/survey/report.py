@@ -117,11 +117,21 @@ def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, worker
     }
 
 
+def percent(rate: float, digits: int = 1) -> str:
+    """A rate as a percentage with ``digits`` decimals, more where fewer would round a rate below 1 up
+    to 100 (4534/4536 is "99.96", not "100.0")."""
+    text = f"{100.0 * rate:.{digits}f}"
+    while rate < 1.0 and float(text) >= 100.0 and digits < 6:
+        digits += 1
+        text = f"{100.0 * rate:.{digits}f}"
+    return text
+
+
 def headline(summary: dict) -> str:
     """E.g. ``4423/4536 reached with all constraints met (97.5%)`` (CoRA's), ``Franka Panda: 4400/4536
     reached with all constraints met (97.0%)`` (another robot's: named)."""
     n, ok = summary["cases"], summary["reached"]
-    rate = f"{100.0 * ok / n:.1f}%" if n else "n/a"
+    rate = f"{percent(ok / n)}%" if n else "n/a"
     robot = summary.get("robot", DEFAULT_ROBOT)
     named = "" if robot == DEFAULT_ROBOT else f"{robot_title(robot)}: "
     return f"{named}{ok}/{n} reached with all constraints met ({rate})"
