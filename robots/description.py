@@ -103,16 +103,19 @@ def _joint_values(value, what: str) -> dict[str, float]:
     return {str(k): _number(v, f"{what}.{k}") for k, v in value.items()}
 
 
+def _known_keys(mapping: dict, known: tuple[str, ...], prefix: str) -> None:
+    unknown = [k for k in mapping if k not in known]
+    if unknown:
+        raise DescriptionError(f"{prefix}unknown key(s) {', '.join(map(repr, unknown))}; known keys: {', '.join(known)}")
+
+
 def _defaults(value, where: str) -> tuple[dict, dict]:
     """The ``defaults`` block: its shape only (the names are the engine's, checked by scenes/scene.py)."""
     if value is None:
         return {}, {}
     if not isinstance(value, dict):
         raise DescriptionError(f"{where}: defaults must be a mapping with 'forcelets' and/or 'gains', got {value!r}")
-    unknown = [k for k in value if k not in DEFAULTS_KEYS]
-    if unknown:
-        raise DescriptionError(f"{where}: defaults: unknown key(s) {', '.join(map(repr, unknown))}; "
-                               f"known keys: {', '.join(DEFAULTS_KEYS)}")
+    _known_keys(value, DEFAULTS_KEYS, f"{where}: defaults: ")
     switches = value.get("forcelets") or {}
     if not isinstance(switches, dict) or not all(isinstance(k, str) for k in switches):
         raise DescriptionError(f"{where}: defaults.forcelets must be a mapping switch: value, got {switches!r}")
@@ -142,10 +145,7 @@ def parse(desc: dict, source: Path | None, urdf_path: Path | None = None) -> Des
     where = str(source) if source is not None else "robot description"
     if not isinstance(desc, dict):
         raise DescriptionError(f"{where}: a robot description must be a mapping, got {type(desc).__name__}")
-    unknown = [k for k in desc if k not in KEYS]
-    if unknown:
-        raise DescriptionError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; "
-                               f"known keys: {', '.join(KEYS)}")
+    _known_keys(desc, KEYS, f"{where}: ")
     base = source.parent if source is not None else urdf_path.parent
     dirs = desc.get("package_dirs") or []
     if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
