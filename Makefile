@@ -8,10 +8,12 @@ STAMP  := $(VENV)/.installed-stamp
 
 .PHONY: install run test test-quick lint browser bench survey survey-robots results readme clean
 
+# uv installs what pip would (the same versions, diffed) in a fifth of the time (docs/MEASUREMENTS.md
+# § ci-install-uv); pip does it where uv cannot be had
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,baselines]'
+	( $(BIN)/python -m pip install --quiet uv && $(BIN)/uv pip install --quiet --python $(BIN)/python -e '.[test,baselines]' ) \
+	  || $(BIN)/python -m pip install --quiet -e '.[test,baselines]'
 	touch $(STAMP)
 
 install: $(STAMP)
