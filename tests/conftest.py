@@ -16,9 +16,11 @@ def rng() -> np.random.Generator:
 
 def pytest_collection_modifyitems(config, items):
     """Groups for ``--dist loadgroup`` (make test): each file is one group, so that its module fixtures
-    are built once, except that every test driving chromium is in one group "browser": two
-    software-rendering browsers at once slow each other about threefold on two cores
+    are built once, except that every test driving chromium, and every test marked ``load`` (a real
+    server under load), is in one group "browser": two software-rendering browsers at once slow each
+    other about threefold on two cores, and a loaded server beside one misses its latency bounds
     (docs/MEASUREMENTS.md § ci-browser-group)."""
     for item in items:
-        group = "browser" if item.get_closest_marker("browser") else item.path.name
+        serial = item.get_closest_marker("browser") or item.get_closest_marker("load")
+        group = "browser" if serial else item.path.name
         item.add_marker(pytest.mark.xdist_group(group))

@@ -21,6 +21,7 @@ text, not markup, in every tab.
 from __future__ import annotations
 
 import atexit
+import json
 import math
 import os
 import shutil
@@ -532,15 +533,19 @@ def test_host_option_listens_on_every_interface():
 
 
 @pytest.mark.slow
+@pytest.mark.load
 def test_five_clients_editing_at_once():
-    """benchmarks/load_clients.py, short: 5 websocket clients, 100 edits/s for 4 s."""
+    """benchmarks/load_clients.py, short: 5 websocket clients, 100 edits/s for 4 s. Marked ``load``: it
+    runs one at a time with the browser tests (tests/conftest.py), not beside a software-rendering
+    chromium, which held the last plot back 5–9 s on two cores (docs/MEASUREMENTS.md § ci-browser-group)."""
     r = load_clients().run(duration_s=4.0)
-    assert r["load_server_alive"] and not r["load_client_errors"]
-    assert r["load_edits_sent"] >= 390
-    assert r["load_newest_edit_won"], {k: v for k, v in r.items() if isinstance(v, bool)}  # which part missed
+    figures = json.dumps({k: v for k, v in r.items() if not isinstance(v, (list, dict))})  # every figure, untruncated
+    assert r["load_server_alive"] and not r["load_client_errors"], figures
+    assert r["load_edits_sent"] >= 390, figures
+    assert r["load_newest_edit_won"], figures  # which part missed
     # the server draws while the edits pour in, not only after the last one: a count, not a rate (the
     # CI machine drew 5 in 4 s under load), so a slow machine passes and a server that waits for quiet fails
     assert r["load_reruns_drawn"] >= 2, r
-    assert r["load_last_edit_to_plot_ms"] < 5000
+    assert r["load_last_edit_to_plot_ms"] < 5000, figures
     assert r["load_rss_end_mb"] - r["load_rss_start_mb"] < 200, r
     assert r["load_fresh_connects"] >= 1 and r["load_fresh_connect_max_ms"] < 5000
