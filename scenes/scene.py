@@ -350,6 +350,11 @@ def robot_defaults(robot: robots.Robot) -> tuple[dict[str, Any], dict[str, float
     return dict(robot.default_switches), gains
 
 
+def default_switches(robot_ref: str) -> forcelets.Switches:
+    """The switches a scene of this robot has when it names none: the robot's defaults over the engine's."""
+    return switches_from_dict(robot_defaults(load_robot(robot_ref))[0])
+
+
 def gains_from_dict(data: Any, key: str = "gains") -> dict[str, float]:
     data = _mapping(key, data, "gain name: value")
     names = forcelets.Gains.names()
@@ -449,6 +454,10 @@ class Scene:
         goals = _bounded_list(self.intermediate_goals, "intermediate_goals", "a list of points [x, y, z] (m)",
                               MAX_INTERMEDIATE_GOALS, "intermediate goals")
         put("intermediate_goals", tuple(_position(f"intermediate_goals[{i}]", g) for i, g in enumerate(goals)))
+        given = None  # the switches the scene names, over its robot's defaults (merged below)
+        if self.switches is not None and not isinstance(self.switches, forcelets.Switches):
+            given = dict(_mapping("forcelets", self.switches, "which forcelets act"))
+            switches_from_dict(given)  # its own errors, named as the scene's, before the robot's
         put("gain_overrides", _ReadOnlyDict(gains_from_dict(self.gain_overrides)))
         duration = _positive("duration", self.duration_s, "s", MAX_DURATION_S)
         dt = _number("dt", self.dt_s)
@@ -465,13 +474,8 @@ class Scene:
         if self.start_velocity is not None:
             put("start_velocity", _vector("start_velocity", self.start_velocity, None, "joint rates in rad/s"))
         robot = self._check_robot()
-        default_switches, _ = robot_defaults(robot)
-        if self.switches is None:
-            put("switches", switches_from_dict(default_switches))
-        elif not isinstance(self.switches, forcelets.Switches):
-            given = _mapping("forcelets", self.switches, "which forcelets act")
-            switches_from_dict(given)  # its own errors first, named as the scene's
-            put("switches", switches_from_dict({**default_switches, **given}))
+        if not isinstance(self.switches, forcelets.Switches):
+            put("switches", switches_from_dict({**robot_defaults(robot)[0], **(given or {})}))
 
     def _put_obstacles(self, obstacles: list) -> None:
         """Shapes rebuilt from their mapping (the same checks and unit axes for every source), with
@@ -609,7 +613,10 @@ class Scene:
                 o["motion"] = motion_to_dict(motion)
         if self.intermediate_goals:
             out["intermediate_goals"] = [list(g) for g in self.intermediate_goals]
-        out["forcelets"] = self.switches.as_dict()
+        switches = self.switches.as_dict()
+        for name in robot_defaults(self.load_robot())[0]:  # a switch the robot sets is written even where
+            switches.setdefault(name, getattr(self.switches, name))  # as_dict leaves it out: read back, it holds
+        out["forcelets"] = switches
         out["gains"] = dict(self.gain_overrides)
         out["duration"] = self.duration_s
         out["dt"] = self.dt_s
@@ -665,10 +672,8 @@ def from_dict(data: Any, base_dir: str | Path | None = None) -> Scene:
 
 
 def _switches_given(value: Any) -> dict[str, Any]:
-    """A scene file's ``forcelets`` section, checked; the switches it leaves out are the robot's defaults."""
-    given = _mapping("forcelets", _or_empty(value), "which forcelets act")
-    switches_from_dict(given)
-    return dict(given)
+    """A scene file's ``forcelets`` section (checked by :class:`Scene`); what it leaves out is the robot's."""
+    return dict(_mapping("forcelets", _or_empty(value), "which forcelets act"))
 
 
 def _or_empty(value: Any) -> Any:

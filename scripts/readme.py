@@ -47,8 +47,8 @@ from pathlib import Path
 
 import yaml
 
-import robots
 from scenes import showcases, survey
+from scenes.scene import default_switches
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
@@ -70,7 +70,7 @@ def survey_robot_path(robot: str, goals_off: bool = False) -> Path:
 
 
 def _goals_by_default(robot: str) -> bool:
-    return bool(robots.load(robot).default_switches.get("intermediate_goals", False))
+    return default_switches(robot).intermediate_goals
 
 BLOCK = re.compile(r"(<!-- BEGIN generated:(?P<name>[a-z-]+) [^\n]*-->\n)(?P<body>.*?)(<!-- END generated:(?P=name) -->)",
                    re.S)
@@ -393,7 +393,7 @@ def write_results(survey_report: Path | None, showcase_dir: Path | None, compari
                 raise SystemExit(f"{survey_report}: {summary['cases']} cases, not the whole survey ({survey.N_CASES})")
             written.append(survey.write_results(summary, SURVEY))
         elif robot in SURVEY_ROBOTS:  # a sample is stored as one, and the README says so
-            goals_off = _goals_by_default(robot) and not summary["setup"]["switches"]["intermediate_goals"]
+            goals_off = _goals_by_default(robot) and not summary["setup"]["switches"].get("intermediate_goals", False)
             written.append(survey.write_results(summary, survey_robot_path(robot, goals_off)))
         else:
             raise SystemExit(f"{survey_report}: a survey of robot {robot!r}, not a bundled one ({', '.join(SURVEY_ROBOTS)})")

@@ -3,6 +3,7 @@ collision geometry, the referee on the URDF's own geometry, and descriptions of 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -362,7 +363,11 @@ def test_the_pandas_scenes_have_intermediate_goals_on():
     """The Panda's description turns them on (docs/MEASUREMENTS.md § survey-panda-default-goals), its
     survey's cases and its default scene with it; a scene can switch them off."""
     assert robots.load("panda").default_switches == {"intermediate_goals": True}
-    assert scenes.load_bundled("default-panda").switches.intermediate_goals
+    panda = scenes.load_bundled("default-panda")
+    assert panda.switches.intermediate_goals
+    off = panda.with_changes(switches=dataclasses.replace(panda.switches, intermediate_goals=False))
+    assert scenes.loads(scenes.dumps(off)) == off  # saved with the switch off, it reads back off
+    assert scenes.loads(scenes.dumps(panda)) == panda
     assert survey.case("s2-t17-o13", "panda").switches.intermediate_goals
     assert not survey.case("s2-t17-o13").switches.intermediate_goals  # CoRA: the paper's engine
     off = survey.simulate_case("s2-t17-o13", "panda", intermediate_goals=False)

@@ -124,6 +124,14 @@ def test_cli_survey_names_the_robot(tmp_path, capsys):
     assert summary["setup"]["starts_file"] == f"scenes/data/{survey.starts_path('panda').name}"
     assert summary["setup"]["design"]["scale"] == pytest.approx(survey.survey_design("panda").scale)
     assert (tmp_path / "survey.png").stat().st_size > 10_000
+    # the results record says how to run it again: the robot's defaults need no flag, the switch off does
+    assert summary["setup"]["switches"]["intermediate_goals"]  # the Panda's default
+    assert "intermediate-goals" not in survey.results_record(summary)["regenerate"]
+    off = json.loads(json.dumps(summary))
+    del off["setup"]["switches"]["intermediate_goals"]  # as Switches.as_dict writes it off
+    assert "--no-intermediate-goals" in survey.results_record(off)["regenerate"]
+    off["robot"] = "ur5"  # a robot without the default: off is its own, no flag
+    assert "intermediate-goals" not in survey.results_record(off)["regenerate"]
 
 
 @pytest.mark.skipif("panda" not in WITH_STARTS, reason="no Panda starts file")

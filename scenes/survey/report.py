@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 import forcelets
-import robots
 from scenes import provenance
 from scenes.io import atomic_write
+from scenes.scene import default_switches
 from scenes.survey.design import (
     DEFAULT_ROBOT,
     DT_S,
@@ -290,9 +290,10 @@ def results_record(summary: dict) -> dict:
     keep = [fields.index(f) for f in RESULTS_FIELDS]
     git = summary.get("git", {})
     robot = summary.get("robot", DEFAULT_ROBOT)
-    switches = summary["setup"]["switches"]
-    flag = " --no-intermediate-goals" if (robot != DEFAULT_ROBOT and not switches["intermediate_goals"]
-                                           and robots.load(robot).default_switches.get("intermediate_goals")) else ""
+    switches = summary["setup"]["switches"]  # as Switches.as_dict: intermediate_goals only where on
+    goals = switches.get("intermediate_goals", False)
+    flag = "" if goals == default_switches(robot).intermediate_goals else \
+        (" --intermediate-goals" if goals else " --no-intermediate-goals")
     return {
         "title": summary["title"],
         **({} if robot == DEFAULT_ROBOT else {"robot": robot, "scale": summary["setup"]["design"]["scale"]}),
