@@ -64,7 +64,7 @@ from forcelets.compose import (
 from forcelets.goals import DEFAULT_SWITCH_RADIUS_M, G_INDEX, GoalArrays, distance_to_final, switch_goal
 from forcelets.joint_limits import LIMITS_CLIP, clamp
 from forcelets.motion import KIND_WAYPOINTS, Motion, MotionArrays, motion_arrays, place
-from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_arrays, chain_kinematics
+from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_kinematics, robot_chain
 from robots.distance import obstacle_arrays
 from robots.records import record_eq, record_hash
 
@@ -476,7 +476,7 @@ def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switc
     chain: ChainArrays | None = None
     if path == "compiled":
         try:
-            chain = chain_arrays(robot)
+            chain = robot_chain(robot)
         except UnsupportedChain:
             path = "reference"
     if path not in ("compiled", "reference"):

@@ -19,6 +19,7 @@ with ω_{p(j)} the angular velocity of joint j's parent.
 from __future__ import annotations
 
 import math
+import weakref
 from typing import NamedTuple
 
 import numpy as np
@@ -69,7 +70,20 @@ class UnsupportedChain(ValueError):
     """The model has a joint the compiled path does not handle (it needs revolute joints)."""
 
 
+_CHAINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def robot_chain(robot) -> ChainArrays:
+    """:func:`chain_arrays` of ``robot``, built once per robot object and shared: read, never written
+    (a movement asks for it; docs/MEASUREMENTS.md § step-us-panda-referee)."""
+    chain = _CHAINS.get(robot)
+    if chain is None:
+        chain = _CHAINS[robot] = chain_arrays(robot)
+    return chain
+
+
 def chain_arrays(robot) -> ChainArrays:
+    """The robot's chain as new arrays; :class:`UnsupportedChain` where a joint is not revolute."""
     model = robot.model
     n = model.njoints - 1
     parent = np.zeros(n, dtype=np.int64)
@@ -152,6 +166,49 @@ def _point_terms(i, x, z, o, odot, wpar, support, dq, J_out, dJdq_out):
     return vx, vy, vz
 
 
+@njit(inline="always")
+def _place_joint(i, par, placement_R, placement_p, axis, q, R, o, M):
+    """Joint i's world rotation ``R[i]`` and origin ``o[i]`` from its parent's (``par`` < 0: the base);
+    ``M`` (3, 3) is scratch."""
+    if par < 0:
+        for r in range(3):
+            for c in range(3):
+                M[r, c] = placement_R[i, r, c]
+    else:
+        for r in range(3):
+            for c in range(3):
+                M[r, c] = R[par, r, 0] * placement_R[i, 0, c] + R[par, r, 1] * placement_R[i, 1, c] \
+                    + R[par, r, 2] * placement_R[i, 2, c]
+    # origin: o_par + R_par · placement_p
+    pl = placement_p[i]
+    if par < 0:
+        o[i, 0], o[i, 1], o[i, 2] = pl[0], pl[1], pl[2]
+    else:
+        oi0 = o[par, 0] + R[par, 0, 0] * pl[0] + R[par, 0, 1] * pl[1] + R[par, 0, 2] * pl[2]
+        oi1 = o[par, 1] + R[par, 1, 0] * pl[0] + R[par, 1, 1] * pl[1] + R[par, 1, 2] * pl[2]
+        oi2 = o[par, 2] + R[par, 2, 0] * pl[0] + R[par, 2, 1] * pl[1] + R[par, 2, 2] * pl[2]
+        o[i, 0], o[i, 1], o[i, 2] = oi0, oi1, oi2
+    # R_i = R_par · placement_R · Rot(axis, q_i)   (Rodrigues)
+    ax0, ax1, ax2 = axis[i, 0], axis[i, 1], axis[i, 2]
+    c = math.cos(q[i])
+    s = math.sin(q[i])
+    t = 1.0 - c
+    k00 = c + ax0 * ax0 * t
+    k01 = ax0 * ax1 * t - ax2 * s
+    k02 = ax0 * ax2 * t + ax1 * s
+    k10 = ax1 * ax0 * t + ax2 * s
+    k11 = c + ax1 * ax1 * t
+    k12 = ax1 * ax2 * t - ax0 * s
+    k20 = ax2 * ax0 * t - ax1 * s
+    k21 = ax2 * ax1 * t + ax0 * s
+    k22 = c + ax2 * ax2 * t
+    for r in range(3):
+        m0, m1, m2 = M[r, 0], M[r, 1], M[r, 2]
+        R[i, r, 0] = m0 * k00 + m1 * k10 + m2 * k20
+        R[i, r, 1] = m0 * k01 + m1 * k11 + m2 * k21
+        R[i, r, 2] = m0 * k02 + m1 * k12 + m2 * k22
+
+
 @njit
 def chain_kinematics(chain, kin, scratch):
     """Fill ``kin`` (a :class:`robots.KinematicState`) for its own (q, dq) from ``chain``
@@ -168,49 +225,17 @@ def chain_kinematics(chain, kin, scratch):
             op0, op1, op2 = 0.0, 0.0, 0.0
             wp0, wp1, wp2 = 0.0, 0.0, 0.0
             vp0, vp1, vp2 = 0.0, 0.0, 0.0
-            for r in range(3):
-                for c in range(3):
-                    M[r, c] = placement_R[i, r, c]
         else:
             op0, op1, op2 = o[par, 0], o[par, 1], o[par, 2]
             wp0, wp1, wp2 = w[par, 0], w[par, 1], w[par, 2]
             vp0, vp1, vp2 = odot[par, 0], odot[par, 1], odot[par, 2]
-            for r in range(3):
-                for c in range(3):
-                    M[r, c] = R[par, r, 0] * placement_R[i, 0, c] + R[par, r, 1] * placement_R[i, 1, c] \
-                        + R[par, r, 2] * placement_R[i, 2, c]
-        # origin: o_par + R_par · placement_p
-        pl = placement_p[i]
-        if par < 0:
-            oi0, oi1, oi2 = pl[0], pl[1], pl[2]
-        else:
-            oi0 = op0 + R[par, 0, 0] * pl[0] + R[par, 0, 1] * pl[1] + R[par, 0, 2] * pl[2]
-            oi1 = op1 + R[par, 1, 0] * pl[0] + R[par, 1, 1] * pl[1] + R[par, 1, 2] * pl[2]
-            oi2 = op2 + R[par, 2, 0] * pl[0] + R[par, 2, 1] * pl[1] + R[par, 2, 2] * pl[2]
-        # R_i = R_par · placement_R · Rot(axis, q_i)   (Rodrigues)
+        _place_joint(i, par, placement_R, placement_p, axis, q, R, o, M)
+        oi0, oi1, oi2 = o[i, 0], o[i, 1], o[i, 2]
         ax0, ax1, ax2 = axis[i, 0], axis[i, 1], axis[i, 2]
-        c = math.cos(q[i])
-        s = math.sin(q[i])
-        t = 1.0 - c
-        k00 = c + ax0 * ax0 * t
-        k01 = ax0 * ax1 * t - ax2 * s
-        k02 = ax0 * ax2 * t + ax1 * s
-        k10 = ax1 * ax0 * t + ax2 * s
-        k11 = c + ax1 * ax1 * t
-        k12 = ax1 * ax2 * t - ax0 * s
-        k20 = ax2 * ax0 * t - ax1 * s
-        k21 = ax2 * ax1 * t + ax0 * s
-        k22 = c + ax2 * ax2 * t
-        for r in range(3):
-            m0, m1, m2 = M[r, 0], M[r, 1], M[r, 2]
-            R[i, r, 0] = m0 * k00 + m1 * k10 + m2 * k20
-            R[i, r, 1] = m0 * k01 + m1 * k11 + m2 * k21
-            R[i, r, 2] = m0 * k02 + m1 * k12 + m2 * k22
         Rf = R[i]
         z0 = Rf[0, 0] * ax0 + Rf[0, 1] * ax1 + Rf[0, 2] * ax2
         z1 = Rf[1, 0] * ax0 + Rf[1, 1] * ax1 + Rf[1, 2] * ax2
         z2 = Rf[2, 0] * ax0 + Rf[2, 1] * ax1 + Rf[2, 2] * ax2
-        o[i, 0], o[i, 1], o[i, 2] = oi0, oi1, oi2
         z[i, 0], z[i, 1], z[i, 2] = z0, z1, z2
         wpar[i, 0], wpar[i, 1], wpar[i, 2] = wp0, wp1, wp2
         c0, c1, c2 = _cross_into(wp0, wp1, wp2, oi0 - op0, oi1 - op1, oi2 - op2)
@@ -262,6 +287,47 @@ def chain_kinematics(chain, kin, scratch):
     dJdq_omega[0] = a0
     dJdq_omega[1] = a1
     dJdq_omega[2] = a2
+
+
+class LinkArrays(NamedTuple):
+    """Links placed on a chain, for :func:`link_poses`: each one's joint (−1: fixed to the base) and
+    its frame in that joint's frame."""
+
+    joint: np.ndarray  # (L,) int
+    R_joint_link: np.ndarray  # (L, 3, 3)
+    p_joint_link: np.ndarray  # (L, 3)
+
+
+def link_arrays(robot, frame_ids) -> LinkArrays:
+    """:class:`LinkArrays` of the robot's pinocchio frames ``frame_ids``."""
+    frames = [robot.model.frames[fid] for fid in frame_ids]
+    return LinkArrays(np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
+                      np.array([f.placement.rotation for f in frames], dtype=float).reshape(-1, 3, 3),
+                      np.array([f.placement.translation for f in frames], dtype=float).reshape(-1, 3))
+
+
+@njit
+def link_poses(parent, placement_R, placement_p, axis, link_joint, R_joint_link, p_joint_link, q, R, o, M, R_out,
+               p_out):
+    """World rotation ``R_out[k]`` and origin ``p_out[k]`` of each link k (a :class:`LinkArrays`' fields)
+    at joint angles ``q``, from a chain's (:class:`ChainArrays`' first four fields): pinocchio's frame
+    placements, oMf = oMi · placement, without a call per frame. ``R``, ``o``, ``M``: a
+    :class:`ChainScratch`'s. Arrays, not the records: numba reads a record's type anew at each call."""
+    for i in range(q.shape[0]):
+        _place_joint(i, parent[i], placement_R, placement_p, axis, q, R, o, M)
+    for k in range(link_joint.shape[0]):
+        i = link_joint[k]
+        Rl = R_joint_link[k]
+        pl = p_joint_link[k]
+        for r in range(3):
+            if i < 0:
+                for c in range(3):
+                    R_out[k, r, c] = Rl[r, c]
+                p_out[k, r] = pl[r]
+            else:
+                for c in range(3):
+                    R_out[k, r, c] = R[i, r, 0] * Rl[0, c] + R[i, r, 1] * Rl[1, c] + R[i, r, 2] * Rl[2, c]
+                p_out[k, r] = R[i, r, 0] * pl[0] + R[i, r, 1] * pl[1] + R[i, r, 2] * pl[2] + o[i, r]
 
 
 class CompiledKinematics:

@@ -179,8 +179,8 @@ class TriangleClusters(NamedTuple):
     its centroid that holds it, or, when that is wider than a ball radius (``BALL_RADIUS_M``,
     doubled until there are at most ``BALLS_PER_TRIANGLE`` balls per triangle), by those of
     its sub-triangles on a regular grid), in cluster order: cluster c holds balls
-    ``start[c]:start[c + 1]``. Each cluster has its own BVH model, as an fcl object shared by
-    every user (who places it before use)."""
+    ``start[c]:start[c + 1]``. Each cluster has its own BVH model, shared by every user, who
+    places it in an fcl object of its own."""
 
     vertices: np.ndarray  # (V, 3) the mesh's distinct vertices
     centre: np.ndarray  # (B, 3) each ball's centre, cluster order
@@ -190,7 +190,7 @@ class TriangleClusters(NamedTuple):
     cluster_radius_m: np.ndarray  # (C,) ... and radius
     mesh_centre: np.ndarray  # (3,) a ball holding the whole mesh: its centre ...
     mesh_radius_m: float  # ... and radius
-    objects: tuple  # (C,) fcl.CollisionObject of each cluster's BVH (placed by whoever uses it)
+    models: tuple  # (C,) fcl.BVHModel of each cluster's triangles, element frame
 
 
 def _split(centres: np.ndarray, index: np.ndarray, size: int) -> list[np.ndarray]:
@@ -247,14 +247,14 @@ def _triangle_clusters(path: str, scale: tuple[float, float, float]) -> Triangle
     faces = np.asarray(mesh.faces, dtype=np.int32)
     tri = vertices[faces]
     clusters = _split(tri.mean(axis=1), np.arange(len(faces)), CLUSTER_TRIANGLES)
-    objects = []
+    models = []
     for members in clusters:
         used, local = np.unique(faces[members], return_inverse=True)
         bvh = fcl.BVHModel()
         bvh.beginModel(len(used), len(members))
         bvh.addSubModel(vertices[used], local.reshape(-1, 3).astype(np.int32))
         bvh.endModel()
-        objects.append(fcl.CollisionObject(bvh, fcl.Transform()))
+        models.append(bvh)
     cluster_of = np.empty(len(faces), dtype=np.int64)
     for c, members in enumerate(clusters):
         cluster_of[members] = c
@@ -270,7 +270,7 @@ def _triangle_clusters(path: str, scale: tuple[float, float, float]) -> Triangle
     mesh_centre = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
     mesh_radius = float(np.max(np.linalg.norm(corners - mesh_centre, axis=1)))
     return TriangleClusters(corners, centre, radius, start, cluster_centre, cluster_radius, mesh_centre, mesh_radius,
-                            tuple(objects))
+                            tuple(models))
 
 
 def triangle_clusters(element: CollisionElement) -> TriangleClusters:

@@ -24,12 +24,14 @@ nearest triangle is among them, so the answer is the whole mesh's.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import fcl
 import numpy as np
 
 from robots._jit import njit
+from robots.chain import ChainScratch, UnsupportedChain, link_arrays, link_poses, robot_chain
 from robots.collision_geometry import fcl_geometry, triangle_clusters
 from robots.geometry import Box, Cylinder, Obstacle, Sphere, rotation_from_z
 from robots.model import Robot
@@ -96,37 +98,6 @@ def _outside_distance(x0, x1, x2, kind, params):
 
 
 @njit
-def element_poses_and_ball_bounds(link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link,
-                                  ball_radius, elements, obs_R, obs_c, obs_kind, obs_params, R_out, p_out, bounds):
-    """For every element k of ``elements``: its world pose ``R_out[k]``, ``p_out[k]`` (from its link's
-    world pose) and, in ``bounds[k, j]``, the distance to obstacle j of the ball that holds it, less
-    the ball's radius: a lower bound of the distance of whatever the ball holds; one pass, no allocation
-    (docs/MEASUREMENTS.md § verdict-segment-restriction)."""
-    for k in range(elements.shape[0]):
-        i = elements[k]
-        L = element_link[i]
-        for r in range(3):
-            for c in range(3):
-                R_out[k, r, c] = link_R[L, r, 0] * R_link_element[i, 0, c] + link_R[L, r, 1] * R_link_element[i, 1, c] \
-                    + link_R[L, r, 2] * R_link_element[i, 2, c]
-            p_out[k, r] = link_R[L, r, 0] * p_link_element[i, 0] + link_R[L, r, 1] * p_link_element[i, 1] \
-                + link_R[L, r, 2] * p_link_element[i, 2] + link_p[L, r]
-        b = ball_centre_link[i]
-        x0 = link_R[L, 0, 0] * b[0] + link_R[L, 0, 1] * b[1] + link_R[L, 0, 2] * b[2] + link_p[L, 0]
-        x1 = link_R[L, 1, 0] * b[0] + link_R[L, 1, 1] * b[1] + link_R[L, 1, 2] * b[2] + link_p[L, 1]
-        x2 = link_R[L, 2, 0] * b[0] + link_R[L, 2, 1] * b[1] + link_R[L, 2, 2] * b[2] + link_p[L, 2]
-        for j in range(obs_c.shape[0]):
-            d0 = x0 - obs_c[j, 0]
-            d1 = x1 - obs_c[j, 1]
-            d2 = x2 - obs_c[j, 2]
-            Ro = obs_R[j]
-            bounds[k, j] = _outside_distance(Ro[0, 0] * d0 + Ro[1, 0] * d1 + Ro[2, 0] * d2,
-                                             Ro[0, 1] * d0 + Ro[1, 1] * d1 + Ro[2, 1] * d2,
-                                             Ro[0, 2] * d0 + Ro[1, 2] * d1 + Ro[2, 2] * d2,
-                                             obs_kind[j], obs_params[j]) - ball_radius[i]
-
-
-@njit
 def _outside_mapped(x, M, t, kind, params):
     """:func:`_outside_distance` of point ``x`` mapped into the obstacle's frame by x ↦ M x + t."""
     return _outside_distance(M[0, 0] * x[0] + M[0, 1] * x[1] + M[0, 2] * x[2] + t[0],
@@ -161,6 +132,88 @@ def mesh_bounds(vertices, centre, radius, start, cluster_centre, cluster_radius,
     return lower, upper
 
 
+@njit
+def culling_pass(link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link, ball_radius,
+                 is_mesh, vertex_start, vertices, ball_start, centre, radius, cluster_start, cluster_ball_start,
+                 cluster_centre, cluster_radius, elements, obs_R, obs_c, obs_kind, obs_params, margin, R_out, p_out,
+                 coarse, lower_pair, lower_cluster, candidates):
+    """The compiled part of a check, one call, no allocation but a sort's; returns (upper, count).
+
+    For every element i of ``elements``: its world pose ``R_out[i]``, ``p_out[i]`` (from its link's,
+    ``link_R``, ``link_p``), and for each obstacle j the distance of the ball that holds it less the
+    ball's radius (``coarse``; docs/MEASUREMENTS.md § verdict-segment-restriction). Then, pairs nearest
+    ball first, while a ball can hold the nearest pair (within ``margin`` of the upper bound, or in
+    contact): a mesh's finer bounds (:func:`mesh_bounds`; its clusters' lower bounds into
+    ``lower_cluster[cluster, j]``), a primitive's ball bound. ``lower_pair[i, j]`` receives each pair's
+    lower bound (+inf: not a candidate); the upper bound of the nearest distance is the least nearest
+    vertex of a mesh and the least distance of a primitive's centre (inside it). ``candidates`` receives
+    the count candidate pairs' flat indices (i × obstacles + j), in the order of their lower bounds
+    (ties: element, then obstacle). Mesh arrays are those of every element's TriangleClusters,
+    concatenated: element i's rows ``*_start[i]:*_start[i + 1]``.
+    """
+    n_obs = obs_c.shape[0]
+    n_pairs = elements.shape[0] * n_obs
+    for k in range(elements.shape[0]):
+        i = elements[k]
+        L = element_link[i]
+        for r in range(3):
+            for c in range(3):
+                R_out[i, r, c] = link_R[L, r, 0] * R_link_element[i, 0, c] + link_R[L, r, 1] * R_link_element[i, 1, c] \
+                    + link_R[L, r, 2] * R_link_element[i, 2, c]
+            p_out[i, r] = link_R[L, r, 0] * p_link_element[i, 0] + link_R[L, r, 1] * p_link_element[i, 1] \
+                + link_R[L, r, 2] * p_link_element[i, 2] + link_p[L, r]
+        b = ball_centre_link[i]
+        x0 = link_R[L, 0, 0] * b[0] + link_R[L, 0, 1] * b[1] + link_R[L, 0, 2] * b[2] + link_p[L, 0]
+        x1 = link_R[L, 1, 0] * b[0] + link_R[L, 1, 1] * b[1] + link_R[L, 1, 2] * b[2] + link_p[L, 1]
+        x2 = link_R[L, 2, 0] * b[0] + link_R[L, 2, 1] * b[1] + link_R[L, 2, 2] * b[2] + link_p[L, 2]
+        for j in range(n_obs):
+            d0 = x0 - obs_c[j, 0]
+            d1 = x1 - obs_c[j, 1]
+            d2 = x2 - obs_c[j, 2]
+            Ro = obs_R[j]
+            coarse[k * n_obs + j] = _outside_distance(Ro[0, 0] * d0 + Ro[1, 0] * d1 + Ro[2, 0] * d2,
+                                                      Ro[0, 1] * d0 + Ro[1, 1] * d1 + Ro[2, 1] * d2,
+                                                      Ro[0, 2] * d0 + Ro[1, 2] * d1 + Ro[2, 2] * d2,
+                                                      obs_kind[j], obs_params[j]) - ball_radius[i]
+    lower_pair[:, :] = np.inf
+    upper = np.inf
+    M = np.empty((3, 3))
+    t = np.empty(3)
+    for f in np.argsort(coarse[:n_pairs], kind="mergesort"):
+        bound = coarse[f]
+        if bound > margin and bound > upper + margin:
+            break  # this pair and every later one: apart, and farther than the nearest
+        i = elements[f // n_obs]
+        j = f % n_obs
+        if not is_mesh[i]:
+            lower_pair[i, j] = bound
+            upper = min(upper, bound + ball_radius[i])  # the ball's centre is the primitive's
+            continue
+        # element frame → obstacle frame: x_o = R_oᵀ (R_e x + p_e − c_o)
+        Ro = obs_R[j]
+        for r in range(3):
+            for c in range(3):
+                M[r, c] = Ro[0, r] * R_out[i, 0, c] + Ro[1, r] * R_out[i, 1, c] + Ro[2, r] * R_out[i, 2, c]
+            t[r] = Ro[0, r] * (p_out[i, 0] - obs_c[j, 0]) + Ro[1, r] * (p_out[i, 1] - obs_c[j, 1]) \
+                + Ro[2, r] * (p_out[i, 2] - obs_c[j, 2])
+        lower, above = mesh_bounds(vertices[vertex_start[i]:vertex_start[i + 1]],
+                                   centre[ball_start[i]:ball_start[i + 1]], radius[ball_start[i]:ball_start[i + 1]],
+                                   cluster_ball_start[cluster_start[i]:cluster_start[i + 1]],
+                                   cluster_centre[cluster_start[i]:cluster_start[i + 1]],
+                                   cluster_radius[cluster_start[i]:cluster_start[i + 1]], M, t, obs_kind[j],
+                                   obs_params[j], margin, lower_cluster[cluster_start[i]:cluster_start[i + 1], j])
+        lower_pair[i, j] = lower
+        upper = min(upper, above)
+    count = 0
+    flat = lower_pair.ravel()
+    for f in np.argsort(flat, kind="mergesort"):
+        if flat[f] == np.inf:
+            break
+        candidates[count] = f
+        count += 1
+    return upper, count
+
+
 def _element_ball(element) -> tuple[np.ndarray, float]:
     """Centre (element frame) and radius of a ball that holds the element."""
     if element.kind == "mesh":
@@ -173,39 +226,120 @@ def _element_ball(element) -> tuple[np.ndarray, float]:
     return np.zeros(3), 0.5 * float(np.linalg.norm(element.size_m))
 
 
+@dataclass(frozen=True, eq=False)
+class _RobotSide:
+    """What a referee reads of its robot, built once per robot object (:func:`_robot_side`) and
+    shared by its referees, which only read it; what they write (poses, fcl objects) is their own
+    (docs/MEASUREMENTS.md § step-us-panda-referee)."""
+
+    segment: tuple[int, ...]  # element → the segment (and link) it belongs to
+    segment_of: np.ndarray  # (E,) int, the same as an array
+    is_cylinder: tuple[bool, ...]
+    is_mesh: tuple[bool, ...]
+    clusters: dict  # mesh element → its TriangleClusters
+    clustered: dict  # mesh element → its distance is computed cluster by cluster
+    geometries: tuple  # each element's fcl geometry, element frame
+    ball_centre_link: np.ndarray  # (E, 3) a ball holding each element: centre in its link's frame
+    ball_radius: np.ndarray  # (E,)
+    element_link: np.ndarray  # (E,) int
+    R_link_element: np.ndarray  # (E, 3, 3)
+    p_link_element: np.ndarray  # (E, 3)
+    all_elements: np.ndarray  # (E,) int
+    is_mesh_array: np.ndarray  # (E,) bool
+    # every mesh's TriangleClusters, concatenated (culling_pass): element i's rows *_start[i]:*_start[i + 1]
+    vertex_start: np.ndarray  # (E + 1,) int
+    vertices: np.ndarray  # (V, 3)
+    ball_start: np.ndarray  # (E + 1,) int
+    centre: np.ndarray  # (B, 3)
+    radius: np.ndarray  # (B,)
+    cluster_start: np.ndarray  # (E + 1,) int
+    cluster_ball_start: np.ndarray  # (C,) int, each cluster's first ball, counted within its mesh
+    cluster_centre: np.ndarray  # (C, 3)
+    cluster_radius: np.ndarray  # (C,)
+    chain: object  # robots.chain.ChainArrays, or None: the segment links' poses from pinocchio
+    links: object  # robots.chain.LinkArrays of the segment links (with ``chain``)
+
+
+_SIDES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _robot_side(robot: Robot) -> _RobotSide:
+    side = _SIDES.get(robot)
+    if side is not None:
+        return side
+    elements = robot.collision_elements
+    segment = tuple(robot.element_segment) or tuple(range(len(elements)))
+    balls = [_element_ball(e) for e in elements]
+    try:
+        chain, links = robot_chain(robot), link_arrays(robot, robot._segment_link_ids)
+    except UnsupportedChain:
+        chain = links = None
+    clusters = {i: triangle_clusters(e) for i, e in enumerate(elements) if e.kind == "mesh"}
+    meshes = [clusters.get(i) for i in range(len(elements))]
+
+    def stacked(field: str, tail: tuple[int, ...] = (), dtype=float) -> tuple[np.ndarray, np.ndarray]:
+        """The meshes' ``field`` arrays end to end (none for a primitive), and where each element's starts."""
+        parts = [np.zeros((0, *tail), dtype=dtype) if tc is None else np.asarray(getattr(tc, field), dtype=dtype)
+                 for tc in meshes]
+        start = np.cumsum([0] + [len(part) for part in parts]).astype(np.int64)
+        return start, np.ascontiguousarray(np.concatenate(parts) if parts else np.zeros((0, *tail), dtype=dtype))
+
+    vertex_start, vertices = stacked("vertices", (3,))
+    ball_start, centre = stacked("centre", (3,))
+    _, radius = stacked("radius_m")
+    cluster_start, cluster_centre = stacked("cluster_centre", (3,))
+    _, cluster_radius = stacked("cluster_radius_m")
+    _, cluster_ball_start = stacked("start", dtype=np.int64)
+    side = _RobotSide(
+        segment=segment,
+        segment_of=np.array(segment, dtype=np.int64),
+        is_cylinder=tuple(e.kind == "cylinder" for e in elements),
+        is_mesh=tuple(e.kind == "mesh" for e in elements),
+        clusters=clusters,
+        clustered={i: len(e.mesh().faces) > CLUSTERED_ABOVE_TRIANGLES for i, e in enumerate(elements)
+                   if e.kind == "mesh"},
+        geometries=tuple(fcl_geometry(e) for e in elements),
+        ball_centre_link=np.array([e.R_link_element @ c + e.p_link_element for e, (c, _) in zip(elements, balls)],
+                                  dtype=float).reshape(-1, 3),
+        ball_radius=np.array([r for _, r in balls], dtype=float),
+        element_link=np.array(segment, dtype=np.int64),
+        R_link_element=np.array([e.R_link_element for e in elements], dtype=float).reshape(-1, 3, 3),
+        p_link_element=np.array([e.p_link_element for e in elements], dtype=float).reshape(-1, 3),
+        all_elements=np.arange(len(elements), dtype=np.int64),
+        is_mesh_array=np.array([e.kind == "mesh" for e in elements], dtype=np.bool_),
+        vertex_start=vertex_start, vertices=vertices, ball_start=ball_start, centre=centre, radius=radius,
+        cluster_start=cluster_start, cluster_ball_start=cluster_ball_start, cluster_centre=cluster_centre,
+        cluster_radius=cluster_radius,
+        chain=chain,
+        links=links,
+    )
+    _SIDES[robot] = side
+    return side
+
+
 class CollisionReferee:
     """Exact clearance of a robot's collision geometry to a fixed set of obstacles.
 
     ``cull=False`` computes every pair on the whole geometry (the plain check the culled one
-    is tested against); the answers are the same.
+    is tested against); the answers are the same. A referee is not to be shared between threads;
+    referees of the same robot may run in threads of their own.
     """
 
     def __init__(self, robot: Robot, obstacles: list[Obstacle] | tuple[Obstacle, ...], cull: bool = True):
         self.robot = robot
         self.obstacles = tuple(obstacles)
         self.cull = cull
-        elements = robot.collision_elements
-        self._segment = list(robot.element_segment) or list(range(len(elements)))
-        self._links = [fcl.CollisionObject(fcl_geometry(e), fcl.Transform()) for e in elements]
-        self._is_cylinder = [e.kind == "cylinder" for e in elements]
-        self._is_mesh = [e.kind == "mesh" for e in elements]
-        self._clusters = {i: triangle_clusters(e) for i, e in enumerate(elements) if e.kind == "mesh" and cull}
-        self._clustered = {i: len(e.mesh().faces) > CLUSTERED_ABOVE_TRIANGLES for i, e in enumerate(elements)
-                           if e.kind == "mesh"}
-        balls = [_element_ball(e) for e in elements]  # a ball holding each element: centre in its link's frame
-        self._ball_centre_link = np.array([e.R_link_element @ c + e.p_link_element for e, (c, _) in zip(elements, balls)])
-        self._ball_radius = np.array([r for _, r in balls])
-        # the elements' placements in their links, and their links, as arrays for the compiled pass
-        self._element_link = np.array(self._segment, dtype=np.int64)
-        self._R_link_element = np.array([e.R_link_element for e in elements], dtype=float).reshape(-1, 3, 3)
-        self._p_link_element = np.array([e.p_link_element for e in elements], dtype=float).reshape(-1, 3)
-        self._all_elements = np.arange(len(elements), dtype=np.int64)
+        side = self._side = _robot_side(robot)
+        n_elements = len(side.segment)
+        self._links: list = [None] * n_elements  # each element's fcl object, made when first placed
+        self._cluster_objects: dict = {}  # (mesh element, cluster) → its fcl object, made when first asked
         n_links = len(robot.segments)
         self._link_R = np.zeros((n_links, 3, 3))  # each segment's link, world, at the configuration asked
         self._link_p = np.zeros((n_links, 3))
-        self._R = np.zeros((len(elements), 3, 3))  # each element's world pose (rows: the elements asked)
-        self._p = np.zeros((len(elements), 3))
-        self._row = np.zeros(len(elements), dtype=np.int64)  # element i → its row in _R, _p
+        self._chain_scratch = ChainScratch.new(robot.n_joints) if side.chain is not None else None
+        self._R = np.zeros((n_elements, 3, 3))  # each element's world pose, at the configuration asked
+        self._p = np.zeros((n_elements, 3))
+        self._wanted = np.zeros(n_links, dtype=bool)  # the segments a check is restricted to
         self._obstacles = []
         self._obstacle_frames = []  # (rotation, centre, kind, half extents) for the triangle bounds
         for obstacle in self.obstacles:
@@ -220,6 +354,12 @@ class CollisionReferee:
             self._obs_params[j, :len(f[3])] = f[3]
         self._distance_request = fcl.DistanceRequest(enable_signed_distance=True)
         self._collision_request = fcl.CollisionRequest()
+        n_obs = len(self._obstacles)
+        # culling_pass's outputs: the pairs' ball bounds, lower bounds and order, the clusters' bounds
+        self._coarse = np.zeros(n_elements * n_obs)
+        self._lower_pair = np.zeros((n_elements, n_obs))
+        self._candidates = np.zeros(n_elements * n_obs, dtype=np.int64)
+        self._lower_cluster = np.zeros((len(side.cluster_centre), n_obs))
 
     def place_obstacles(self, centers_m) -> None:
         """Move the obstacles (rigidly, their orientation kept) to these centres ((M, 3) m, world): the
@@ -232,132 +372,120 @@ class CollisionReferee:
             self._obs_c[j] = c  # the compiled ball bounds read the centres from here
 
     def _place(self, q) -> None:
-        """The world pose of every segment's link at ``q``; the elements' follow in :meth:`_ball_bounds`."""
+        """The world pose of every segment's link at ``q``; the elements' follow in :func:`culling_pass`.
+        From the compiled chain (pinocchio's placements without its call per frame, tested against
+        them), or from pinocchio where the chain is not compiled."""
+        side = self._side
+        if side.chain is not None:
+            chain, links, scratch = side.chain, side.links, self._chain_scratch
+            link_poses(chain.parent, chain.placement_R, chain.placement_p, chain.axis, links.joint,
+                       links.R_joint_link, links.p_joint_link, np.asarray(q, dtype=float), scratch.R, scratch.o,
+                       scratch.M, self._link_R, self._link_p)
+            return
         for k, (R, p) in enumerate(self.robot.segment_link_poses(q)):
             self._link_R[k] = R
             self._link_p[k] = p
 
-    def _pose(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """Element i's world pose (rotation, translation), as :meth:`_ball_bounds` computed it."""
-        k = self._row[i]
-        return self._R[k], self._p[k]
-
     def _put(self, i: int) -> None:
-        """Place element i's fcl object at its pose."""
-        R_e, p_e = self._pose(i)
-        if self._is_cylinder[i]:  # placed by its axis, as fcl's cylinder is symmetric about it
-            self._links[i].setTransform(fcl.Transform(rotation_from_z(R_e[:, 2]), p_e))
+        """Place element i's fcl object at its pose (made on first use: most elements are never asked)."""
+        R_e, p_e = self._R[i], self._p[i]
+        if self._side.is_cylinder[i]:  # placed by its axis, as fcl's cylinder is symmetric about it
+            transform = fcl.Transform(rotation_from_z(R_e[:, 2]), p_e)
         else:
-            self._links[i].setTransform(fcl.Transform(R_e, p_e))
-
-    def _ball_bounds(self, elements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The elements' world poses, and the lower bound of every (element, obstacle) pair: the
-        distance of the ball that holds the element; returned as the pairs' bounds, nearest first
-        (ties: element, then obstacle), and their flat indices (element row × obstacles + obstacle)."""
-        bounds = np.empty((len(elements), len(self._obstacles)))
-        element_poses_and_ball_bounds(self._link_R, self._link_p, self._element_link, self._R_link_element,
-                                      self._p_link_element, self._ball_centre_link, self._ball_radius, elements,
-                                      self._obs_R, self._obs_c, self._obs_kind, self._obs_params, self._R, self._p,
-                                      bounds)
-        self._row[elements] = np.arange(len(elements))
-        flat = bounds.ravel()
-        order = np.argsort(flat, kind="stable")
-        return flat[order], order
+            transform = fcl.Transform(R_e, p_e)
+        if self._links[i] is None:
+            self._links[i] = fcl.CollisionObject(self._side.geometries[i], transform)
+        else:
+            self._links[i].setTransform(transform)
 
     def _exact(self, i: int, j: int) -> tuple[float, bool]:
         link_obj, obs_obj = self._links[i], self._obstacles[j]
+        is_mesh = self._side.is_mesh[i]
         hit = fcl.collide(link_obj, obs_obj, self._collision_request, fcl.CollisionResult())
-        if self._is_mesh[i] and hit:
+        if is_mesh and hit:
             return 0.0, True  # a BVH in contact has no penetration depth in fcl: touching
         dist = fcl.distance(link_obj, obs_obj, self._distance_request, fcl.DistanceResult())
-        if self._is_mesh[i] and dist < 0.0:
+        if is_mesh and dist < 0.0:
             return 0.0, True  # fcl's distance reads a contact that its collide missed: touching
         return float(dist), bool(hit)
 
-    def _mesh_bounds(self, i: int, j: int) -> tuple[float, float, np.ndarray]:
-        """(lower bound, upper bound, lower bound of each triangle cluster) of mesh i to obstacle j."""
-        tc = self._clusters[i]
-        R_e, p_e = self._pose(i)
-        R_o, c_o, kind, params = self._obstacle_frames[j]
-        M = R_o.T @ R_e  # element frame → obstacle frame: x_o = R_o^T (R_e x + p_e − c_o)
-        t = R_o.T @ (p_e - c_o)
-        lower_cluster = np.empty(len(tc.start))
-        lower, upper = mesh_bounds(tc.vertices, tc.centre, tc.radius_m, tc.start, tc.cluster_centre, tc.cluster_radius_m,
-                                   M, t, kind, params, CULL_MARGIN_M, lower_cluster)
-        return lower, upper, lower_cluster
-
-    def _exact_culled(self, i: int, j: int, lower_cluster: np.ndarray) -> tuple[float, bool]:
+    def _exact_culled(self, i: int, j: int) -> tuple[float, bool]:
         """:meth:`_exact` of mesh i, its distance from the clusters that can hold the nearest triangle."""
         obs_obj = self._obstacles[j]
         if fcl.collide(self._links[i], obs_obj, self._collision_request, fcl.CollisionResult()):
             return 0.0, True  # touching (the whole mesh's collide: cheap, it stops at a contact)
-        objects = self._clusters[i].objects
+        side = self._side
+        lower_cluster = self._lower_cluster[side.cluster_start[i]:side.cluster_start[i + 1], j]
+        models = side.clusters[i].models
         transform = self._links[i].getTransform()
         nearest = float("inf")
-        for c in np.argsort(lower_cluster, kind="stable"):
+        for c in np.argsort(lower_cluster, kind="stable").tolist():
             if lower_cluster[c] > nearest + CULL_MARGIN_M:
                 break  # this cluster and every later one: farther than the nearest triangle found
-            objects[c].setTransform(transform)
-            dist = fcl.distance(objects[c], obs_obj, self._distance_request, fcl.DistanceResult())
+            obj = self._cluster_objects.get((i, c))
+            if obj is None:
+                obj = self._cluster_objects[i, c] = fcl.CollisionObject(models[c], transform)
+            else:
+                obj.setTransform(transform)
+            dist = fcl.distance(obj, obs_obj, self._distance_request, fcl.DistanceResult())
             if dist < 0.0:
                 return 0.0, True  # fcl's distance reads a contact that its collide missed: touching
             nearest = min(nearest, dist)
         return float(nearest), False
 
     def check(self, q, segments: list[int] | None = None) -> ClearanceReport:
-        """Signed clearance of the robot at ``q``; ``segments`` restricts the links looked at."""
+        """Signed clearance of the robot at ``q``; ``segments`` restricts the links looked at.
+
+        Every element's ball bounds its distance (cheap); nearest first, while a ball can matter: a
+        mesh's finer bounds (:func:`culling_pass`); then the exact distances of the pairs left, nearest
+        lower bound first, while they can matter. ``cull=False``: every pair's exact distance.
+        """
         if not self._obstacles:
             return ClearanceReport(float("inf"), "", -1, False)
+        side = self._side
         if segments is None:
-            elements = self._all_elements
+            elements = side.all_elements
         else:
-            wanted = set(segments)
-            elements = np.array([i for i, s in enumerate(self._segment) if s in wanted], dtype=np.int64)
+            self._wanted[:] = False
+            self._wanted[segments] = True
+            elements = side.all_elements[self._wanted[side.segment_of]]
         self._place(q)
         n_obs = len(self._obstacles)
-        coarse_sorted, flat = self._ball_bounds(elements)
-        pairs = [(int(i), j) for i in elements for j in range(n_obs)]
+        upper, count = culling_pass(
+            self._link_R, self._link_p, side.element_link, side.R_link_element, side.p_link_element,
+            side.ball_centre_link, side.ball_radius, side.is_mesh_array, side.vertex_start, side.vertices,
+            side.ball_start, side.centre, side.radius, side.cluster_start, side.cluster_ball_start,
+            side.cluster_centre, side.cluster_radius, elements, self._obs_R, self._obs_c, self._obs_kind,
+            self._obs_params, CULL_MARGIN_M, self._R, self._p, self._coarse, self._lower_pair, self._lower_cluster,
+            self._candidates)
         collided = False
         dist = {}
         if not self.cull:
-            for i, j in pairs:
+            for i in elements.tolist():
                 self._put(i)
-                dist[i, j], hit = self._exact(i, j)
-                collided = collided or hit
-        else:
-            # every element's ball bounds its distance (cheap); nearest first, while a ball can matter:
-            # a primitive's exact distance, a mesh's finer bounds; then the meshes' exact distances,
-            # nearest bound first, while they can matter
-            upper = float("inf")  # the nearest distance is at most this
-            bounded = []
-            for coarse, f in zip(coarse_sorted.tolist(), flat.tolist()):
-                i, j = int(elements[f // n_obs]), f % n_obs
-                if coarse > CULL_MARGIN_M and coarse > upper + CULL_MARGIN_M:
-                    break  # this pair and every later one: apart, and farther than the nearest
-                if self._is_mesh[i]:
-                    lower, above, lower_cluster = self._mesh_bounds(i, j)
-                    upper = min(upper, above)
-                    bounded.append((lower, i, j, lower_cluster))
-                else:
-                    self._put(i)
+                for j in range(n_obs):
                     dist[i, j], hit = self._exact(i, j)
                     collided = collided or hit
-                    upper = min(upper, dist[i, j])
-            for lower, i, j, lower_cluster in sorted(bounded, key=lambda b: b[:3]):
+        else:
+            lower_pair = self._lower_pair.ravel()
+            for f in self._candidates[:count].tolist():
+                lower = lower_pair[f]
                 if lower > CULL_MARGIN_M and lower > upper + CULL_MARGIN_M:
-                    break
+                    break  # this pair and every later one: apart, and farther than the nearest
+                i, j = divmod(f, n_obs)
                 self._put(i)
-                if self._clustered[i]:
-                    dist[i, j], hit = self._exact_culled(i, j, lower_cluster)
-                else:  # a small mesh: its whole BVH is as fast
+                if side.is_mesh[i] and side.clustered[i]:
+                    dist[i, j], hit = self._exact_culled(i, j)
+                else:  # a primitive, or a small mesh: its whole BVH is as fast
                     dist[i, j], hit = self._exact(i, j)
                 collided = collided or hit
                 upper = min(upper, dist[i, j])
-        best = (float("inf"), "", -1)
-        for i, j in pairs:  # the first nearest pair in the order looked at
-            if (i, j) in dist and dist[i, j] < best[0]:
-                best = (dist[i, j], self.robot.segments[self._segment[i]].name, j)
-        clearance = best[0]
+        best = (float("inf"), -1, -1)
+        for i, j in sorted(dist):  # the first nearest pair in element, then obstacle order
+            if dist[i, j] < best[0]:
+                best = (dist[i, j], i, j)
+        clearance, i, j = best
+        link = self.robot.segments[side.segment[i]].name if i >= 0 else ""
         if collided and clearance > 0.0:
             clearance = 0.0
-        return ClearanceReport(clearance, best[1], best[2], collided or clearance <= 0.0)
+        return ClearanceReport(clearance, link, j, collided or clearance <= 0.0)

@@ -336,7 +336,7 @@ def test_capsules_chain_arrays_and_shapes_compare_and_hash_by_value(cora):
     value, unequal when one number differs; never the ValueError / TypeError of the generated ones."""
     import dataclasses
 
-    from robots.chain import chain_arrays
+    from robots.chain import chain_arrays, robot_chain
 
     cap = cora.segments[0]
     same = dataclasses.replace(cap, a_link_m=cap.a_link_m.copy())
@@ -347,6 +347,7 @@ def test_capsules_chain_arrays_and_shapes_compare_and_hash_by_value(cora):
 
     a, b = chain_arrays(cora), chain_arrays(cora)
     assert a is not b and a == b and hash(a) == hash(b) and not (a != b)
+    assert robot_chain(cora) is robot_chain(cora) and robot_chain(cora) == a  # built once per robot, shared
     tilted = a._replace(axis=a.axis + 1e-12)
     assert a != tilted
     assert len({a, b, tilted}) == 2

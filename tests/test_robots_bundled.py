@@ -508,3 +508,74 @@ def test_both_paths_integrate_the_panda_alike(panda):
     b = forcelets.integrate(panda, task, panda.start_posture_rad, duration_s=3.0, path="reference")
     assert len(a) == len(b) == 121
     np.testing.assert_allclose(a.q, b.q, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ("cora", *ARMS))
+def test_referee_link_poses_are_pinocchios(name, rng):
+    """The referee places the segment links by the compiled chain (robots.chain.link_poses): the
+    frame placements pinocchio computes, to 1e-12."""
+    from robots.chain import ChainScratch, link_arrays, link_poses, robot_chain
+
+    robot = robots.load(name)
+    chain, links = robot_chain(robot), link_arrays(robot, robot._segment_link_ids)
+    scratch = ChainScratch.new(robot.n_joints)
+    R = np.zeros((len(robot.segments), 3, 3))
+    p = np.zeros((len(robot.segments), 3))
+    for q in rng.uniform(robot.lower_rad, robot.upper_rad, (20, robot.n_joints)):
+        link_poses(chain.parent, chain.placement_R, chain.placement_p, chain.axis, links.joint, links.R_joint_link,
+                   links.p_joint_link, q, scratch.R, scratch.o, scratch.M, R, p)
+        expected = robot.segment_link_poses(q)
+        np.testing.assert_allclose(R, [r for r, _ in expected], atol=1e-12)
+        np.testing.assert_allclose(p, [t for _, t in expected], atol=1e-12)
+
+
+def test_referee_without_a_compiled_chain_places_the_links_by_pinocchio(rng):
+    """A robot the compiled chain refuses (here a segment point on the base) is judged all the same:
+    its referee places the links by pinocchio and reports what the compiled placement reports."""
+    from robots.chain import UnsupportedChain, chain_arrays
+
+    cora = robots.load("cora")
+    base_point = dataclasses.replace(cora, _point_ids=(0,) + tuple(cora._point_ids[1:]))
+    with pytest.raises(UnsupportedChain):
+        chain_arrays(base_point)
+    obstacles = [robots.Sphere([0.45, 0.0, 0.25], 0.05), robots.Cylinder([0.5, -0.2, 0.2], [0, 0, 1], 0.04, 0.3)]
+    by_pinocchio = robots.CollisionReferee(base_point, obstacles)
+    compiled = robots.CollisionReferee(cora, obstacles)
+    assert by_pinocchio._side.chain is None and compiled._side.chain is not None
+    for q in rng.uniform(cora.lower_rad, cora.upper_rad, (30, cora.n_joints)):
+        a, b = by_pinocchio.check(q), compiled.check(q)
+        assert (a.link, a.obstacle_index, a.in_collision) == (b.link, b.obstacle_index, b.in_collision)
+        assert a.clearance_m == pytest.approx(b.clearance_m, abs=1e-9)
+
+
+def test_referees_of_one_robot_in_threads_answer_as_alone():
+    """Referees share their robot's geometry, not what they place: two of them (different obstacles)
+    checking in two threads at once, switched every microsecond, answer what each does alone. The
+    xArm7's large meshes are judged cluster by cluster, each cluster an fcl object of the referee."""
+    import sys
+    import threading
+
+    arm = robots.load("xarm7")
+    rng = np.random.default_rng(11)
+    qs = rng.uniform(arm.lower_rad, arm.upper_rad, (40, arm.n_joints))
+    points = arm.segment_points(qs[0])
+    referees = [robots.CollisionReferee(arm, [robots.Sphere(points[k] + [0.0, 0.0, 0.06], 0.03)]) for k in (3, 9)]
+    alone = [[r.check(q) for q in qs] for r in referees]
+    assert any(referees[0]._side.clustered.values()) and len({rep.clearance_m for rep in alone[0] + alone[1]}) > 15
+    together: list[list] = [[], []]
+
+    def work(k):
+        together[k] = [referees[k].check(q) for q in qs]
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        for _ in range(3):  # shared fcl objects (as before 2026-12-17) gave wrong answers in 3 of 5 such runs
+            threads = [threading.Thread(target=work, args=(k,)) for k in (0, 1)]
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join()
+            assert together == alone
+    finally:
+        sys.setswitchinterval(interval)

@@ -144,13 +144,25 @@ def test_claims_survive_moving_the_obstacle(name):
 
 @pytest.mark.slow
 def test_design_search_reproduces_the_stored_scenes():
-    """scenes/_showcase_design.py draws exactly the stored scenes from their seeds."""
+    """scenes/_showcase_design.py draws the stored scenes from their seeds: the same target, object
+    and switches, and a start as good as the stored one. The start is the best of eight local searches
+    (L-BFGS-B, scipy's BLAS), and these tool points have two postures of equal cost (to 1e-6) that
+    another CPU's rounding picks between (docs/MEASUREMENTS.md § outcomes-across-machines): the drawn
+    start puts the tool where the stored one does, at the same cost."""
+    import numpy as np
+
     from scenes import _showcase_design as design
+    from scenes._default_start import posture_cost
     from scenes.scene import obstacle_to_dict
 
+    robot = design._robot()
     for name, seed in (("damping", 2760), ("coupling", 14), ("joint-limits", 2258)):
         drawn, stored = design.candidate(name, seed), showcases.base_scene(name)
-        assert drawn.start == stored.start, name
+        rng = np.random.default_rng(seed)
+        tool_m = np.array([float(v) for v in design.KEYS[rng.integers(len(design.KEYS))].split(",")])
+        q_drawn, q_stored = np.array(drawn.start), np.array(stored.start)
+        assert np.abs(robot.tool_pose(q_drawn)[0] - robot.tool_pose(q_stored)[0]).max() < 1e-4, name
+        assert posture_cost(q_drawn, robot, tool_m) == pytest.approx(posture_cost(q_stored, robot, tool_m), abs=1e-5)
         assert drawn.target_position == stored.target_position, name
         assert drawn.target_axis == stored.target_axis, name
         assert [obstacle_to_dict(o) for o in drawn.obstacles] == [obstacle_to_dict(o) for o in stored.obstacles]

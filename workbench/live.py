@@ -38,7 +38,7 @@ from forcelets.compose import S_D, S_GAMMA, S_SPEED, RecordRow, RobotArrays, Scr
 from forcelets.integrate import Criteria, Record, Trajectory
 from forcelets.joint_limits import clamp
 from forcelets.motion import place
-from robots.chain import ChainScratch, UnsupportedChain, chain_arrays, chain_kinematics
+from robots.chain import ChainScratch, UnsupportedChain, chain_kinematics, robot_chain
 from robots.distance import obstacle_arrays
 
 __all__ = ["LiveEngine", "LiveMode", "WINDOW_S", "attach", "reference_for"]
@@ -92,7 +92,7 @@ class LiveEngine:
                 self.kin.q[:] = old_kin.q
                 self.kin.dq[:] = old_kin.dq
             try:
-                self.chain = chain_arrays(robot)
+                self.chain = robot_chain(robot)
             except UnsupportedChain:
                 self.chain = None
             self.chain_scratch = ChainScratch.new(robot.n_joints)
