@@ -537,6 +537,9 @@ def _finished(run: Run, robot: robots.Robot, i: int, status: int, collision_link
 
 
 VERDICT_BOUND_TOLERANCE_M = 1e-6  # a bound this far above the best exact clearance ends the checks
+# a step whose referee lower bound is this far above the best exact clearance is not checked: far above
+# fcl's tolerance (~1e-6 m; 7e-6 m seen), so the minimum is the one over all 16
+VERDICT_SKIP_MARGIN_M = 1e-4
 
 
 def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, collision_link: str,
@@ -555,7 +558,9 @@ def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, col
             # bound and stop once the bound reaches the nearest exact clearance found, and ask it only
             # about the segments whose own bound is within it, so the minimum is the one over all 16
             # with fewer and smaller checks (docs/MEASUREMENTS.md § verdict-referee-early-stop and
-            # docs/MEASUREMENTS.md § verdict-segment-restriction)
+            # docs/MEASUREMENTS.md § verdict-segment-restriction); a step its triangles' bounds put
+            # beyond the nearest found (by VERDICT_SKIP_MARGIN_M) is not checked at all
+            # (docs/MEASUREMENTS.md § verdict-triangle-bounds)
             nearest = traj.clearance.min(axis=1)
             candidates = np.argsort(nearest)[:16]
             segment_bound_m = traj.clearance[candidates] - referee.robot.segment_slack_m[None, :]
@@ -568,6 +573,8 @@ def _verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, col
                 if obstacle_centers is not None:
                     referee.place_obstacles(obstacle_centers[k])
                 near = None if math.isinf(within_m) else np.flatnonzero(segment_bound_m[row] <= within_m).tolist()
+                if near is not None and referee.clears(traj.q[k], min_clearance + VERDICT_SKIP_MARGIN_M, near):
+                    continue
                 min_clearance = min(min_clearance, referee.check(traj.q[k], segments=near).clearance_m)
     margins = np.minimum(traj.margin_upper, traj.margin_lower)
     return Verdict(

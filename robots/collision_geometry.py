@@ -191,6 +191,9 @@ class TriangleClusters(NamedTuple):
     mesh_centre: np.ndarray  # (3,) a ball holding the whole mesh: its centre ...
     mesh_radius_m: float  # ... and radius
     models: tuple  # (C,) fcl.BVHModel of each cluster's triangles, element frame
+    triangles: np.ndarray  # (F, 3, 3) every triangle's corners, element frame
+    triangle_centre: np.ndarray  # (F, 3) a ball holding each triangle: its centroid ...
+    triangle_radius_m: np.ndarray  # (F,) ... and its farthest corner's distance
 
 
 def _split(centres: np.ndarray, index: np.ndarray, size: int) -> list[np.ndarray]:
@@ -269,8 +272,10 @@ def _triangle_clusters(path: str, scale: tuple[float, float, float]) -> Triangle
                                for a, b, cc in zip(start, ends, cluster_centre)])
     mesh_centre = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
     mesh_radius = float(np.max(np.linalg.norm(corners - mesh_centre, axis=1)))
+    tri_centre = tri.mean(axis=1)
+    tri_radius = np.linalg.norm(tri - tri_centre[:, None, :], axis=2).max(axis=1)
     return TriangleClusters(corners, centre, radius, start, cluster_centre, cluster_radius, mesh_centre, mesh_radius,
-                            tuple(models))
+                            tuple(models), np.ascontiguousarray(tri), tri_centre, tri_radius)
 
 
 def triangle_clusters(element: CollisionElement) -> TriangleClusters:

@@ -132,6 +132,34 @@ def mesh_bounds(vertices, centre, radius, start, cluster_centre, cluster_radius,
     return lower, upper
 
 
+@njit(inline="always")
+def _place_element(i, link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link, ball_radius,
+                   obs_R, obs_c, obs_kind, obs_params, R_out, p_out, bounds):
+    """Element i's world pose into ``R_out[i]``, ``p_out[i]`` (from its link's world pose) and, in
+    ``bounds[j]``, the distance to obstacle j of the ball that holds it, less the ball's radius: a lower
+    bound of the distance of whatever the ball holds (docs/MEASUREMENTS.md § verdict-segment-restriction)."""
+    L = element_link[i]
+    for r in range(3):
+        for c in range(3):
+            R_out[i, r, c] = link_R[L, r, 0] * R_link_element[i, 0, c] + link_R[L, r, 1] * R_link_element[i, 1, c] \
+                + link_R[L, r, 2] * R_link_element[i, 2, c]
+        p_out[i, r] = link_R[L, r, 0] * p_link_element[i, 0] + link_R[L, r, 1] * p_link_element[i, 1] \
+            + link_R[L, r, 2] * p_link_element[i, 2] + link_p[L, r]
+    b = ball_centre_link[i]
+    x0 = link_R[L, 0, 0] * b[0] + link_R[L, 0, 1] * b[1] + link_R[L, 0, 2] * b[2] + link_p[L, 0]
+    x1 = link_R[L, 1, 0] * b[0] + link_R[L, 1, 1] * b[1] + link_R[L, 1, 2] * b[2] + link_p[L, 1]
+    x2 = link_R[L, 2, 0] * b[0] + link_R[L, 2, 1] * b[1] + link_R[L, 2, 2] * b[2] + link_p[L, 2]
+    for j in range(obs_c.shape[0]):
+        d0 = x0 - obs_c[j, 0]
+        d1 = x1 - obs_c[j, 1]
+        d2 = x2 - obs_c[j, 2]
+        Ro = obs_R[j]
+        bounds[j] = _outside_distance(Ro[0, 0] * d0 + Ro[1, 0] * d1 + Ro[2, 0] * d2,
+                                      Ro[0, 1] * d0 + Ro[1, 1] * d1 + Ro[2, 1] * d2,
+                                      Ro[0, 2] * d0 + Ro[1, 2] * d1 + Ro[2, 2] * d2,
+                                      obs_kind[j], obs_params[j]) - ball_radius[i]
+
+
 @njit
 def culling_pass(link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link, ball_radius,
                  is_mesh, vertex_start, vertices, ball_start, centre, radius, cluster_start, cluster_ball_start,
@@ -154,27 +182,8 @@ def culling_pass(link_R, link_p, element_link, R_link_element, p_link_element, b
     n_obs = obs_c.shape[0]
     n_pairs = elements.shape[0] * n_obs
     for k in range(elements.shape[0]):
-        i = elements[k]
-        L = element_link[i]
-        for r in range(3):
-            for c in range(3):
-                R_out[i, r, c] = link_R[L, r, 0] * R_link_element[i, 0, c] + link_R[L, r, 1] * R_link_element[i, 1, c] \
-                    + link_R[L, r, 2] * R_link_element[i, 2, c]
-            p_out[i, r] = link_R[L, r, 0] * p_link_element[i, 0] + link_R[L, r, 1] * p_link_element[i, 1] \
-                + link_R[L, r, 2] * p_link_element[i, 2] + link_p[L, r]
-        b = ball_centre_link[i]
-        x0 = link_R[L, 0, 0] * b[0] + link_R[L, 0, 1] * b[1] + link_R[L, 0, 2] * b[2] + link_p[L, 0]
-        x1 = link_R[L, 1, 0] * b[0] + link_R[L, 1, 1] * b[1] + link_R[L, 1, 2] * b[2] + link_p[L, 1]
-        x2 = link_R[L, 2, 0] * b[0] + link_R[L, 2, 1] * b[1] + link_R[L, 2, 2] * b[2] + link_p[L, 2]
-        for j in range(n_obs):
-            d0 = x0 - obs_c[j, 0]
-            d1 = x1 - obs_c[j, 1]
-            d2 = x2 - obs_c[j, 2]
-            Ro = obs_R[j]
-            coarse[k * n_obs + j] = _outside_distance(Ro[0, 0] * d0 + Ro[1, 0] * d1 + Ro[2, 0] * d2,
-                                                      Ro[0, 1] * d0 + Ro[1, 1] * d1 + Ro[2, 1] * d2,
-                                                      Ro[0, 2] * d0 + Ro[1, 2] * d1 + Ro[2, 2] * d2,
-                                                      obs_kind[j], obs_params[j]) - ball_radius[i]
+        _place_element(elements[k], link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link,
+                       ball_radius, obs_R, obs_c, obs_kind, obs_params, R_out, p_out, coarse[k * n_obs:(k + 1) * n_obs])
     lower_pair[:, :] = np.inf
     upper = np.inf
     M = np.empty((3, 3))
@@ -212,6 +221,161 @@ def culling_pass(link_R, link_p, element_link, R_link_element, p_link_element, b
         candidates[count] = f
         count += 1
     return upper, count
+
+
+@njit
+def _origin_to_segment(a, b):
+    """Distance from the origin to the segment ab (points of any dimension)."""
+    ab2 = 0.0
+    dot = 0.0
+    for r in range(a.shape[0]):
+        e = b[r] - a[r]
+        ab2 += e * e
+        dot -= a[r] * e
+    u = min(max(dot / ab2, 0.0), 1.0) if ab2 > 0.0 else 0.0
+    d2 = 0.0
+    for r in range(a.shape[0]):
+        x = a[r] + u * (b[r] - a[r])
+        d2 += x * x
+    return math.sqrt(d2)
+
+
+@njit
+def _origin_to_triangle(a, b, c):
+    """Distance from the origin to the triangle abc, in 2 or 3 dimensions: its plane where the origin's
+    projection falls inside (3-D; in 2-D: zero inside), else the nearest edge's."""
+    if a.shape[0] == 3:
+        e0 = b - a
+        e1 = c - a
+        n = np.cross(e0, e1)
+        n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+        if n2 > 0.0:
+            h = -(n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / n2  # origin = a + s e0 + t e1 + h n
+            p = -a - h * n  # the projection, from a
+            d00 = e0[0] * e0[0] + e0[1] * e0[1] + e0[2] * e0[2]
+            d01 = e0[0] * e1[0] + e0[1] * e1[1] + e0[2] * e1[2]
+            d11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]
+            p0 = p[0] * e0[0] + p[1] * e0[1] + p[2] * e0[2]
+            p1 = p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2]
+            s = (d11 * p0 - d01 * p1) / (d00 * d11 - d01 * d01)
+            t = (d00 * p1 - d01 * p0) / (d00 * d11 - d01 * d01)
+            if s >= 0.0 and t >= 0.0 and s + t <= 1.0:
+                return abs(h) * math.sqrt(n2)
+    else:
+        cross_ab = a[0] * b[1] - a[1] * b[0]
+        cross_bc = b[0] * c[1] - b[1] * c[0]
+        cross_ca = c[0] * a[1] - c[1] * a[0]
+        if (cross_ab >= 0.0 and cross_bc >= 0.0 and cross_ca >= 0.0) or \
+                (cross_ab <= 0.0 and cross_bc <= 0.0 and cross_ca <= 0.0):
+            if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) != 0.0:
+                return 0.0
+    return min(_origin_to_segment(a, b), _origin_to_segment(b, c), _origin_to_segment(c, a))
+
+
+@njit
+def triangle_lower_bound(v, kind, params):
+    """A lower bound of the distance from the triangle ``v`` (3, 3), in the obstacle's frame (centre at
+    0, axis z), to the solid obstacle; exact for a sphere. A cylinder's distance is √(d_r² + d_a²)
+    at the nearest point, and the least of a sum is at least the sum of the leasts: d_r, the radial
+    gap, is at least the triangle's distance from the axis (its projection on the xy plane, from
+    the origin) less the radius; d_a, the axial gap, is the gap of its z range to the cylinder's. A
+    box likewise, the gaps of the triangle's range along each axis. Exact where the nearest point
+    faces a side or a cap (a face), loose only toward a rim (an edge)."""
+    if kind == _SPHERE:
+        return max(_origin_to_triangle(v[0], v[1], v[2]) - params[0], 0.0)
+    if kind == _CYLINDER:
+        radial = max(_origin_to_triangle(v[0, :2], v[1, :2], v[2, :2]) - params[0], 0.0)
+        axial = max(min(v[0, 2], v[1, 2], v[2, 2]) - params[1], -params[1] - max(v[0, 2], v[1, 2], v[2, 2]), 0.0)
+        return math.sqrt(radial * radial + axial * axial)
+    d2 = 0.0
+    for r in range(3):
+        gap = max(min(v[0, r], v[1, r], v[2, r]) - params[r], -params[r] - max(v[0, r], v[1, r], v[2, r]), 0.0)
+        d2 += gap * gap
+    return math.sqrt(d2)
+
+
+SPLIT_DEPTH = 8  # mesh_clears splits a triangle it cannot clear into 4, down to 1/256 of its size ...
+SPLIT_BUDGET = 4096  # ... and gives up (a check decides) after this many triangles and parts of triangles
+
+
+@njit
+def mesh_clears(triangles, centre, radius, R_e, p_e, R_o, c_o, kind, params, threshold):
+    """True when every triangle of a mesh (element frame, at world pose ``R_e``, ``p_e``) is certainly
+    farther than ``threshold`` from the obstacle at (``R_o``, ``c_o``): by its ball (``centre``,
+    ``radius``), else by :func:`triangle_lower_bound`, else by those of its four halves-by-midpoints,
+    down to ``SPLIT_DEPTH`` (toward a rim or an edge, a triangle's nearest radial and axial points lie
+    apart; a smaller one's lie closer), within ``SPLIT_BUDGET`` bounds in all. No fcl call, no
+    allocation but its work arrays (docs/MEASUREMENTS.md § verdict-triangle-bounds)."""
+    M = R_o.T @ R_e  # element frame → obstacle frame: x_o = R_oᵀ (R_e x + p_e − c_o)
+    t = R_o.T @ (p_e - c_o)
+    size = 3 * SPLIT_DEPTH + 2  # depth first: at most 3 siblings wait at each level
+    stack = np.empty((size, 3, 3))
+    depth = np.empty(size, dtype=np.int64)
+    v = np.empty((3, 3))
+    budget = SPLIT_BUDGET
+    for f in range(triangles.shape[0]):
+        if _outside_mapped(centre[f], M, t, kind, params) - radius[f] > threshold:
+            continue
+        for k in range(3):
+            x = triangles[f, k]
+            for r in range(3):
+                stack[0, k, r] = M[r, 0] * x[0] + M[r, 1] * x[1] + M[r, 2] * x[2] + t[r]
+        depth[0] = 0
+        top = 1
+        while top > 0:
+            top -= 1
+            level = depth[top]
+            for k in range(3):
+                for r in range(3):
+                    v[k, r] = stack[top, k, r]
+            budget -= 1
+            if triangle_lower_bound(v, kind, params) > threshold:
+                continue
+            if level == SPLIT_DEPTH or budget <= 0:
+                return False
+            # the four halves: a corner and its two edge midpoints (three), the midpoints (one)
+            for k in range(4):
+                for c in range(3):
+                    for r in range(3):
+                        if k == 3:
+                            stack[top, c, r] = 0.5 * (v[c, r] + v[(c + 1) % 3, r])
+                        elif c == k:
+                            stack[top, c, r] = v[k, r]
+                        else:
+                            stack[top, c, r] = 0.5 * (v[k, r] + v[c, r])
+                depth[top] = level + 1
+                top += 1
+    return True
+
+
+@njit
+def clears_pass(link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link, ball_radius,
+                is_mesh, triangle_start, triangles, triangle_centre, triangle_radius, elements, obs_R, obs_c, obs_kind,
+                obs_params, threshold, R_out, p_out, primitives):
+    """The compiled part of :meth:`CollisionReferee.clears`: places the elements (as :func:`culling_pass`)
+    and returns (False, 0) as soon as a mesh cannot be cleared of ``threshold`` (:func:`mesh_clears`),
+    else (True, count): the count pairs left for fcl, primitives whose ball is within it, written as flat
+    indices (element × obstacles + obstacle) into ``primitives``."""
+    n_obs = obs_c.shape[0]
+    count = 0
+    bounds = np.empty(n_obs)
+    for k in range(elements.shape[0]):
+        i = elements[k]
+        _place_element(i, link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link, ball_radius,
+                       obs_R, obs_c, obs_kind, obs_params, R_out, p_out, bounds)
+        for j in range(n_obs):
+            bound = bounds[j]
+            if bound > threshold:
+                continue
+            if not is_mesh[i]:
+                primitives[count] = i * n_obs + j
+                count += 1
+                continue
+            a, e = triangle_start[i], triangle_start[i + 1]
+            if not mesh_clears(triangles[a:e], triangle_centre[a:e], triangle_radius[a:e], R_out[i], p_out[i],
+                               obs_R[j], obs_c[j], obs_kind[j], obs_params[j], threshold):
+                return False, 0
+    return True, count
 
 
 def _element_ball(element) -> tuple[np.ndarray, float]:
@@ -256,6 +420,10 @@ class _RobotSide:
     cluster_ball_start: np.ndarray  # (C,) int, each cluster's first ball, counted within its mesh
     cluster_centre: np.ndarray  # (C, 3)
     cluster_radius: np.ndarray  # (C,)
+    triangle_start: np.ndarray  # (E + 1,) int
+    triangles: np.ndarray  # (F, 3, 3) element frame
+    triangle_centre: np.ndarray  # (F, 3)
+    triangle_radius: np.ndarray  # (F,)
     chain: object  # robots.chain.ChainArrays, or None: the segment links' poses from pinocchio
     links: object  # robots.chain.LinkArrays of the segment links (with ``chain``)
 
@@ -290,6 +458,9 @@ def _robot_side(robot: Robot) -> _RobotSide:
     cluster_start, cluster_centre = stacked("cluster_centre", (3,))
     _, cluster_radius = stacked("cluster_radius_m")
     _, cluster_ball_start = stacked("start", dtype=np.int64)
+    triangle_start, triangles = stacked("triangles", (3, 3))
+    _, triangle_centre = stacked("triangle_centre", (3,))
+    _, triangle_radius = stacked("triangle_radius_m")
     side = _RobotSide(
         segment=segment,
         segment_of=np.array(segment, dtype=np.int64),
@@ -309,7 +480,8 @@ def _robot_side(robot: Robot) -> _RobotSide:
         is_mesh_array=np.array([e.kind == "mesh" for e in elements], dtype=np.bool_),
         vertex_start=vertex_start, vertices=vertices, ball_start=ball_start, centre=centre, radius=radius,
         cluster_start=cluster_start, cluster_ball_start=cluster_ball_start, cluster_centre=cluster_centre,
-        cluster_radius=cluster_radius,
+        cluster_radius=cluster_radius, triangle_start=triangle_start, triangles=triangles,
+        triangle_centre=triangle_centre, triangle_radius=triangle_radius,
         chain=chain,
         links=links,
     )
@@ -340,6 +512,7 @@ class CollisionReferee:
         self._R = np.zeros((n_elements, 3, 3))  # each element's world pose, at the configuration asked
         self._p = np.zeros((n_elements, 3))
         self._wanted = np.zeros(n_links, dtype=bool)  # the segments a check is restricted to
+        self._selections: dict = {}  # segments asked → their elements
         self._obstacles = []
         self._obstacle_frames = []  # (rotation, centre, kind, half extents) for the triangle bounds
         for obstacle in self.obstacles:
@@ -433,6 +606,57 @@ class CollisionReferee:
             nearest = min(nearest, dist)
         return float(nearest), False
 
+    def _elements(self, segments: list[int] | None) -> np.ndarray:
+        """The elements of these segments (all: None), in element order; each selection made once."""
+        side = self._side
+        if segments is None:
+            return side.all_elements
+        key = tuple(segments)
+        elements = self._selections.get(key)
+        if elements is None:
+            self._wanted[:] = False
+            self._wanted[list(key)] = True
+            elements = self._selections[key] = side.all_elements[self._wanted[side.segment_of]]
+        return elements
+
+    def _cull(self, q, elements: np.ndarray) -> tuple[float, int]:
+        """Place the robot at ``q`` and run :func:`culling_pass` on ``elements``: (upper bound, candidates)."""
+        side = self._side
+        self._place(q)
+        return culling_pass(
+            self._link_R, self._link_p, side.element_link, side.R_link_element, side.p_link_element,
+            side.ball_centre_link, side.ball_radius, side.is_mesh_array, side.vertex_start, side.vertices,
+            side.ball_start, side.centre, side.radius, side.cluster_start, side.cluster_ball_start,
+            side.cluster_centre, side.cluster_radius, elements, self._obs_R, self._obs_c, self._obs_kind,
+            self._obs_params, CULL_MARGIN_M, self._R, self._p, self._coarse, self._lower_pair, self._lower_cluster,
+            self._candidates)
+
+    def clears(self, q, threshold_m: float, segments: list[int] | None = None) -> bool:
+        """True when the robot at ``q`` is certainly farther than ``threshold_m`` from every obstacle
+        (so :meth:`check` would report a clearance above it, to fcl's tolerance): a mesh by its
+        triangles' lower bounds (:func:`mesh_clears`), a primitive by fcl (cheap); False when that
+        cannot be shown. The verdict asks it before a check (docs/MEASUREMENTS.md § verdict-triangle-bounds)."""
+        if not self._obstacles:
+            return True
+        if not threshold_m >= 0.0:
+            return False  # a penetration depth (a primitive's negative distance) is not bounded by a ball
+        side = self._side
+        self._place(q)
+        cleared, count = clears_pass(
+            self._link_R, self._link_p, side.element_link, side.R_link_element, side.p_link_element,
+            side.ball_centre_link, side.ball_radius, side.is_mesh_array, side.triangle_start, side.triangles,
+            side.triangle_centre, side.triangle_radius, self._elements(segments), self._obs_R, self._obs_c,
+            self._obs_kind, self._obs_params, threshold_m, self._R, self._p, self._candidates)
+        if not cleared:
+            return False
+        n_obs = len(self._obstacles)
+        for f in self._candidates[:count].tolist():
+            i, j = divmod(f, n_obs)
+            self._put(i)
+            if self._exact(i, j)[0] <= threshold_m:
+                return False
+        return True
+
     def check(self, q, segments: list[int] | None = None) -> ClearanceReport:
         """Signed clearance of the robot at ``q``; ``segments`` restricts the links looked at.
 
@@ -443,21 +667,9 @@ class CollisionReferee:
         if not self._obstacles:
             return ClearanceReport(float("inf"), "", -1, False)
         side = self._side
-        if segments is None:
-            elements = side.all_elements
-        else:
-            self._wanted[:] = False
-            self._wanted[segments] = True
-            elements = side.all_elements[self._wanted[side.segment_of]]
-        self._place(q)
+        elements = self._elements(segments)
+        upper, count = self._cull(q, elements)
         n_obs = len(self._obstacles)
-        upper, count = culling_pass(
-            self._link_R, self._link_p, side.element_link, side.R_link_element, side.p_link_element,
-            side.ball_centre_link, side.ball_radius, side.is_mesh_array, side.vertex_start, side.vertices,
-            side.ball_start, side.centre, side.radius, side.cluster_start, side.cluster_ball_start,
-            side.cluster_centre, side.cluster_radius, elements, self._obs_R, self._obs_c, self._obs_kind,
-            self._obs_params, CULL_MARGIN_M, self._R, self._p, self._coarse, self._lower_pair, self._lower_cluster,
-            self._candidates)
         collided = False
         dist = {}
         if not self.cull:

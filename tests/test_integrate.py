@@ -294,6 +294,12 @@ class _CountingReferee:
     def __init__(self, referee):
         self._referee, self.robot, self.obstacles, self.checks = referee, referee.robot, referee.obstacles, 0
         self.segments_looked_at = 0
+        self.cleared = 0  # steps the triangle bounds put beyond the nearest found: not checked
+
+    def clears(self, q, threshold_m, segments=None):
+        cleared = self._referee.clears(q, threshold_m, segments)
+        self.cleared += cleared
+        return cleared
 
     def check(self, q, segments=None):
         self.checks += 1
@@ -320,3 +326,5 @@ def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(sc
     assert referee.segments_looked_at < referee.checks * len(referee.robot.segments) or referee.checks == 1
     if scene_ref == "default":  # its nearest step's exact clearance is below every other step's bound
         assert referee.checks == 1
+    if scene_ref == "default-panda":  # the meshes' triangle bounds spare most of the 16 checks
+        assert referee.cleared >= 8 and referee.checks + referee.cleared <= 16, (referee.checks, referee.cleared)
