@@ -19,6 +19,12 @@ the nearest. A pair that is computed is asked of fcl's collide on the whole mesh
 stops at the first contact); apart, a large mesh's distance is the least over its clusters of
 triangles, nearest bound first, while a cluster's bound is within the nearest found: the
 nearest triangle is among them, so the answer is the whole mesh's.
+
+:meth:`CollisionReferee.clears` answers a cheaper question, with no fcl call for a mesh: is the
+robot certainly farther than a threshold? A triangle's distance is bounded from below in the
+obstacle's frame (:func:`triangle_lower_bound`; a triangle it cannot clear is split), so that the
+verdict can leave out the steps that cannot hold its minimum (docs/MEASUREMENTS.md
+§ verdict-triangle-bounds). The clearance it reports is always fcl's.
 """
 
 from __future__ import annotations
