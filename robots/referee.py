@@ -139,6 +139,16 @@ def mesh_bounds(vertices, centre, radius, start, cluster_centre, cluster_radius,
 
 
 @njit(inline="always")
+def _to_obstacle_frame(R_e, p_e, R_o, c_o, M, t):
+    """The map of an element's frame into an obstacle's, x_o = M x + t = R_oᵀ (R_e x + p_e − c_o), into
+    ``M`` (3, 3) and ``t`` (3,)."""
+    for r in range(3):
+        for c in range(3):
+            M[r, c] = R_o[0, r] * R_e[0, c] + R_o[1, r] * R_e[1, c] + R_o[2, r] * R_e[2, c]
+        t[r] = R_o[0, r] * (p_e[0] - c_o[0]) + R_o[1, r] * (p_e[1] - c_o[1]) + R_o[2, r] * (p_e[2] - c_o[2])
+
+
+@njit(inline="always")
 def _place_element(i, link_R, link_p, element_link, R_link_element, p_link_element, ball_centre_link, ball_radius,
                    obs_R, obs_c, obs_kind, obs_params, R_out, p_out, bounds):
     """Element i's world pose into ``R_out[i]``, ``p_out[i]`` (from its link's world pose) and, in
@@ -204,13 +214,7 @@ def culling_pass(link_R, link_p, element_link, R_link_element, p_link_element, b
             lower_pair[i, j] = bound
             upper = min(upper, bound + ball_radius[i])  # the ball's centre is the primitive's
             continue
-        # element frame → obstacle frame: x_o = R_oᵀ (R_e x + p_e − c_o)
-        Ro = obs_R[j]
-        for r in range(3):
-            for c in range(3):
-                M[r, c] = Ro[0, r] * R_out[i, 0, c] + Ro[1, r] * R_out[i, 1, c] + Ro[2, r] * R_out[i, 2, c]
-            t[r] = Ro[0, r] * (p_out[i, 0] - obs_c[j, 0]) + Ro[1, r] * (p_out[i, 1] - obs_c[j, 1]) \
-                + Ro[2, r] * (p_out[i, 2] - obs_c[j, 2])
+        _to_obstacle_frame(R_out[i], p_out[i], obs_R[j], obs_c[j], M, t)
         lower, above = mesh_bounds(vertices[vertex_start[i]:vertex_start[i + 1]],
                                    centre[ball_start[i]:ball_start[i + 1]], radius[ball_start[i]:ball_start[i + 1]],
                                    cluster_ball_start[cluster_start[i]:cluster_start[i + 1]],
@@ -251,22 +255,23 @@ def _origin_to_triangle(a, b, c):
     """Distance from the origin to the triangle abc, in 2 or 3 dimensions: its plane where the origin's
     projection falls inside (3-D; in 2-D: zero inside), else the nearest edge's."""
     if a.shape[0] == 3:
-        e0 = b - a
-        e1 = c - a
-        n = np.cross(e0, e1)
-        n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
-        if n2 > 0.0:
-            h = -(n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / n2  # origin = a + s e0 + t e1 + h n
-            p = -a - h * n  # the projection, from a
-            d00 = e0[0] * e0[0] + e0[1] * e0[1] + e0[2] * e0[2]
-            d01 = e0[0] * e1[0] + e0[1] * e1[1] + e0[2] * e1[2]
-            d11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]
-            p0 = p[0] * e0[0] + p[1] * e0[1] + p[2] * e0[2]
-            p1 = p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2]
-            s = (d11 * p0 - d01 * p1) / (d00 * d11 - d01 * d01)
-            t = (d00 * p1 - d01 * p0) / (d00 * d11 - d01 * d01)
+        e00, e01, e02 = b[0] - a[0], b[1] - a[1], b[2] - a[2]  # the edges from a
+        e10, e11, e12 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+        n0, n1, n2 = e01 * e12 - e02 * e11, e02 * e10 - e00 * e12, e00 * e11 - e01 * e10
+        nn = n0 * n0 + n1 * n1 + n2 * n2
+        if nn > 0.0:
+            h = -(n0 * a[0] + n1 * a[1] + n2 * a[2]) / nn  # origin = a + s e0 + t e1 + h n
+            p0, p1, p2 = -a[0] - h * n0, -a[1] - h * n1, -a[2] - h * n2  # its projection, from a
+            d00 = e00 * e00 + e01 * e01 + e02 * e02
+            d01 = e00 * e10 + e01 * e11 + e02 * e12
+            d11 = e10 * e10 + e11 * e11 + e12 * e12
+            q0 = p0 * e00 + p1 * e01 + p2 * e02
+            q1 = p0 * e10 + p1 * e11 + p2 * e12
+            det = d00 * d11 - d01 * d01
+            s = (d11 * q0 - d01 * q1) / det
+            t = (d00 * q1 - d01 * q0) / det
             if s >= 0.0 and t >= 0.0 and s + t <= 1.0:
-                return abs(h) * math.sqrt(n2)
+                return abs(h) * math.sqrt(nn)
     else:
         cross_ab = a[0] * b[1] - a[1] * b[0]
         cross_bc = b[0] * c[1] - b[1] * c[0]
@@ -312,8 +317,9 @@ def mesh_clears(triangles, centre, radius, R_e, p_e, R_o, c_o, kind, params, thr
     down to ``SPLIT_DEPTH`` (toward a rim or an edge, a triangle's nearest radial and axial points lie
     apart; a smaller one's lie closer), within ``SPLIT_BUDGET`` bounds in all. No fcl call, no
     allocation but its work arrays (docs/MEASUREMENTS.md § verdict-triangle-bounds)."""
-    M = R_o.T @ R_e  # element frame → obstacle frame: x_o = R_oᵀ (R_e x + p_e − c_o)
-    t = R_o.T @ (p_e - c_o)
+    M = np.empty((3, 3))
+    t = np.empty(3)
+    _to_obstacle_frame(R_e, p_e, R_o, c_o, M, t)
     size = 3 * SPLIT_DEPTH + 2  # depth first: at most 3 siblings wait at each level
     stack = np.empty((size, 3, 3))
     depth = np.empty(size, dtype=np.int64)
@@ -403,7 +409,6 @@ class _RobotSide:
     (docs/MEASUREMENTS.md § step-us-panda-referee)."""
 
     segment: tuple[int, ...]  # element → the segment (and link) it belongs to
-    segment_of: np.ndarray  # (E,) int, the same as an array
     is_cylinder: tuple[bool, ...]
     is_mesh: tuple[bool, ...]
     clusters: dict  # mesh element → its TriangleClusters
@@ -411,7 +416,7 @@ class _RobotSide:
     geometries: tuple  # each element's fcl geometry, element frame
     ball_centre_link: np.ndarray  # (E, 3) a ball holding each element: centre in its link's frame
     ball_radius: np.ndarray  # (E,)
-    element_link: np.ndarray  # (E,) int
+    element_link: np.ndarray  # (E,) int, ``segment`` as an array (a segment's link is its element's)
     R_link_element: np.ndarray  # (E, 3, 3)
     p_link_element: np.ndarray  # (E, 3)
     all_elements: np.ndarray  # (E,) int
@@ -469,7 +474,6 @@ def _robot_side(robot: Robot) -> _RobotSide:
     _, triangle_radius = stacked("triangle_radius_m")
     side = _RobotSide(
         segment=segment,
-        segment_of=np.array(segment, dtype=np.int64),
         is_cylinder=tuple(e.kind == "cylinder" for e in elements),
         is_mesh=tuple(e.kind == "mesh" for e in elements),
         clusters=clusters,
@@ -622,7 +626,7 @@ class CollisionReferee:
         if elements is None:
             self._wanted[:] = False
             self._wanted[list(key)] = True
-            elements = self._selections[key] = side.all_elements[self._wanted[side.segment_of]]
+            elements = self._selections[key] = side.all_elements[self._wanted[side.element_link]]
         return elements
 
     def _cull(self, q, elements: np.ndarray) -> tuple[float, int]:
