@@ -5,16 +5,29 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
+EXTRAS := test baselines
 
-.PHONY: install run test test-quick lint browser bench survey survey-robots results readme clean
+.PHONY: install lock run test test-quick lint browser bench survey survey-robots results readme clean
 
-# uv installs what pip would (the same versions, diffed) in a fifth of the time (docs/MEASUREMENTS.md
-# § ci-install-uv); pip does it where uv cannot be had
-$(STAMP): pyproject.toml
+# the versions the suite is tested with are pinned: uv.lock (uv's), requirements.lock (the same pins for pip).
+# uv installs exactly the lock, and refuses (--locked) when pyproject.toml asks for something the lock does not
+# hold: the pins change on purpose (`make lock`), never by accident. pip installs requirements.lock (hashes
+# checked) where uv cannot be had. uv is five times faster than pip here (docs/CI.md § ci-install-uv).
+$(STAMP): pyproject.toml uv.lock requirements.lock
 	$(PYTHON) -m venv $(VENV)
-	( $(BIN)/python -m pip install --quiet uv && $(BIN)/uv pip install --quiet --python $(BIN)/python -e '.[test,baselines]' ) \
-	  || $(BIN)/python -m pip install --quiet -e '.[test,baselines]'
+	if $(BIN)/python -m pip install --quiet 'uv>=0.9,<1'; then \
+	  UV_PROJECT_ENVIRONMENT=$(VENV) $(BIN)/uv sync --quiet --locked --inexact --python $(BIN)/python $(EXTRAS:%=--extra %); \
+	else \
+	  $(BIN)/python -m pip install --quiet --require-hashes -r requirements.lock \
+	  && $(BIN)/python -m pip install --quiet --no-deps -e .; \
+	fi
 	touch $(STAMP)
+
+# new pins, on purpose: re-resolve uv.lock from pyproject.toml (--upgrade: the newest versions it allows) and
+# write requirements.lock from it; then `make test` on them before committing both
+lock: $(STAMP)
+	$(BIN)/uv lock $(UPGRADE)
+	$(BIN)/uv export --quiet --frozen --no-emit-project $(EXTRAS:%=--extra %) -o requirements.lock
 
 install: $(STAMP)
 
