@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed-stamp
 
 .PHONY: install run test test-quick lint browser bench survey survey-robots results readme clean
 
-# uv installs what pip would (the same versions, diffed) in a fifth of the time (docs/MEASUREMENTS.md
+# uv installs what pip would (the same versions, diffed) in a fifth of the time (docs/CI.md
 # § ci-install-uv); pip does it where uv cannot be had
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)

@@ -1,4 +1,9 @@
-"""Shared pieces of the forcelets: the sigmoid (eq. 5), the regime blend (eq. 4, 6), damped pseudoinverses (eq. 1–3)."""
+"""Shared pieces of the forcelets: the sigmoid (eq. 5), the regime blend (eq. 4, 6), damped pseudoinverses (eq. 1–3).
+
+The math: docs/EQUATIONS.md § Shared pieces (the singularity-robust damping of the reaching inverse
+there too). The null-space projection of the obstacle forcelet's keep-off of the tool's task
+(:func:`project_null_space`) uses the same damped inverse.
+"""
 
 from __future__ import annotations
 

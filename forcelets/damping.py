@@ -1,9 +1,9 @@
 """Homogeneous damping of null-space velocities (eq. 17–18).
 
-F̃_damp = −α_damp θ̇ (eq. 17). In the paper's state-dependent mode (eq. 18) it
-acts only when both goals stabilize: F_damp = ι_st(γ) · ι_st(d) · F̃_damp.
-``permanent`` (always on) exists for Fig. 4; ``off`` disables it.
-α_damp is not given by the paper **[?]**: 1 s⁻¹ (docs/MEASUREMENTS.md § damping-rate).
+F̃_damp = −α_damp θ̇, weighted by ι_st(γ) ι_st(d) in mode ``state`` (the paper's), by 1 in
+``permanent`` (for Fig. 4), by 0 in ``off``. The math: docs/EQUATIONS.md § Homogeneous damping.
+No reconstruction choice; α_damp is not given by the paper: 1 s⁻¹
+(docs/MEASUREMENTS.md § damping-rate).
 """
 
 from __future__ import annotations

@@ -1,26 +1,13 @@
 """Intermediate goals: a sequence of tool-point targets before the final one (beyond the paper).
 
-The paper (section IV) leaves as future work the remedy for the local method's own trap (the arm
-reaches round the wrong side of an obstacle and is too short on that route): first move into a
-globally different regime, represented as an intermediate goal, then switch the reaching
-forcelet to the final target and run the same local dynamics. This module is that goal sequence;
-``forcelets/detour.py`` is the planner that finds one. docs/EQUATIONS.md § Intermediate goals.
-
-- The goals are points for the **tool point** only (world frame, m). Only the reaching
-  forcelet's target g (eq. 4–9) changes; every forcelet stays the paper's. An elbow goal would
-  need a second reaching term on another point of the arm: a new forcelet, not a new target.
-- **Orientation** keeps the final object axis throughout (a_obj of eq. 10–15 does not change);
-  its temporal coupling (eq. 13–14) sees the distance d to the *current* goal, as the reaching
-  forcelet does, so the grasp axis settles while the tool approaches each goal.
-- **Switching**: goal k is done when the tool comes within ``switch_radius_m`` of it (the reaching
-  forcelet's d ≤ r_switch, judged at the state where :func:`switch_goal` runs); from the next Euler
-  step on, g is goal k + 1 (or the final target). The stuck/cycle progress memory restarts at a
-  switch (the new d is judged from the new goal). The verdict ``reached`` is possible only once
-  the last intermediate goal is done: success is still the final target, within the same time
-  limit (the detour included), by the same criteria.
-- With no goals (G = 0) nothing of this runs but one integer comparison per step, and every
-  trajectory is bit-identical to the engine without this module (a test; docs/MEASUREMENTS.md
-  § intermediate-goals-off).
+The remedy the paper (section IV) leaves as future work for the local method's trap: goals of the
+tool point before the target, the reaching forcelet switched from one to the next when the tool
+comes within ``switch_radius_m`` (:func:`switch_goal`); ``forcelets/detour.py`` is the planner
+that finds them. The method: docs/EQUATIONS.md § Intermediate goals (the goal sequence, what
+orientation keeps, the switching criterion, the verdict). The switch radius:
+docs/MEASUREMENTS.md § intermediate-goals-planner. With no goals nothing of this runs but one
+integer comparison per step and every trajectory is bit-identical (a test;
+docs/MEASUREMENTS.md § intermediate-goals-off).
 """
 
 from __future__ import annotations

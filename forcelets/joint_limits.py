@@ -1,36 +1,18 @@
 """Joint limits (eq. 19–24): clip, simple or combined; and the clamp, the safety net of every mode.
 
-With δ⁺ = θ⁺ − θ and δ⁻ = θ − θ⁻ per joint:
+:func:`joint_limits` (the forcelet of the ``simple`` and ``combined`` modes) and :func:`clamp`,
+which every mode runs after each Euler step, counting each joint it acts on. The math:
+docs/EQUATIONS.md § Joint limits.
 
-- ``clip``: no forcelet; the low-level system clamps θ into [θ⁻, θ⁺] and zeroes
-  the velocity into the limit (:func:`clamp`, which every mode runs after each
-  Euler step, counting each time it acts).
-- ``simple`` (eq. 19–21, the "1 −" and signs restored **[R]**):
-  r⁺ = −α_lim (1 − σ(δ⁺, a_lim, b_lim)), r⁻ = +α_lim (1 − σ(δ⁻, a_lim, b_lim)).
-- ``combined`` (eq. 22–24): ν⁺ = θ̇ + c, w⁺ = 1 − σ(δ⁺, ν⁺/2, ν⁺),
-  f⁺ = −α_lim w⁺ ν⁺ / δ⁺; the lower limit mirrored **[R]**: ν⁻ = −θ̇ + c,
-  w⁻ = 1 − σ(δ⁻, ν⁻/2, ν⁻), f⁻ = +α_lim w⁻ ν⁻ / δ⁻. Moving away (ν ≤ 0) gives
-  w = 0. δ is floored at max(``delta_floor_rad``, α_lim Δt) **[R]**: then one
-  Euler step at most cancels the approach speed (Δt f ≤ ν) instead of throwing
-  the joint back (docs/MEASUREMENTS.md § joint-limit-delta-floor).
-
-c: the paper's 0.1 rad/s, which measured better than 0.05 and 0.15 with the
-survey's start postures (docs/MEASUREMENTS.md § joint-limit-safety-offset).
-
-Extension (``lookahead_steps``, 0 in the ``paper`` preset): the combined
-forcelet's ν is evaluated on θ̇ + k Δt ΣF_others instead of θ̇, ΣF_others the
-other forcelets' sum at this state (forcelets/compose.py computes it before the
-limits): the velocity they are about to give the joint. Eq. 22–24 on θ̇ alone
-do not see an obstacle forcelet's kick (up to α_obs = 40 m/s² through J_q⁺) that
-throws a joint resting near its limit over it within a step. k = 0.5, the
-midpoint velocity of the coming step: k = 1 cancels whole obstacle kicks and
-collides more (docs/MEASUREMENTS.md § joint-limit-lookahead). Weighting the
-pseudoinverses by the joints' margins instead was measured and dropped
-(docs/MEASUREMENTS.md § joint-limit-weighted-least-norm).
-
-α_lim: the paper's 10 (simple) is kept; its 0.2 for combined is about ten times
-too weak against forcelets mapped through J⁺, so the combined default is 1.5
-with 0.2 in the ``paper`` preset (docs/MEASUREMENTS.md § joint-limit-gain).
+Reconstruction choices (docs/EQUATIONS.md, the list at its end):
+- R9 eq. 19's "1 −" and signs (simple);
+- R10 the lower limit of eq. 22–24 mirrored (combined);
+- R11 δ floored at max(``delta_floor_rad``, α_lim Δt) (docs/MEASUREMENTS.md § joint-limit-delta-floor).
+Extension, off in ``PAPER``: the lookahead ``lookahead_steps``, ν on θ̇ + k Δt ΣF_others
+(docs/MEASUREMENTS.md § joint-limit-lookahead; margin-weighted inverses instead, dropped:
+docs/MEASUREMENTS.md § joint-limit-weighted-least-norm).
+Why the values: c, the paper's (docs/MEASUREMENTS.md § joint-limit-safety-offset); the combined
+α_lim 1.5 against the paper's 0.2 in ``PAPER`` (docs/MEASUREMENTS.md § joint-limit-gain).
 """
 
 from __future__ import annotations

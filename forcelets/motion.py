@@ -1,24 +1,13 @@
 """Moving obstacles and a moving target (beyond the paper): their motions in time, and the arrays the
 loop moves them by.
 
-The paper's scene stands still; the attractor dynamics need no plan, so a scene that moves only
-changes what each step sees. A :class:`Motion` is one of two forms:
-
-- **velocity**: constant velocity ``velocity_m_s`` (m/s, world) from t = 0; the position at t = 0
-  is the obstacle's ``center``;
-- **waypoints**: ``times_s`` (K,) ascending from 0 and ``points_m`` (K, 3): piecewise linear in
-  time, holding the last point from its time on; the position at t = 0 is the first point.
-
-An obstacle translates rigidly (its axis and size do not change): at time t its core is the one at
-t = 0 moved by ``offset(t) = position(t) − position(0)``. The target moves by waypoints only; it
-comes to rest at its last point, and *reached* is judged only from that time on.
-
-In the loop (forcelets/integrate.py) the obstacles and the target are placed at t = i Δt before
-state i is composed (:func:`place`), so every forcelet, and the referee, sees them where they are
-at that step; the obstacle forcelet also reads each obstacle's velocity at that time
-(forcelets/obstacles.py: the velocity of each segment relative to the obstacle). With nothing
-moving (``MotionArrays.moving == 0``) nothing of this runs but one integer comparison per step,
-and every trajectory is bit-identical to the engine without this module (a test;
+A :class:`Motion` is a constant velocity or piecewise-linear waypoints; :func:`motion_arrays`
+packs a task's motions for the compiled loop, and :func:`place` puts the obstacles (their cores and
+velocities) and the target where they are at a step's time, before the step is composed
+(forcelets/integrate.py). The model (rigid translation, when *reached* and *stuck* are judged, the
+velocity the obstacle forcelet reads): docs/EQUATIONS.md § Moving obstacles and targets. With
+nothing moving (``MotionArrays.moving == 0``) nothing of this runs but one integer comparison per
+step, and every trajectory is bit-identical (a test;
 docs/MEASUREMENTS.md § moving-obstacles-static-identical).
 """
 

@@ -1,90 +1,25 @@
 """Obstacle avoidance for every link segment against every obstacle (eq. 16).
 
-The paper gives only the structure, f_obs = α_obs · w_δ · w_ψ · w_m, and defers
-the rest to [1], which is not available: everything below is a reconstruction
-**[R]** with values chosen by measurement **[?]** (docs/EQUATIONS.md, eq. 16).
+:func:`obstacle_avoidance` (eq. 16 over every segment and obstacle, and the push-away) and
+:func:`keep_off_tool_task` (the projection near the target), with their gains. The paper gives
+only eq. 16's structure and defers the rest to its reference [1], so all of it is reconstructed
+and every value chosen. The math: docs/EQUATIONS.md § Obstacle avoidance; for moving obstacles,
+docs/EQUATIONS.md § Moving obstacles and targets.
 
-Per segment S (a capsule: axis A→B, radius r_S) and obstacle O:
-
-- closest points q on S's axis and o on O's core (a cylinder's axis segment, a
-  sphere's centre, a box's volume); d_vec = o − q, δ = |d_vec| − r_S − r_O.
-  A cylinder is modelled as the capsule around its axis (conservative: the
-  exact cylinder lies inside it; the referee judges collisions exactly).
-- u = J_q θ̇ − v_O, the velocity of q relative to the obstacle, with J_q = (1 − s) J_A + s J_B
-  interpolating the end points' Jacobians and v_O the obstacle's velocity (0 for the paper's
-  obstacles, which stand still); ψ = ∠(u, d_vec) (0: heading straight at O); m = ⟨u, d̂⟩, the
-  approach speed.
-- weights: w_δ = 1 − σ(δ, a_δ, b_δ), w_ψ = 1 − σ(ψ, a_ψ, b_ψ), w_m = σ(m, a_m, b_m).
-- direction ê: perpendicular to u in the plane of u and d_vec, away from O
-  (the turn that increases ψ), plus κ_up ẑ, normalised.
-- F_obs^S = J_q⁺ (f_obs ê), J_q⁺ damped with λ_obs.
-
-Values: α_obs, b_δ, a_ψ, b_ψ, b_m and λ_obs are a prototype's, and none of their
-neighbours measured better on the full survey (docs/MEASUREMENTS.md
-§ obstacle-prototype-gains); κ_up = 0.1 was chosen on the full survey
-(docs/MEASUREMENTS.md § obstacle-kappa-up).
-
-f_obs is an acceleration (m/s²). w_m switches it on and off from one 25 ms step
-to the next, so a segment near an obstacle bounces and single movements are
-sensitive to tiny perturbations; smoother forms, and a reading of f_obs as a
-turning rate of u, avoided less: in this reconstruction the bounce is what
-avoids obstacles (docs/MEASUREMENTS.md § obstacle-force-law).
-
-Extensions (switchable; zero in the ``paper`` preset), each aimed at a failure
-class a prototype of this reconstruction showed on the survey
-(docs/MEASUREMENTS.md § prototype-survey):
-
-- ``b_speed`` > 0: f_obs is scaled by σ(|u|, 0, b_speed), so that a segment
-  creeping at a few mm/s near a target beside the obstacle is not pushed
-  sideways by w_m's small but steady share (it held the tool 1–2 cm short of
-  the target). On by default at 0.01 m/s; the damping showcase (Fig. 4) pins
-  b_speed 0, the value it was designed with (docs/MEASUREMENTS.md
-  § obstacle-speed-gate).
-- ``alpha_push`` > 0: a push straight away from O, α_push (1 − σ(δ, 0, b_push)),
-  independent of motion: w_m needs m > 0, so a segment creeping sideways into
-  an obstacle is otherwise never pushed away (the hand, late in the movement,
-  at a few mm/s: most of the survey's collisions). Alone it trades collisions
-  for tools held short of targets beside the obstacle; together with the next
-  one and reaching's final-approach pull it removes those collisions. Default
-  α_push = 1 m/s², b_push = 0.01 m (docs/MEASUREMENTS.md § obstacle-push-away).
-- ``task_null_share`` > 0 (:func:`keep_off_tool_task`): within ``b_task_null``
-  of the target, F_obs (eq. 16 and the push) is moved, by that share, into the
-  null space of the tool's task, its position and the tilt of its grasp axis
-  (the 5 rows of :func:`tool_task_rows`; a turn about the object axis stays
-  free): s = share · (1 − σ(d, 0, b_task_null)), F_obs ← (1 − s) F_obs +
-  s (I − T⁺T) F_obs. Near the target the segments that approach the obstacle
-  are the hand's and forearm's, and eq. 16 turns them by turning the tool: the
-  tool was held or tossed about short of the target (the timeouts). In the null
-  space the arm reconfigures around the tool instead (CoRA has 8 joints for a
-  5-D task). Far from the target the forcelet acts as the paper's. Default
-  share 1 within b_task_null = 0.05 m, λ = 0.01 (docs/MEASUREMENTS.md
-  § obstacle-task-null-space).
-
-Moving obstacles (beyond the paper; forcelets/motion.py): the forcelet sees each obstacle where it
-is at the step, and u is the segment's velocity **relative to the obstacle**, u = J_q θ̇ − v_O
-(everything above reads u: ψ, m, the speed gate and the direction ê ⟂ u). This is a
-reconstruction beyond the paper **[R]**: the paper's obstacles stand still, where the two are the
-same (v_O = 0 gives the same numbers bit for bit). An obstacle that moves toward a resting arm
-then reads as the arm heading at it (m = |v_O| > 0) and the segment is turned off its path; in
-the world frame (u = J_q θ̇) a resting segment has m = 0 and only the 1 cm push acts, too late
-(docs/MEASUREMENTS.md § moving-obstacle-relative-velocity).
-
-- ``ahead_cut``, ``ahead_rise`` > 0 (moving obstacles only): of the turn ê its lead along the
-  obstacle's motion across u, ⟨ê, p̂⟩ > 0 with p̂ = (v_O − ⟨v_O, û⟩ û)/|…|, is cut and, by the
-  share ``ahead_rise``, given to a turn upward: ê ← ê − h p̂ + ahead_rise · h ẑ_⟂ with
-  h = ahead_cut · σ(|v_O − ⟨v_O, û⟩ û|, 0, b_ahead) · ⟨ê, p̂⟩ and ẑ_⟂ the unit ẑ ⟂ u, before
-  κ_up is added and ê normalised. A turn that passes behind the obstacle (⟨ê, p̂⟩ ≤ 0) is left
-  alone. The segment then rises over an obstacle that crosses its path rather than running ahead
-  of it: a slow obstacle no longer herds the arm in front of it to where it comes to rest (the
-  0.05 m/s survey's failures). A reconstruction beyond the paper **[R]**; v_O = 0 skips it, so
-  static scenes are bit-identical. Defaults 0.7 and 0.5, chosen on even survey cases at 0.05 m/s;
-  a whole cut, a mirror to pass behind, and more rise did worse (docs/MEASUREMENTS.md
-  § moving-obstacle-ahead-cut).
-
-The last two and reaching's ``min_pull_m_s2`` (forcelets/reaching.py) work as
-one; their ablations are in docs/MEASUREMENTS.md § near-target-extensions. A
-range that grows with the time to contact was measured and dropped
-(docs/MEASUREMENTS.md § obstacle-time-to-contact).
+Reconstruction choices (docs/EQUATIONS.md R8, R13, R14):
+- the capsule model: segments and cylinder obstacles as capsules, boxes exact;
+- the closest points q, o and the clearance δ;
+- ψ and m from the velocity u of q, and the weights w_δ, w_ψ, w_m;
+- f_obs an acceleration, w_m's step-to-step switching kept (docs/MEASUREMENTS.md § obstacle-force-law);
+- the direction ê ⟂ u away from O, plus κ_up ẑ (upward when heading straight at O);
+- the mapping J_q⁺, damped by λ_obs;
+- R13 u relative to a moving obstacle (docs/MEASUREMENTS.md § moving-obstacle-relative-velocity);
+- R14 the cut of a turn's lead ahead of a moving obstacle (docs/MEASUREMENTS.md § moving-obstacle-ahead-cut).
+Extensions, off in ``PAPER``: the speed gate ``b_speed`` (docs/MEASUREMENTS.md § obstacle-speed-gate),
+the push-away ``alpha_push`` (docs/MEASUREMENTS.md § obstacle-push-away), the keep-off of the tool's
+task ``task_null_share`` (docs/MEASUREMENTS.md § obstacle-task-null-space; with reaching's pull:
+docs/MEASUREMENTS.md § near-target-extensions), the ahead cut ``ahead_cut``, ``ahead_rise``.
+Why the values: docs/MEASUREMENTS.md § obstacle-prototype-gains, § obstacle-kappa-up.
 """
 
 from __future__ import annotations
@@ -296,8 +231,8 @@ def keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g, T, G, y) -> None:
     null space of the tool's task.
 
     f ← (1 − s) f + s (I − T⁺ T) f = (I − s T⁺ T) f with s = ``task_null_share`` · (1 − σ(d, 0,
-    ``b_task_null``)), T the tool's task (:func:`tool_task_rows`). An extension: see the module
-    docstring. ``T`` (5, n), ``G`` (5, 5), ``y`` (5,) are scratch.
+    ``b_task_null``)), T the tool's task (:func:`tool_task_rows`). An extension, off in ``PAPER``:
+    docs/EQUATIONS.md § Obstacle avoidance. ``T`` (5, n), ``G`` (5, 5), ``y`` (5,) are scratch.
     """
     share = g.task_null_share * (1.0 - sigmoid(d, 0.0, g.b_task_null))
     if share <= 0.0:

@@ -1,30 +1,15 @@
 """Gripper orientation: align the grasp axis a_eef with the object axis a_obj (eq. 10–15).
 
-Behavioural variables: γ = acos⟨a_obj, a_eef⟩ and its rate ρ = γ̇; desired
-γ = 0, ρ = 0. A cylinder's axis has no sign, so grasping along −a_obj is as
-good: a_obj is flipped into a_eef's hemisphere first (γ ∈ [0, π/2]) **[R]**.
+:func:`orientation` and its gains, the temporal coupling w_γ (eq. 13–14) included. The math:
+docs/EQUATIONS.md § Gripper orientation.
 
-Transport (eq. 10–11): ρ̇_des = −α_ρ (ρ − ρ_des) with ρ_des < 0.
-Stabilization (eq. 12): ρ̇_des = −α_ρ ρ − α_γ γ.
-Blend: ι_tr(γ) = σ(γ, a_γ, b_γ) (eq. 4–6; thresholds **[?]**).
-
-Into joint space **[R]** (the paper defers to [2]): with
-n = (a_obj × a_eef)/|a_obj × a_eef|, ρ = nᵀ J_ω θ̇, so J_γ = nᵀ J_ω (1 × n) and
-
-    ρ̇ = J_γ θ̈ + ṅᵀ ω + nᵀ J̇_ω θ̇,   F_γ = J_γ⁺ (ρ̇_des − ṅᵀ ω − nᵀ J̇_ω θ̇),
-
-where ṅ follows from u = a_obj × a_eef, u̇ = a_obj × (ω × a_eef). Near γ = 0
-the direction n is undefined and the forcelet is zero (the goal is met).
-
-Temporal coupling (eq. 13–14, argument order as the text says **[R]**):
-T_d = d / v_des, T_γ = γ / |ρ_des|, w_γ = σ(T_γ − T_d, −ε, ε): the orientation
-forcelet is on when orienting would take longer than reaching. Eq. 15:
-F_γ = w_γ · (the whole mapped forcelet, the drift term included **[R]**; with
-the drift unweighted it diverged: docs/MEASUREMENTS.md § coupling-weights-drift).
-ε = 0.01 s (the paper) makes w_γ a bang-bang switch that flips within a few
-steps; the default is 0.5 s, with the paper's value in the ``paper`` preset
-(docs/MEASUREMENTS.md § coupling-slope). Thresholds a_γ, b_γ:
-docs/MEASUREMENTS.md § regime-thresholds.
+Reconstruction choices (docs/EQUATIONS.md, the list at its end):
+- R4 the object axis has no sign: flipped into a_eef's hemisphere, γ ∈ [0, π/2];
+- R5 the joint-space mapping through J_γ = nᵀ J_ω, with the drift ṅᵀω + nᵀJ̇_ωθ̇ (F_γ = 0 at γ ≈ 0);
+- R6 eq. 14's argument order T_γ − T_d, as the paper's text says;
+- R7 w_γ scales the whole mapped forcelet, drift included (docs/MEASUREMENTS.md § coupling-weights-drift).
+Why the values: ε = 0.5 s against the paper's 0.01 s in ``PAPER`` (docs/MEASUREMENTS.md
+§ coupling-slope); a_γ, b_γ (docs/MEASUREMENTS.md § regime-thresholds).
 """
 
 from __future__ import annotations

@@ -1,38 +1,15 @@
-"""Reaching: bring the tool point to the target (eq. 4–9).
+"""Reaching: bring the tool point to the target (eq. 4–9 of the paper, mapped by eq. 1–3).
 
-Behavioural variables: the heading φ = ∠(v, k) of the tool velocity v against
-the direction k = g − p to the target, the speed |v|, and the distance d = |k|.
+:func:`reaching` and its gains. The math: docs/EQUATIONS.md § Reaching (the regime blend and the
+damped inverse: docs/EQUATIONS.md § Shared pieces).
 
-Transport (eq. 7–8): φ̇_des = −α_φ sin φ and d|v|/dt_des = −α_v (|v| − v_des).
-As a Cartesian acceleration (a reconstruction **[R]**): rotating v̂ toward k at
-rate α_φ sin φ while changing the speed gives
-
-    a_tr = f_v v̂ + α_φ sin φ · |v| · n̂,
-
-with n̂ the unit vector perpendicular to v̂ in the plane of v and k, pointing
-toward k. At |v| ≈ 0 the heading is undefined and v̂ = k̂ is taken.
-
-Stabilization (eq. 9, sign restored **[R]**): a_st = −α_v v + α_p k, a damped
-oscillator with its attractor at k = 0, v = 0.
-
-The regimes are blended by ι_tr(d) = σ(d, a_d, b_d) (eq. 4–6; a_d, b_d are not
-given by the paper **[?]**), and the blend is mapped into joint space with the
-second-order term (eq. 1–3, **[R]**): F_pos = J⁺ (a − J̇θ̇), J⁺ damped by λ_pos.
-With λ_pos = 0.01 m alone θ̇ diverges where a target out of reach
-stretches the arm into its singularity, so the damping grows where J loses rank
-(``damping_pos_singular``, see :func:`forcelets.common.solve_damped_3`;
-docs/MEASUREMENTS.md § reaching-singular-damping).
-
-Extension (switchable, off in the ``paper`` preset): ``min_pull_m_s2`` keeps
-the pull toward the target from fading as d → 0. The paper's a_st = α_p k
-is 0.05 m/s² at d = 1 cm, weak enough that another forcelet can hold the tool
-1–3 cm short of the target. With the extension the position term is α_p k
-scaled up so that its magnitude is at least ``min_pull_m_s2`` · d / (d +
-``min_pull_scale_m``): unchanged far away, a stiffer spring inside a few
-centimetres (0.25 m/s²: from d ≈ 4 cm in; about 3× α_p at 1 cm). A stiffer one
-pulls the hand against obstacles beside the target; 0.25 m/s² works together
-with the obstacle forcelet's push-away and its keep-off of the tool's task
-(forcelets/obstacles.py; docs/MEASUREMENTS.md § final-pull-floor).
+Reconstruction choices (docs/EQUATIONS.md, the list at its end):
+- R1 the mapping into joint space carries the second-order term, F = J⁺ (a − J̇θ̇);
+- R2 eq. 8's heading and speed dynamics as one Cartesian acceleration a_tr (v̂ = k̂ at rest);
+- R3 the sign of eq. 9's position term.
+Why the values: a_d, b_d (docs/MEASUREMENTS.md § regime-thresholds); the singularity-robust
+damping λ_s, an addition (docs/MEASUREMENTS.md § reaching-singular-damping); the final-approach
+pull ``min_pull_m_s2``, an extension off in ``PAPER`` (docs/MEASUREMENTS.md § final-pull-floor).
 """
 
 from __future__ import annotations

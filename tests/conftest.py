@@ -19,7 +19,7 @@ def pytest_collection_modifyitems(config, items):
     are built once, except that every test driving chromium, and every test marked ``load`` (a real
     server under load), is in one group "browser": two software-rendering browsers at once slow each
     other about threefold on two cores, and a loaded server beside one misses its latency bounds
-    (docs/MEASUREMENTS.md § ci-browser-group)."""
+    (docs/CI.md § ci-browser-group)."""
     for item in items:
         serial = item.get_closest_marker("browser") or item.get_closest_marker("load")
         group = "browser" if serial else item.path.name

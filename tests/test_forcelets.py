@@ -4,8 +4,7 @@ variables (analytically and by finite differences in time along the flow θ̈ = 
 
 Each forcelet is called directly (they are numba functions, callable with numpy arrays and the
 NamedTuple gains) on kinematic states from :meth:`robots.Robot.kinematics`. The expected values are
-computed here, independently of the forcelet's code, from the formulas of docs/EQUATIONS.md and
-the module docstrings.
+computed here, independently of the forcelet's code, from the formulas of docs/EQUATIONS.md.
 """
 
 from __future__ import annotations
@@ -269,7 +268,7 @@ def test_reaching_at_rest_pushes_toward_the_target(cora, q_start):
 
 
 def expected_transport_acceleration(v, k, g):
-    """a_tr = f_v v̂ + α_φ sin φ |v| n̂ (module docstring), computed here from scratch."""
+    """a_tr = f_v v̂ + α_φ sin φ |v| n̂ (docs/EQUATIONS.md, eq. 8), computed here from scratch."""
     speed = np.linalg.norm(v)
     v_hat = v / speed
     k_hat = unit(k)

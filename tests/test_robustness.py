@@ -537,7 +537,7 @@ def test_host_option_listens_on_every_interface():
 def test_five_clients_editing_at_once():
     """benchmarks/load_clients.py, short: 5 websocket clients, 100 edits/s for 4 s. Marked ``load``: it
     runs one at a time with the browser tests (tests/conftest.py), not beside a software-rendering
-    chromium, which held the last plot back 5–9 s on two cores (docs/MEASUREMENTS.md § ci-browser-group)."""
+    chromium, which held the last plot back 5–9 s on two cores (docs/CI.md § ci-browser-group)."""
     r = load_clients().run(duration_s=4.0)
     figures = json.dumps({k: v for k, v in r.items() if not isinstance(v, (list, dict))})  # every figure, untruncated
     assert r["load_server_alive"] and not r["load_client_errors"], figures

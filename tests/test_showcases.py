@@ -147,7 +147,7 @@ def test_design_search_reproduces_the_stored_scenes():
     """scenes/_showcase_design.py draws the stored scenes from their seeds: the same target, object
     and switches, and a start as good as the stored one. The start is the best of eight local searches
     (L-BFGS-B, scipy's BLAS), and these tool points have two postures of equal cost (to 1e-6) that
-    another CPU's rounding picks between (docs/MEASUREMENTS.md § outcomes-across-machines): the drawn
+    another CPU's rounding picks between (docs/CI.md § outcomes-across-machines): the drawn
     start puts the tool where the stored one does, at the same cost."""
     import numpy as np
 

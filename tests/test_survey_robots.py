@@ -166,7 +166,7 @@ def test_a_few_stored_cases_give_the_same_outcome_now(robot, path, goals):
 
     The integration is deterministic on one machine, not across machines: another CPU's libm, SIMD
     and BLAS round differently, and a movement caught in a trap (timeout, cycle) can read otherwise
-    there, or take a different time to come out of it (docs/MEASUREMENTS.md § outcomes-across-machines).
+    there, or take a different time to come out of it (docs/CI.md § outcomes-across-machines).
     On the machine a file was written on, every case gives its record."""
     stored = survey.read_results(path)
     fields = stored["case_fields"]
