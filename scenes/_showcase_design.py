@@ -9,7 +9,7 @@ Each seed draws one candidate scene with its own ``numpy.random.default_rng(seed
 
 - a start posture: one of 16 human-like postures, the tool point on the grid
   x ∈ {0.35, 0.45}, y ∈ {−0.4, −0.2, 0, 0.2}, z ∈ {0.15, 0.3} m, found by the inverse-kinematics
-  search of :mod:`scenes._default_start` (its ``posture_cost``: grasp axis vertical, upper arm
+  search of :mod:`scenes.posture_search` (its ``posture_cost``: grasp axis vertical, upper arm
   down, forearm forward, a margin from every joint limit) with ``RESTARTS`` L-BFGS-B starts;
 - a target (uniform in a box, ``TARGET_BOX``), with a vertical object axis, or a random one for
   ``coupling`` (so that the gripper has to turn: γ at the start up to π/2);
@@ -42,18 +42,16 @@ Searched ranges: damping seeds 0–3000, coupling 0–3000, joint-limits 0–400
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from functools import cache
 
 import numpy as np
-from scipy.optimize import minimize
 
 import forcelets
 import robots
 from scenes import showcases
-from scenes._default_start import posture_cost
+from scenes.posture_search import soft_posture
 from scenes.scene import Scene, SceneError
 from scenes.showcases.joint_limits import elbow_index, limit_margin
 from scenes.simulation import simulate
@@ -104,18 +102,9 @@ def start_posture(key: str) -> tuple[float, ...]:
 
 
 def _solve_posture(key: str) -> tuple[float, ...]:
-    """The best of RESTARTS L-BFGS-B runs of posture_cost for the tool point ``key``."""
-    robot = _robot()
+    """The best of RESTARTS L-BFGS-B runs of posture_cost for the tool point ``key`` (the shared search)."""
     tool = np.array([float(v) for v in key.split(",")])
-    rng = np.random.default_rng(IK_SEED)
-    bounds = list(zip(robot.lower_rad, robot.upper_rad))
-    best, best_cost = None, math.inf
-    for _ in range(RESTARTS):
-        x0 = rng.uniform(0.8 * robot.lower_rad, 0.8 * robot.upper_rad)
-        res = minimize(posture_cost, x0, args=(robot, tool), method="L-BFGS-B", bounds=bounds)
-        if res.fun < best_cost:
-            best, best_cost = res.x, res.fun
-    return tuple(float(v) for v in best)
+    return tuple(float(v) for v in soft_posture(_robot(), tool, restarts=RESTARTS, seed=IK_SEED).best.x)
 
 
 def candidate(name: str, seed: int) -> Scene | None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import copy
+import dataclasses
 import json
 import math
 import os
@@ -255,6 +256,33 @@ def test_equality_and_hash_follow_the_content():
     assert a == b and hash(a) == hash(b)
     c = a.with_changes(dt_s=0.02)
     assert c != a
+
+
+def test_equality_and_hash_load_no_robot(monkeypatch):
+    """Scenes compare and hash by value: with the robot cache emptied and robots.load failing they still do,
+    and differ where their data do (a switch of a robot with defaults too: the Panda's intermediate goals)."""
+    from collections import OrderedDict
+
+    from scenes import robot_cache
+
+    a = scenes.load_bundled("default")
+    b, c = scenes.loads(scenes.dumps(a)), a.with_changes(dt_s=0.02)
+    panda = scenes.load_bundled("default-panda")
+    assert panda.switches.intermediate_goals  # the Panda's default
+    goals_off = panda.with_changes(switches=dataclasses.replace(panda.switches, intermediate_goals=False))
+    goals_on = panda.with_changes(switches={"intermediate_goals": True})
+
+    def no_loading(ref):
+        raise AssertionError(f"robots.load({ref!r}) called")
+
+    monkeypatch.setattr(robot_cache, "_robot_cache", OrderedDict())
+    monkeypatch.setattr(robots, "load", no_loading)
+    with pytest.raises(AssertionError, match="called"):  # nothing cached: any use of the robot would load it
+        a.load_robot()
+    assert a == b and hash(a) == hash(b) and a != c
+    assert panda == goals_on and hash(panda) == hash(goals_on) and panda != goals_off and panda != a
+    assert len({a, b, c, panda, goals_on, goals_off}) == 4
+    assert {a: 1}[b] == 1
 
 
 # ---------------------------------------------------------------------------- YAML safety
@@ -552,10 +580,12 @@ def test_default_scene_is_the_described_one(cora):
 
 def test_default_start_search_cost_prefers_the_stored_posture(cora):
     from scenes import _default_start
+    from scenes.posture_search import posture_cost
 
     stored = np.array(scenes.load_bundled("default").start)
-    assert _default_start.posture_cost(stored, cora) < 0.5
-    assert _default_start.posture_cost(np.zeros(8), cora) > 10 * _default_start.posture_cost(stored, cora)
+    tool_m = _default_start.TOOL_M
+    assert posture_cost(stored, cora, tool_m) < 0.5
+    assert posture_cost(np.zeros(8), cora, tool_m) > 10 * posture_cost(stored, cora, tool_m)
 
 
 # ---------------------------------------------------------------------------- simulate

@@ -152,7 +152,7 @@ def test_design_search_reproduces_the_stored_scenes():
     import numpy as np
 
     from scenes import _showcase_design as design
-    from scenes._default_start import posture_cost
+    from scenes.posture_search import posture_cost
     from scenes.scene import obstacle_to_dict
 
     robot = design._robot()

@@ -15,6 +15,7 @@ import forcelets
 import robots
 import scenes
 from scenes import survey
+from scenes.survey import posture as survey_posture
 from scenes.survey import starts as survey_starts
 from workbench import cli
 
@@ -210,7 +211,7 @@ def test_a_stored_start_puts_the_tool_where_it_claims(cora, starts_file, s):
     assert np.linalg.norm(p - np.array(rec["tool_position_m"])) < 1e-3
     np.testing.assert_allclose(p, rec["achieved_tool_position_m"], atol=1e-6)
     assert math.degrees(math.acos(grasp[2])) == pytest.approx(rec["grasp_axis_tilt_deg"], abs=0.05)
-    assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-6
+    assert rec["grasp_axis_tilt_deg"] <= survey_posture.MAX_GRASP_TILT_DEG + 1e-6
 
 
 @pytest.mark.parametrize("s", range(6))
@@ -239,7 +240,7 @@ def test_no_start_touches_any_of_its_obstacles(cora, starts_file, s):
     report = robots.CollisionReferee(cora, obstacles).check(q)
     assert not report.in_collision
     assert report.clearance_m == pytest.approx(rec["min_clearance_m"], abs=1e-4)
-    assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-4
+    assert rec["min_clearance_m"] >= survey_posture.MIN_CLEARANCE_M - 1e-4
     assert min(rec["min_clearance_per_target_m"]) == pytest.approx(rec["min_clearance_m"], abs=1e-5)
 
 
@@ -259,10 +260,10 @@ def test_a_stored_start_record_is_what_the_code_says_of_its_posture(cora, starts
 
 def test_start_postures_are_human_like(cora, starts_file):
     for s, rec in enumerate(starts_file["starts"]):
-        P = survey_starts.posture(cora, rec["q_rad"])
-        assert P["upper_arm"][2] < -math.sin(math.radians(survey_starts.MIN_UPPER_ARM_DOWN_DEG)) + 1e-6
+        P = survey_posture.posture(cora, rec["q_rad"])
+        assert P["upper_arm"][2] < -math.sin(math.radians(survey_posture.MIN_UPPER_ARM_DOWN_DEG)) + 1e-6
         assert P["forearm"][0] >= -1e-6  # the forearm does not point backward
-        assert P["approach"][0] >= math.cos(math.radians(survey_starts.MAX_APPROACH_DEG)) - 1e-6
+        assert P["approach"][0] >= math.cos(math.radians(survey_posture.MAX_APPROACH_DEG)) - 1e-6
         assert P["points"]["forearm_link"][2] > 0.08 and P["points"]["wrist_link"][2] > 0.08  # above the table
         assert P["approach"] @ [1, 0, 0] == pytest.approx(math.cos(math.radians(rec["approach_off_forward_deg"])),
                                                           abs=1e-3)
@@ -270,7 +271,7 @@ def test_start_postures_are_human_like(cora, starts_file):
         # makes at most 90° with the direction from the trunk axis to the tool point.
         front = np.array([math.cos(rec["q_rad"][0]), math.sin(rec["q_rad"][0])])
         to_tool = P["tool"][:2] / np.linalg.norm(P["tool"][:2])
-        assert front @ to_tool >= math.cos(math.radians(survey_starts.MAX_HAND_OFF_FRONT_DEG)) - 1e-6, s
+        assert front @ to_tool >= math.cos(math.radians(survey_posture.MAX_HAND_OFF_FRONT_DEG)) - 1e-6, s
         assert math.degrees(math.acos(front @ to_tool)) == pytest.approx(rec["hand_off_torso_front_deg"], abs=0.01)
 
 
@@ -283,9 +284,9 @@ def test_the_inverse_kinematics_reproduces_a_feasible_start(cora, starts_file):
     rec = survey_starts.solve_start(survey.start_position(s), restarts=3, robot=cora)
     q = np.array(rec["q_rad"])
     assert rec["tool_position_error_m"] < 1e-6
-    assert survey_starts._posture_constraints(cora, q).min() > -1e-6
-    assert rec["hand_off_torso_front_deg"] <= survey_starts.MAX_HAND_OFF_FRONT_DEG + 1e-6
-    assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-4
+    assert survey_posture.posture_constraints(cora, q).min() > -1e-6
+    assert rec["hand_off_torso_front_deg"] <= survey_posture.MAX_HAND_OFF_FRONT_DEG + 1e-6
+    assert rec["min_clearance_m"] >= survey_posture.MIN_CLEARANCE_M - 1e-4
     assert 0.0 < rec["min_joint_margin_rad"] <= starts_file["starts"][s]["min_joint_margin_rad"] + 1e-6
 
 

@@ -8,6 +8,7 @@ import pytest
 
 import robots
 from scenes import survey
+from scenes.survey import posture as survey_posture
 from scenes.survey import starts as survey_starts
 
 pytestmark = pytest.mark.skipif(not survey.starts_path("panda").exists(), reason="no Panda starts file")
@@ -19,14 +20,14 @@ def panda():
 
 
 def test_only_the_panda_turns_its_last_joint():
-    turning = {name for name, arm in survey_starts.ARMS.items() if arm.last_joint_half_turn_from_rad is not None}
+    turning = {name for name, arm in survey_posture.ARMS.items() if arm.last_joint_half_turn_from_rad is not None}
     assert turning == {"panda"}
 
 
 def test_each_turned_start_is_the_half_turn_of_its_optimum(panda):
     """Joint 7 at or above the bound; the tool point and the grasp line those of the optimum before the turn
     (the axis reversed); the other joints moved by the polish only (< 0.01 rad)."""
-    from_rad = survey_starts.ARMS["panda"].last_joint_half_turn_from_rad
+    from_rad = survey_posture.ARMS["panda"].last_joint_half_turn_from_rad
     turned = 0
     for rec in survey.starts_data("panda")["starts"]:
         q = np.array(rec["q_rad"])
@@ -56,9 +57,9 @@ def test_the_grasp_tilt_bound_of_a_half_turning_arm_is_on_the_grasp_line(panda):
     """The half turn reverses the grasp axis: where the arm turns its last joint, the tilt row reads the grasp
     line, so a posture and its twin meet it alike (a one-signed row would reject every twin of a feasible start)."""
     d = survey.survey_design("panda")
-    arm = survey_starts.ARMS["panda"]._replace(grasp_tilt_bound=True, max_grasp_tilt_deg=60.0)
-    rows = survey_starts._ArmPosture(panda, arm, d)
-    signed = survey_starts._ArmPosture(panda, arm._replace(last_joint_half_turn_from_rad=None), d)
+    arm = survey_posture.ARMS["panda"]._replace(grasp_tilt_bound=True, max_grasp_tilt_deg=60.0)
+    rows = survey_posture.ArmPosture(panda, arm, d)
+    signed = survey_posture.ArmPosture(panda, arm._replace(last_joint_half_turn_from_rad=None), d)
     q = np.array(survey.starts_data("panda")["starts"][0]["q_rad"])  # right-low: grasp axis 152° from up
     twin = np.append(q[:-1], q[-1] - math.pi)
     k = len(rows.constraints(q)) - len(rows.pairs)  # the posture rows, before the self gaps (the fingers' capsules turn)

@@ -16,6 +16,8 @@ import pytest
 
 import robots
 from scenes import survey
+from scenes.survey import clearance as survey_clearance
+from scenes.survey import posture as survey_posture
 from scenes.survey import starts as survey_starts
 from workbench import cli
 
@@ -31,7 +33,7 @@ RESULT_IDS = [path.stem for _, path, _ in WITH_RESULTS]
 
 
 def test_every_robot_with_arm_data_is_bundled():
-    assert set(survey_starts.ARMS) == {"cora", *ROBOTS}
+    assert set(survey_posture.ARMS) == {"cora", *ROBOTS}
     assert WITH_STARTS == ROBOTS  # every bundled robot's starts file is stored (scenes/data/survey_starts_NAME.yaml)
 
 
@@ -79,28 +81,28 @@ def test_a_stored_start_is_what_its_file_claims(robot):
     arm = robots.load(robot)
     data = survey.starts_data(robot)
     d = survey.survey_design(robot)
-    rows = survey_starts._ArmPosture(arm, survey_starts.ARMS[robot], d)
+    rows = survey_posture.ArmPosture(arm, survey_posture.ARMS[robot], d)
     assert len(data["starts"]) == survey.N_STARTS
     for rec in data["starts"]:
         q = np.array(rec["q_rad"])
         assert arm.within_limits(q)
         assert rows.constraints(q).min() >= -1e-6 and rows.self_gaps(q).min() >= -1e-6
         np.testing.assert_allclose(arm.tool_pose(q)[0], d.start_positions[rec["index"]], atol=1e-6)
-        margins = survey_starts.joint_margins(arm, q)
+        margins = survey_posture.joint_margins(arm, q)
         assert margins.min() == pytest.approx(rec["min_joint_margin_rad"], abs=1e-6) and margins.min() > 0
-        if survey_starts.ARMS[robot].approach_bound:  # the UR5's is dropped (scenes/survey/starts.py ARMS)
-            assert rec["approach_off_forward_deg"] <= survey_starts.MAX_APPROACH_DEG + 1e-3
-        arm_data = survey_starts.ARMS[robot]
+        if survey_posture.ARMS[robot].approach_bound:  # the UR5's is dropped (scenes/survey/posture.py ARMS)
+            assert rec["approach_off_forward_deg"] <= survey_posture.MAX_APPROACH_DEG + 1e-3
+        arm_data = survey_posture.ARMS[robot]
         if arm_data.grasp_tilt_bound:  # the UR5's is dropped; the Panda's is on the grasp line (either sign)
             tilt = rec["grasp_axis_tilt_deg"]
             tilt = min(tilt, 180.0 - tilt) if arm_data.last_joint_half_turn_from_rad is not None else tilt
             assert tilt <= arm_data.max_grasp_tilt_deg + 1e-3
-        assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-5
-        P = survey_starts._ArmPosture(arm, survey_starts.ARMS[robot], d).posture(q)  # the file's axes are the posture's
+        assert rec["min_clearance_m"] >= survey_posture.MIN_CLEARANCE_M - 1e-5
+        P = survey_posture.ArmPosture(arm, survey_posture.ARMS[robot], d).posture(q)  # the file's axes are the posture's
         assert rec["grasp_axis"] == pytest.approx(P["grasp"].tolist(), abs=1e-4)
     for rec in data["starts"]:
         t = int(rec["min_clearance_case"].split("-")[0][1:])
-        obstacles = survey_starts.start_obstacles(np.array(d.start_positions[rec["index"]]), d)[27 * t: 27 * (t + 1)]
+        obstacles = survey_clearance.start_obstacles(np.array(d.start_positions[rec["index"]]), d)[27 * t: 27 * (t + 1)]
         report = robots.CollisionReferee(arm, obstacles).check(np.array(rec["q_rad"]))
         assert report.clearance_m == pytest.approx(rec["min_clearance_m"], abs=1e-5) and report.clearance_m > 0.0
         assert rec["min_clearance_per_target_m"][t] == pytest.approx(rec["min_clearance_m"], abs=1e-5)
@@ -200,10 +202,10 @@ def test_the_exact_clearance_has_a_slope_out_of_a_contact():
     through = lambda dx: [robots.Cylinder(p_tool + np.array([dx, 0.0, 0.0]), (0.0, 0.0, 1.0), 0.03, 0.2)]  # noqa: E731
     for dx in (0.0, 0.05):
         assert robots.CollisionReferee(arm, through(dx)).check(q).clearance_m == 0.0  # flat: contact
-    inside, less = (survey_starts._ExactClearance(arm, through(dx), cap=0.04)(q) for dx in (0.0, 0.05))
-    assert inside == pytest.approx(survey_starts._CapsuleClearance(arm, through(0.0), cap=0.04)(q))
+    inside, less = (survey_clearance.ExactClearance(arm, through(dx), cap=0.04)(q) for dx in (0.0, 0.05))
+    assert inside == pytest.approx(survey_clearance.CapsuleClearance(arm, through(0.0), cap=0.04)(q))
     assert inside < less < 0.0  # the slope: less deep, higher
     below = [robots.Cylinder(p_tool + np.array([0.0, 0.0, -0.09]), (0.0, 0.0, 1.0), 0.03, 0.1)]
     exact = robots.CollisionReferee(arm, below).check(q).clearance_m
-    assert 0.0 < exact < 0.04 and survey_starts._ExactClearance(arm, below, cap=0.04)(q) == pytest.approx(exact)
-    assert survey_starts._CapsuleClearance(arm, below, cap=0.04)(q) < exact  # not the bound: the referee's
+    assert 0.0 < exact < 0.04 and survey_clearance.ExactClearance(arm, below, cap=0.04)(q) == pytest.approx(exact)
+    assert survey_clearance.CapsuleClearance(arm, below, cap=0.04)(q) < exact  # not the bound: the referee's

@@ -6,7 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from scenes.survey import starts
+from scenes.survey import regenerate
+from scenes.survey.posture import ARMS
+from scenes.survey.starts import RESTARTS
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -15,7 +17,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--regenerate-starts", action="store_true",
                    help="solve the six start postures again and rewrite scenes/data/survey_starts.yaml "
                         "(survey_starts_NAME.yaml for --robot NAME)")
-    p.add_argument("--robot", default="cora", choices=sorted(starts.ARMS),
+    p.add_argument("--robot", default="cora", choices=sorted(ARMS),
                    help="whose starts (default cora; the others in the design scaled to their reach)")
     p.add_argument("--out", type=Path, default=None, help="write the starts file here instead")
     p.add_argument("--restarts", type=int, default=None, help="inverse-kinematics restarts per start")
@@ -24,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.regenerate_starts:
         p.print_help()
         return 2
-    starts.regenerate(args.out, restarts=args.restarts or starts.RESTARTS, workers=args.workers, robot=args.robot)
+    regenerate.regenerate(args.out, restarts=args.restarts or RESTARTS, workers=args.workers, robot=args.robot)
     return 0
 
 

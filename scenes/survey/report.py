@@ -14,8 +14,8 @@ import numpy as np
 
 import forcelets
 from scenes import provenance
+from scenes.codec import default_switches
 from scenes.io import atomic_write
-from scenes.scene import default_switches
 from scenes.survey.design import (
     DEFAULT_ROBOT,
     DT_S,
