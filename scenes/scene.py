@@ -85,8 +85,6 @@ class _ReadOnlyDict(dict):
         return self
 
 
-
-
 @dataclass(frozen=True, eq=False)
 class Scene:
     """One movement task, as a scene file describes it. Construction validates (SceneError).

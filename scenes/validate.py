@@ -43,8 +43,6 @@ class SceneError(ValueError):
         return SceneError(self.problem, self.key, source)
 
 
-
-
 def show(value: Any, limit: int = 60) -> str:
     """A value as a scene file would spell it, shortened."""
     if value is None:
@@ -66,10 +64,12 @@ def show(value: Any, limit: int = 60) -> str:
 
 
 def is_number(value: Any) -> bool:
+    """A real number, not a bool."""
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def number(key: str, value: Any) -> float:
+    """``value`` as a finite float."""
     if not is_number(value):
         raise SceneError(f"must be a number, got {show(value)}", key)
     try:
@@ -82,6 +82,7 @@ def number(key: str, value: Any) -> float:
 
 
 def positive(key: str, value: Any, unit: str, limit: float) -> float:
+    """``value`` as a float in (0, ``limit``] (``unit`` names it in the message)."""
     x = number(key, value)
     if x <= 0.0:
         raise SceneError(f"must be a positive number, got {show(value)}", key)
@@ -91,6 +92,7 @@ def positive(key: str, value: Any, unit: str, limit: float) -> float:
 
 
 def vector(key: str, value: Any, length: int | None, what: str = "numbers") -> tuple[float, ...]:
+    """``value`` (a list, tuple or array) as a tuple of finite floats, of ``length`` where given."""
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, (list, tuple)):
@@ -102,6 +104,7 @@ def vector(key: str, value: Any, length: int | None, what: str = "numbers") -> t
 
 
 def position(key: str, value: Any) -> tuple[float, float, float]:
+    """A point (x, y, z in m) within ±MAX_COORDINATE_M."""
     p = vector(key, value, 3, "numbers (x, y, z in m)")
     for i, x in enumerate(p):
         if abs(x) > MAX_COORDINATE_M:
@@ -110,6 +113,7 @@ def position(key: str, value: Any) -> tuple[float, float, float]:
 
 
 def direction(key: str, value: Any) -> tuple[float, float, float]:
+    """A non-zero 3-vector (any length)."""
     a = vector(key, value, 3, "numbers (a direction)")
     norm = math.sqrt(sum(x * x for x in a))
     if norm < 1e-9 or not math.isfinite(norm):
@@ -133,6 +137,7 @@ def unit_axis(a: Iterable[float]) -> tuple[float, float, float]:
 
 
 def string(key: str, value: Any) -> str:
+    """A string of at most MAX_TEXT_CHARS characters."""
     if not isinstance(value, str):
         raise SceneError(f"must be a string, got {show(value)}", key)
     if len(value) > MAX_TEXT_CHARS:
@@ -141,6 +146,7 @@ def string(key: str, value: Any) -> str:
 
 
 def mapping(key: str, value: Any, what: str) -> Mapping:
+    """A mapping (``what`` says of what, in the message)."""
     if not isinstance(value, Mapping):
         raise SceneError(f"must be a mapping ({what}), got {show(value)}", key)
     return value
@@ -148,6 +154,7 @@ def mapping(key: str, value: Any, what: str) -> Mapping:
 
 def check_keys(prefix: str, data: Mapping, allowed: Iterable[str], required: Iterable[str] = (),
                 kind: str = "key") -> None:
+    """Every key of ``data`` a string among ``allowed``, every one of ``required`` present."""
     allowed = tuple(allowed)
     for k in data:
         if not isinstance(k, str):
@@ -160,6 +167,7 @@ def check_keys(prefix: str, data: Mapping, allowed: Iterable[str], required: Ite
 
 
 def unknown_name(name: str, allowed: Iterable[str], kind: str = "key") -> str:
+    """The message for an unknown ``name``: the closest allowed one, and the list where it is short."""
     allowed = list(allowed)
     close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.6)
     hint = f"; did you mean '{close[0]}'?" if close else ""
@@ -168,8 +176,8 @@ def unknown_name(name: str, allowed: Iterable[str], kind: str = "key") -> str:
 
 
 def join_key(prefix: str, key: str) -> str:
+    """The key path ``prefix.key`` (``key`` at the top)."""
     return f"{prefix}.{key}" if prefix else key
-
 
 
 def bounded_list(value: Any, key: str, what: str, maximum: int, plural: str) -> list:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 import forcelets
 import robots
@@ -288,6 +289,66 @@ def test_the_inverse_kinematics_reproduces_a_feasible_start(cora, starts_file):
     assert rec["hand_off_torso_front_deg"] <= survey_posture.MAX_HAND_OFF_FRONT_DEG + 1e-6
     assert rec["min_clearance_m"] >= survey_posture.MIN_CLEARANCE_M - 1e-4
     assert 0.0 < rec["min_joint_margin_rad"] <= starts_file["starts"][s]["min_joint_margin_rad"] + 1e-6
+
+
+class _InProcess:
+    """An executor that maps in this process (so that a patched solver is the one asked)."""
+
+    def __init__(self, max_workers=None):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def map(self, fn, *iterables):
+        return map(fn, *iterables)
+
+
+# keys of a starts file's ik.constraints that say otherwise than its programme: the xArm7's file was written
+# (a98ba69) before the writer said which bounds apply; it states CoRA's human-arm bounds, which ARMS drops for
+# the xArm7 and its postures do not meet, and not the clearance its optimiser asked. Regenerated, they change.
+STALE_CONSTRAINTS = {"xarm7": {"upper_arm_min_below_horizontal_deg", "forearm", "obstacle_clearance_in_optimiser"}}
+
+
+@pytest.mark.parametrize("robot", ["cora", "panda", "xarm7", "ur5"])
+def test_the_regeneration_writes_the_stored_starts_file_around_its_starts(robot, monkeypatch, tmp_path):
+    """``python -m scenes.survey --regenerate-starts [--robot NAME]`` (scenes/survey/regenerate.py), its solver
+    answering with the stored starts (solving them is ~12 min a robot; one start's solve is the slow test
+    above): the file it writes is the stored one, to the character, but for its date (and the lines of
+    STALE_CONSTRAINTS). So the header, the forward distance's table, the programme's constants and bounds,
+    the design block and the solver's line are what the code says now."""
+    from scenes.survey import __main__ as survey_main
+    from scenes.survey import regenerate
+
+    stored_path = survey.starts_path(robot)
+    stored = survey.starts_data(robot)
+    by_index = {rec["index"]: {k: v for k, v in rec.items() if k not in ("index", "name")} for rec in stored["starts"]}
+    asked = []
+
+    def stored_solve(args):
+        asked.append(args[:3])
+        return by_index[args[0]]
+
+    monkeypatch.setattr(regenerate, "ProcessPoolExecutor", _InProcess)
+    monkeypatch.setattr(regenerate, "_solve_indexed", stored_solve)
+    monkeypatch.setattr(regenerate, "robot_design", lambda arm, name: survey.survey_design(name))  # measured: stored
+    restarts = int(re.search(r"; (\d+) restarts", stored["ik"]["solver"]).group(1))
+    out = tmp_path / "starts.yaml"
+    argv = ["--regenerate-starts", "--robot", robot, "--out", str(out), "--restarts", str(restarts), "--workers", "1"]
+    assert survey_main.main(argv) == 0
+    assert asked == [(s, restarts, survey_starts.SEED) for s in range(survey.N_STARTS)]
+    if robot not in STALE_CONSTRAINTS:
+        date = re.compile(r"^generated: .*$", re.MULTILINE)
+        assert date.sub("generated: -", out.read_text()) == date.sub("generated: -", stored_path.read_text())
+        return
+    written, kept = (yaml.safe_load(path.read_text()) for path in (out, stored_path))
+    mine, theirs = written["ik"].pop("constraints"), kept["ik"].pop("constraints")
+    assert {k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k)} == STALE_CONSTRAINTS[robot]
+    del written["generated"], kept["generated"]
+    assert written == kept
 
 
 # ---------------------------------------------------------------------------- the runner and the report

@@ -166,6 +166,12 @@ def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, wo
                 f"forward, clearance {rec['min_clearance_m']:.4f} m, {rec['feasible_optima']} feasible optima")
     arm = ARMS[name]
     segs = [seg.name for seg in robot.segments]
+    half_turn = {} if arm.last_joint_half_turn_from_rad is None else {"last_joint_half_turn": (
+        f"{robot.joint_names[-1]} at or above {arm.last_joint_half_turn_from_rad} rad: where the restarts' best "
+        f"optimum has it below, its half turn (joint {robot.n_joints} + pi: the same tool point, the same hand, the "
+        "grasp axis reversed: the same line), moved to the nearest posture that meets every row (half_turn_twin); "
+        "half_turn_of_q_rad is the optimum before. The grasp_axis and its tilt below are the tool frame's x, so a "
+        "twin's tilt reads 180 deg minus the line's")}
     data = {
         "robot": name,
         "generated": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -214,11 +220,13 @@ def _regenerate_robot(name: str, path: Path | None, restarts: int, seed: int, wo
                 "self_pairs": [f"{segs[i]} / {segs[j]}" for i, j in pairs],
                 "obstacle_clearance_min_m": MIN_CLEARANCE_M,
                 "obstacle_clearance_in_optimiser": clearance_in_optimiser(arm),
+                **half_turn,
             },
             "solver": (f"scipy.optimize.minimize SLSQP with t <= margin_j, bounded to the joint ranges and "
                        f"t in {list(T_BOUNDS)}; {restarts} restarts from numpy default_rng({seed}) uniform in "
                        "the middle 90 % of each joint's range, each first brought to the start position by "
-                       "scipy.optimize.least_squares; best feasible optimum kept"),
+                       "scipy.optimize.least_squares; best feasible optimum kept"
+                       + ("; then the half turn of the last joint (last_joint_half_turn)" if half_turn else "")),
         },
         "starts": starts,
     }
