@@ -10,11 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 import forcelets
 import robots
 import scenes
 from scenes import survey
+from scenes.survey import posture as survey_posture
 from scenes.survey import starts as survey_starts
 from workbench import cli
 
@@ -210,7 +212,7 @@ def test_a_stored_start_puts_the_tool_where_it_claims(cora, starts_file, s):
     assert np.linalg.norm(p - np.array(rec["tool_position_m"])) < 1e-3
     np.testing.assert_allclose(p, rec["achieved_tool_position_m"], atol=1e-6)
     assert math.degrees(math.acos(grasp[2])) == pytest.approx(rec["grasp_axis_tilt_deg"], abs=0.05)
-    assert rec["grasp_axis_tilt_deg"] <= survey_starts.MAX_GRASP_TILT_DEG + 1e-6
+    assert rec["grasp_axis_tilt_deg"] <= survey_posture.MAX_GRASP_TILT_DEG + 1e-6
 
 
 @pytest.mark.parametrize("s", range(6))
@@ -239,7 +241,7 @@ def test_no_start_touches_any_of_its_obstacles(cora, starts_file, s):
     report = robots.CollisionReferee(cora, obstacles).check(q)
     assert not report.in_collision
     assert report.clearance_m == pytest.approx(rec["min_clearance_m"], abs=1e-4)
-    assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-4
+    assert rec["min_clearance_m"] >= survey_posture.MIN_CLEARANCE_M - 1e-4
     assert min(rec["min_clearance_per_target_m"]) == pytest.approx(rec["min_clearance_m"], abs=1e-5)
 
 
@@ -259,10 +261,10 @@ def test_a_stored_start_record_is_what_the_code_says_of_its_posture(cora, starts
 
 def test_start_postures_are_human_like(cora, starts_file):
     for s, rec in enumerate(starts_file["starts"]):
-        P = survey_starts.posture(cora, rec["q_rad"])
-        assert P["upper_arm"][2] < -math.sin(math.radians(survey_starts.MIN_UPPER_ARM_DOWN_DEG)) + 1e-6
+        P = survey_posture.posture(cora, rec["q_rad"])
+        assert P["upper_arm"][2] < -math.sin(math.radians(survey_posture.MIN_UPPER_ARM_DOWN_DEG)) + 1e-6
         assert P["forearm"][0] >= -1e-6  # the forearm does not point backward
-        assert P["approach"][0] >= math.cos(math.radians(survey_starts.MAX_APPROACH_DEG)) - 1e-6
+        assert P["approach"][0] >= math.cos(math.radians(survey_posture.MAX_APPROACH_DEG)) - 1e-6
         assert P["points"]["forearm_link"][2] > 0.08 and P["points"]["wrist_link"][2] > 0.08  # above the table
         assert P["approach"] @ [1, 0, 0] == pytest.approx(math.cos(math.radians(rec["approach_off_forward_deg"])),
                                                           abs=1e-3)
@@ -270,7 +272,7 @@ def test_start_postures_are_human_like(cora, starts_file):
         # makes at most 90° with the direction from the trunk axis to the tool point.
         front = np.array([math.cos(rec["q_rad"][0]), math.sin(rec["q_rad"][0])])
         to_tool = P["tool"][:2] / np.linalg.norm(P["tool"][:2])
-        assert front @ to_tool >= math.cos(math.radians(survey_starts.MAX_HAND_OFF_FRONT_DEG)) - 1e-6, s
+        assert front @ to_tool >= math.cos(math.radians(survey_posture.MAX_HAND_OFF_FRONT_DEG)) - 1e-6, s
         assert math.degrees(math.acos(front @ to_tool)) == pytest.approx(rec["hand_off_torso_front_deg"], abs=0.01)
 
 
@@ -283,10 +285,70 @@ def test_the_inverse_kinematics_reproduces_a_feasible_start(cora, starts_file):
     rec = survey_starts.solve_start(survey.start_position(s), restarts=3, robot=cora)
     q = np.array(rec["q_rad"])
     assert rec["tool_position_error_m"] < 1e-6
-    assert survey_starts._posture_constraints(cora, q).min() > -1e-6
-    assert rec["hand_off_torso_front_deg"] <= survey_starts.MAX_HAND_OFF_FRONT_DEG + 1e-6
-    assert rec["min_clearance_m"] >= survey_starts.MIN_CLEARANCE_M - 1e-4
+    assert survey_posture.posture_constraints(cora, q).min() > -1e-6
+    assert rec["hand_off_torso_front_deg"] <= survey_posture.MAX_HAND_OFF_FRONT_DEG + 1e-6
+    assert rec["min_clearance_m"] >= survey_posture.MIN_CLEARANCE_M - 1e-4
     assert 0.0 < rec["min_joint_margin_rad"] <= starts_file["starts"][s]["min_joint_margin_rad"] + 1e-6
+
+
+class _InProcess:
+    """An executor that maps in this process (so that a patched solver is the one asked)."""
+
+    def __init__(self, max_workers=None):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def map(self, fn, *iterables):
+        return map(fn, *iterables)
+
+
+# keys of a starts file's ik.constraints that say otherwise than its programme: the xArm7's file was written
+# (a98ba69) before the writer said which bounds apply; it states CoRA's human-arm bounds, which ARMS drops for
+# the xArm7 and its postures do not meet, and not the clearance its optimiser asked. Regenerated, they change.
+STALE_CONSTRAINTS = {"xarm7": {"upper_arm_min_below_horizontal_deg", "forearm", "obstacle_clearance_in_optimiser"}}
+
+
+@pytest.mark.parametrize("robot", ["cora", "panda", "xarm7", "ur5"])
+def test_the_regeneration_writes_the_stored_starts_file_around_its_starts(robot, monkeypatch, tmp_path):
+    """``python -m scenes.survey --regenerate-starts [--robot NAME]`` (scenes/survey/regenerate.py), its solver
+    answering with the stored starts (solving them is ~12 min a robot; one start's solve is the slow test
+    above): the file it writes is the stored one, to the character, but for its date (and the lines of
+    STALE_CONSTRAINTS). So the header, the forward distance's table, the programme's constants and bounds,
+    the design block and the solver's line are what the code says now."""
+    from scenes.survey import __main__ as survey_main
+    from scenes.survey import regenerate
+
+    stored_path = survey.starts_path(robot)
+    stored = survey.starts_data(robot)
+    by_index = {rec["index"]: {k: v for k, v in rec.items() if k not in ("index", "name")} for rec in stored["starts"]}
+    asked = []
+
+    def stored_solve(args):
+        asked.append(args[:3])
+        return by_index[args[0]]
+
+    monkeypatch.setattr(regenerate, "ProcessPoolExecutor", _InProcess)
+    monkeypatch.setattr(regenerate, "_solve_indexed", stored_solve)
+    monkeypatch.setattr(regenerate, "robot_design", lambda arm, name: survey.survey_design(name))  # measured: stored
+    restarts = int(re.search(r"; (\d+) restarts", stored["ik"]["solver"]).group(1))
+    out = tmp_path / "starts.yaml"
+    argv = ["--regenerate-starts", "--robot", robot, "--out", str(out), "--restarts", str(restarts), "--workers", "1"]
+    assert survey_main.main(argv) == 0
+    assert asked == [(s, restarts, survey_starts.SEED) for s in range(survey.N_STARTS)]
+    if robot not in STALE_CONSTRAINTS:
+        date = re.compile(r"^generated: .*$", re.MULTILINE)
+        assert date.sub("generated: -", out.read_text()) == date.sub("generated: -", stored_path.read_text())
+        return
+    written, kept = (yaml.safe_load(path.read_text()) for path in (out, stored_path))
+    mine, theirs = written["ik"].pop("constraints"), kept["ik"].pop("constraints")
+    assert {k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k)} == STALE_CONSTRAINTS[robot]
+    del written["generated"], kept["generated"]
+    assert written == kept
 
 
 # ---------------------------------------------------------------------------- the runner and the report
