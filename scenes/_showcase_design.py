@@ -1,7 +1,8 @@
 """How the showcase scenes (``scenes/bundled/showcase-*.yaml``) were found: a seeded search.
 
 ``python -m scenes._showcase_design NAME [--seeds A:B] [--workers K] [--robust]`` repeats it for
-one showcase of :mod:`scenes.showcases` (``damping``, ``coupling``, ``joint-limits``) and prints
+one showcase of :mod:`scenes.showcases` (``damping``, ``coupling``, ``joint-limits``,
+``intermediate-goals``) and prints
 every candidate of seeds A … B−1 for which all the showcase's claims hold (with ``--robust``:
 also with the obstacle moved by ±3 and ±6 mm along x, y and z).
 
@@ -15,7 +16,10 @@ Each seed draws one candidate scene with its own ``numpy.random.default_rng(seed
   ``coupling`` (so that the gripper has to turn: γ at the start up to π/2);
 - one vertical cylinder (diameter 0.08 m, length 0.30 m, the survey's) at a point a fraction
   s ∈ ``ALONG`` of the way from the start's tool point to the target, moved sideways by a normal
-  offset (``SIDEWAYS_M``), its centre at a uniform height (``CENTRE_Z``).
+  offset (``SIDEWAYS_M``), its centre at a uniform height (``CENTRE_Z``);
+- for ``intermediate-goals``, one goal of the tool point: a single-point candidate of the planner's
+  catalogue (:func:`forcelets.detour.candidate_catalogue`, ``GOAL_NAMES``) around that cylinder,
+  drawn by name, stored in the scene as a fixed point (``intermediate_goals: true``).
 
 Candidates whose start is closer than 3 cm to the cylinder (python-fcl referee) or whose target
 is closer to its centre than ``MIN_TARGET_GAP_M`` are skipped; the rest are run with
@@ -35,8 +39,13 @@ picked by hand for resemblance to the paper's figure (the columns printed after 
   limit, so the final configuration is near the limit *because of the obstacle*; the combined run
   is smooth. (In the clip run the shoulder pivot, joint 3, reaches its limit as well; the paper's
   figure and claims are about joint 5 only.)
+- intermediate-goals, seed 545: of the seven candidates among seeds 200–800 that held under all
+  twelve moves, the direct run is stuck early (10.7 s) under every move, and the clearance of the
+  run through the goal is the second largest (5.0 cm) (docs/MEASUREMENTS.md
+  § showcase-intermediate-goals).
 
-Searched ranges: damping seeds 0–3000, coupling 0–3000, joint-limits 0–4000 and 10000–18000.
+Searched ranges: damping seeds 0–3000, coupling 0–3000, joint-limits 0–4000 and 10000–18000,
+intermediate-goals 0–800.
 """
 
 from __future__ import annotations
@@ -52,6 +61,7 @@ from scipy.optimize import minimize
 
 import forcelets
 import robots
+from forcelets.detour import candidate_catalogue
 from scenes import showcases
 from scenes._default_start import posture_cost
 from scenes.scene import Scene, SceneError
@@ -73,11 +83,20 @@ DESIGN = {
                      centre_z=(0.1, 0.3), min_target_gap_m=0.12, axis="random"),
     "joint-limits": dict(target_box=((0.15, 0.45), (-0.35, 0.3), (0.25, 0.55)), along=(0.2, 1.1), sideways_m=0.08,
                          centre_z=(0.05, 0.35), min_target_gap_m=0.1, axis="vertical"),
+    # the cylinder close to the straight reach, its surface well away from the target (nearer, the
+    # final approach is what fails: docs/MEASUREMENTS.md § intermediate-goals-planner)
+    "intermediate-goals": dict(target_box=((0.45, 0.75), (-0.5, 0.5), (0.1, 0.4)), along=(0.35, 0.8),
+                               sideways_m=0.03, centre_z=(0.1, 0.3), min_target_gap_m=0.15, axis="vertical"),
 }
+# intermediate-goals: the one goal, a single-point candidate of the planner's catalogue
+# (forcelets/detour.py) drawn by name, "other" the +e2 side of the start-target line
+GOAL_NAMES = ("up0", "side_other0", "side_same0", "side_other1", "side_same1", "behind_other", "behind_same",
+              "high_other", "high_same")
 BASE_FORCELETS = {
     "damping": {},
     "coupling": {},
     "joint-limits": {"orientation": False, "damping": "permanent"},
+    "intermediate-goals": {"intermediate_goals": True},
 }
 
 
@@ -151,6 +170,11 @@ def candidate(name: str, seed: int) -> Scene | None:
     referee = robots.CollisionReferee(_robot(), list(scene.obstacles))
     if referee.check(np.array(scene.start)).clearance_m < START_CLEARANCE_M:
         return None
+    if name == "intermediate-goals":
+        goal_name = GOAL_NAMES[rng.integers(len(GOAL_NAMES))]
+        goal = candidate_catalogue(p0, g, scene.obstacles[0])[goal_name][0]
+        scene = scene.with_changes(intermediate_goals=(tuple(round(float(v), 3) for v in goal),),
+                                   description=f"design candidate, seed {seed}, goal {goal_name}")
     return scene
 
 
@@ -165,6 +189,8 @@ def _notes(name: str, result, scene: Scene) -> str:
         m = result.measured
         met = m["w_gamma_obstacle_met_s"]
         return f"gamma(0) {m['initial_gamma_rad']:.2f} rad, obstacle met at {met:.1f} s"
+    if name == "intermediate-goals":
+        return f"{scene.description.rsplit(', ', 1)[-1]} {list(scene.intermediate_goals[0])}"
     free = scene.with_changes(obstacles=[])
     clip = simulate(showcases.variant_scenes(name, free)["clip"])
     j = elbow_index(clip)

@@ -7,6 +7,7 @@ default gains that loses one of the paper's effects fails here, which is the poi
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ import pytest
 import robots
 import scenes
 from scenes import showcases
-from scenes.showcases import coupling, damping, joint_limits
+from scenes.showcases import coupling, damping, intermediate_goals, joint_limits
 from workbench import cli
 
 
@@ -90,6 +91,37 @@ def test_joint_limits_fig6(results):
     assert r.ok, _failed(r)
 
 
+def test_intermediate_goals_one_fixed_goal_frees_the_trapped_arm(results):
+    """The paper's dynamics alone are trapped; through the scene's one goal (its own, not the planner's)
+    the target is reached cleanly, the tool passing the goal within the switch radius."""
+    r = _run(results, "intermediate-goals")
+    m = r.measured
+    assert m["direct_outcome"] in intermediate_goals.TRAPPED
+    assert r.runs["direct"].goals.shape[0] == 0 and r.runs["direct"].plan is None
+    goal = r.runs["goal"]
+    assert goal.plan.source == "scene" and goal.plan.rollouts == 1
+    assert np.array_equal(goal.goals, np.array(showcases.base_scene("intermediate-goals").intermediate_goals))
+    assert m["goal_outcome"] == "reached" and m["goals"] == 1
+    assert m["goal_clamp_events"] == 0 and m["goal_min_joint_margin_rad"] > 0.0
+    assert m["goal_min_clearance_m"] > 0.0
+    assert m["goal_pass_m"] <= intermediate_goals.SWITCH_RADIUS_M
+    assert 0.0 < m["goal_switch_s"] < m["goal_time_s"]
+    # the planner's variant is the scene without its goal: the planner searches for itself
+    assert r.runs["planner"].plan.source in ("planner", "none")
+    assert r.ok, _failed(r)
+
+
+def test_command_runs_the_intermediate_goals_showcase(tmp_path, capsys):
+    assert cli.main(["showcase", "intermediate-goals", "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("intermediate-goals: direct ") and "FAIL" not in printed
+    data = json.loads((tmp_path / "intermediate-goals.json").read_text())
+    assert data["all_claims_hold"] is True and set(data["variants"]) == {"direct", "goal", "planner"}
+    assert data["variants"]["goal"]["switches"]["intermediate_goals"] is True
+    assert "intermediate_goals" not in data["variants"]["direct"]["switches"]
+    assert (tmp_path / "intermediate-goals.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_command_writes_png_and_json(tmp_path, capsys):
     out = tmp_path / "out"
     assert cli.main(["showcase", "damping", "--out", str(out)]) == 0
@@ -113,6 +145,11 @@ def test_command_list_and_bad_input(tmp_path, capsys):
     listed = capsys.readouterr().out
     for name in showcases.names():
         assert name in listed
+    assert "intermediate-goals" in showcases.names()
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["showcase", "--help"])
+    assert exc.value.code == 0  # argparse may wrap the help at a hyphen
+    assert "intermediate-goals" in re.sub(r"-\n\s*", "-", capsys.readouterr().out)
     assert cli.main(["showcase", "--out", str(tmp_path)]) == 2
     assert "error:" in capsys.readouterr().err
     bad = tmp_path / "bad.yaml"
@@ -156,7 +193,7 @@ def test_design_search_reproduces_the_stored_scenes():
     from scenes.scene import obstacle_to_dict
 
     robot = design._robot()
-    for name, seed in (("damping", 2760), ("coupling", 14), ("joint-limits", 2258)):
+    for name, seed in (("damping", 2760), ("coupling", 14), ("joint-limits", 2258), ("intermediate-goals", 545)):
         drawn, stored = design.candidate(name, seed), showcases.base_scene(name)
         rng = np.random.default_rng(seed)
         tool_m = np.array([float(v) for v in design.KEYS[rng.integers(len(design.KEYS))].split(",")])
@@ -167,6 +204,7 @@ def test_design_search_reproduces_the_stored_scenes():
         assert drawn.target_axis == stored.target_axis, name
         assert [obstacle_to_dict(o) for o in drawn.obstacles] == [obstacle_to_dict(o) for o in stored.obstacles]
         assert drawn.switches == stored.switches, name
+        assert drawn.intermediate_goals == stored.intermediate_goals, name
 
 
 FIGURES_IN_A_FRESH_PROCESS = """

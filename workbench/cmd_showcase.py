@@ -1,10 +1,12 @@
 """``workbench showcase NAME [--out DIR] [--scene FILE]`` and ``workbench showcase --list``.
 
 The paper's three showcase experiments (scenes/showcases/, one module each): ``damping``
-(Fig. 4), ``coupling`` (Fig. 5) and ``joint-limits`` (Fig. 6). Runs the showcase's variants on
-its bundled scene, writes DIR/NAME.png (the figure) and DIR/NAME.json (every variant's verdict,
-the measured numbers and each claim, with the date and git commit), and prints its summary line
-(e.g. ``damping: state T1 s, permanent T2 s (RATIOx)``) with one line per claim.
+(Fig. 4), ``coupling`` (Fig. 5) and ``joint-limits`` (Fig. 6); and two beyond the paper:
+``intermediate-goals`` (one goal frees a trapped arm) and ``reactive`` (a moving obstacle).
+Runs the showcase's variants on its bundled scene, writes DIR/NAME.png (the figure) and
+DIR/NAME.json (every variant's verdict, the measured numbers and each claim, with the date and
+git commit), and prints its summary line (e.g. ``damping: state T1 s, permanent T2 s (RATIOx)``)
+with one line per claim.
 """
 
 from __future__ import annotations
@@ -52,7 +54,7 @@ def _list() -> int:
 
     for sc in SHOWCASES.values():
         variants = ", ".join(sc.variants)
-        print(f"{sc.name:<13} {sc.figure}  {sc.title} (scene {sc.scene}; variants: {variants})")
+        print(f"{sc.name:<18} {sc.figure}  {sc.title} (scene {sc.scene}; variants: {variants})")
     return EXIT_ALL_HOLD
 
 
