@@ -137,7 +137,7 @@ def plot(fig, result: Result) -> None:
     ax_xz.set_ylabel("z (m)")
     ax_xy.set_title("tool path, top view (× a goal, circle its switch radius)", fontsize=9)
     ax_xz.set_title("tool path, side view", fontsize=9)
-    ax_xy.legend(fontsize=6.5, loc="best")
+    fig.legend(*ax_xy.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=7, frameon=False)
     ax_d.set_xlabel("time (s)")
     ax_d.set_ylabel("tool to the final target (m)")
     ax_d.set_title("distance to the target (dash-dot: the goal passed)", fontsize=9)
