@@ -363,7 +363,7 @@ def showcases_record(out_dir: Path) -> dict:
     if len(commits) > 1:
         raise SystemExit(f"{out_dir}: the showcases were run on different commits ({', '.join(sorted(commits))})")
     first = next(iter(runs.values()))
-    return {"title": "The paper's showcase experiments (Figs. 4-6), as measured",
+    return {"title": "The showcase experiments (the paper's Figs. 4-6, and two beyond it), as measured",
             "regenerate": "make results (runs `workbench showcase all`, then `python -m scripts.readme results`)",
             "date": max(r["date"] for r in runs.values()),
             "git": {k: first["git"].get(k) for k in ("commit", "dirty", "modified")},

@@ -32,7 +32,7 @@ def register(sub) -> None:
     from scenes.showcases import names
 
     p = sub.add_parser(
-        "showcase", help="reproduce one of the paper's showcase experiments (Figs. 4-6) and check its claims",
+        "showcase", help="reproduce a showcase (the paper's Figs. 4-6, and two beyond it) and check its claims",
         description=__doc__.split("\n\n")[1], epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("name", metavar="NAME", nargs="?", choices=[*names(), "all"],
                    help=f"one of: {', '.join(names())}; or all")

@@ -1,7 +1,8 @@
-"""The paper's showcase experiments (section III.B–D, Figs. 4–6), reproduced and checked.
+"""The paper's showcase experiments (section III.B–D, Figs. 4–6), reproduced and checked, and two beyond it.
 
 Each showcase is one module of this package (:mod:`~scenes.showcases.damping` Fig. 4,
-:mod:`~scenes.showcases.coupling` Fig. 5, :mod:`~scenes.showcases.joint_limits` Fig. 6): a
+:mod:`~scenes.showcases.coupling` Fig. 5, :mod:`~scenes.showcases.joint_limits` Fig. 6;
+beyond the paper :mod:`~scenes.showcases.intermediate_goals` and :mod:`~scenes.showcases.reactive`): a
 bundled base scene (``scenes/bundled/showcase-NAME.yaml``), a few *variants* of it (changes of
 :class:`forcelets.Switches`), a *judge* that measures the paper's claims on the simulated
 trajectories, and a *plot* in the manner of the paper's figure, gathered in its ``SHOWCASE``.
@@ -14,7 +15,7 @@ in :mod:`scenes._showcase_design`; ``python -m scenes._showcase_design NAME`` re
 
 >>> import scenes.showcases as sc
 >>> sc.names()
-['damping', 'coupling', 'joint-limits']
+['damping', 'coupling', 'joint-limits', 'intermediate-goals', 'reactive']
 >>> result = sc.run("damping")                          # doctest: +SKIP
 >>> result.ok, result.summary()                         # doctest: +SKIP
 >>> sc.reproduce("damping", "out/")                     # doctest: +SKIP  (out/damping.png, .json)

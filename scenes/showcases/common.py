@@ -182,7 +182,8 @@ def write_figure(result: Result, path: str | Path) -> Path:
     fig = Figure(figsize=(8.0, 6.4), dpi=110, layout="constrained")
     result.showcase.plot(fig, result)
     verdict = "every claim holds" if result.ok else "NOT every claim holds"
-    fig.suptitle(f"{result.showcase.title} ({result.showcase.figure} of the paper): {verdict}", fontsize=10)
+    source = result.showcase.figure if result.showcase.figure.startswith("beyond") else f"{result.showcase.figure} of the paper"
+    fig.suptitle(f"{result.showcase.title} ({source}): {verdict}", fontsize=10)
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     atomic_write(path, buf.getvalue())
