@@ -26,6 +26,8 @@ browser:
 
 lint: $(STAMP)
 	$(BIN)/ruff check robots forcelets scenes workbench benchmarks tests scripts
+	$(BIN)/ruff format --check robots forcelets
+	$(BIN)/mypy robots forcelets
 
 # the test files on every core (pytest-xdist), each file on one worker, so its module fixtures are built once,
 # and every test that drives chromium on one worker, one at a time (tests/conftest.py's groups)

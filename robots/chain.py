@@ -43,9 +43,14 @@ class ChainArrays(NamedTuple):
     tool_p: np.ndarray  # (3,)
     grasp_axis_in_tool: np.ndarray  # (3,)
 
-    __eq__ = record_eq
-    __ne__ = record_ne
-    __hash__ = record_hash
+    def __eq__(self, other: object) -> bool:
+        return record_eq(self, other)
+
+    def __ne__(self, other: object) -> bool:
+        return record_ne(self, other)
+
+    def __hash__(self) -> int:
+        return record_hash(self)
 
 
 class ChainScratch(NamedTuple):

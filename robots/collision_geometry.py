@@ -45,6 +45,13 @@ class CollisionElement:
     mesh_path: Path | None = None
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
+    @property
+    def box_size_m(self) -> np.ndarray:
+        """The box's edge lengths (3,) (only for ``kind == "box"``)."""
+        if self.size_m is None:
+            raise ValueError(f"collision element {self.name}: a {self.kind} has no box size")
+        return self.size_m
+
     def mesh(self) -> trimesh.Trimesh:
         """The mesh, scaled, in the element frame (only for ``kind == "mesh"``)."""
         return _load_mesh(str(self.mesh_path), self.scale)
@@ -114,13 +121,14 @@ def parse_collision_elements(urdf_path: Path, package_dirs: tuple[Path, ...] = (
                     raise CollisionGeometryError(f"{where}: {exc}") from None
                 if not path.is_file():
                     raise CollisionGeometryError(f"{where}: mesh file not found: {path}")
-                scale = tuple(float(v) for v in _floats(shape.get("scale"), 3, f"{where}: mesh scale", "1 1 1"))
+                sx, sy, sz = (float(v) for v in _floats(shape.get("scale"), 3, f"{where}: mesh scale", "1 1 1"))
+                scale = (sx, sy, sz)
                 element = CollisionElement(**common, mesh_path=path, scale=scale)
             if element.kind in ("cylinder", "sphere") and not element.radius_m > 0:
                 raise CollisionGeometryError(f"{where}: radius must be positive")
             if element.kind == "cylinder" and not element.length_m > 0:
                 raise CollisionGeometryError(f"{where}: length must be positive")
-            if element.kind == "box" and not np.all(element.size_m > 0):
+            if element.kind == "box" and not np.all(element.box_size_m > 0):
                 raise CollisionGeometryError(f"{where}: box size must be positive")
             out.append(element)
     return out
@@ -129,7 +137,7 @@ def parse_collision_elements(urdf_path: Path, package_dirs: tuple[Path, ...] = (
 def support_points_element(element: CollisionElement) -> np.ndarray:
     """Points (N, 3), element frame, whose convex hull holds a box or mesh; its corners/vertices."""
     if element.kind == "box":
-        h = 0.5 * element.size_m
+        h = 0.5 * element.box_size_m
         return np.array([[sx * h[0], sy * h[1], sz * h[2]] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     if element.kind == "mesh":
         return np.asarray(element.mesh().vertices, dtype=float)
@@ -153,7 +161,7 @@ def element_volume_m3(element: CollisionElement) -> float:
     if element.kind == "sphere":
         return float(4.0 / 3.0 * np.pi * element.radius_m ** 3)
     if element.kind == "box":
-        return float(np.prod(element.size_m))
+        return float(np.prod(element.box_size_m))
     mesh = element.mesh()
     return float(abs(trimesh.Trimesh(mesh.vertices, mesh.faces, process=True).volume))
 
@@ -290,5 +298,5 @@ def fcl_geometry(element: CollisionElement):
     if element.kind == "sphere":
         return fcl.Sphere(element.radius_m)
     if element.kind == "box":
-        return fcl.Box(*element.size_m)
+        return fcl.Box(*element.box_size_m)
     return _bvh(str(element.mesh_path), element.scale)

@@ -146,7 +146,10 @@ def parse(desc: dict, source: Path | None, urdf_path: Path | None = None) -> Des
     if not isinstance(desc, dict):
         raise DescriptionError(f"{where}: a robot description must be a mapping, got {type(desc).__name__}")
     _known_keys(desc, KEYS, f"{where}: ")
-    base = source.parent if source is not None else urdf_path.parent
+    origin = source if source is not None else urdf_path
+    if origin is None:
+        raise DescriptionError("a robot description needs its file or its URDF's path (both are None)")
+    base = origin.parent
     dirs = desc.get("package_dirs") or []
     if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
         raise DescriptionError(f"{where}: package_dirs must be a list of folders, got {dirs!r}")
@@ -219,13 +222,18 @@ def srdf_group_state(srdf_path: Path, name: str) -> dict[str, float]:
         root = ET.parse(srdf_path).getroot()
     except ET.ParseError as exc:
         raise DescriptionError(f"malformed SRDF {srdf_path}: {exc}") from None
-    states = {s.get("name"): s for s in root.iter("group_state")}
+    states = {state_name: s for s in root.iter("group_state") if (state_name := s.get("name")) is not None}
     if name not in states:
         raise DescriptionError(f"{srdf_path}: no group state '{name}' (there are: {', '.join(states) or 'none'})")
-    out = {}
+    out: dict[str, float] = {}
     for joint in states[name].iter("joint"):
+        joint_name, value = joint.get("name"), joint.get("value")
+        if joint_name is None:
+            raise DescriptionError(f"{srdf_path}: group state '{name}' has a joint without a name")
         try:
-            out[joint.get("name")] = float(joint.get("value"))
+            if value is None:
+                raise ValueError("no value")
+            out[joint_name] = float(value)
         except (TypeError, ValueError):
             raise DescriptionError(f"{srdf_path}: group state '{name}', joint '{joint.get('name')}' "
                                    f"has no numeric value") from None
@@ -235,12 +243,13 @@ def srdf_group_state(srdf_path: Path, name: str) -> dict[str, float]:
 def default_tool_link(urdf_path: Path) -> str:
     """The last link of the longest chain of the URDF (ties: the later in the file)."""
     root = ET.parse(urdf_path).getroot()
-    links = [link.get("name") for link in root.iter("link")]
-    parent_of = {}
+    links = [link_name for link in root.iter("link") if (link_name := link.get("name")) is not None]
+    parent_of: dict[str, str] = {}
     for joint in root.iter("joint"):
         p, c = joint.find("parent"), joint.find("child")
-        if p is not None and c is not None:
-            parent_of[c.get("link")] = p.get("link")
+        child, parent = (c.get("link") if c is not None else None), (p.get("link") if p is not None else None)
+        if child is not None and parent is not None:
+            parent_of[child] = parent
     best, best_depth = links[-1] if links else "", -1
     for name in links:
         depth, cur, seen = 0, name, set()

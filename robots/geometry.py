@@ -10,7 +10,7 @@ robots/distance.py.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -103,7 +103,7 @@ class Box:
 
     center: np.ndarray
     size: np.ndarray
-    axis: np.ndarray = (0.0, 0.0, 1.0)
+    axis: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     kind = "box"
     __eq__ = record_eq
     __hash__ = record_hash

@@ -292,7 +292,7 @@ def _lock(desc: description.Description, urdf_path: Path, model: pin.Model) -> p
 def _start_posture(desc: description.Description, joint_names, lower, upper) -> np.ndarray:
     q = np.where((lower <= 0.0) & (upper >= 0.0), 0.0, 0.5 * (lower + upper))
     values = {}
-    if desc.start_group_state is not None:
+    if desc.start_group_state is not None and desc.srdf_path is not None:  # parse: a group state needs its SRDF
         state = description.srdf_group_state(desc.srdf_path, desc.start_group_state)
         values.update({k: v for k, v in state.items() if k not in desc.locked_joints})
     values.update(desc.start_posture)

@@ -34,7 +34,7 @@ def erd_share_dir() -> Path:
             parts = Path(str(f)).parts
             if ERD_PACKAGE in parts and "robots" in parts:
                 k = parts.index(ERD_PACKAGE)
-                candidates.append(Path(dist.locate_file(Path(*parts[:k]))))
+                candidates.append(Path(str(dist.locate_file(Path(*parts[:k])))))
                 break
     for key in ("purelib", "platlib", "data"):
         candidates.append(Path(sysconfig.get_paths()[key]) / "cmeel.prefix" / "share")

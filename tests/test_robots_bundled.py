@@ -582,13 +582,13 @@ def test_referees_of_one_robot_in_threads_answer_as_alone():
 
 
 def test_triangle_lower_bound_is_below_the_distance_and_exact_for_a_sphere(rng):
-    """robots.referee.triangle_lower_bound against the least distance over a fine grid of points of
+    """robots.referee_bounds.triangle_lower_bound against the least distance over a fine grid of points of
     the triangle (at least the true least): never above it; for a sphere equal to it to the grid."""
-    from robots.referee import _BOX, _CYLINDER, _SPHERE, _outside_distance, triangle_lower_bound
+    from robots.referee_bounds import BOX, CYLINDER, SPHERE, _outside_distance, triangle_lower_bound
 
     weights = np.array([(i, j, 60 - i - j) for i in range(61) for j in range(61 - i)], dtype=float) / 60
-    shapes = ((_SPHERE, np.array([0.04, 0.0, 0.0])), (_CYLINDER, np.array([0.04, 0.15, 0.0])),
-              (_BOX, np.array([0.05, 0.03, 0.1])))
+    shapes = ((SPHERE, np.array([0.04, 0.0, 0.0])), (CYLINDER, np.array([0.04, 0.15, 0.0])),
+              (BOX, np.array([0.05, 0.03, 0.1])))
     exact_at_a_face = {kind: 0 for kind, _ in shapes}
     for trial in range(900):
         kind, params = shapes[trial % 3]
@@ -596,7 +596,7 @@ def test_triangle_lower_bound_is_below_the_distance_and_exact_for_a_sphere(rng):
         bound = triangle_lower_bound(v, kind, params)
         least = min(_outside_distance(p[0], p[1], p[2], kind, params) for p in weights @ v)
         assert bound <= least + 1e-12, (kind, v)
-        if kind == _SPHERE:
+        if kind == SPHERE:
             assert bound == pytest.approx(least, abs=2e-3 * np.ptp(v, axis=0).max())
         exact_at_a_face[kind] += bool(least - bound < 1e-9)
     assert min(exact_at_a_face.values()) >= 100, exact_at_a_face  # not a bound that says 0
