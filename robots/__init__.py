@@ -4,5 +4,17 @@ from robots.geometry import Box, Cylinder, Obstacle, Sphere
 from robots.model import BUNDLED, Capsule, KinematicState, Robot, RobotError, load
 from robots.referee import ClearanceReport, CollisionReferee
 
-__all__ = ["BUNDLED", "Box", "Capsule", "ClearanceReport", "CollisionReferee", "Cylinder",
-           "KinematicState", "Obstacle", "Robot", "RobotError", "Sphere", "load"]
+__all__ = [
+    "BUNDLED",
+    "Box",
+    "Capsule",
+    "ClearanceReport",
+    "CollisionReferee",
+    "Cylinder",
+    "KinematicState",
+    "Obstacle",
+    "Robot",
+    "RobotError",
+    "Sphere",
+    "load",
+]

@@ -18,6 +18,7 @@ numba itself still recompiles the functions of an edited file that Python
 calls directly (it stamps each by its file's bytes and names it by its line):
 docs/MEASUREMENTS.md § numba-cache-key. ``NUMBA_CACHE_DIR`` set by the user wins.
 """
+
 from __future__ import annotations
 
 import ast

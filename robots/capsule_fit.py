@@ -43,7 +43,7 @@ class CapsuleFit(NamedTuple):
     @property
     def volume_m3(self) -> float:
         length = float(np.linalg.norm(self.b_link_m - self.a_link_m))
-        return math.pi * self.radius_m ** 2 * length + 4.0 / 3.0 * math.pi * self.radius_m ** 3
+        return math.pi * self.radius_m**2 * length + 4.0 / 3.0 * math.pi * self.radius_m**3
 
 
 def _circle_two(a, b):
@@ -169,7 +169,9 @@ def enclosing_points_link(element: CollisionElement) -> np.ndarray:
         phi = np.arange(n) * (2.0 * np.pi / n)
         rho = element.radius_m / math.cos(math.pi / n)
         ring = np.column_stack([rho * np.cos(phi), rho * np.sin(phi)])
-        pts = np.vstack([np.column_stack([ring, np.full(n, z)]) for z in (-0.5 * element.length_m, 0.5 * element.length_m)])
+        pts = np.vstack(
+            [np.column_stack([ring, np.full(n, z)]) for z in (-0.5 * element.length_m, 0.5 * element.length_m)]
+        )
         return to_link(element, pts)
     ico = trimesh.creation.icosphere(subdivisions=2)
     inradius = float(np.min(np.einsum("ij,ij->i", ico.face_normals, ico.triangles[:, 0])))
@@ -194,8 +196,9 @@ def outside_m(points_link: np.ndarray, capsule: CapsuleFit) -> np.ndarray:
     return _distance_to_segment(points_link, capsule.a_link_m, capsule.b_link_m) - capsule.radius_m
 
 
-def slack_m(element: CollisionElement, capsule: CapsuleFit, cylinder_fit: str = "enclosing",
-            fitted: bool = True) -> float:
+def slack_m(
+    element: CollisionElement, capsule: CapsuleFit, cylinder_fit: str = "enclosing", fitted: bool = True
+) -> float:
     """How far the element can stick out of ``capsule`` (0 when it is enclosed).
 
     A fitted capsule of a box, mesh or sphere encloses it (0); a fitted cylinder capsule
@@ -218,8 +221,7 @@ def slack_m(element: CollisionElement, capsule: CapsuleFit, cylinder_fit: str = 
         phi = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
         rim = []
         for z in (-0.5 * element.length_m, 0.5 * element.length_m):
-            rim.append(np.column_stack([element.radius_m * np.cos(phi), element.radius_m * np.sin(phi),
-                                        np.full(n, z)]))
+            rim.append(np.column_stack([element.radius_m * np.cos(phi), element.radius_m * np.sin(phi), np.full(n, z)]))
         pts = np.vstack(rim) @ R.T + p
         chord = element.radius_m * (1.0 - math.cos(math.pi / n))
         return float(max(0.0, outside_m(pts, capsule).max() + chord))

@@ -67,8 +67,15 @@ class ChainScratch(NamedTuple):
 
     @classmethod
     def new(cls, n: int) -> ChainScratch:
-        return cls(np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
-                   np.zeros((n, 3)), np.zeros((3, 3)))
+        return cls(
+            np.zeros((n, 3, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((3, 3)),
+        )
 
 
 class UnsupportedChain(ValueError):
@@ -123,10 +130,19 @@ def chain_arrays(robot) -> ChainArrays:
     tool = model.frames[robot._tool_id]
     if tool.parentJoint == 0:
         raise UnsupportedChain("the tool frame is not moved by any joint")
-    return ChainArrays(parent, placement_R, placement_p, axis, support,
-                       np.array(pj, dtype=np.int64), np.array(po, dtype=float).reshape(-1, 3),
-                       int(tool.parentJoint - 1), tool.placement.rotation.copy(),
-                       tool.placement.translation.copy(), robot.grasp_axis_in_tool.copy())
+    return ChainArrays(
+        parent,
+        placement_R,
+        placement_p,
+        axis,
+        support,
+        np.array(pj, dtype=np.int64),
+        np.array(po, dtype=float).reshape(-1, 3),
+        int(tool.parentJoint - 1),
+        tool.placement.rotation.copy(),
+        tool.placement.translation.copy(),
+        robot.grasp_axis_in_tool.copy(),
+    )
 
 
 @njit
@@ -182,8 +198,11 @@ def _place_joint(i, par, placement_R, placement_p, axis, q, R, o, M):
     else:
         for r in range(3):
             for c in range(3):
-                M[r, c] = R[par, r, 0] * placement_R[i, 0, c] + R[par, r, 1] * placement_R[i, 1, c] \
+                M[r, c] = (
+                    R[par, r, 0] * placement_R[i, 0, c]
+                    + R[par, r, 1] * placement_R[i, 1, c]
                     + R[par, r, 2] * placement_R[i, 2, c]
+                )
     # origin: o_par + R_par · placement_p
     pl = placement_p[i]
     if par < 0:
@@ -218,8 +237,19 @@ def _place_joint(i, par, placement_R, placement_p, axis, q, R, o, M):
 def chain_kinematics(chain, kin, scratch):
     """Fill ``kin`` (a :class:`robots.KinematicState`) for its own (q, dq) from ``chain``
     (:class:`ChainArrays`); ``scratch``: :class:`ChainScratch`."""
-    (parent, placement_R, placement_p, axis, support, point_joint, point_offset, tool_joint, tool_R, tool_p,
-     grasp_axis_in_tool) = chain
+    (
+        parent,
+        placement_R,
+        placement_p,
+        axis,
+        support,
+        point_joint,
+        point_offset,
+        tool_joint,
+        tool_R,
+        tool_p,
+        grasp_axis_in_tool,
+    ) = chain
     R, o, z, w, odot, wpar, M = scratch
     q = kin.q
     dq = kin.dq
@@ -265,9 +295,21 @@ def chain_kinematics(chain, kin, scratch):
     v_tool = kin.v_world_tool
     v_tool[0], v_tool[1], v_tool[2] = vx, vy, vz
     # grasp axis = R_i · tool_R · a_tool
-    g0 = tool_R[0, 0] * grasp_axis_in_tool[0] + tool_R[0, 1] * grasp_axis_in_tool[1] + tool_R[0, 2] * grasp_axis_in_tool[2]
-    g1 = tool_R[1, 0] * grasp_axis_in_tool[0] + tool_R[1, 1] * grasp_axis_in_tool[1] + tool_R[1, 2] * grasp_axis_in_tool[2]
-    g2 = tool_R[2, 0] * grasp_axis_in_tool[0] + tool_R[2, 1] * grasp_axis_in_tool[1] + tool_R[2, 2] * grasp_axis_in_tool[2]
+    g0 = (
+        tool_R[0, 0] * grasp_axis_in_tool[0]
+        + tool_R[0, 1] * grasp_axis_in_tool[1]
+        + tool_R[0, 2] * grasp_axis_in_tool[2]
+    )
+    g1 = (
+        tool_R[1, 0] * grasp_axis_in_tool[0]
+        + tool_R[1, 1] * grasp_axis_in_tool[1]
+        + tool_R[1, 2] * grasp_axis_in_tool[2]
+    )
+    g2 = (
+        tool_R[2, 0] * grasp_axis_in_tool[0]
+        + tool_R[2, 1] * grasp_axis_in_tool[1]
+        + tool_R[2, 2] * grasp_axis_in_tool[2]
+    )
     for r in range(3):
         kin.axis_world_grasp[r] = R[i, r, 0] * g0 + R[i, r, 1] * g1 + R[i, r, 2] * g2
         kin.omega_world_tool[r] = w[i, r]
@@ -306,14 +348,17 @@ class LinkArrays(NamedTuple):
 def link_arrays(robot, frame_ids) -> LinkArrays:
     """:class:`LinkArrays` of the robot's pinocchio frames ``frame_ids``."""
     frames = [robot.model.frames[fid] for fid in frame_ids]
-    return LinkArrays(np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
-                      np.array([f.placement.rotation for f in frames], dtype=float).reshape(-1, 3, 3),
-                      np.array([f.placement.translation for f in frames], dtype=float).reshape(-1, 3))
+    return LinkArrays(
+        np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
+        np.array([f.placement.rotation for f in frames], dtype=float).reshape(-1, 3, 3),
+        np.array([f.placement.translation for f in frames], dtype=float).reshape(-1, 3),
+    )
 
 
 @njit
-def link_poses(parent, placement_R, placement_p, axis, link_joint, R_joint_link, p_joint_link, q, R, o, M, R_out,
-               p_out):
+def link_poses(
+    parent, placement_R, placement_p, axis, link_joint, R_joint_link, p_joint_link, q, R, o, M, R_out, p_out
+):
     """World rotation ``R_out[k]`` and origin ``p_out[k]`` of each link k (a :class:`LinkArrays`' fields)
     at joint angles ``q``, from a chain's (:class:`ChainArrays`' first four fields): pinocchio's frame
     placements, oMf = oMi · placement, without a call per frame. ``R``, ``o``, ``M``: a

@@ -99,8 +99,10 @@ def parse_collision_elements(urdf_path: Path, package_dirs: tuple[Path, ...] = (
             shape = None if geometry is None or len(geometry) == 0 else geometry[0]
             name = lname if k == 0 else f"{lname}_{k}"
             if shape is None or shape.tag not in KINDS:
-                raise CollisionGeometryError(f"{where}: geometry must be one of {', '.join(KINDS)}, "
-                                             f"got {shape.tag if shape is not None else 'nothing'}")
+                raise CollisionGeometryError(
+                    f"{where}: geometry must be one of {', '.join(KINDS)}, "
+                    f"got {shape.tag if shape is not None else 'nothing'}"
+                )
             common = dict(name=name, link=lname, kind=shape.tag, R_link_element=R, p_link_element=xyz)
             if shape.tag == "cylinder":
                 r = _floats(shape.get("radius"), 1, f"{where}: cylinder radius")[0]
@@ -157,9 +159,9 @@ def mesh_is_closed(element: CollisionElement) -> bool:
 def element_volume_m3(element: CollisionElement) -> float:
     """The volume of the element (a mesh: trimesh's, meaningful when it is closed)."""
     if element.kind == "cylinder":
-        return float(np.pi * element.radius_m ** 2 * element.length_m)
+        return float(np.pi * element.radius_m**2 * element.length_m)
     if element.kind == "sphere":
-        return float(4.0 / 3.0 * np.pi * element.radius_m ** 3)
+        return float(4.0 / 3.0 * np.pi * element.radius_m**3)
     if element.kind == "box":
         return float(np.prod(element.box_size_m))
     mesh = element.mesh()
@@ -276,14 +278,30 @@ def _triangle_clusters(path: str, scale: tuple[float, float, float]) -> Triangle
     centre, radius = centre[order], radius[order]
     ends = np.append(start[1:], len(centre))
     cluster_centre = np.array([centre[a:b].mean(axis=0) for a, b in zip(start, ends)])
-    cluster_radius = np.array([np.max(np.linalg.norm(centre[a:b] - cc, axis=1) + radius[a:b])
-                               for a, b, cc in zip(start, ends, cluster_centre)])
+    cluster_radius = np.array(
+        [
+            np.max(np.linalg.norm(centre[a:b] - cc, axis=1) + radius[a:b])
+            for a, b, cc in zip(start, ends, cluster_centre)
+        ]
+    )
     mesh_centre = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
     mesh_radius = float(np.max(np.linalg.norm(corners - mesh_centre, axis=1)))
     tri_centre = tri.mean(axis=1)
     tri_radius = np.linalg.norm(tri - tri_centre[:, None, :], axis=2).max(axis=1)
-    return TriangleClusters(corners, centre, radius, start, cluster_centre, cluster_radius, mesh_centre, mesh_radius,
-                            tuple(models), np.ascontiguousarray(tri), tri_centre, tri_radius)
+    return TriangleClusters(
+        corners,
+        centre,
+        radius,
+        start,
+        cluster_centre,
+        cluster_radius,
+        mesh_centre,
+        mesh_radius,
+        tuple(models),
+        np.ascontiguousarray(tri),
+        tri_centre,
+        tri_radius,
+    )
 
 
 def triangle_clusters(element: CollisionElement) -> TriangleClusters:

@@ -39,8 +39,22 @@ import yaml
 
 from robots.robot_data import RobotDataError, resolve_uri
 
-KEYS = ("urdf", "name", "package_dirs", "srdf", "tool_frame", "grasp_axis_in_tool", "locked_joints",
-        "start_group_state", "start_posture", "segment_links", "capsule_fit", "capsules", "merged_links", "defaults")
+KEYS = (
+    "urdf",
+    "name",
+    "package_dirs",
+    "srdf",
+    "tool_frame",
+    "grasp_axis_in_tool",
+    "locked_joints",
+    "start_group_state",
+    "start_posture",
+    "segment_links",
+    "capsule_fit",
+    "capsules",
+    "merged_links",
+    "defaults",
+)
 CAPSULE_KEYS = ("a", "b", "radius")
 DEFAULTS_KEYS = ("forcelets", "gains")
 DESCRIPTIONS_DIR = Path(__file__).resolve().parent / "descriptions"
@@ -106,7 +120,9 @@ def _joint_values(value, what: str) -> dict[str, float]:
 def _known_keys(mapping: dict, known: tuple[str, ...], prefix: str) -> None:
     unknown = [k for k in mapping if k not in known]
     if unknown:
-        raise DescriptionError(f"{prefix}unknown key(s) {', '.join(map(repr, unknown))}; known keys: {', '.join(known)}")
+        raise DescriptionError(
+            f"{prefix}unknown key(s) {', '.join(map(repr, unknown))}; known keys: {', '.join(known)}"
+        )
 
 
 def _defaults(value, where: str) -> tuple[dict, dict]:
@@ -190,20 +206,29 @@ def parse(desc: dict, source: Path | None, urdf_path: Path | None = None) -> Des
         radius = _number(spec["radius"], f"{what}.radius")
         if radius <= 0:
             raise DescriptionError(f"{what}.radius must be positive, got {radius}")
-        capsules[str(seg)] = CapsuleOverride(_vector3(spec["a"], f"{what}.a"), _vector3(spec["b"], f"{what}.b"),
-                                             radius)
+        capsules[str(seg)] = CapsuleOverride(_vector3(spec["a"], f"{what}.a"), _vector3(spec["b"], f"{what}.b"), radius)
     merged = desc.get("merged_links") or []
     if not isinstance(merged, list) or not all(isinstance(x, str) for x in merged):
         raise DescriptionError(f"{where}: merged_links must be a list of link names, got {merged!r}")
     default_switches, default_gains = _defaults(desc.get("defaults"), where)
     return Description(
-        source=source, urdf_path=urdf_path, name=name, package_dirs=package_dirs, srdf_path=srdf_path,
-        tool_frame=tool, grasp_axis_in_tool=grasp,
+        source=source,
+        urdf_path=urdf_path,
+        name=name,
+        package_dirs=package_dirs,
+        srdf_path=srdf_path,
+        tool_frame=tool,
+        grasp_axis_in_tool=grasp,
         locked_joints=_joint_values(desc.get("locked_joints"), f"{where}: locked_joints"),
         start_group_state=group_state,
         start_posture=_joint_values(desc.get("start_posture"), f"{where}: start_posture"),
-        segment_links=tuple(links) if links is not None else None, capsule_fit=fit, capsules=capsules,
-        merged_links=tuple(merged), default_switches=default_switches, default_gains=default_gains)
+        segment_links=tuple(links) if links is not None else None,
+        capsule_fit=fit,
+        capsules=capsules,
+        merged_links=tuple(merged),
+        default_switches=default_switches,
+        default_gains=default_gains,
+    )
 
 
 def read_yaml(path: Path) -> dict:
@@ -235,8 +260,9 @@ def srdf_group_state(srdf_path: Path, name: str) -> dict[str, float]:
                 raise ValueError("no value")
             out[joint_name] = float(value)
         except (TypeError, ValueError):
-            raise DescriptionError(f"{srdf_path}: group state '{name}', joint '{joint.get('name')}' "
-                                   f"has no numeric value") from None
+            raise DescriptionError(
+                f"{srdf_path}: group state '{name}', joint '{joint.get('name')}' has no numeric value"
+            ) from None
     return out
 
 

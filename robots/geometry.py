@@ -122,4 +122,3 @@ class Box:
 
 
 Obstacle = Cylinder | Sphere | Box
-

@@ -23,8 +23,10 @@ from robots.collision_geometry import CollisionElement, CollisionGeometryError, 
 from robots.records import record_eq, record_hash
 
 ROBOTS_DIR = Path(__file__).resolve().parent
-BUNDLED = {"cora": ROBOTS_DIR / "cora" / "robot.yaml",
-           **{name: description.DESCRIPTIONS_DIR / f"{name}.yaml" for name in ("panda", "xarm7", "ur5")}}
+BUNDLED = {
+    "cora": ROBOTS_DIR / "cora" / "robot.yaml",
+    **{name: description.DESCRIPTIONS_DIR / f"{name}.yaml" for name in ("panda", "xarm7", "ur5")},
+}
 
 
 class RobotError(ValueError):
@@ -77,9 +79,21 @@ class KinematicState(NamedTuple):
     @classmethod
     def empty(cls, n_joints: int, n_segments: int) -> KinematicState:
         z = np.zeros
-        return cls(z(n_joints), z(n_joints), z(3), z(3), z((3, n_joints)), z(3), z(3), z(3),
-                   z((3, n_joints)), z(3), z((2 * n_segments, 3)),
-                   z((2 * n_segments, 3, n_joints)), z((2 * n_segments, 3)))
+        return cls(
+            z(n_joints),
+            z(n_joints),
+            z(3),
+            z(3),
+            z((3, n_joints)),
+            z(3),
+            z(3),
+            z(3),
+            z((3, n_joints)),
+            z(3),
+            z((2 * n_segments, 3)),
+            z((2 * n_segments, 3, n_joints)),
+            z((2 * n_segments, 3)),
+        )
 
 
 @dataclass(eq=False)
@@ -198,8 +212,10 @@ def _read(name_or_path: str | Path) -> description.Description:
         return description.parse(description.read_yaml(path), path)
     path = Path(key)
     if path.suffix.lower() not in (".urdf", ".yaml", ".yml"):
-        raise RobotError(f"unknown robot '{key}': not a bundled robot ({', '.join(BUNDLED)}) "
-                         "and not a path to a .urdf or robot .yaml file")
+        raise RobotError(
+            f"unknown robot '{key}': not a bundled robot ({', '.join(BUNDLED)}) "
+            "and not a path to a .urdf or robot .yaml file"
+        )
     if not path.is_file():
         raise RobotError(f"robot file not found: {path}")
     if path.suffix.lower() != ".urdf":
@@ -226,14 +242,17 @@ def _segments(desc: description.Description, urdf_path: Path, model: pin.Model):
         chosen = list(desc.segment_links)
         for link in chosen:
             if link not in links_with_geometry:
-                raise RobotError(f"segment_links: link '{link}' has no collision geometry in {urdf_path} "
-                                 f"(links with geometry: {', '.join(links_with_geometry)})")
+                raise RobotError(
+                    f"segment_links: link '{link}' has no collision geometry in {urdf_path} "
+                    f"(links with geometry: {', '.join(links_with_geometry)})"
+                )
             if model.frames[model.getFrameId(link)].parentJoint == 0:
                 raise RobotError(f"segment_links: link '{link}' is not moved by any joint; it cannot carry a segment")
     for link in desc.merged_links:
         if link not in chosen:
-            raise RobotError(f"merged_links: link '{link}' carries no segments "
-                             f"(links with segments: {', '.join(chosen)})")
+            raise RobotError(
+                f"merged_links: link '{link}' carries no segments (links with segments: {', '.join(chosen)})"
+            )
     # one segment per element, or per link for merged links (named after the link)
     groups: dict[str, list[CollisionElement]] = {}
     for e in elements:
@@ -278,8 +297,10 @@ def _lock(desc: description.Description, urdf_path: Path, model: pin.Model) -> p
             raise RobotError(f"locked_joints: joint '{joint}' is not a joint of {urdf_path}")
         jid = model.getJointId(joint)
         if model.joints[jid].nq != 1:
-            raise RobotError(f"locked_joints: joint '{joint}' has {model.joints[jid].nq} variables; "
-                             "only one-variable joints can be locked at a value")
+            raise RobotError(
+                f"locked_joints: joint '{joint}' has {model.joints[jid].nq} variables; "
+                "only one-variable joints can be locked at a value"
+            )
         iq = model.joints[jid].idx_q
         lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
         if not lo <= value <= hi:
@@ -298,8 +319,7 @@ def _start_posture(desc: description.Description, joint_names, lower, upper) -> 
     values.update(desc.start_posture)
     for joint, value in values.items():
         if joint not in joint_names:
-            raise RobotError(f"start posture: '{joint}' is not a moving joint "
-                             f"(joints: {', '.join(joint_names)})")
+            raise RobotError(f"start posture: '{joint}' is not a moving joint (joints: {', '.join(joint_names)})")
         j = joint_names.index(joint)
         if not lower[j] <= value <= upper[j]:
             raise RobotError(f"start posture: {joint} = {value} is outside its limits [{lower[j]}, {upper[j]}]")
@@ -336,8 +356,9 @@ def _load(name_or_path: str | Path) -> Robot:
         raise RobotError(f"malformed URDF {urdf_path}: {exc}") from None
     model = _lock(desc, urdf_path, model)
     if model.nq != model.nv:
-        raise RobotError(f"{urdf_path}: only revolute and prismatic joints are supported "
-                         f"(nq={model.nq}, nv={model.nv})")
+        raise RobotError(
+            f"{urdf_path}: only revolute and prismatic joints are supported (nq={model.nq}, nv={model.nv})"
+        )
     if model.nq == 0:
         raise RobotError(f"{urdf_path}: the robot has no movable joints")
 
@@ -352,8 +373,9 @@ def _load(name_or_path: str | Path) -> Robot:
         parent = model.frames[model.getFrameId(cap.link)]
         for end, p_link in (("a", cap.a_link_m), ("b", cap.b_link_m)):
             placement = parent.placement * pin.SE3(np.eye(3), p_link)
-            frame = pin.Frame(f"{cap.name}__{end}", parent.parentJoint, model.getFrameId(cap.link),
-                              placement, pin.FrameType.OP_FRAME)
+            frame = pin.Frame(
+                f"{cap.name}__{end}", parent.parentJoint, model.getFrameId(cap.link), placement, pin.FrameType.OP_FRAME
+            )
             point_ids.append(model.addFrame(frame))
 
     joint_names = tuple(model.names[1:])

@@ -160,8 +160,10 @@ def _robot_side(robot: Robot) -> _RobotSide:
 
     def stacked(field: str, tail: tuple[int, ...] = (), dtype=float) -> tuple[np.ndarray, np.ndarray]:
         """The meshes' ``field`` arrays end to end (none for a primitive), and where each element's starts."""
-        parts = [np.zeros((0, *tail), dtype=dtype) if tc is None else np.asarray(getattr(tc, field), dtype=dtype)
-                 for tc in meshes]
+        parts = [
+            np.zeros((0, *tail), dtype=dtype) if tc is None else np.asarray(getattr(tc, field), dtype=dtype)
+            for tc in meshes
+        ]
         start = np.cumsum([0] + [len(part) for part in parts]).astype(np.int64)
         return start, np.ascontiguousarray(np.concatenate(parts) if parts else np.zeros((0, *tail), dtype=dtype))
 
@@ -178,8 +180,9 @@ def _robot_side(robot: Robot) -> _RobotSide:
         link=np.array(segment, dtype=np.int64),
         R_link_element=np.array([e.R_link_element for e in elements], dtype=float).reshape(-1, 3, 3),
         p_link_element=np.array([e.p_link_element for e in elements], dtype=float).reshape(-1, 3),
-        ball_centre_link=np.array([e.R_link_element @ c + e.p_link_element for e, (c, _) in zip(elements, balls)],
-                                  dtype=float).reshape(-1, 3),
+        ball_centre_link=np.array(
+            [e.R_link_element @ c + e.p_link_element for e, (c, _) in zip(elements, balls)], dtype=float
+        ).reshape(-1, 3),
         ball_radius_m=np.array([r for _, r in balls], dtype=float),
         is_mesh=np.array([e.kind == "mesh" for e in elements], dtype=np.bool_),
     )
@@ -188,13 +191,23 @@ def _robot_side(robot: Robot) -> _RobotSide:
         is_cylinder=tuple(e.kind == "cylinder" for e in elements),
         is_mesh=tuple(e.kind == "mesh" for e in elements),
         clusters=clusters,
-        clustered={i: len(e.mesh().faces) > CLUSTERED_ABOVE_TRIANGLES for i, e in enumerate(elements)
-                   if e.kind == "mesh"},
+        clustered={
+            i: len(e.mesh().faces) > CLUSTERED_ABOVE_TRIANGLES for i, e in enumerate(elements) if e.kind == "mesh"
+        },
         geometries=tuple(fcl_geometry(e) for e in elements),
         all_elements=np.arange(len(elements), dtype=np.int64),
         element_arrays=element_arrays,
-        mesh_clusters=MeshClusters(vertex_start, vertices, ball_start, centre, radius, cluster_start,
-                                   cluster_ball_start, cluster_centre, cluster_radius),
+        mesh_clusters=MeshClusters(
+            vertex_start,
+            vertices,
+            ball_start,
+            centre,
+            radius,
+            cluster_start,
+            cluster_ball_start,
+            cluster_centre,
+            cluster_radius,
+        ),
         mesh_triangles=MeshTriangles(triangle_start, triangles, triangle_centre, triangle_radius),
         chain=chain,
         links=links,
@@ -226,8 +239,9 @@ class CollisionReferee:
         self._obstacles = []
         n_obs = len(self.obstacles)
         # the obstacles' frames and shapes, as the compiled bounds read them
-        self._frames = ObstacleFrames(np.zeros((n_obs, 3, 3)), np.zeros((n_obs, 3)), np.zeros(n_obs, dtype=np.int64),
-                                      np.zeros((n_obs, 3)))
+        self._frames = ObstacleFrames(
+            np.zeros((n_obs, 3, 3)), np.zeros((n_obs, 3)), np.zeros(n_obs, dtype=np.int64), np.zeros((n_obs, 3))
+        )
         for j, obstacle in enumerate(self.obstacles):
             shape, rotation = _fcl_shape(obstacle)
             self._obstacles.append(fcl.CollisionObject(shape, fcl.Transform(rotation, obstacle.center)))
@@ -235,7 +249,7 @@ class CollisionReferee:
             self._frames.R_world_obstacle[j] = rotation
             self._frames.p_world_obstacle[j] = obstacle.center
             self._frames.kind[j] = kind
-            self._frames.half_extents_m[j, :len(half_extents)] = half_extents
+            self._frames.half_extents_m[j, : len(half_extents)] = half_extents
         self._distance_request = fcl.DistanceRequest(enable_signed_distance=True)
         self._collision_request = fcl.CollisionRequest()
         # the links' and elements' world poses at the configuration asked, and the compiled passes' outputs
@@ -259,9 +273,21 @@ class CollisionReferee:
         them), or from pinocchio where the chain is not compiled."""
         chain, links, scratch, out = self._side.chain, self._side.links, self._chain_scratch, self._scratch
         if chain is not None and links is not None and scratch is not None:
-            link_poses(chain.parent, chain.placement_R, chain.placement_p, chain.axis, links.joint,
-                       links.R_joint_link, links.p_joint_link, np.asarray(q, dtype=float), scratch.R, scratch.o,
-                       scratch.M, out.link_R, out.link_p)
+            link_poses(
+                chain.parent,
+                chain.placement_R,
+                chain.placement_p,
+                chain.axis,
+                links.joint,
+                links.R_joint_link,
+                links.p_joint_link,
+                np.asarray(q, dtype=float),
+                scratch.R,
+                scratch.o,
+                scratch.M,
+                out.link_R,
+                out.link_p,
+            )
             return
         for k, (R, p) in enumerate(self.robot.segment_link_poses(q)):
             out.link_R[k] = R
@@ -297,7 +323,7 @@ class CollisionReferee:
             return 0.0, True  # touching (the whole mesh's collide: cheap, it stops at a contact)
         side = self._side
         cluster_start = side.mesh_clusters.cluster_start
-        lower_cluster = self._scratch.lower_cluster[cluster_start[i]:cluster_start[i + 1], j]
+        lower_cluster = self._scratch.lower_cluster[cluster_start[i] : cluster_start[i + 1], j]
         models = side.clusters[i].models
         transform = self._links[i].getTransform()
         nearest = float("inf")
@@ -349,8 +375,14 @@ class CollisionReferee:
             return False  # a penetration depth (a primitive's negative distance) is not bounded by a ball
         side = self._side
         self._place(q)
-        args = (side.element_arrays, side.mesh_triangles, self._elements(segments), self._frames, float(threshold_m),
-                self._scratch)
+        args = (
+            side.element_arrays,
+            side.mesh_triangles,
+            self._elements(segments),
+            self._frames,
+            float(threshold_m),
+            self._scratch,
+        )
         compiled = self._clears_pass
         if compiled is None:
             compiled = self._clears_pass = entry_point(clears_pass, *args)

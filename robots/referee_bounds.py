@@ -84,10 +84,16 @@ class CullScratch(NamedTuple):
 
     @classmethod
     def new(cls, n_links: int, n_elements: int, n_clusters: int, n_obstacles: int) -> CullScratch:
-        return cls(np.zeros((n_links, 3, 3)), np.zeros((n_links, 3)), np.zeros((n_elements, 3, 3)),
-                   np.zeros((n_elements, 3)), np.zeros(n_elements * n_obstacles),
-                   np.zeros((n_elements, n_obstacles)), np.zeros((n_clusters, n_obstacles)),
-                   np.zeros(n_elements * n_obstacles, dtype=np.int64))
+        return cls(
+            np.zeros((n_links, 3, 3)),
+            np.zeros((n_links, 3)),
+            np.zeros((n_elements, 3, 3)),
+            np.zeros((n_elements, 3)),
+            np.zeros(n_elements * n_obstacles),
+            np.zeros((n_elements, n_obstacles)),
+            np.zeros((n_clusters, n_obstacles)),
+            np.zeros(n_elements * n_obstacles, dtype=np.int64),
+        )
 
 
 @njit
@@ -108,14 +114,19 @@ def _outside_distance(x0, x1, x2, kind, params):
 @njit
 def _outside_mapped(x, M, t, kind, params):
     """:func:`_outside_distance` of point ``x`` mapped into the obstacle's frame by x ↦ M x + t."""
-    return _outside_distance(M[0, 0] * x[0] + M[0, 1] * x[1] + M[0, 2] * x[2] + t[0],
-                             M[1, 0] * x[0] + M[1, 1] * x[1] + M[1, 2] * x[2] + t[1],
-                             M[2, 0] * x[0] + M[2, 1] * x[1] + M[2, 2] * x[2] + t[2], kind, params)
+    return _outside_distance(
+        M[0, 0] * x[0] + M[0, 1] * x[1] + M[0, 2] * x[2] + t[0],
+        M[1, 0] * x[0] + M[1, 1] * x[1] + M[1, 2] * x[2] + t[1],
+        M[2, 0] * x[0] + M[2, 1] * x[1] + M[2, 2] * x[2] + t[2],
+        kind,
+        params,
+    )
 
 
 @njit
-def mesh_bounds(vertices, centre, radius, start, cluster_centre, cluster_radius, M, t, kind, params, margin,
-                lower_cluster):
+def mesh_bounds(
+    vertices, centre, radius, start, cluster_centre, cluster_radius, M, t, kind, params, margin, lower_cluster
+):
     """Bounds of a mesh's distance to an obstacle (:class:`robots.collision_geometry.TriangleClusters`'
     arrays; points mapped into the obstacle's frame by x ↦ M x + t): returns (lower, upper).
 
@@ -161,10 +172,17 @@ def _place_element(i, el, obs, link_R, link_p, R_out, p_out, bounds):
     L = el.link[i]
     for r in range(3):
         for c in range(3):
-            R_out[i, r, c] = link_R[L, r, 0] * R_link_element[i, 0, c] + link_R[L, r, 1] * R_link_element[i, 1, c] \
+            R_out[i, r, c] = (
+                link_R[L, r, 0] * R_link_element[i, 0, c]
+                + link_R[L, r, 1] * R_link_element[i, 1, c]
                 + link_R[L, r, 2] * R_link_element[i, 2, c]
-        p_out[i, r] = link_R[L, r, 0] * p_link_element[i, 0] + link_R[L, r, 1] * p_link_element[i, 1] \
-            + link_R[L, r, 2] * p_link_element[i, 2] + link_p[L, r]
+            )
+        p_out[i, r] = (
+            link_R[L, r, 0] * p_link_element[i, 0]
+            + link_R[L, r, 1] * p_link_element[i, 1]
+            + link_R[L, r, 2] * p_link_element[i, 2]
+            + link_p[L, r]
+        )
     b = el.ball_centre_link[i]
     x0 = link_R[L, 0, 0] * b[0] + link_R[L, 0, 1] * b[1] + link_R[L, 0, 2] * b[2] + link_p[L, 0]
     x1 = link_R[L, 1, 0] * b[0] + link_R[L, 1, 1] * b[1] + link_R[L, 1, 2] * b[2] + link_p[L, 1]
@@ -174,10 +192,16 @@ def _place_element(i, el, obs, link_R, link_p, R_out, p_out, bounds):
         d1 = x1 - obs_c[j, 1]
         d2 = x2 - obs_c[j, 2]
         Ro = obs_R[j]
-        bounds[j] = _outside_distance(Ro[0, 0] * d0 + Ro[1, 0] * d1 + Ro[2, 0] * d2,
-                                      Ro[0, 1] * d0 + Ro[1, 1] * d1 + Ro[2, 1] * d2,
-                                      Ro[0, 2] * d0 + Ro[1, 2] * d1 + Ro[2, 2] * d2,
-                                      obs_kind[j], obs_params[j]) - ball_radius[i]
+        bounds[j] = (
+            _outside_distance(
+                Ro[0, 0] * d0 + Ro[1, 0] * d1 + Ro[2, 0] * d2,
+                Ro[0, 1] * d0 + Ro[1, 1] * d1 + Ro[2, 1] * d2,
+                Ro[0, 2] * d0 + Ro[1, 2] * d1 + Ro[2, 2] * d2,
+                obs_kind[j],
+                obs_params[j],
+            )
+            - ball_radius[i]
+        )
 
 
 @njit
@@ -198,14 +222,19 @@ def culling_pass(el, mesh, elements, obs, margin, out):
     pairs' flat indices (i × obstacles + j), in the order of their lower bounds (ties: element, then
     obstacle).
     """
-    R_out, p_out, coarse, lower_pair, lower_cluster = out.element_R, out.element_p, out.coarse, out.lower_pair, \
-        out.lower_cluster
+    R_out, p_out, coarse, lower_pair, lower_cluster = (
+        out.element_R,
+        out.element_p,
+        out.coarse,
+        out.lower_pair,
+        out.lower_cluster,
+    )
     obs_R, obs_c, obs_kind, obs_params = obs.R_world_obstacle, obs.p_world_obstacle, obs.kind, obs.half_extents_m
     cluster_start = mesh.cluster_start
     n_obs = obs_c.shape[0]
     n_pairs = elements.shape[0] * n_obs
     for k in range(elements.shape[0]):
-        _place_element(elements[k], el, obs, out.link_R, out.link_p, R_out, p_out, coarse[k * n_obs:(k + 1) * n_obs])
+        _place_element(elements[k], el, obs, out.link_R, out.link_p, R_out, p_out, coarse[k * n_obs : (k + 1) * n_obs])
     lower_pair[:, :] = np.inf
     upper = np.inf
     M = np.empty((3, 3))
@@ -223,10 +252,20 @@ def culling_pass(el, mesh, elements, obs, margin, out):
         _to_obstacle_frame(R_out[i], p_out[i], obs_R[j], obs_c[j], M, t)
         a, e = mesh.ball_start[i], mesh.ball_start[i + 1]
         c0, c1 = cluster_start[i], cluster_start[i + 1]
-        lower, above = mesh_bounds(mesh.vertices[mesh.vertex_start[i]:mesh.vertex_start[i + 1]],
-                                   mesh.ball_centre[a:e], mesh.ball_radius_m[a:e], mesh.cluster_ball_start[c0:c1],
-                                   mesh.cluster_centre[c0:c1], mesh.cluster_radius_m[c0:c1], M, t, obs_kind[j],
-                                   obs_params[j], margin, lower_cluster[c0:c1, j])
+        lower, above = mesh_bounds(
+            mesh.vertices[mesh.vertex_start[i] : mesh.vertex_start[i + 1]],
+            mesh.ball_centre[a:e],
+            mesh.ball_radius_m[a:e],
+            mesh.cluster_ball_start[c0:c1],
+            mesh.cluster_centre[c0:c1],
+            mesh.cluster_radius_m[c0:c1],
+            M,
+            t,
+            obs_kind[j],
+            obs_params[j],
+            margin,
+            lower_cluster[c0:c1, j],
+        )
         lower_pair[i, j] = lower
         upper = min(upper, above)
     count = 0
@@ -283,8 +322,9 @@ def _origin_to_triangle(a, b, c):
         cross_ab = a[0] * b[1] - a[1] * b[0]
         cross_bc = b[0] * c[1] - b[1] * c[0]
         cross_ca = c[0] * a[1] - c[1] * a[0]
-        if (cross_ab >= 0.0 and cross_bc >= 0.0 and cross_ca >= 0.0) or \
-                (cross_ab <= 0.0 and cross_bc <= 0.0 and cross_ca <= 0.0):
+        if (cross_ab >= 0.0 and cross_bc >= 0.0 and cross_ca >= 0.0) or (
+            cross_ab <= 0.0 and cross_bc <= 0.0 and cross_ca <= 0.0
+        ):
             if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) != 0.0:
                 return 0.0
     return min(_origin_to_segment(a, b), _origin_to_segment(b, c), _origin_to_segment(c, a))
@@ -391,7 +431,17 @@ def clears_pass(el, tri, elements, obs, threshold, out):
                 count += 1
                 continue
             a, e = tri.start[i], tri.start[i + 1]
-            if not mesh_clears(tri.triangles[a:e], tri.centre[a:e], tri.radius_m[a:e], R_out[i], p_out[i],
-                               obs_R[j], obs_c[j], obs_kind[j], obs_params[j], threshold):
+            if not mesh_clears(
+                tri.triangles[a:e],
+                tri.centre[a:e],
+                tri.radius_m[a:e],
+                R_out[i],
+                p_out[i],
+                obs_R[j],
+                obs_c[j],
+                obs_kind[j],
+                obs_params[j],
+                threshold,
+            ):
                 return False, 0
     return True, count

@@ -41,8 +41,10 @@ def erd_share_dir() -> Path:
     for share in candidates:
         if (share / ERD_PACKAGE / "robots").is_dir():
             return share.resolve()
-    raise RobotDataError(f"the robot data package '{ERD_DISTRIBUTION}' is not installed "
-                         f"(pip install {ERD_DISTRIBUTION}); looked in: {', '.join(map(str, candidates))}")
+    raise RobotDataError(
+        f"the robot data package '{ERD_DISTRIBUTION}' is not installed "
+        f"(pip install {ERD_DISTRIBUTION}); looked in: {', '.join(map(str, candidates))}"
+    )
 
 
 def resolve_uri(uri: str, base_dir: Path, package_dirs: tuple[Path, ...] = ()) -> Path:
@@ -54,12 +56,12 @@ def resolve_uri(uri: str, base_dir: Path, package_dirs: tuple[Path, ...] = ()) -
     The first existing file wins; if none exists, :class:`RobotDataError` names the URI.
     """
     if uri.startswith("file://"):
-        path = Path(uri[len("file://"):])
+        path = Path(uri[len("file://") :])
         return path if path.is_absolute() else base_dir / path
     if not uri.startswith("package://"):
         path = Path(uri)
         return path if path.is_absolute() else base_dir / path
-    pkg, _, rest = uri[len("package://"):].partition("/")
+    pkg, _, rest = uri[len("package://") :].partition("/")
     if not pkg or not rest:
         raise RobotDataError(f"malformed package URI '{uri}' (expected package://PACKAGE/path)")
     roots = [*package_dirs]
@@ -77,5 +79,6 @@ def resolve_uri(uri: str, base_dir: Path, package_dirs: tuple[Path, ...] = ()) -
         candidate = Path(root) / pkg / rest
         if candidate.exists():
             return candidate
-    raise RobotDataError(f"cannot resolve '{uri}': no folder '{pkg}' holding '{rest}' "
-                         f"in {', '.join(str(r) for r in roots[:4])}, ...")
+    raise RobotDataError(
+        f"cannot resolve '{uri}': no folder '{pkg}' holding '{rest}' in {', '.join(str(r) for r in roots[:4])}, ..."
+    )

@@ -364,7 +364,8 @@ def test_capsules_chain_arrays_and_shapes_compare_and_hash_by_value(cora):
 def test_an_edit_to_any_hot_path_file_starts_a_fresh_cache(tmp_path):
     """numba checks only a function's own file, so the cache folder is named by every source its
     compiled code can reach: robots' compiled code by robots' files, forcelets' by robots' and its own.
-    An edit to any of them (or a new file) gives a new folder; an edit above robots leaves robots'."""
+    An edit of code in any of them (or a new file) gives a new folder; an edit above robots leaves robots'
+    (an edit of comments leaves both: tests/test_code_limits.py)."""
     import forcelets._jit
     import robots._jit
 
@@ -380,7 +381,7 @@ def test_an_edit_to_any_hot_path_file_starts_a_fresh_cache(tmp_path):
     assert {"chain.py", "distance.py", "compose.py", "obstacles.py", "integrate.py"} <= {p.name for p in files}
     for path in files:
         text = path.read_text()
-        path.write_text(text + "# an edit\n")
+        path.write_text(text + "_an_edit = 1\n")
         assert robots._jit.cache_dir(copies) != before_all, path
         in_robots = path.parent == robots_copy[0]
         assert (robots._jit.cache_dir(robots_copy) != before_robots) == in_robots, path
