@@ -145,15 +145,26 @@ def compiler(folders: Sequence[Path]):
     return njit
 
 
+_ENTRY_POINTS: dict = {}  # (function, the arguments' numba fingerprints) → its compiled code for them
+
+
 def entry_point(function, *args):
     """``function`` (an ``njit`` dispatcher) compiled for the numba types of ``args`` (or loaded from
     the cache), as a callable that skips the dispatcher's type resolution at each call: for a
-    NamedTuple of arrays that resolution is Python code, about 0.5 µs a field. Call it with arguments
-    of exactly those types only (the same dtypes, dimensions and layouts; a float where a float was);
-    it unboxes them as those. Interpreted (``ATTRACTOR_NO_JIT=1``): ``function`` itself."""
+    NamedTuple of arrays that resolution costs more than the call (culling_pass: 13 µs against
+    2.4). Call it with arguments of exactly those types only (the same dtypes, dimensions, layouts
+    and flags; a float where a float was): it unboxes them as those, unchecked. Found by numba's
+    own fingerprints of the arguments (what its dispatcher keys their types by), so that asking
+    again costs ~10 µs, not the ~0.5 ms of resolving the types. Interpreted: ``function`` itself."""
     if NO_JIT or not hasattr(function, "typeof_pyval"):
         return function
-    return function.compile(tuple(function.typeof_pyval(a) for a in args))
+    from numba._dispatcher import compute_fingerprint
+
+    key = (function, *map(compute_fingerprint, args))
+    compiled = _ENTRY_POINTS.get(key)
+    if compiled is None:
+        compiled = _ENTRY_POINTS[key] = function.compile(tuple(map(function.typeof_pyval, args)))
+    return compiled
 
 
 njit = compiler(SOURCES)

@@ -13,7 +13,8 @@ Meshes are judged fast and exactly (docs/MEASUREMENTS.md § referee-exact-cullin
 distance to a convex obstacle is bounded from below, ball by ball of balls that cover its
 triangles (robots/collision_geometry.py, :class:`TriangleClusters`), by the obstacle's distance
 to the ball's centre less its radius (the distance to a convex set changes by at most the step),
-and from above by the obstacle's distance to the nearest vertex. A pair whose lower bound exceeds 0 and
+and from above by the obstacle's distance to the nearest vertex (both compiled:
+robots/referee_bounds.py). A pair whose lower bound exceeds 0 and
 the nearest distance (or upper bound) found is not computed: it cannot touch and cannot be
 the nearest. A pair that is computed is asked of fcl's collide on the whole mesh (cheap: it
 stops at the first contact); apart, a large mesh's distance is the least over its clusters of
@@ -22,7 +23,7 @@ nearest triangle is among them, so the answer is the whole mesh's.
 
 :meth:`CollisionReferee.clears` answers a cheaper question, with no fcl call for a mesh: is the
 robot certainly farther than a threshold? A triangle's distance is bounded from below in the
-obstacle's frame (:func:`triangle_lower_bound`; a triangle it cannot clear is split), so that the
+obstacle's frame (:func:`robots.referee_bounds.triangle_lower_bound`; a triangle it cannot clear is split), so that the
 verdict can leave out the steps that cannot hold its minimum (docs/MEASUREMENTS.md
 § verdict-triangle-bounds). The clearance it reports is always fcl's.
 """
@@ -32,7 +33,7 @@ from __future__ import annotations
 import math
 import weakref
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import fcl
 import numpy as np
@@ -137,6 +138,10 @@ class _RobotSide:
     mesh_triangles: MeshTriangles  # every mesh's triangles, concatenated (clears_pass)
     chain: ChainArrays | None  # None: the segment links' poses from pinocchio
     links: LinkArrays | None  # the segment links (with ``chain``)
+    # culling_pass and clears_pass compiled for the arguments a referee passes (robots._jit.entry_point),
+    # found when first asked: a referee's own arrays (ObstacleFrames, CullScratch) are made by its
+    # __init__, always of the same types, so one entry point serves every referee of the robot
+    compiled: dict = field(default_factory=dict)
 
 
 _SIDES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -254,9 +259,6 @@ class CollisionReferee:
         self._collision_request = fcl.CollisionRequest()
         # the links' and elements' world poses at the configuration asked, and the compiled passes' outputs
         self._scratch = CullScratch.new(n_links, n_elements, len(side.mesh_clusters.cluster_centre), n_obs)
-        # culling_pass and clears_pass compiled for this referee's arguments (robots._jit.entry_point), when first asked
-        self._culling_pass: Callable[..., tuple[float, int]] | None = None
-        self._clears_pass: Callable[..., tuple[bool, int]] | None = None
 
     def place_obstacles(self, centers_m) -> None:
         """Move the obstacles (rigidly, their orientation kept) to these centres ((M, 3) m, world): the
@@ -354,15 +356,19 @@ class CollisionReferee:
             elements = self._selections[key] = side.all_elements[self._wanted[side.element_arrays.link]]
         return elements
 
+    def _compiled(self, function: Callable, args: tuple) -> Callable:
+        """``function`` compiled for ``args`` (:func:`robots._jit.entry_point`), once per robot."""
+        compiled = self._side.compiled.get(function)
+        if compiled is None:
+            compiled = self._side.compiled[function] = entry_point(function, *args)
+        return compiled
+
     def _cull(self, q, elements: np.ndarray) -> tuple[float, int]:
         """Place the robot at ``q`` and run :func:`culling_pass` on ``elements``: (upper bound, candidates)."""
         side = self._side
         self._place(q)
         args = (side.element_arrays, side.mesh_clusters, elements, self._frames, CULL_MARGIN_M, self._scratch)
-        compiled = self._culling_pass
-        if compiled is None:
-            compiled = self._culling_pass = entry_point(culling_pass, *args)
-        return compiled(*args)
+        return self._compiled(culling_pass, args)(*args)
 
     def clears(self, q, threshold_m: float, segments: list[int] | None = None) -> bool:
         """True when the robot at ``q`` is certainly farther than ``threshold_m`` from every obstacle
@@ -383,10 +389,7 @@ class CollisionReferee:
             float(threshold_m),
             self._scratch,
         )
-        compiled = self._clears_pass
-        if compiled is None:
-            compiled = self._clears_pass = entry_point(clears_pass, *args)
-        cleared, count = compiled(*args)
+        cleared, count = self._compiled(clears_pass, args)(*args)
         if not cleared:
             return False
         n_obs = len(self._obstacles)
