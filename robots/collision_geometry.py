@@ -45,6 +45,13 @@ class CollisionElement:
     mesh_path: Path | None = None
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
+    @property
+    def box_size_m(self) -> np.ndarray:
+        """The box's edge lengths (3,) (only for ``kind == "box"``)."""
+        if self.size_m is None:
+            raise ValueError(f"collision element {self.name}: a {self.kind} has no box size")
+        return self.size_m
+
     def mesh(self) -> trimesh.Trimesh:
         """The mesh, scaled, in the element frame (only for ``kind == "mesh"``)."""
         return _load_mesh(str(self.mesh_path), self.scale)
@@ -92,8 +99,10 @@ def parse_collision_elements(urdf_path: Path, package_dirs: tuple[Path, ...] = (
             shape = None if geometry is None or len(geometry) == 0 else geometry[0]
             name = lname if k == 0 else f"{lname}_{k}"
             if shape is None or shape.tag not in KINDS:
-                raise CollisionGeometryError(f"{where}: geometry must be one of {', '.join(KINDS)}, "
-                                             f"got {shape.tag if shape is not None else 'nothing'}")
+                raise CollisionGeometryError(
+                    f"{where}: geometry must be one of {', '.join(KINDS)}, "
+                    f"got {shape.tag if shape is not None else 'nothing'}"
+                )
             common = dict(name=name, link=lname, kind=shape.tag, R_link_element=R, p_link_element=xyz)
             if shape.tag == "cylinder":
                 r = _floats(shape.get("radius"), 1, f"{where}: cylinder radius")[0]
@@ -114,13 +123,14 @@ def parse_collision_elements(urdf_path: Path, package_dirs: tuple[Path, ...] = (
                     raise CollisionGeometryError(f"{where}: {exc}") from None
                 if not path.is_file():
                     raise CollisionGeometryError(f"{where}: mesh file not found: {path}")
-                scale = tuple(float(v) for v in _floats(shape.get("scale"), 3, f"{where}: mesh scale", "1 1 1"))
+                sx, sy, sz = (float(v) for v in _floats(shape.get("scale"), 3, f"{where}: mesh scale", "1 1 1"))
+                scale = (sx, sy, sz)
                 element = CollisionElement(**common, mesh_path=path, scale=scale)
             if element.kind in ("cylinder", "sphere") and not element.radius_m > 0:
                 raise CollisionGeometryError(f"{where}: radius must be positive")
             if element.kind == "cylinder" and not element.length_m > 0:
                 raise CollisionGeometryError(f"{where}: length must be positive")
-            if element.kind == "box" and not np.all(element.size_m > 0):
+            if element.kind == "box" and not np.all(element.box_size_m > 0):
                 raise CollisionGeometryError(f"{where}: box size must be positive")
             out.append(element)
     return out
@@ -129,7 +139,7 @@ def parse_collision_elements(urdf_path: Path, package_dirs: tuple[Path, ...] = (
 def support_points_element(element: CollisionElement) -> np.ndarray:
     """Points (N, 3), element frame, whose convex hull holds a box or mesh; its corners/vertices."""
     if element.kind == "box":
-        h = 0.5 * element.size_m
+        h = 0.5 * element.box_size_m
         return np.array([[sx * h[0], sy * h[1], sz * h[2]] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     if element.kind == "mesh":
         return np.asarray(element.mesh().vertices, dtype=float)
@@ -149,11 +159,11 @@ def mesh_is_closed(element: CollisionElement) -> bool:
 def element_volume_m3(element: CollisionElement) -> float:
     """The volume of the element (a mesh: trimesh's, meaningful when it is closed)."""
     if element.kind == "cylinder":
-        return float(np.pi * element.radius_m ** 2 * element.length_m)
+        return float(np.pi * element.radius_m**2 * element.length_m)
     if element.kind == "sphere":
-        return float(4.0 / 3.0 * np.pi * element.radius_m ** 3)
+        return float(4.0 / 3.0 * np.pi * element.radius_m**3)
     if element.kind == "box":
-        return float(np.prod(element.size_m))
+        return float(np.prod(element.box_size_m))
     mesh = element.mesh()
     return float(abs(trimesh.Trimesh(mesh.vertices, mesh.faces, process=True).volume))
 
@@ -268,14 +278,30 @@ def _triangle_clusters(path: str, scale: tuple[float, float, float]) -> Triangle
     centre, radius = centre[order], radius[order]
     ends = np.append(start[1:], len(centre))
     cluster_centre = np.array([centre[a:b].mean(axis=0) for a, b in zip(start, ends)])
-    cluster_radius = np.array([np.max(np.linalg.norm(centre[a:b] - cc, axis=1) + radius[a:b])
-                               for a, b, cc in zip(start, ends, cluster_centre)])
+    cluster_radius = np.array(
+        [
+            np.max(np.linalg.norm(centre[a:b] - cc, axis=1) + radius[a:b])
+            for a, b, cc in zip(start, ends, cluster_centre)
+        ]
+    )
     mesh_centre = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
     mesh_radius = float(np.max(np.linalg.norm(corners - mesh_centre, axis=1)))
     tri_centre = tri.mean(axis=1)
     tri_radius = np.linalg.norm(tri - tri_centre[:, None, :], axis=2).max(axis=1)
-    return TriangleClusters(corners, centre, radius, start, cluster_centre, cluster_radius, mesh_centre, mesh_radius,
-                            tuple(models), np.ascontiguousarray(tri), tri_centre, tri_radius)
+    return TriangleClusters(
+        corners,
+        centre,
+        radius,
+        start,
+        cluster_centre,
+        cluster_radius,
+        mesh_centre,
+        mesh_radius,
+        tuple(models),
+        np.ascontiguousarray(tri),
+        tri_centre,
+        tri_radius,
+    )
 
 
 def triangle_clusters(element: CollisionElement) -> TriangleClusters:
@@ -290,5 +316,5 @@ def fcl_geometry(element: CollisionElement):
     if element.kind == "sphere":
         return fcl.Sphere(element.radius_m)
     if element.kind == "box":
-        return fcl.Box(*element.size_m)
+        return fcl.Box(*element.box_size_m)
     return _bvh(str(element.mesh_path), element.scale)

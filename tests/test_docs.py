@@ -250,6 +250,16 @@ def test_notebook_sections_follow_the_convention(stem):
         assert DATE.search(when) and COMMIT.search(when), f"§ {name}: **When:** needs a date and a commit"
 
 
+def test_every_notebook_section_is_in_the_index():
+    """The index by topic at the top of docs/MEASUREMENTS.md (above its first section) links every section."""
+    text = NOTEBOOKS["MEASUREMENTS"].read_text(encoding="utf-8")
+    first = re.search(r"^## ", text, flags=re.MULTILINE)
+    index = text[:first.start()] if first else text
+    linked = set(re.findall(r"\]\(#([a-z0-9-]+)\)", index))
+    missing = [h for h in notebook_sections(text) if h not in linked]
+    assert not missing, f"add these sections to the index at the top of docs/MEASUREMENTS.md: {missing}"
+
+
 def test_a_section_name_is_in_one_notebook_only(sections):
     both = set.intersection(*sections.values())
     assert not both, f"sections in both notebooks (a citation must say which): {sorted(both)}"
