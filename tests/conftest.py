@@ -1,3 +1,4 @@
+import arms
 import numpy as np
 import pytest
 
@@ -7,6 +8,18 @@ import robots
 @pytest.fixture(scope="session")
 def cora() -> robots.Robot:
     return robots.load("cora")
+
+
+@pytest.fixture(scope="module", params=arms.ARMS)
+def arm(request) -> robots.Robot:
+    """Each bundled real arm in turn (tests/arms.py), loaded once per test process."""
+    return arms.bundled_arm(request.param)
+
+
+@pytest.fixture(scope="module")
+def panda() -> robots.Robot:
+    """The Panda (tests/arms.py), loaded once per test process."""
+    return arms.bundled_arm("panda")
 
 
 @pytest.fixture
