@@ -1,5 +1,6 @@
-"""The bundled scenes (scenes/bundled/): all load; the default scene is the one described (an obstacle in
-the way of a posture with the upper arm down), its start what the posture search prefers."""
+"""The bundled scenes (scenes/bundled/): all load; the default scene is the one described (the tool in front,
+above the table, the upper arm down, the forearm forward, the obstacle in the tool's straight path), its
+start what the posture search prefers."""
 
 from __future__ import annotations
 
