@@ -114,7 +114,7 @@ def random_scenes(draw) -> scenes.Scene:
     """Anything a scene file may say, within the ranges above; a third of them near the default
     scene (a start near its start, a target near the table), where movements run longer."""
     lower, upper = CORA.lower_rad, CORA.upper_rad
-    if draw(st.integers(0, 2), label="near default") == 0:
+    if draw(st.integers(0, 2)) == 0:  # near the default scene
         offsets = draw(st.lists(_finite(-0.6, 0.6), min_size=8, max_size=8))
         start = [float(np.clip(q + o, lo, hi)) for q, o, lo, hi in zip(DEFAULT.start, offsets, lower, upper)]
         target = draw(_vec3(-0.3, 0.3).map(lambda v: (0.5 + v[0], -0.1 + v[1], 0.3 + v[2])))
@@ -126,7 +126,7 @@ def random_scenes(draw) -> scenes.Scene:
     start_velocity = draw(st.one_of(st.none(), st.lists(_finite(-3.0, 3.0), min_size=8, max_size=8)))
     gain_names = draw(st.one_of(st.lists(st.sampled_from(GAIN_NAMES), unique=True, max_size=3),
                                 st.lists(st.sampled_from(GAIN_NAMES), unique=True, max_size=len(GAIN_NAMES))))
-    gains = {name: draw(_gain_value(name), label=name) for name in gain_names}
+    gains = {name: draw(_gain_value(name)) for name in gain_names}
     dt = draw(st.one_of(st.sampled_from([0.1, 0.025]), _finite(1e-3, 0.1)))
     duration = draw(st.one_of(st.sampled_from([60.0]), _finite(dt, 60.0)))
     duration = max(dt, min(duration, MAX_STEPS_TESTED * dt))
