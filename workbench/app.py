@@ -6,8 +6,8 @@
   :mod:`workbench.stage` the 3D view (:class:`workbench.stage.Stage`); both mirror a scene
   into their handles for the parts a :class:`workbench.sync.Sync` flag names;
 - :class:`workbench.edit_queue.EditQueue` turns the user's changes into edits, in the order
-  they arrived; each callback turns a GUI value into a scene edit (a pure function of
-  :mod:`workbench.edits`) and :meth:`App.edit` stores the new scene, saves it
+  they arrived; each callback (:mod:`workbench.wiring`) turns a GUI value into a scene edit (a
+  pure function of :mod:`workbench.edits`) and :meth:`App.edit` stores the new scene, saves it
   (:class:`workbench.saver.Saver`) and submits it to the background
   :class:`workbench.runner.Runner`; nothing integrates in a viser callback;
 - the runner's result is drawn by :meth:`App._on_result` (plot arrays from
@@ -17,16 +17,9 @@
 Every handle is a server-level one (``server.gui`` / ``server.scene``), which viser shares
 across browser tabs, so several tabs see one scene.
 
-Robots: :meth:`App.switch_robot` (the *Robot* dropdown) loads a bundled robot's default scene,
-or the scene last shown for that robot: whenever a new scene brings another robot, the scene it
-replaces is kept (``App.scenes_by_robot``), so switching back restores it. The served file is
-bound to the robot of the scene it holds (``App.file_robot``): a scene of another robot is not
-written into it (the page says so) until :meth:`App.save_to_served_file` (*Save to the served
-file*) binds the file to that robot. So the file never changes robot unless the user says so,
-and nothing the user made is lost while the workbench runs.
-
-Uploads come from the network: :func:`scenes.io.loads_uploaded` lets them name a bundled robot
-or a robot file in the served scene's folder, and no other path on the server.
+Which control makes which edit is :mod:`workbench.wiring`; robots, bundled scenes, survey cases,
+uploads, downloads and the served file (the edits that replace the whole scene, and its files)
+are :class:`workbench.whole_scenes.WholeScenes`, part of the App.
 
 Test mode (``light=True`` or ``WORKBENCH_TEST_MODE=1``): no shadows and no environment map,
 for software WebGL in headless browsers.
@@ -39,14 +32,13 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import viser
 
 import forcelets
 import scenes
-from workbench import arrows, edits, goals_view, gui, live, plot_seek, plots, stage, verdict
+from workbench import arrows, edits, goals_view, gui, live, plot_seek, plots, stage, verdict, wiring
 from workbench.compare_view import CompareView
 from workbench.edit_queue import EditQueue
 from workbench.failure_view import FailureView
@@ -55,7 +47,7 @@ from workbench.playback import Playback, Shown
 from workbench.runner import Runner
 from workbench.saver import Saver
 from workbench.sync import Sync
-from workbench.uploads import limit_uploads
+from workbench.whole_scenes import WholeScenes
 
 __all__ = ["App", "Shown", "Sync", "light_mode_from_env"]
 
@@ -67,12 +59,7 @@ def light_mode_from_env() -> bool:
     return os.environ.get(TEST_MODE_ENV, "").strip().lower() not in ("", "0", "false", "no")
 
 
-def _gizmo_pose(gizmo: viser.TransformControlsHandle) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """(position, wxyz) of a transform-controls handle, as plain tuples."""
-    return tuple(float(v) for v in gizmo.position), tuple(float(v) for v in gizmo.wxyz)
-
-
-class App:
+class App(WholeScenes):
     def __init__(self, scene: scenes.Scene | None = None, scene_path: str | Path | None = None,
                  host: str = "127.0.0.1", port: int = 8080, light: bool | None = None, verbose: bool = False,
                  save_debounce_s: float = 0.2, autoplay: bool = True):
@@ -115,7 +102,7 @@ class App:
         self.phase = PhaseView(self.server)
         self.compare = CompareView(self.server, lambda: self.runner.generation)  # pink beside the engine
         plot_seek.install(self.server)
-        self._wire()
+        wiring.wire_controls(self)
         self.live = live.attach(self)  # the Live panel: edits go to the running movement while it is on
         self._mirror(scene, Sync.WHOLE_SCENE)
 
@@ -178,61 +165,6 @@ class App:
                 self._result_cond.wait(min(remaining, 0.05))
             return True
 
-    # ---- wiring: which control makes which edit --------------------------------------------------
-
-    def _wire(self) -> None:
-        c, q = self.controls, self.queue
-
-        def on_value(handle, edit: Callable[[scenes.Scene, Any], scenes.Scene], sync: Sync = Sync.NONE) -> None:
-            """The user's change of ``handle`` to ``value`` makes ``edit(scene, value)``."""
-            q.on_change(handle, lambda ev, value: q.user(ev, self.edit, lambda s: edit(s, value), sync))
-
-        q.on_change(c.robot_dropdown, lambda ev, value: q.user(ev, self.switch_robot, value))
-        c.save_here_button.on_click(lambda ev: q.user(ev, self.save_to_served_file))
-        q.on_change(c.scene_dropdown, lambda ev, value: q.user(ev, self.load_bundled, value))
-        c.reload_button.on_click(lambda ev: q.user(ev, self.load_bundled, c.scene_dropdown.value))
-        c.case_button.on_click(lambda ev: q.user(ev, self.load_case, c.case_text.value))
-        c.upload_button.on_upload(self._on_upload)
-        # refused as it arrives, not once viser holds all of it
-        limit_uploads(self.server, c.upload_button, scenes.MAX_FILE_BYTES, self._on_upload_refused)
-        c.download_button.on_click(lambda ev: self.download(ev.client))
-        on_value(c.duration_slider, edits.set_duration)
-        on_value(c.target_pos, lambda s, v: edits.move_target(s, position=v), Sync.TARGET | Sync.TARGET_GIZMO)
-        on_value(c.target_axis, lambda s, v: edits.move_target(s, axis=v), Sync.TARGET | Sync.TARGET_GIZMO)
-        c.add_button.on_click(lambda ev: q.user(ev, self.add_obstacle, c.add_kind.value))
-        c.add_goal_button.on_click(lambda ev: q.user(ev, self.add_goal))
-        c.clear_goals_button.on_click(lambda ev: q.user(ev, self.edit, goals_view.clear_goals, Sync.SWITCHES))
-        for name, box in c.switch_boxes.items():
-            on_value(box, lambda s, v, name=name: edits.set_switch(s, name, bool(v)))
-        on_value(c.damping_dropdown, lambda s, v: edits.set_switch(s, "damping", v))
-        on_value(c.limits_dropdown, lambda s, v: edits.set_switch(s, "joint_limits", v))
-        c.presets.on_click(lambda ev: q.user(ev, self.set_all_gains, gui.PRESETS[ev.target.value]))
-        for name, slider in c.gain_sliders.items():
-            on_value(slider, lambda s, v, name=name: edits.set_gain(s, name, v))
-        q.on_change(self.stage.target_gizmo, self._on_target_gizmo, _gizmo_pose)
-
-    def _wire_obstacles(self) -> None:
-        """Callbacks of the obstacles' gizmos and inputs, just built; they carry this version."""
-        v, q = self._obstacle_version, self.queue
-        moves = Sync.OBSTACLE_GIZMOS | Sync.OBSTACLE_INPUTS
-        for i, (nodes, inputs) in enumerate(zip(self.stage.obstacles, self.controls.obstacles)):
-            q.on_change(nodes.gizmo, lambda ev, pose, i=i: self._on_obstacle_gizmo(i, v, ev, pose), _gizmo_pose)
-            q.on_change(inputs.center, lambda ev, x, i=i: self._obstacle_input(
-                ev, i, v, lambda s: edits.move_obstacle(s, i, position=x), moves))
-            if inputs.axis is not None:
-                q.on_change(inputs.axis, lambda ev, x, i=i: self._obstacle_input(
-                    ev, i, v, lambda s: edits.move_obstacle(s, i, wxyz=edits.wxyz_from_axis(x)), moves))
-            for key in ("radius", "length"):
-                if getattr(inputs, key) is not None:
-                    q.on_change(getattr(inputs, key), lambda ev, x, i=i, key=key: self._obstacle_input(
-                        ev, i, v, lambda s: edits.resize_obstacle(s, i, **{key: float(x)}), Sync.OBSTACLE_SHAPES))
-            for k, slider in enumerate(inputs.size or ()):
-                q.on_change(slider, lambda ev, x, i=i, k=k: self._obstacle_input(
-                    ev, i, v, lambda s: edits.resize_obstacle(s, i, size=_with_side(s.obstacles[i].size, k, x)),
-                    Sync.OBSTACLE_SHAPES))
-            inputs.remove.on_click(lambda ev, i=i: q.user(ev, self.remove_obstacle, i)
-                                   if v == self._obstacle_version else None)
-
     def _mirror(self, scene: scenes.Scene, parts: Sync) -> None:
         """Show ``scene`` in the GUI parts ``parts`` (the app's updates, not edits)."""
         with self.queue.quietly():
@@ -240,7 +172,7 @@ class App:
                 self._obstacle_version += 1  # callbacks of the old handles go stale
                 stage.build_obstacle_nodes(self.server, self.stage, scene, self.light)
                 gui.build_obstacle_controls(self.server, self.controls, scene)
-                self._wire_obstacles()
+                wiring.wire_obstacles(self, self._obstacle_version)
             gui.show_scene(self.controls, scene, parts)
             stage.show_scene(self.stage, scene, parts)
 
@@ -277,108 +209,6 @@ class App:
             return self.runner.generation
         return self.runner.submit(new)
 
-    def _save(self, scene: scenes.Scene) -> None:
-        """Mark ``scene`` for the served file if it is of the file's robot; say in the page which it is."""
-        if self.saver is None:
-            return
-        saved = scene.robot_ref == self.file_robot
-        if saved:
-            self.saver.mark(scene)
-        c = self.controls
-        if c.save_here_button.visible == saved:  # the state changed: the note and the button follow
-            c.file_md.content = gui.file_note(self.scene_path, saved, self._file_robot_name())
-            c.save_here_button.visible = not saved
-
-    def _file_robot_name(self) -> str:
-        for key, kept in self.scenes_by_robot.items():
-            if kept.robot_ref == self.file_robot:
-                return key
-        return self.file_robot
-
-    def save_to_served_file(self) -> None:
-        """Bind the served file to the shown scene's robot and write the scene into it."""
-        if self.saver is None:
-            raise ValueError("this workbench serves no scene file: download the scene to keep it")
-        with self._lock:
-            self.file_robot = self.scene.robot_ref
-            self._save(self.scene)
-
-    def replace_scene(self, scene: scenes.Scene) -> int:
-        """Replace the whole scene (loaded or bundled) and mirror it in the GUI.
-
-        A scene of another robot redraws the arm and frames the camera on it; the scene it
-        replaces is kept for that robot (see :meth:`switch_robot`)."""
-        with self._lock:
-            if scene.robot_ref != self.stage.arm.robot_ref:  # another robot: redraw the arm
-                with self._draw_lock:
-                    self.playback.clear()
-                    self.stage.arm = stage.build_arm(self.server, scene, old=self.stage.arm)
-                self.scenes_by_robot[self.scene.robot] = self.scene
-                stage.frame_camera(self.server, stage.camera_view(self.stage.arm, scene))
-            self._mirror(scene, Sync.WHOLE_SCENE)
-            return self._commit(scene)  # the scene, once the GUI shows it
-
-    def switch_robot(self, robot: str) -> int | None:
-        """Show ``robot`` (a bundled name, or a robot the page showed before): the scene last shown
-        with it, else its default scene (``scenes/bundled/default-NAME.yaml``)."""
-        with self._lock:
-            if robot == self.scene.robot:
-                return None
-            try:
-                kept = self.scenes_by_robot.get(robot)
-                scene = kept if kept is not None else scenes.load_bundled(scenes.io.default_scene_name(robot))
-                return self.replace_scene(scene)
-            except Exception:
-                self._mirror(self.scene, Sync.FILE)  # the dropdown goes back to the robot shown
-                raise
-
-    def load_bundled(self, name: str) -> int | None:
-        return self.replace_scene(scenes.load_bundled(name))
-
-    def load_case(self, case_id: str) -> int | None:
-        from scenes import survey
-
-        case_id = str(case_id).strip()
-        if not case_id:
-            raise ValueError("type a survey case id first")
-        try:
-            scene = survey.case(case_id)
-        except (KeyError, ValueError) as exc:
-            raise ValueError(f"no survey case '{case_id}': {exc}") from None
-        return self.replace_scene(scene)
-
-    @property
-    def robot_dir(self) -> Path | None:
-        """The folder whose robot files an uploaded scene may name: the served scene file's."""
-        return self.scene_path.resolve().parent if self.scene_path is not None else None
-
-    def upload(self, name: str, content: bytes, client: viser.ClientHandle | None = None) -> int | None:
-        """Load an uploaded scene file; a bad one shows its error and changes nothing.
-
-        The bytes go to the scene reader as they are: it refuses a file over MAX_FILE_BYTES and
-        one that is not UTF-8 text, in the words `workbench run` uses too. The scene's robot is
-        a bundled one or a robot file in :attr:`robot_dir`, named by a relative path; any other
-        path on the server is refused before it is opened (:func:`scenes.io.loads_uploaded`)."""
-        fmt = "json" if name.lower().endswith(".json") else "yaml"
-        try:
-            scene = scenes.io.loads_uploaded(content, fmt, robot_dir=self.robot_dir)
-        except scenes.SceneError as exc:
-            self.show_error(f"{name}: {exc}", client)
-            return None
-        except Exception as exc:  # noqa: BLE001 - any parser failure is a bad file
-            self.show_error(f"{name}: {type(exc).__name__}: {exc}", client)
-            return None
-        return self.replace_scene(scene)
-
-    def download(self, client: viser.ClientHandle | None = None) -> bytes:
-        """Send the scene as a YAML file to a client (every client when None); returns the bytes."""
-        with self._lock:
-            scene = self.scene
-        content = scenes.dumps(scene).encode("utf-8")
-        filename = f"{scene.name or 'scene'}.yaml"
-        (client if client is not None else self.server).send_file_download(filename, content, save_immediately=True)
-        return content
-
     def add_obstacle(self, kind: str = "cylinder") -> int | None:
         return self.edit(lambda s: edits.add_obstacle(s, kind), Sync.OBSTACLES_REBUILD)
 
@@ -403,7 +233,7 @@ class App:
     def _on_target_gizmo(self, event, pose=None) -> None:
         if self.queue.syncing():
             return
-        position, wxyz = pose if pose is not None else _gizmo_pose(self.stage.target_gizmo)
+        position, wxyz = pose if pose is not None else wiring.gizmo_pose(self.stage.target_gizmo)
         self.edit(lambda s: edits.move_target(s, position=position, axis=edits.axis_from_wxyz(wxyz)), Sync.TARGET)
 
     def _on_obstacle_gizmo(self, i: int, version: int, event, pose=None) -> None:
@@ -413,7 +243,7 @@ class App:
             if i >= len(self.stage.obstacles) or version != self._obstacle_version:
                 return
             gizmo = self.stage.obstacles[i].gizmo
-            position, wxyz = pose if pose is not None else _gizmo_pose(gizmo)
+            position, wxyz = pose if pose is not None else wiring.gizmo_pose(gizmo)
             if self.live.on:  # the gizmo shows the obstacle now: its motion's reference moves (live.py)
                 position = self.live.drag_obstacle(self.scene, i, position, getattr(event, "phase", "end")) \
                     .obstacles[i].center
@@ -441,14 +271,6 @@ class App:
             if version == self._obstacle_version:
                 self.queue.user(event, self.edit, fn, sync)
 
-    def _on_upload(self, event) -> None:
-        f = self.controls.upload_button.value
-        self.upload(f.name, f.content, getattr(event, "client", None))
-
-    def _on_upload_refused(self, client_id, name: str, size_bytes: int | None) -> None:
-        """An upload over MAX_FILE_BYTES, refused by :func:`limit_uploads` before it all arrived."""
-        self.show_error(f"{name}: {scenes.io.file_too_large(size_bytes)}", self.server.get_clients().get(client_id))
-
     # ---- messages ------------------------------------------------------------------------------
 
     def show_error(self, message: str, client: viser.ClientHandle | None = None) -> None:
@@ -471,9 +293,6 @@ class App:
         if self.controls.error_md.visible:
             self.controls.error_md.visible = False
             self.last_error = ""
-
-    def _on_save_error(self, exc: BaseException) -> None:
-        self.controls.file_md.content = f"<small>could not save {verdict.literal(f'{self.scene_path}: {exc}')}</small>"
 
     # ---- running and drawing -------------------------------------------------------------------
 
@@ -521,10 +340,3 @@ class App:
         with self._result_cond:
             self.results += 1
             self._result_cond.notify_all()
-
-
-def _with_side(size, k: int, value: float):
-    """A box's size with side ``k`` (0, 1, 2: x, y, z) set to ``value``, the others as they are."""
-    sides = [float(v) for v in size]
-    sides[k] = float(value)
-    return tuple(sides)
