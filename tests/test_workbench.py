@@ -465,6 +465,37 @@ def test_playback_poses_the_arm_and_moves_the_plot_marker(app):
     assert app.controls.playback.play_button.label == "Play"
 
 
+def test_a_scrub_while_a_result_is_drawn_is_kept(app, monkeypatch):
+    """The runner's thread draws a result (Playback.show: it reads the time, then poses the arm)
+    while a callback thread scrubs the slider: the scrub wins, whichever thread poses last. The
+    race behind the uploaded-robot test's pose check that failed under load and passed alone
+    (Playback.show read t_s, the scrub set it and posed, then show posed the time it had read);
+    the runner is held at its pose so the scrub falls into that window every time."""
+    app.playback.toggle(False)
+    entered, release = threading.Event(), threading.Event()
+    pose = app.playback._pose
+
+    def held(shown, k):
+        if threading.current_thread() is app.runner._thread and not release.is_set():
+            entered.set()
+            release.wait(TIMEOUT)
+        pose(shown, k)
+
+    monkeypatch.setattr(app.playback, "_pose", held)
+    app.set_gain("v_des", 0.2)
+    assert entered.wait(TIMEOUT), "the result was not drawn"
+    scrub = threading.Thread(target=setattr, args=(app.controls.playback.time_slider, "value", 1.0))
+    scrub.start()
+    scrub.join(0.5)  # without the lock it is done by now, posed at 1 s, and the runner poses next
+    release.set()
+    scrub.join(TIMEOUT)
+    assert app.wait_current(TIMEOUT)
+    k = int(round(1.0 / app.shown.scene.dt_s))
+    assert app.playback.t_s == 1.0 and app.controls.playback.time_slider.value == 1.0
+    for (frame, *_), want in zip(app.stage.arm.poser._moving, app.shown.quats[k]):
+        np.testing.assert_allclose(frame.wxyz, want)
+
+
 def test_the_served_file_follows_the_edits(tmp_path):
     path = tmp_path / "scene.yaml"
     shutil.copy(scenes.bundled_path("default"), path)

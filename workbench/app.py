@@ -73,6 +73,7 @@ class App(WholeScenes):
         self._draw_lock = threading.Lock()
         self._result_cond = threading.Condition()
         self.results = 0  # results drawn
+        self.drawn_generation = 0  # the newest run whose result is drawn, all of it
         self.edits = 0
         self.last_error = ""
         self._obstacle_version = 0  # callbacks of removed obstacles' handles carry an older one
@@ -155,10 +156,10 @@ class App(WholeScenes):
             return True
 
     def wait_current(self, timeout: float = 20.0) -> bool:
-        """Block until the drawn result is that of the newest edit."""
+        """Block until the newest edit's result is drawn: all of it, not only handed to playback."""
         deadline = time.monotonic() + timeout
         with self._result_cond:
-            while self.shown is None or self.shown.generation < self.runner.generation:
+            while self.drawn_generation < self.runner.generation:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     return False
@@ -339,4 +340,5 @@ class App(WholeScenes):
             self.compare.show(shown)  # planned by pink on a thread of its own, when the box is ticked
         with self._result_cond:
             self.results += 1
+            self.drawn_generation = max(self.drawn_generation, generation)
             self._result_cond.notify_all()

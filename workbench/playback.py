@@ -6,6 +6,12 @@ when a run's result has been drawn). Poses come from a result's precomputed join
 quaternions (:mod:`workbench.poser`), so a frame costs a few handle assignments. The plots'
 playhead resends every plot's arrays, so it follows at most :data:`PLAYHEAD_HZ` while playing
 or scrubbing, and exactly on pause.
+
+Four threads move the time: the runner's (a new result, :meth:`Playback.show`), viser's callback
+threads (a scrub of the slider, a seek), the render clock, and the app's. Each reads ``t_s``,
+poses the arm there and writes ``t_s`` back under one lock, so none undoes another: without it a
+result drawn while the user scrubbed put the arm and the slider back to the time before the scrub
+(tests/test_workbench.py, a scrub during a result's drawing).
 """
 
 from __future__ import annotations
@@ -63,6 +69,7 @@ class Playback:
         self._last_playhead = 0.0
         self._playhead_pending: float | None = None
         self._local = threading.local()  # .moving: the slider is moved by playback, not scrubbed
+        self._lock = threading.RLock()  # t_s, shown and the pose they give (re-entered: the slider's callback)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, name="workbench-playback", daemon=True)
         controls.play_button.on_click(lambda _: self.toggle())
@@ -79,47 +86,51 @@ class Playback:
 
     def clear(self) -> None:
         """Nothing is drawn (the arm is being rebuilt): playback waits for the next result."""
-        self.shown = None
+        with self._lock:  # a frame being posed finishes first, with the arm it began with
+            self.shown = None
 
     def toggle(self, playing: bool | None = None) -> None:
-        self.playing = (not self.playing) if playing is None else bool(playing)
-        button = self.controls.play_button
-        if self.playing:
-            shown = self.shown
-            if shown is not None and self.t_s >= float(shown.traj.t[-1]):
-                self.t_s = 0.0
-            button.label, button.icon = "Pause", viser.Icon.PLAYER_PAUSE
-        else:
-            button.label, button.icon = "Play", viser.Icon.PLAYER_PLAY
-            self._show_time(self.t_s, force_plots=True)
+        with self._lock:
+            self.playing = (not self.playing) if playing is None else bool(playing)
+            button = self.controls.play_button
+            if self.playing:
+                shown = self.shown
+                if shown is not None and self.t_s >= float(shown.traj.t[-1]):
+                    self.t_s = 0.0
+                button.label, button.icon = "Pause", viser.Icon.PLAYER_PAUSE
+            else:
+                button.label, button.icon = "Play", viser.Icon.PLAYER_PLAY
+                self._show_time(self.t_s, force_plots=True)
 
     def show(self, shown: Shown) -> float:
         """A new result is drawn: keep the time (clipped to its end) and pose the arm there.
         Returns the time shown, for the plots' playhead."""
-        t = min(self.t_s, float(shown.traj.t[-1]))
-        self.shown = shown
-        self.t_s = t
-        slider = self.controls.time_slider
-        slider.max = max(float(shown.traj.t[-1]), float(shown.scene.dt_s))
-        slider.step = float(shown.scene.dt_s)
-        if slider.value > t:
-            self._move_slider(t)
-        self._show_time(t, force_plots=False)
-        return t
+        with self._lock:
+            t = min(self.t_s, float(shown.traj.t[-1]))
+            self.shown = shown
+            self.t_s = t
+            slider = self.controls.time_slider
+            slider.max = max(float(shown.traj.t[-1]), float(shown.scene.dt_s))
+            slider.step = float(shown.scene.dt_s)
+            if slider.value > t:
+                self._move_slider(t)
+            self._show_time(t, force_plots=False)
+            return t
 
     def seek(self, t: float) -> float:
         """Pause and show time ``t`` (s, clipped to the drawn movement); returns the time shown."""
-        shown = self.shown
-        if shown is None:
-            return 0.0
-        t = float(np.clip(t, 0.0, float(shown.traj.t[-1])))
-        self.t_s = t
-        if self.playing:
-            self.toggle(False)
-        step = float(shown.scene.dt_s)
-        self._move_slider(round(t / step) * step)
-        self._show_time(t, force_plots=True)
-        return t
+        with self._lock:
+            shown = self.shown
+            if shown is None:
+                return 0.0
+            t = float(np.clip(t, 0.0, float(shown.traj.t[-1])))
+            self.t_s = t
+            if self.playing:
+                self.toggle(False)
+            step = float(shown.scene.dt_s)
+            self._move_slider(round(t / step) * step)
+            self._show_time(t, force_plots=True)
+            return t
 
     def _move_slider(self, t: float) -> None:
         self._local.moving = True
@@ -131,8 +142,9 @@ class Playback:
     def _on_scrub(self) -> None:
         if getattr(self._local, "moving", False):
             return
-        self.t_s = float(self.controls.time_slider.value)
-        self._show_time(self.t_s, force_plots=False)  # the plots follow at PLAYHEAD_HZ
+        with self._lock:
+            self.t_s = float(self.controls.time_slider.value)
+            self._show_time(self.t_s, force_plots=False)  # the plots follow at PLAYHEAD_HZ
 
     def _show_time(self, t: float, force_plots: bool) -> None:
         shown = self.shown
@@ -156,26 +168,31 @@ class Playback:
         while not self._stop.wait(period):  # a render clock, not a synchronisation
             now = time.monotonic()
             dt, last = now - last, now
-            shown = self.shown
-            if not self.playing or shown is None:
-                pending = self._playhead_pending
-                if shown is not None and pending is not None and now - self._last_playhead >= 1.0 / PLAYHEAD_HZ:
-                    self._show_time(pending, force_plots=True)
-                continue
-            end = float(shown.traj.t[-1])
-            t = self.t_s + dt * float(self.controls.speed_slider.value)
-            if t > end:
-                if self.controls.loop_box.value:
-                    t = 0.0
-                else:
-                    t = end
-                    self.toggle(False)
-            self.t_s = t
-            step = float(shown.scene.dt_s)
-            self._move_slider(round(t / step) * step)
             try:
-                self._show_time(t, force_plots=False)
+                with self._lock:
+                    self._tick(now, dt)
             except Exception:  # noqa: BLE001 - a handle removed while shutting down
                 if self._stop.is_set():
                     return
                 raise
+
+    def _tick(self, now: float, dt: float) -> None:
+        """One frame of the render clock, ``dt`` s after the last (under the lock)."""
+        shown = self.shown
+        if not self.playing or shown is None:
+            pending = self._playhead_pending
+            if shown is not None and pending is not None and now - self._last_playhead >= 1.0 / PLAYHEAD_HZ:
+                self._show_time(pending, force_plots=True)
+            return
+        end = float(shown.traj.t[-1])
+        t = self.t_s + dt * float(self.controls.speed_slider.value)
+        if t > end:
+            if self.controls.loop_box.value:
+                t = 0.0
+            else:
+                t = end
+                self.toggle(False)
+        self.t_s = t
+        step = float(shown.scene.dt_s)
+        self._move_slider(round(t / step) * step)
+        self._show_time(t, force_plots=False)
