@@ -11,7 +11,10 @@ end of viser's replay) and the page over HTTP. Afterwards:
 - the newest edit must have won: a fresh client sees every control at its client's last
   value, the served file holds them all, and the plot data the clients got last is that of
   the final scene (simulated here, the same engine: equal to 1e-9);
-- the latency from the very last edit to its plot data arriving at the client that sent it.
+- the latency from the very last edit to its plot data arriving at the client that sent it;
+- that the server kept drawing while the edits came: every client saw results drawn (the tool's
+  path redrawn) in each half of the window, never more than :data:`REDRAW_GAP_MAX_S` apart
+  (:func:`redraw_faults`).
 
 ``run() -> dict`` returns the figures; as a script it prints them:
 
@@ -39,7 +42,7 @@ import urllib.request
 import uuid as uuid_module
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 if __package__ in (None, ""):  # run as a script from anywhere
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -53,6 +56,7 @@ from websockets.sync.client import connect
 ROOT = Path(__file__).resolve().parents[1]
 SUBPROTOCOL = f"viser-v{viser.__version__}"
 GOAL_PLOT = "Distance to target"  # the title of the plot whose data is compared
+PATH_NODE = "/path"  # the tool's path: redrawn once per result drawn, never by playback
 
 
 # ============================================================================ the client
@@ -77,6 +81,7 @@ class ViserClient:
         self.gui: dict[str, dict] = {}
         self.gui_updates: collections.Counter = collections.Counter()  # uuid → updates received
         self.node_updates: collections.Counter = collections.Counter()  # scene node name → updates
+        self.redraw_times: list[float] = []  # when each update of PATH_NODE arrived (a result drawn)
         self.types: collections.Counter = collections.Counter()  # message types received
         self.notifications: list[str] = []
         self.plot_log: collections.deque = collections.deque(maxlen=keep_plots)  # (t, arrays) of GOAL_PLOT
@@ -247,9 +252,49 @@ class ViserClient:
             self.gui[m["uuid"]] = {"type": kind, "value": m.get("value"), "props": dict(m["props"])}
         elif kind == "SceneNodeUpdateMessage":
             self.node_updates[m["name"]] += 1
+            if m["name"] == PATH_NODE:
+                self.redraw_times.append(t)
         elif kind == "NotificationMessage":
             props = m.get("props", {}) if isinstance(m.get("props"), dict) else {}
             self.notifications.append(str(props.get("body", m.get("body", ""))))
+
+
+class RedrawStream(NamedTuple):
+    """The results one client saw drawn while the edits came (``t0`` to ``t_stop``)."""
+
+    count: int  # redraws in the window
+    per_half: tuple[int, int]  # in its first and second half
+    gap_max_s: float  # the longest time without one, from t0 to the first and from the last to t_stop
+
+
+def redraw_stream(times: list[float], t0: float, t_stop: float) -> RedrawStream:
+    """``times`` (monotonic s) of a client's redraws, as a :class:`RedrawStream` over ``t0``..``t_stop``."""
+    if not t_stop > t0:
+        raise ValueError(f"the window must have a length, got {t0} .. {t_stop}")
+    inside = sorted(t for t in times if t0 <= t <= t_stop)
+    edges = [t0, *inside, t_stop]
+    middle = 0.5 * (t0 + t_stop)
+    late = sum(1 for t in inside if t >= middle)
+    return RedrawStream(len(inside), (len(inside) - late, late), max(b - a for a, b in zip(edges, edges[1:])))
+
+
+REDRAW_GAP_MAX_S = 3.5  # s without a result drawn while edits come (a fresh tab's replay held it up to 3 s, loaded)
+HALVES = ("first", "second")
+
+
+def redraw_faults(streams: list[RedrawStream], gap_max_s: float = REDRAW_GAP_MAX_S) -> list[str]:
+    """What says that the server stopped drawing while the edits came, client by client: a half
+    of the window without a result drawn, or a gap longer than ``gap_max_s``. Empty: it kept
+    drawing. A count of redraws would not say it (a server that draws a few at the start and
+    then stops has a count); nor would a rate (a loaded machine draws fewer)."""
+    faults = []
+    for k, r in enumerate(streams):
+        faults += [f"client {k}: no result drawn in the {HALVES[i]} half of the edits"
+                   for i, n in enumerate(r.per_half) if n == 0]
+        if r.gap_max_s > gap_max_s:
+            faults.append(f"client {k}: {r.gap_max_s:.2f} s without a result drawn while the edits came "
+                          f"(at most {gap_max_s} s)")
+    return faults
 
 
 def strip_playhead(arrays) -> tuple[np.ndarray, ...]:
@@ -395,7 +440,7 @@ def run(duration_s: float = 20.0, rate_hz: float = 100.0, n_clients: int = 5, se
                                                         c.verdict(), 60):
                 raise RuntimeError("a client never got the scene and its first result")
         uuids = [clients[k].find(label, kind) for k, (label, kind, _) in enumerate(CONTROLS[:n_clients])]
-        path_updates_before = clients[0].node_updates["/path"]
+        path_updates_before = clients[0].node_updates[PATH_NODE]
         rss_start = server.rss_mb()
 
         period = n_clients / rate_hz  # each client's interval; they are staggered
@@ -479,7 +524,8 @@ def run(duration_s: float = 20.0, rate_hz: float = 100.0, n_clients: int = 5, se
         # every client shows the final result
         all_final = all(c.wait(lambda c=c: bool(c.plot_log) and same_plot(c.plot_log[-1][1], expected), 30)
                         for c in clients)
-        reruns_drawn = clients[0].node_updates["/path"] - path_updates_before
+        reruns_drawn = clients[0].node_updates[PATH_NODE] - path_updates_before
+        stream = [redraw_stream(c.redraw_times, t0, t_stop) for c in clients]
         # a fresh client sees every control at its last value
         with ViserClient(server.url) as fresh:
             fresh.replay_done.wait(30)
@@ -506,6 +552,11 @@ def run(duration_s: float = 20.0, rate_hz: float = 100.0, n_clients: int = 5, se
             "load_edits_per_s": round(sum(sent) / (t_stop - t0), 1),
             "load_send_lag_max_ms": round(1000 * max(late), 1),
             "load_reruns_drawn": reruns_drawn,
+            "load_redraws_in_window_min": min(r.count for r in stream),
+            "load_redraws_per_half_min": [min(r.per_half[i] for r in stream) for i in range(2)],
+            "load_redraw_gap_max_s": round(max(r.gap_max_s for r in stream), 3),
+            "load_redraw_times_s": [round(t - t0, 3) for t in clients[0].redraw_times if t0 <= t <= t_stop],
+            "load_redraw_faults": redraw_faults(stream),
             "load_newest_edit_won": bool(t_plot is not None and all_final and gui_final and file_final()),
             "load_newest_plot_shown": t_plot is not None,
             "load_all_clients_final": bool(all_final),
