@@ -21,6 +21,7 @@ text, not markup, in every tab.
 from __future__ import annotations
 
 import atexit
+import itertools
 import json
 import math
 import os
@@ -311,13 +312,16 @@ def wire_client(upload_app):
         c.close()
 
 
+_UPLOAD_NUMBER = itertools.count(1)
+
+
 @pytest.mark.parametrize("path, fragment", CASES, ids=IDS)
 def test_a_malformed_upload_over_the_websocket_shows_its_error(upload_app, wire_client, path, fragment):
     """The file goes over the wire in parts, as a browser sends it; the page (the client's
     mirror of the GUI) shows the error, and the scene stays."""
     app, client = upload_app, wire_client
     scene, generation, edits, before = app.scene, app.runner.generation, app.edits, snapshot(app)
-    name = f"wire-{path.name}"  # a message of its own, whatever the previous case showed
+    name = f"wire-{next(_UPLOAD_NUMBER)}-{path.name}"  # a message of its own, whatever came before (--count too)
     client.upload(client.find("Open scene file…"), name, path.read_bytes())
     want = f"{name}: "
     assert client.wait(lambda: want in client.error_text() and _fragment(path, fragment) in client.error_text(),
