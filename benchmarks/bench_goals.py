@@ -1,4 +1,4 @@
-"""Cost of intermediate goals (forcelets/detour.py): the survey with ``--intermediate-goals``.
+"""Cost of intermediate goals (forcelets/planning/detour.py): the survey with ``--intermediate-goals``.
 
 - ``survey_goals_s``: wall time of ``workbench survey --workers 2 --intermediate-goals`` (the
   planner on for every movement), with its headline (``survey_goals_reached``).

@@ -34,7 +34,8 @@ import numpy as np
 import forcelets
 import robots
 from benchmarks import bench_engine
-from forcelets.integrate import REACHED, _verdict
+from forcelets.trajectory import REACHED
+from forcelets.verdict import verdict as _verdict
 from robots import capsule_fit
 from robots.collision_geometry import element_volume_m3, mesh_is_closed
 

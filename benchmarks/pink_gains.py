@@ -2,7 +2,7 @@
 
 ``python -m benchmarks.pink_gains --half even --sample 120 --seed 1 --out pink-gains-out
 --candidate '{"velocity_limit_rad_s": 0.5}' --candidate ...`` runs the engine and every candidate
-(fields of ``forcelets.baseline_pink.PinkGains``) on a sample of the cases with even (or odd) index,
+(fields of ``forcelets.planning.pink.PinkGains``) on a sample of the cases with even (or odd) index,
 and writes one JSON file per run (kept: a second call computes only the missing ones) and prints a
 table: reached, failure classes, median movement time of the reached, median peak tool speed, µs a step.
 """

@@ -9,12 +9,13 @@
 
 from forcelets.compose import GAIN_GROUPS, PAPER, SCALARS, Gains, Switches, gain_meta
 from forcelets.damping import DAMPING_MODES, DampingGains
-from forcelets.integrate import OUTCOMES, Cancelled, Criteria, Task, Trajectory, Verdict, integrate
+from forcelets.integrate import integrate
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains
 from forcelets.motion import Motion
 from forcelets.obstacles import ObstacleGains
 from forcelets.orientation import OrientationGains
 from forcelets.reaching import ReachingGains
+from forcelets.trajectory import OUTCOMES, Cancelled, Criteria, Task, Trajectory, Verdict
 
 __all__ = ["Cancelled", "Criteria", "DAMPING_MODES", "DampingGains", "GAIN_GROUPS", "Gains",
            "JointLimitGains", "LIMIT_MODES", "Motion", "OUTCOMES", "ObstacleGains", "OrientationGains", "PAPER",

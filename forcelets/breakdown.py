@@ -1,17 +1,10 @@
 """Each forcelet's share of one recorded state's θ̈ (eq. 25 taken apart), for drawing and explaining.
 
 The trajectory records each forcelet's magnitude ‖F_i‖ per step, not its vector. :func:`breakdown`
-evaluates the forcelets again for one state (θ, θ̇) of a trajectory, in the order and with the
-inputs :func:`forcelets.compose.compose` uses (the same compiled forcelet functions, called from
-Python: outside the integration loop, which stays as it is), and returns each one's θ̈ share
-F_i (rad/s²), its share of the tool's acceleration J F_i (m/s², world), and the obstacle
-forcelet's part at every segment: where it acts (the segment's point closest to its nearest
-obstacle) and that point's acceleration J_q F_obs^S (m/s²).
-
-The parts add up to compose's θ̈ (a test holds them to 1e-9): the obstacle forcelet is summed
-per segment, and the move into the tool task's null space near the target
-(:func:`forcelets.obstacles.keep_off_tool_task`) is linear, so it is applied to each segment's
-part alone. A state costs one kinematics evaluation and the forcelets (well under a millisecond).
+runs :func:`forcelets.compose.compose` again for one state (θ, θ̇), which writes each forcelet's
+share F_i (rad/s²) into its scratch, and takes only the obstacle forcelet further apart, segment by
+segment: where it acts (the segment's point closest to its nearest obstacle) and that point's
+acceleration J_q F_obs^S (m/s²). docs/EQUATIONS.md § The complete behaviour (eq. 25–26).
 """
 
 from __future__ import annotations
@@ -20,18 +13,26 @@ from typing import NamedTuple
 
 import numpy as np
 
-from forcelets.compose import RobotArrays, SwitchCodes, TaskArrays
-from forcelets.damping import damping
-from forcelets.joint_limits import joint_limits
+from forcelets.compose import (
+    FORCELETS,
+    I_DAMPING,
+    I_JOINT_LIMITS,
+    I_OBSTACLES,
+    I_ORIENTATION,
+    I_REACHING,
+    S_D,
+    RecordRow,
+    RobotArrays,
+    Scratch,
+    SwitchCodes,
+    TaskArrays,
+    compose,
+)
 from forcelets.obstacles import keep_off_tool_task, obstacle_avoidance
-from forcelets.orientation import orientation
-from forcelets.reaching import reaching
 from robots.distance import SHAPE_CAPSULE, closest_segment_obstacle
 
-__all__ = ["FORCELETS", "Breakdown", "breakdown", "target_at_row"]
-
-FORCELETS = ("reaching", "orientation", "obstacles", "damping", "joint_limits")  # the order of eq. 25
-I_REACHING, I_ORIENTATION, I_OBSTACLES, I_DAMPING, I_JOINT_LIMITS = range(len(FORCELETS))
+__all__ = ["FORCELETS", "Breakdown", "I_DAMPING", "I_JOINT_LIMITS", "I_OBSTACLES", "I_ORIENTATION", "I_REACHING",
+           "breakdown", "target_at_row"]
 
 
 class Breakdown(NamedTuple):
@@ -46,6 +47,7 @@ class Breakdown(NamedTuple):
     a_world_segment_obstacle: np.ndarray  # (S, 3) m/s², J_q F_obs^S at that point (zero where it does not act)
     clearance_m: np.ndarray  # (S,) m, capsule model (inf without obstacles)
     p_world_segment_ends: np.ndarray  # (S, 2, 3) m, each segment's axis end points
+    ddq_segment_obstacle: np.ndarray  # (S, n) rad/s², F_obs^S, each segment's part of the obstacle forcelet
 
     @property
     def ddq(self) -> np.ndarray:
@@ -71,33 +73,24 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
     arm = RobotArrays.of(robot)
     n = kin.q.shape[0]
     n_seg = arm.segment_radius_m.shape[0]
-    parts = np.zeros((len(FORCELETS), n))
-    f = np.zeros(n)
-    work3 = np.zeros(3)
-    d, _phi, _speed, iota_d = reaching(kin.p_world_tool, kin.v_world_tool, kin.J_tool, kin.dJdq_tool,
-                                       task.target_position, gains.reaching, f, work3)
-    if sw.reaching:
-        parts[I_REACHING] = f
-    _gamma, _rho, _w, iota_g = orientation(kin.axis_world_grasp, kin.omega_world_tool, kin.J_omega_tool,
-                                           kin.dJdq_omega_tool, task.target_axis, d, gains.reaching.v_des,
-                                           sw.coupling != 0, gains.orientation, f)
-    if sw.orientation:
-        parts[I_ORIENTATION] = f
+    scratch = Scratch.new(n)
+    row = RecordRow.new(n, n_seg)
+    compose(kin, arm, task, gains, sw, np.zeros(n), row, scratch, dt_s)
+    d = row.scalars[S_D]
 
+    # the obstacle forcelet segment by segment: the move into the tool task's null space near the
+    # target (forcelets.obstacles.keep_off_tool_task) is linear, so it applies to each part alone
     points = np.zeros((n_seg, 3))
     near = np.zeros((n_seg, 3))
     a_seg = np.zeros((n_seg, 3))
-    clearance = np.full(n_seg, np.inf)
+    ddq_seg = np.zeros((n_seg, n))
     obstacles = task.obstacles
-    Jq, work_n = np.zeros((3, n)), np.zeros(n)
-    T, G, y = np.zeros((5, n)), np.zeros((5, 5)), np.zeros(5)
-    one = np.zeros(1)
+    f, one = np.zeros(n), np.zeros(1)
     for k in range(n_seg):
         ends = np.ascontiguousarray(kin.points_world[2 * k:2 * k + 2])
         J_ends = np.ascontiguousarray(kin.J_points[2 * k:2 * k + 2])
         total = obstacle_avoidance(ends, J_ends, kin.dq, arm.segment_radius_m[k:k + 1].copy(), obstacles,
-                                   gains.obstacles, f, one, Jq, work_n, work3)
-        clearance[k] = one[0]
+                                   gains.obstacles, f, one, scratch.Jq, scratch.work_n, scratch.work3)
         s_best, p_best, o_best, best = 0.5, 0.5 * (ends[0] + ends[1]), 0.5 * (ends[0] + ends[1]), np.inf
         for m in range(obstacles.kind.shape[0]):
             s, ox, oy, oz = closest_segment_obstacle(ends[0], ends[1], obstacles, m)
@@ -111,18 +104,11 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
         near[k] = o_best
         if not sw.obstacles or total <= 0.0:
             continue
-        keep_off_tool_task(f, d, kin.J_tool, kin.J_omega_tool, task.target_axis, gains.obstacles, T, G, y)
-        parts[I_OBSTACLES] += f
+        keep_off_tool_task(f, d, kin.J_tool, kin.J_omega_tool, task.target_axis, gains.obstacles, scratch.task_T,
+                           scratch.task_G, scratch.task_y)
+        ddq_seg[k] = f
         J_point = (1.0 - s_best) * J_ends[0] + s_best * J_ends[1]
         a_seg[k] = J_point @ f
-
-    iota_st_d = 1.0 - iota_d if sw.reaching else 1.0
-    iota_st_g = 1.0 - iota_g if sw.orientation else 1.0
-    damping(kin.dq, sw.damping, iota_st_d, iota_st_g, gains.damping, f)
-    parts[I_DAMPING] = f
-    dq_lim = kin.dq + gains.joint_limits.lookahead_steps * dt_s * parts[:I_JOINT_LIMITS].sum(axis=0)
-    joint_limits(kin.q, dq_lim, arm.lower_rad, arm.upper_rad, sw.joint_limits, gains.joint_limits, f,
-                 np.zeros(n), np.zeros(n), dt_s)
-    parts[I_JOINT_LIMITS] = f
+    parts = scratch.parts.copy()
     return Breakdown(parts, parts @ kin.J_tool.T, kin.p_world_tool.copy(), kin.axis_world_grasp.copy(), points,
-                     near, a_seg, clearance, kin.points_world.reshape(n_seg, 2, 3).copy())
+                     near, a_seg, row.clearance.copy(), kin.points_world.reshape(n_seg, 2, 3).copy(), ddq_seg)

@@ -80,7 +80,7 @@ class Switches:
 
     ``intermediate_goals`` (beyond the paper, off by default): the movement may go through
     intermediate goals of the tool point, given by the scene or found by the planner
-    (forcelets/goals.py, forcelets/detour.py). It is read where a movement is set up, never in the
+    (forcelets/goals.py, forcelets/planning/detour.py). It is read where a movement is set up, never in the
     step, so it is not among the :class:`SwitchCodes`; :meth:`as_dict` names it only when on, so
     that every record written with it off is what it was before it existed.
     """
@@ -127,6 +127,11 @@ S_D, S_PHI, S_SPEED, S_GAMMA, S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W
     S_MAG_POS, S_MAG_ORI, S_MAG_OBS, S_MAG_DAMP, S_MAG_LIM = range(len(SCALARS))
 
 
+# the forcelets in the order of eq. 25: the rows of Scratch.parts
+FORCELETS = ("reaching", "orientation", "obstacles", "damping", "joint_limits")
+I_REACHING, I_ORIENTATION, I_OBSTACLES, I_DAMPING, I_JOINT_LIMITS = range(len(FORCELETS))
+
+
 class RobotArrays(NamedTuple):
     """The robot's constant arrays that a step reads."""
 
@@ -171,11 +176,12 @@ class Scratch(NamedTuple):
     task_T: np.ndarray  # (5, n)
     task_G: np.ndarray  # (5, 5)
     task_y: np.ndarray  # (5,)
+    parts: np.ndarray  # (len(FORCELETS), n) rad/s², each forcelet's share of θ̈ (zero when switched off)
 
     @classmethod
     def new(cls, n: int) -> Scratch:
         return cls(np.zeros(n), np.zeros(n), np.zeros(3), np.zeros((3, n)), np.zeros((5, n)), np.zeros((5, 5)),
-                   np.zeros(5))
+                   np.zeros(5), np.zeros((len(FORCELETS), n)))
 
 
 @njit
@@ -187,6 +193,13 @@ def _add_norm(total, part) -> float:
     return np.sqrt(s)
 
 
+@njit(inline="always")
+def _share(parts, index, part, on):
+    """Row ``index`` of ``parts``: the forcelet's share ``part``, or zero when it is switched off."""
+    for j in range(part.shape[0]):
+        parts[index, j] = part[j] if on else 0.0
+
+
 @njit
 def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
@@ -194,6 +207,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     ``kin``: the state and its kinematics (:class:`robots.KinematicState`); ``arm``:
     :class:`RobotArrays`; ``task``: :class:`TaskArrays`; ``sw``: :class:`SwitchCodes`.
     Writes the state's behavioural variables into ``row.scalars`` (see ``SCALARS``),
+    each forcelet's share of θ̈ into ``scratch.parts`` (rows in the order of ``FORCELETS``),
     the joint-limit margins δ⁺, δ⁻ and every segment's clearance (capsule model).
     The magnitude of each forcelet's contribution is ‖F_x‖ in rad/s²; for the
     obstacle forcelet it is Σ f_obs (m/s²), so that it reads as the paper's f_obs.
@@ -209,6 +223,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     axis_obj = task.target_axis
     scalars = row.scalars
     f = scratch.f_part
+    parts = scratch.parts
     for j in range(ddq.shape[0]):
         ddq[j] = 0.0
     d, phi, speed, iota_d = reaching(kin.p_world_tool, kin.v_world_tool, J_tool, kin.dJdq_tool, task.target_position,
@@ -218,6 +233,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     scalars[S_SPEED] = speed
     scalars[S_IOTA_D] = iota_d
     scalars[S_MAG_POS] = _add_norm(ddq, f) if sw.reaching else 0.0
+    _share(parts, I_REACHING, f, sw.reaching != 0)
 
     gamma, rho, w_gamma, iota_g = orientation(kin.axis_world_grasp, kin.omega_world_tool, J_omega,
                                               kin.dJdq_omega_tool, axis_obj, d, gains.reaching.v_des,
@@ -227,6 +243,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     scalars[S_W_GAMMA] = w_gamma
     scalars[S_IOTA_GAMMA] = iota_g
     scalars[S_MAG_ORI] = _add_norm(ddq, f) if sw.orientation else 0.0
+    _share(parts, I_ORIENTATION, f, sw.orientation != 0)
 
     obs_total = obstacle_avoidance(kin.points_world, kin.J_points, dq, arm.segment_radius_m, task.obstacles,
                                    gains.obstacles, f, row.clearance, scratch.Jq, scratch.work_n, scratch.work3)
@@ -238,12 +255,14 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
         scalars[S_MAG_OBS] = obs_total
     else:
         scalars[S_MAG_OBS] = 0.0
+    _share(parts, I_OBSTACLES, f, sw.obstacles != 0)
 
     # ι_st of a switched-off goal counts as stabilized, so damping can still act
     iota_st_d = 1.0 - iota_d if sw.reaching else 1.0
     iota_st_g = 1.0 - iota_g if sw.orientation else 1.0
     scalars[S_DAMP_W] = damping(dq, sw.damping, iota_st_d, iota_st_g, gains.damping, f)
     scalars[S_MAG_DAMP] = _add_norm(ddq, f)
+    _share(parts, I_DAMPING, f, True)
 
     # the combined forcelet's ν is taken at θ̇ + lookahead Δt ΣF_others (forcelets/joint_limits.py)
     dq_lim = scratch.work_n
@@ -253,3 +272,4 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     joint_limits(q, dq_lim, arm.lower_rad, arm.upper_rad, sw.joint_limits, gains.joint_limits, f, row.margin_upper,
                  row.margin_lower, dt)
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
+    _share(parts, I_JOINT_LIMITS, f, True)

@@ -1,5 +1,5 @@
 """Which planner moves a scene: the attractor engine (:func:`scenes.simulate`) or the pink baseline
-(:func:`forcelets.baseline_pink.integrate_pink`, the optional extra ``baselines``).
+(:func:`forcelets.planning.pink.integrate_pink`, the optional extra ``baselines``).
 
 >>> import scenes
 >>> from scenes.planners import simulate_with
@@ -21,7 +21,7 @@ PLANNERS = ("attractor", "pink")
 
 def pink_gains(name_or_gains=None):
     """The pink gain set named (``natural``, ``speed-matched``; None: natural), or the one given."""
-    from forcelets.baseline_pink import GAIN_SETS, NATURAL, PinkGains
+    from forcelets.planning.pink import GAIN_SETS, NATURAL, PinkGains
 
     if name_or_gains is None:
         return NATURAL
@@ -45,14 +45,14 @@ def planner_gains(scene: Scene, planner: str, pink_set=None) -> dict:
 def simulate_with(scene: Scene, planner: str = "attractor", pink_set=None, **kwargs: Any) -> forcelets.Trajectory:
     """The scene's movement by ``planner``: "attractor" is :func:`scenes.simulate` (keyword arguments
     go through); "pink" plans it with the pink baseline from rest at the scene's start, with the gain
-    set ``pink_set`` (a name of ``forcelets.baseline_pink.GAIN_SETS``, a ``PinkGains``, or None:
+    set ``pink_set`` (a name of ``forcelets.planning.pink.GAIN_SETS``, a ``PinkGains``, or None:
     natural), the scene's Δt and time limit, judged by the engine's verdict. ``should_stop`` goes
     through to either."""
     if planner == "attractor":
         return simulate(scene, **kwargs)
     if planner != "pink":
         raise ValueError(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
-    from forcelets.baseline_pink import integrate_pink
+    from forcelets.planning.pink import integrate_pink
 
     unknown = set(kwargs) - {"should_stop", "chunk_steps", "criteria"}
     if unknown:

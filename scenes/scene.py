@@ -426,7 +426,7 @@ class Scene:
     dt_s: float = 0.025
     start_velocity: tuple[float, ...] | None = None  # rad/s; None: at rest
     # the user's intermediate goals of the tool point (m, world), used when
-    # switches.intermediate_goals is on (the planner then leaves them alone; forcelets/detour.py)
+    # switches.intermediate_goals is on (the planner then leaves them alone; forcelets/planning/detour.py)
     intermediate_goals: tuple[tuple[float, float, float], ...] = ()
     name: str = ""
     description: str = ""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import forcelets
-from forcelets.detour import PlannerParams, plan_movement
+from forcelets.planning.detour import PlannerParams, plan_movement
 from scenes.scene import Scene
 
 __all__ = ["simulate"]
@@ -19,7 +19,7 @@ def simulate(scene: Scene, planner: PlannerParams = PlannerParams(), **kwargs: A
 
     With ``forcelets: {intermediate_goals: true}`` the movement goes through the scene's own
     intermediate goals, or, when it has none, through those the planner finds
-    (:func:`forcelets.detour.plan_movement` with ``planner``); the trajectory's ``plan`` says
+    (:func:`forcelets.planning.detour.plan_movement` with ``planner``); the trajectory's ``plan`` says
     which, and what the planner spent."""
     robot = scene.load_robot()
     if scene.switches.intermediate_goals:

@@ -1,4 +1,4 @@
-"""The pink baseline (forcelets/baseline_pink.py, scenes/planners.py): its verdicts are the engine's."""
+"""The pink baseline (forcelets/planning/pink.py, scenes/planners.py): its verdicts are the engine's."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from scenes.planners import PLANNERS, pink_gains, simulate_with
 pytest.importorskip("pink")
 pytest.importorskip("daqp")
 
-from forcelets.baseline_pink import NATURAL, SPEED_MATCHED, PinkGains, collision_model  # noqa: E402
+from forcelets.planning.pink import NATURAL, SPEED_MATCHED, PinkGains, collision_model  # noqa: E402
 
 # a case whose direct line runs through the obstacle: without the barrier the arm hits it at once
 CASE = "s0-t3-o5"
@@ -92,7 +92,7 @@ def test_the_survey_runs_pink_cases_with_the_same_record(scene):
 
 def test_pink_is_imported_only_inside_functions():
     """The core works without the extra: no module-level import of pink, daqp or qpsolvers."""
-    for path in (ROOT / "forcelets" / "baseline_pink.py", ROOT / "scenes" / "planners.py",
+    for path in (ROOT / "forcelets" / "planning" / "pink.py", ROOT / "scenes" / "planners.py",
                  ROOT / "scenes" / "survey" / "run.py"):
         tree = ast.parse(path.read_text())
         top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]

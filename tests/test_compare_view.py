@@ -130,7 +130,7 @@ def test_a_newer_engine_edit_stops_an_older_pink_run(server, scene, engine):
 
 
 def test_without_the_extra_the_box_is_disabled_and_says_why(server, monkeypatch):
-    from forcelets import baseline_pink
+    from forcelets.planning import pink as baseline_pink
 
     def missing():
         raise baseline_pink.PinkUnavailable("no module named 'pink'")

@@ -310,14 +310,15 @@ class _CountingReferee:
 @pytest.mark.parametrize("scene_ref", ["default", "default-panda", "s2-t17-o13", "s0-t3-o22", "s5-t20-o4"])
 def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(scene_ref):
     import robots
-    from forcelets.integrate import REACHED, _verdict
+    from forcelets.trajectory import REACHED
+    from forcelets.verdict import verdict as judge_again
     from scenes.survey import design
 
     scene = scenes.load(scenes.bundled_path(scene_ref)) if scene_ref.startswith("default") else design.case(scene_ref)
     traj = scenes.simulate(scene)
     assert not traj.verdict.collision_link
     referee = _CountingReferee(robots.CollisionReferee(scene.load_robot(), list(scene.obstacles)))
-    verdict = _verdict(traj, traj.verdict.outcome, REACHED, 0, "", referee, scene.dt_s)
+    verdict = judge_again(traj, traj.verdict.outcome, REACHED, 0, "", referee, scene.dt_s)
     nearest_steps = np.argsort(traj.clearance.min(axis=1))[:16]
     exact_m = [referee._referee.check(traj.q[k]).clearance_m for k in nearest_steps]
     assert verdict.min_clearance_m == min(exact_m) == traj.verdict.min_clearance_m

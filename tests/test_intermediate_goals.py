@@ -1,4 +1,4 @@
-"""Intermediate goals (forcelets/goals.py) and their planner (forcelets/detour.py): the switching,
+"""Intermediate goals (forcelets/goals.py) and their planner (forcelets/planning/detour.py): the switching,
 both loops alike, off changes nothing, determinism, the scene's switch and goals, the CLI flag."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import pytest
 import forcelets
 import robots
 import scenes
-from forcelets.detour import PlannerParams, candidate_sequences, plan_movement
+from forcelets.planning.detour import PlannerParams, candidate_sequences, plan_movement
 from scenes.survey import design
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -70,7 +70,7 @@ def test_cli_survey_with_both_planners_writes_both_results_and_the_comparison(tm
         assert summary["cases"] == 2 and (out / name / "survey.png").stat().st_size > 0
         assert data["stats"][name]["reached"] == summary["reached"]
         assert [r[0] for r in summary["case_results"]] == [c.id for c in survey.select(limit=2)]
-    from forcelets.baseline_pink import NATURAL, SPEED_MATCHED
+    from forcelets.planning.pink import NATURAL, SPEED_MATCHED
 
     for name, gain_set, gains in (("pink-natural", "natural", NATURAL), ("pink-speed-matched", "speed-matched",
                                                                           SPEED_MATCHED)):

@@ -221,8 +221,8 @@ def _survey_one(args: argparse.Namespace, selection, described: dict, chunk_size
     for line in survey.failure_lines(summary):
         print(line)
     if summary["setup"]["switches"].get("intermediate_goals") and planner == "attractor":
-        # the planner's compute per movement (forcelets/detour.py)
-        from forcelets.detour import compute_summary
+        # the planner's compute per movement (forcelets/planning/detour.py)
+        from forcelets.planning.detour import compute_summary
 
         planner = compute_summary(r["planner_ms"] for r in results if "planner_ms" in r)
         planner["cases"] = [[r["id"], r["outcome"], r.get("planner_ms"), r.get("goals")] for r in results]

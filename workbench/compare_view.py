@@ -25,8 +25,8 @@ import numpy as np
 import viser
 
 import forcelets
-from forcelets import baseline_pink
-from forcelets.baseline_pink import GAIN_SETS
+from forcelets.planning import pink as baseline_pink
+from forcelets.planning.pink import GAIN_SETS
 from workbench import plots, verdict
 from workbench.failure_view import _restart
 from workbench.runner import Runner

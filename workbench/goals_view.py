@@ -1,5 +1,5 @@
 """Intermediate goals in the workbench: markers in the 3D view, their drag as a scene edit, the
-switch moments for the plots, and the verdict panel's line (forcelets/goals.py, forcelets/detour.py).
+switch moments for the plots, and the verdict panel's line (forcelets/goals.py, forcelets/planning/detour.py).
 
 - :class:`GoalMarkers` draws the goals of the drawn movement (the scene's own, or the planner's)
   as small spheres on transform gizmos (translation only), like the target. Dragging one makes the

@@ -18,13 +18,12 @@ The problem, as a pink user sets it up for a reach with a grasp axis:
   and the obstacles, one pair per moving element and obstacle;
 - q ← q + v Δt with the scene's Δt, up to its time limit.
 
-It is judged by the engine's own verdict, step for step: each state's behavioural variables (d, γ,
-the tool speed, the capsule clearances, the joint margins) are computed by
-:func:`forcelets.compose.compose` and judged by the engine's ``_advance`` (so the same referee,
-joint-limit clamp, reach, γ and rest thresholds, stuck and cycle rules), with θ̈ set to
-(v − θ̇)/Δt so that its step θ̇ ← θ̇ + Δt θ̈, θ ← θ + Δt θ̇ is pink's q ← q + v Δt. The result is
-the engine's :class:`forcelets.integrate.Trajectory` (its forcelet magnitudes are zero: no forcelet
-acted). A step whose QP has no solution keeps the arm still (v = 0), as a controller would.
+It is judged by the engine's own step, state by state (forcelets/stepper.py): each state is
+composed (d, γ, the tool speed, the capsule clearances, the joint margins) and judged by the same
+judge (the referee, the clamp, the reach, γ and rest thresholds, stuck and cycle rules), with θ̈ set
+to (v − θ̇)/Δt so that the Euler step is pink's q ← q + v Δt (:func:`set_velocity`). The result is
+the engine's :class:`forcelets.Trajectory` (its forcelet magnitudes zero: no forcelet acted). A step
+whose QP has no solution keeps the arm still (v = 0), as a controller would.
 """
 
 from __future__ import annotations
@@ -50,27 +49,10 @@ from forcelets.compose import (
     S_RHO,
     S_W_GAMMA,
     Gains,
-    RecordRow,
-    RobotArrays,
-    Scratch,
     Switches,
-    compose,
 )
-from forcelets.integrate import (
-    C_CHECKED,
-    C_CLAMP,
-    CHECK_COLLISION,
-    CONTINUE,
-    Criteria,
-    Record,
-    Run,
-    Task,
-    Trajectory,
-    _advance,
-    _finished,
-    _verdict,
-    check_duration,
-)
+from forcelets.stepper import Stepper, new_run
+from forcelets.trajectory import CONTINUE, Cancelled, Criteria, Task, Trajectory, check_duration
 from robots.geometry import Box, Cylinder, Sphere, rotation_from_z
 
 __all__ = ["GAIN_SETS", "NATURAL", "SPEED_MATCHED", "PinkGains", "PinkUnavailable", "available", "integrate_pink"]
@@ -157,7 +139,7 @@ def _obstacle_object(k: int, obstacle) -> pin.GeometryObject:
         shape, placement = coal.Sphere(obstacle.radius), pin.SE3(np.eye(3), np.asarray(obstacle.center, dtype=float))
     elif isinstance(obstacle, Box):
         shape, placement = coal.Box(*(float(s) for s in obstacle.size)), pin.SE3(
-            obstacle.rotation(), np.asarray(obstacle.center, dtype=float))
+            obstacle.rotation, np.asarray(obstacle.center, dtype=float))
     else:
         raise TypeError(f"the pink baseline cannot model an obstacle of type {type(obstacle).__name__}")
     return pin.GeometryObject(f"obstacle_{k}", 0, 0, placement, shape)
@@ -209,20 +191,16 @@ def _tilt_target(R_world_grasp: np.ndarray, axis_world_obj: np.ndarray) -> np.nd
 
 
 @njit
-def _judge(run, i, v, fresh):
-    """State i (its kinematics in ``run.kin``): with ``fresh``, compose its behavioural variables into
-    its record row and set θ̈ = (v − θ̇)/Δt; then the engine's verdict and step (``_advance``)."""
-    rec = run.record
-    row = RecordRow(rec.scalars[i], rec.margin_upper[i], rec.margin_lower[i], rec.clearance[i])
-    if fresh:
-        compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
-        s = row.scalars
-        for k in (S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W, S_MAG_POS, S_MAG_ORI, S_MAG_OBS,
-                  S_MAG_DAMP, S_MAG_LIM):
-            s[k] = 0.0
-        for j in range(v.shape[0]):
-            run.ddq[j] = (v[j] - run.kin.dq[j]) / run.dt
-    return _advance(run, row, i)
+def set_velocity(run, row, v):
+    """θ̈ = (v − θ̇)/Δt for pink's velocity v (so that the engine's Euler step is q ← q + v Δt), and
+    the forcelet-only variables of ``row`` (composed for the state's d, γ, speed, clearances and
+    margins) set to zero: no forcelet acted."""
+    s = row.scalars
+    for k in (S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W, S_MAG_POS, S_MAG_ORI, S_MAG_OBS,
+              S_MAG_DAMP, S_MAG_LIM):
+        s[k] = 0.0
+    for j in range(v.shape[0]):
+        run.ddq[j] = (v[j] - run.kin.dq[j]) / run.dt
 
 
 def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = NATURAL, duration_s: float = 60.0,
@@ -230,9 +208,7 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
                    should_stop: Callable[[], bool] | None = None, chunk_steps: int = 200) -> Trajectory:
     """Plan the movement of ``task`` from rest at ``q0`` by pink and judge it as the engine judges its
     own (module docstring). ``should_stop``: polled every ``chunk_steps`` steps; True raises
-    :class:`forcelets.integrate.Cancelled`. Intermediate goals of the task are not followed."""
-    from forcelets.integrate import Cancelled
-
+    :class:`forcelets.Cancelled`. Intermediate goals of the task are not followed."""
     pink, tasks, limits, barriers = _import_pink()
     n = robot.n_joints
     check_duration(duration_s, dt_s)
@@ -265,24 +241,14 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
     from pink.exceptions import NoSolutionFound
 
     i_max = int(round(duration_s / dt_s))
-    n_seg = len(robot.segments)
-    kin = robot.new_state()
-    kin.q[:] = q
-    kin.dq[:] = 0.0
-    crit = Criteria(*map(float, criteria))
-    run = Run(float(dt_s), i_max, kin, RobotArrays.of(robot), task.arrays(), Gains(), Switches().codes(), crit,
-              np.zeros(n), Scratch.new(n), Record.new(i_max + 1, n, n_seg), np.zeros(4, dtype=np.int64),
-              np.zeros(3), task.goal_arrays(), task.motion_arrays(dt_s))
-    run.counters[C_CHECKED] = -1
-    referee = robots.CollisionReferee(robot, task.obstacles)
-    rec = run.record
+    run = new_run(robot, task, q, np.zeros(n), Gains(), Switches(), criteria, dt_s, i_max, i_max + 1)
+    stepper = Stepper(robot, task, run, path="reference")  # pinocchio's kinematics, as pink's own
     v = np.zeros(n)
-    collision_link = ""
     i = 0
     while True:
         if should_stop is not None and i % chunk_steps == 0 and i and should_stop():
             raise Cancelled()
-        configuration.update(kin.q)
+        configuration.update(run.kin.q)
         R = configuration.get_transform_frame_to_world(GRASP_FRAME).rotation
         frame_task.set_target(pin.SE3(_tilt_target(R, axis_obj), p_target))
         try:
@@ -290,20 +256,11 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
                                  barriers=ik_barriers, safety_break=False)
         except NoSolutionFound:
             v[:] = 0.0
-        robot.kinematics(kin.q, kin.dq, out=kin)
-        status = _judge(run, i, v, True)
-        while status == CHECK_COLLISION:
-            close = [k for k in range(n_seg) if rec.clearance[i, k] <= crit.referee_margin_m + run.arm.segment_slack_m[k]]
-            report = referee.check(rec.q[i], segments=close)
-            if report.in_collision:
-                collision_link = report.link
-                break
-            run.counters[C_CHECKED] = i
-            status = _judge(run, i, v, False)
-        if collision_link or status != CONTINUE:
-            break
+        row = stepper.row(i)
+        stepper.compose(i, row)
+        set_velocity(run, row, v)
+        status = stepper.judge(i, row)
+        if status != CONTINUE:
+            return stepper.trajectory(i, status)
+        stepper.advance()
         i += 1
-
-    outcome, traj = _finished(run, robot, i, status, collision_link, crit, dt_s)
-    traj.verdict = _verdict(traj, outcome, status, int(run.counters[C_CLAMP]), collision_link, referee, dt_s)
-    return traj

@@ -66,7 +66,7 @@ def _half_extents(obstacle) -> np.ndarray:
         a = np.abs(np.asarray(obstacle.axis, dtype=float))
         return 0.5 * obstacle.length * a + obstacle.radius * np.sqrt(np.clip(1.0 - a * a, 0.0, 1.0))
     if isinstance(obstacle, Box):
-        return np.abs(obstacle.rotation()) @ (0.5 * np.asarray(obstacle.size, dtype=float))
+        return np.abs(obstacle.rotation) @ (0.5 * np.asarray(obstacle.size, dtype=float))
     raise TypeError(f"unsupported obstacle type {type(obstacle).__name__}")
 
 

@@ -1,0 +1,384 @@
+"""The engine's step (eq. 26), the one every caller uses: a movement (forcelets/integrate.py), live
+mode (workbench/live.py), the pink baseline (forcelets/planning/pink.py).
+
+A step of state i is: the moving obstacles and target placed (:func:`move`), θ̈ composed into the
+state's record row (:func:`compose_state`, eq. 25), the state recorded and judged (:func:`judge`:
+the verdict's status, the goal switch), and, when it goes on, the semi-implicit Euler step and the
+clamp (:func:`euler_step`). :func:`step` is the four in order; :func:`run_compiled` loops it in
+numba. They are inlined into the loop (docs/MEASUREMENTS.md § hot-path-named-arguments).
+:class:`Stepper` holds a :class:`forcelets.trajectory.Run` with its kinematics and its referee,
+asked in one place when a step returns CHECK_COLLISION. docs/EQUATIONS.md § The complete
+behaviour (eq. 25–26); the verdict's rules: docs/SURVEY.md, "Success of one movement".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+import robots
+from forcelets._jit import njit
+from forcelets.compose import (
+    S_D,
+    S_GAMMA,
+    S_SPEED,
+    Gains,
+    RecordRow,
+    RobotArrays,
+    Scratch,
+    Switches,
+    compose,
+)
+from forcelets.goals import G_INDEX, distance_to_final, switch_goal
+from forcelets.joint_limits import LIMITS_CLIP, clamp
+from forcelets.motion import place
+from forcelets.trajectory import (
+    C_CHECKED,
+    C_CLAMP,
+    C_LIMIT_PENDING,
+    C_NO_PROGRESS,
+    CHECK_COLLISION,
+    COLLISION,
+    CONTINUE,
+    DIVERGED,
+    JOINT_LIMIT,
+    P_MAX_SPEED,
+    P_REF_D,
+    P_REF_GAMMA,
+    PAUSE,
+    REACHED,
+    STUCK,
+    TIMEOUT,
+    Criteria,
+    Record,
+    Run,
+    Task,
+    Trajectory,
+)
+from forcelets.verdict import outcome, verdict
+from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_kinematics, robot_chain
+
+__all__ = ["Stepper", "compose_state", "euler_step", "judge", "move", "new_run", "run_compiled", "run_reference",
+           "step"]
+
+
+@njit(inline="always")
+def move(run, i):
+    """The obstacles and the target where they are at state i's time (forcelets/motion.py). A moving
+    target is the reaching target once the intermediate goals are done, and always the final one."""
+    motion = run.motion
+    if motion.moving == 0:
+        return
+    goals = run.goals
+    if place(motion, run.task.obstacles, goals.final_target_m, i * run.dt) \
+            and goals.state[G_INDEX] >= goals.points_m.shape[0]:
+        for r in range(3):
+            run.task.target_position[r] = goals.final_target_m[r]
+
+
+@njit(inline="always")
+def compose_state(run, row):
+    """Eq. 25 for the state in ``run.kin`` (its kinematics filled in): θ̈ into ``run.ddq``, its
+    behavioural variables into ``row``, each forcelet's share into ``run.scratch.parts``."""
+    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
+
+
+@njit(inline="always")
+def judge(run, row, i, k):
+    """Record state i (composed into ``row``) in record row k and judge it. Returns CONTINUE (take
+    the Euler step) or why the movement ends here: DIVERGED (a non-finite value, or a joint faster
+    than the criteria allow), CHECK_COLLISION (a capsule within contact range: ask the referee, then
+    judge again), JOINT_LIMIT (the clamp acted, not in clip mode), REACHED, STUCK, TIMEOUT. Keeps the
+    progress memory and switches to the next intermediate goal."""
+    q = run.kin.q
+    dq = run.kin.dq
+    ddq = run.ddq
+    crit = run.crit
+    counters = run.counters
+    progress = run.progress
+    scalars = row.scalars
+    n = q.shape[0]
+    for j in range(n):
+        run.record.q[k, j] = q[j]
+        run.record.dq[k, j] = dq[j]
+    for r in range(3):
+        run.record.p_tool[k, r] = run.kin.p_world_tool[r]
+    finite = True
+    fastest = 0.0
+    for j in range(n):
+        if not (math.isfinite(q[j]) and math.isfinite(dq[j]) and math.isfinite(ddq[j])):
+            finite = False
+        fastest = max(fastest, abs(dq[j]))
+    if not finite or fastest > crit.max_joint_speed_rad_s:
+        return DIVERGED
+    for j in range(scalars.shape[0]):
+        if not math.isfinite(scalars[j]):
+            return DIVERGED
+    if counters[C_CHECKED] < i:
+        for s in range(row.clearance.shape[0]):
+            if row.clearance[s] <= crit.referee_margin_m + run.arm.segment_slack_m[s]:
+                return CHECK_COLLISION
+    if counters[C_LIMIT_PENDING] != 0:
+        return JOINT_LIMIT
+    d = scalars[S_D]
+    speed = scalars[S_SPEED]
+    orientation_on = run.sw.orientation != 0
+    goals = run.goals
+    if goals.state[G_INDEX] >= goals.points_m.shape[0] and d <= crit.reach_tol_m and speed <= crit.speed_tol_m_s \
+            and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad) and i >= run.motion.target_rest_step:
+        return REACHED
+    gamma = scalars[S_GAMMA] if orientation_on else 0.0
+    if i == 0 or d < progress[P_REF_D] - crit.progress_m or gamma < progress[P_REF_GAMMA] - crit.progress_rad:
+        progress[P_REF_D] = d
+        progress[P_REF_GAMMA] = gamma
+        progress[P_MAX_SPEED] = speed
+        counters[C_NO_PROGRESS] = 0
+    else:
+        counters[C_NO_PROGRESS] += 1
+        progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
+        if counters[C_NO_PROGRESS] * run.dt >= crit.progress_window_s and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s \
+                and i >= run.motion.rest_step:
+            return STUCK
+    if i >= run.i_max:
+        return TIMEOUT
+    if goals.state[G_INDEX] < goals.points_m.shape[0] and switch_goal(goals, run.task.target_position, d, i):
+        progress[P_REF_D] = math.inf  # the next state's d (to the new goal) starts the progress memory
+        progress[P_REF_GAMMA] = math.inf
+        counters[C_NO_PROGRESS] = 0
+    return CONTINUE
+
+
+@njit(inline="always")
+def euler_step(run):
+    """The semi-implicit Euler step θ̇ ← θ̇ + Δt θ̈, θ ← θ + Δt θ̇, then the clamp (counted; outside
+    clip mode the next judgement ends the movement: JOINT_LIMIT)."""
+    q = run.kin.q
+    dq = run.kin.dq
+    for j in range(q.shape[0]):
+        dq[j] += run.dt * run.ddq[j]
+        q[j] += run.dt * dq[j]
+    events = clamp(q, dq, run.arm.lower_rad, run.arm.upper_rad)
+    if events > 0:
+        run.counters[C_CLAMP] += events
+        if run.sw.joint_limits != LIMITS_CLIP:
+            run.counters[C_LIMIT_PENDING] = 1
+
+
+@njit(inline="always")
+def record_row(run, k):
+    """Row k of the record, as :func:`forcelets.compose.compose` writes it."""
+    rec = run.record
+    return RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
+
+
+@njit(inline="always")
+def step(run, i, k):
+    """One step of state i (its kinematics filled in ``run.kin``), recorded in row k: :func:`move`,
+    :func:`compose_state`, :func:`judge`, and on CONTINUE :func:`euler_step`. Returns the status."""
+    row = record_row(run, k)
+    move(run, i)
+    compose_state(run, row)
+    status = judge(run, row, i, k)
+    if status == CONTINUE:
+        euler_step(run)
+    return status
+
+
+@njit
+def run_compiled(run, chain, chain_scratch, i, i_pause):
+    """The compiled loop (:func:`robots.chain.chain_kinematics`, then :func:`step`), from step i until
+    a status other than CONTINUE, or PAUSE at step ``i_pause``. Returns (step, status)."""
+    while True:
+        chain_kinematics(chain, run.kin, chain_scratch)
+        status = step(run, i, i)
+        if status != CONTINUE:
+            return i, status
+        i += 1
+        if i >= i_pause:
+            return i, PAUSE
+
+
+def run_reference(run: Run, robot: robots.Robot, i: int, i_pause: int) -> tuple[int, int]:
+    """The reference loop: :func:`run_compiled` in Python, with pinocchio's kinematics
+    (:meth:`robots.Robot.kinematics`)."""
+    while True:
+        robot.kinematics(run.kin.q, run.kin.dq, out=run.kin)
+        status = step(run, i, i)
+        if status != CONTINUE:
+            return i, status
+        i += 1
+        if i >= i_pause:
+            return i, PAUSE
+
+
+def new_run(robot: robots.Robot, task: Task, q, dq, gains: Gains, switches: Switches, criteria: Criteria,
+            dt_s: float, i_max: int, rows: int, obstacle_velocity_seen: bool = True) -> Run:
+    """A fresh Run of ``task`` from (q, dq) with a record of ``rows`` rows (no goal done, no step judged)."""
+    n = robot.n_joints
+    kin = robot.new_state()
+    kin.q[:] = q
+    kin.dq[:] = dq
+    goals = task.goal_arrays()
+    task_arrays = task.arrays()
+    if goals.points_m.shape[0]:  # the step writes the current goal here: a copy, not the Task's array
+        task_arrays = task_arrays._replace(target_position=goals.points_m[0].copy())
+    elif task.target_motion is not None:  # the step moves the target here: a copy, likewise
+        task_arrays = task_arrays._replace(target_position=task.target_position.copy())
+    run = Run(float(dt_s), int(i_max), kin, RobotArrays.of(robot), task_arrays, gains, switches.codes(),
+              Criteria(*map(float, criteria)), np.zeros(n), Scratch.new(n), Record.new(rows, n, len(robot.segments)),
+              np.zeros(4, dtype=np.int64), np.zeros(3), goals, task.motion_arrays(dt_s, obstacle_velocity_seen))
+    run.counters[C_CHECKED] = -1
+    return run
+
+
+class Stepper:
+    """A :class:`forcelets.trajectory.Run` with its robot's kinematics (the compiled chain, or
+    pinocchio's: ``path`` "reference" or a chain numba cannot compile) and its referee.
+
+    :meth:`run_to` runs the compiled loop (a movement); :meth:`step` takes one step from Python,
+    and :meth:`kinematics`, :meth:`compose`, :meth:`judge`, :meth:`advance` are its parts for a
+    caller that changes what happens between them (live mode holds dragged obstacles, pink sets
+    θ̈ from its velocity). ``task`` is the :class:`forcelets.trajectory.Task` whose motions place the
+    referee's obstacles; ``held`` (obstacle index → (3,) m, world): obstacles held by hand, at rest,
+    for the forcelets and the referee.
+    """
+
+    def __init__(self, robot: robots.Robot, task: Task, run: Run, path: str = "compiled"):
+        if path not in ("compiled", "reference"):
+            raise ValueError(f"path must be 'compiled' or 'reference', got {path!r}")
+        self.robot = robot
+        self.task = task
+        self.run = run
+        self.referee = robots.CollisionReferee(robot, task.obstacles)
+        self.chain: ChainArrays | None = None
+        if path == "compiled":
+            try:
+                self.chain = robot_chain(robot)
+            except UnsupportedChain:
+                pass
+        self.chain_scratch = ChainScratch.new(robot.n_joints)
+        self.collision_link = ""
+        self.held: dict[int, np.ndarray] = {}
+
+    # ---- a movement: the compiled loop ------------------------------------------------------------
+
+    def run_to(self, i: int, i_pause: int) -> tuple[int, int]:
+        """Steps from i until the movement ends or PAUSE at ``i_pause``; the referee asked in between.
+        Returns (step, status), COLLISION when the referee found a contact (``collision_link``)."""
+        run = self.run
+        while True:
+            if self.chain is not None:
+                i, status = run_compiled(run, self.chain, self.chain_scratch, i, i_pause)
+            else:
+                i, status = run_reference(run, self.robot, i, i_pause)
+            if status != CHECK_COLLISION:
+                return i, status
+            if self.contact(i, i):
+                return i, COLLISION
+            run.counters[C_CHECKED] = i  # judged clear: re-enter at the same step without asking again
+
+    # ---- one step from Python ---------------------------------------------------------------------
+
+    def row(self, k: int) -> RecordRow:
+        rec = self.run.record
+        return RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
+
+    def kinematics(self) -> None:
+        """The kinematics of the state in ``run.kin``."""
+        kin = self.run.kin
+        if self.chain is not None:
+            chain_kinematics(self.chain, kin, self.chain_scratch)
+        else:
+            self.robot.kinematics(kin.q, kin.dq, out=kin)
+
+    def compose(self, i: int, row: RecordRow) -> None:
+        """State i's obstacles and target placed (the held ones where the hand is), its kinematics,
+        θ̈ composed into ``row``."""
+        run = self.run
+        move(run, i)
+        if self.held:
+            self._hold()
+        self.kinematics()
+        compose_state(run, row)
+
+    def judge(self, i: int, row: RecordRow, k: int | None = None) -> int:
+        """:func:`judge` (record row ``k``, default i), the referee asked when it says CHECK_COLLISION:
+        COLLISION on a contact (``collision_link``), else the judgement of the state judged clear."""
+        k = i if k is None else k
+        run = self.run
+        status = judge(run, row, i, k)
+        while status == CHECK_COLLISION:
+            if self.contact(i, k):
+                return COLLISION
+            run.counters[C_CHECKED] = i
+            status = judge(run, row, i, k)
+        return status
+
+    def advance(self) -> None:
+        """:func:`euler_step`."""
+        euler_step(self.run)
+
+    def step(self, i: int, k: int | None = None) -> int:
+        """One step of state i from Python (record row ``k``, default i); returns its status."""
+        row = self.row(i if k is None else k)
+        self.compose(i, row)
+        status = self.judge(i, row, k)
+        if status == CONTINUE:
+            self.advance()
+        return status
+
+    # ---- the referee ------------------------------------------------------------------------------
+
+    def contact(self, i: int, k: int) -> bool:
+        """Ask the referee about state i (record row k) for the segments within contact range, with
+        the obstacles where they are; True (and ``collision_link``) on a contact."""
+        run = self.run
+        rec = run.record
+        slack = run.arm.segment_slack_m
+        close = [s for s in range(rec.clearance.shape[1]) if rec.clearance[k, s] <= run.crit.referee_margin_m + slack[s]]
+        if self.held:
+            self.referee.place_obstacles(run.task.obstacles.center.copy())
+        elif run.motion.moving:  # the obstacles where they are at step i
+            self.referee.place_obstacles(self.task.obstacle_centers(i * run.dt)[0])
+        report = self.referee.check(rec.q[k], segments=close)
+        if report.in_collision:
+            self.collision_link = report.link
+            return True
+        return False
+
+    def _hold(self) -> None:
+        obs = self.run.task.obstacles
+        for index, p in self.held.items():
+            if index >= obs.center.shape[0]:
+                continue
+            shift = p - obs.center[index]
+            obs.p0[index] += shift
+            obs.p1[index] += shift
+            obs.center[index] = p
+            obs.velocity[index] = 0.0
+
+    # ---- the end ----------------------------------------------------------------------------------
+
+    def trajectory(self, i: int, status: int) -> Trajectory:
+        """The movement that ended at step i with ``status``: rows 0..i and its verdict."""
+        run, robot, task = self.run, self.robot, self.task
+        dt_s = run.dt
+        rows = i + 1
+        rec = run.record
+        goals = run.goals
+        traj = Trajectory(np.arange(rows) * dt_s, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows],
+                          rec.margin_upper[:rows], rec.margin_lower[:rows], rec.clearance[:rows], None,
+                          tuple(s.name for s in robot.segments), robot.joint_names)
+        traj.goals = goals.points_m
+        if task.moving:
+            traj.obstacle_positions = task.obstacle_centers(traj.t)
+            traj.target_positions = task.target_positions(traj.t)
+        traj.goal_switch_t = tuple(float(s) * dt_s for s in goals.state[1:] if s >= 0)
+        traj.verdict = verdict(traj, outcome(status, run.counters, run.progress, run.crit, dt_s), status,
+                               int(run.counters[C_CLAMP]), self.collision_link, self.referee, dt_s,
+                               traj.obstacle_positions if task.moving else None)
+        if goals.pending:  # ended before the last switch: the final distance is to the target, not to a goal
+            traj.verdict = dataclasses.replace(traj.verdict, final_distance_m=distance_to_final(traj.p_tool[-1], goals))
+        return traj
