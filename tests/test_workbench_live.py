@@ -96,3 +96,74 @@ def test_live_a_moving_obstacle_held_by_a_drag_stands_still_and_released_moves_o
         e.step()
     np.testing.assert_allclose(e.obstacle_centers()[0], held_at + 4 * moving.dt_s * v, atol=1e-12)
     assert not e.held
+
+
+@pytest.fixture(scope="module")
+def panda_with_a_goal():
+    """The Panda's default scene through one intermediate goal of its own (its switch on by the robot's default)."""
+    scene = scenes.load_bundled("default-panda").with_changes(intermediate_goals=((0.45, -0.3, 0.4),))
+    assert scene.switches.intermediate_goals
+    batch = scenes.simulate(scene)
+    assert batch.plan.source == "scene" and len(batch.goal_switch_t) == 1 and batch.verdict.outcome == "reached"
+    return scene, batch
+
+
+def _live_until_reached(e, steps):
+    first_reached = None
+    for n in range(steps):
+        assert e.step()
+        if e.reached and first_reached is None:
+            first_reached = n
+    return first_reached
+
+
+@pytest.mark.parametrize("source", ["scene", "planned"])
+def test_live_on_the_panda_follows_the_intermediate_goals_as_integrate_does(panda_with_a_goal, source):
+    """The scene's own goals, or the same goals as the planner's (the scene without goals of its own):
+    live mode's states are the movement's to the bit, it switches at the same step, and it judges
+    "reached" at the state where the movement ended (then it goes on)."""
+    scene, batch = panda_with_a_goal
+    if source == "planned":
+        e = LiveEngine(scene.with_changes(intermediate_goals=()), planned_goals=batch.goals, window_s=30.0)
+    else:
+        e = LiveEngine(scene, window_s=30.0)
+    last = len(batch) - 1
+    assert _live_until_reached(e, last + 2) == last
+    window = e.window()
+    assert np.array_equal(window.q[:last + 1], batch.q) and np.array_equal(window.scalars[:last + 1], batch.scalars)
+    assert e.run.goals.state[1] == round(batch.goal_switch_t[0] / scene.dt_s)
+    assert e.reached and e.steps == last + 2  # reaching does not stop live mode
+
+
+def test_live_started_mid_movement_past_a_switch_goes_on_as_the_movement(panda_with_a_goal):
+    """Started from a shown state after the goal was done (goals_done_at), the reaching target is the
+    final one and the states are the movement's."""
+    from workbench.live import goals_done_at
+
+    scene, batch = panda_with_a_goal
+    k = int(round(batch.goal_switch_t[0] / scene.dt_s)) + 5
+    assert goals_done_at(batch, k) == 1 and goals_done_at(batch, k - 5) == 0
+    e = LiveEngine(scene, batch.q[k], batch.dq[k], float(batch.t[k]), goals_done=goals_done_at(batch, k))
+    assert np.array_equal(e.task.target_position, scene.target_position)
+    for _ in range(40):
+        assert e.step()
+    assert np.array_equal(e.window().q, batch.q[k:k + 40]) and e.t_s == pytest.approx(batch.t[k + 40])
+
+
+def test_live_stops_where_the_movement_diverges(scene):
+    """The scene's criteria: with a joint speed limit the movement passes, live mode stops at the
+    state the movement was judged diverged at, and stays stopped."""
+    import forcelets
+
+    fastest = float(np.abs(scenes.simulate(scene).dq).max())
+    criteria = forcelets.Criteria(max_joint_speed_rad_s=0.5 * fastest)
+    batch = scenes.simulate(scene, criteria=criteria)
+    assert batch.verdict.outcome == "diverged"
+    e = LiveEngine(scene, criteria=criteria)
+    while e.step():
+        assert e.steps <= batch.verdict.steps
+    assert e.diverged and e.stopped and not e.contact and e.steps == batch.verdict.steps
+    assert np.array_equal(e.record.q[e.steps], batch.q[-1])  # the state judged, recorded
+    assert not e.step()
+    e.reset()
+    assert not e.stopped and e.step()

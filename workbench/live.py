@@ -1,26 +1,20 @@
 """Live mode: the arm moves in real time from its current state, and a drag changes the running task.
 
-The workbench otherwise re-integrates a movement from its start after every edit. In live mode
-(the *Live* switch) :class:`LiveEngine` integrates one Euler step every Δt of wall time from the
-state the arm is in, with the task as it is *now*: an edit (a drag of the target or an obstacle,
-a gain, a switch) reaches the next step (:meth:`LiveEngine.set_scene`), nothing is re-run from
-the start. An obstacle with a ``motion`` moves on its own on the live clock. The plots show the
-last :data:`WINDOW_S` seconds and scroll. *Pause*, *Step* and *Reset* (to the scene's start) act
-on the live clock. The time from an edit's arrival to the first step that uses it is recorded
-(:attr:`LiveEngine.latencies_s`; docs/MEASUREMENTS.md § live-drag-to-step).
+In live mode (the *Live* switch) :class:`LiveEngine` takes one engine step (forcelets/stepper.py,
+the step :func:`forcelets.integrate` loops) every Δt of wall time from the state the arm is in,
+with the task as it is *now*: an edit reaches the next step (:meth:`LiveEngine.set_scene`). It
+differs from a movement only where live mode must: the record is a ring of the last
+:data:`WINDOW_S` seconds, there is no time limit, reaching or resting does not stop it (the arm
+holds the target while the user drags), a contact or a divergence does (the live clock pauses).
+Live time is i Δt at step i. The edit → step latency is recorded (docs/MEASUREMENTS.md
+§ live-drag-to-step). A drag of an obstacle with a ``motion`` moves its reference
+(:func:`reference_for`); held, it stands still under the hand (docs/MEASUREMENTS.md
+§ live-drag-moving-obstacle).
 
-Dragging an obstacle that has its own ``motion`` (:meth:`LiveEngine.drag_obstacle`): the gizmo
-shows where the obstacle is *now*, so a drag moves the motion's reference, not the motion's
-shape: the centre at t = 0 (a velocity motion's, or every waypoint) is shifted by the drag
-(:func:`reference_for`), and released the obstacle moves on with its own motion from where it was
-dropped. While held it stands still where the hand holds it (its velocity 0 for the obstacle
-forcelet). A resting obstacle is simply moved (its reference is where it stands);
-docs/MEASUREMENTS.md § live-drag-moving-obstacle.
-
-A step is the engine's: the compiled kinematics (or pinocchio's), :func:`forcelets.compose.compose`
-(eq. 25), the semi-implicit Euler step and the clamp, the moving obstacles placed by
-:func:`forcelets.motion.place`, and the referee asked when a capsule comes within contact range.
-A contact pauses the live clock (the state it was found in stays shown).
+Intermediate goals: the scene's own (``scene.task()``, as :func:`scenes.simulate` follows them);
+when the switch is on and the scene has none, the goals the planner found for the movement shown
+when live mode began (``planned_goals``), kept through edits: live mode cannot plan (a plan is
+whole rollouts). An edit that keeps the number of goals keeps those done.
 """
 
 from __future__ import annotations
@@ -34,16 +28,28 @@ import numpy as np
 
 import robots
 import scenes
-from forcelets.compose import S_D, S_GAMMA, S_SPEED, RecordRow, RobotArrays, Scratch, TaskArrays, compose
-from forcelets.integrate import Criteria, Record, Trajectory
-from forcelets.joint_limits import clamp
-from forcelets.motion import place
-from robots.chain import ChainScratch, UnsupportedChain, chain_kinematics, robot_chain
-from robots.distance import obstacle_arrays
+from forcelets.goals import G_INDEX
+from forcelets.stepper import Stepper, new_run
+from forcelets.trajectory import (
+    C_CHECKED,
+    C_LIMIT_PENDING,
+    COLLISION,
+    DIVERGED,
+    JOINT_LIMIT,
+    P_REF_D,
+    P_REF_GAMMA,
+    REACHED,
+    STUCK,
+    Criteria,
+    Run,
+    Task,
+    Trajectory,
+)
 
-__all__ = ["LiveEngine", "LiveMode", "WINDOW_S", "attach", "reference_for"]
+__all__ = ["LiveEngine", "LiveMode", "WINDOW_S", "attach", "goals_done_at", "reference_for"]
 
 WINDOW_S = 20.0  # s of history the plots show
+NO_TIME_LIMIT = 2**62  # Run.i_max of live mode: a step it never reaches
 MAX_CATCH_UP_STEPS = 4  # a late tick integrates at most this many steps (then the clock slips)
 RENDER_HZ = 30.0
 PLOTS_HZ = 4.0
@@ -62,51 +68,73 @@ def reference_for(scene: scenes.Scene, index: int, p_world_m, t_s: float) -> np.
     return center + (p - motion.center_at(center, t_s))
 
 
+def goals_done_at(traj: Trajectory, k: int) -> int:
+    """How many intermediate goals were done when ``traj`` recorded row k (a switch at step s takes
+    effect from row s + 1)."""
+    dt_s = float(traj.t[1] - traj.t[0]) if len(traj) > 1 else 1.0
+    return sum(1 for t_s in traj.goal_switch_t if k >= int(round(t_s / dt_s)) + 1)
+
+
 class LiveEngine:
     """One movement stepped in real time, its task changeable between steps. Thread-safe:
-    :meth:`set_scene` may come from any thread, :meth:`step` from one."""
+    :meth:`set_scene` may come from any thread, :meth:`step` from one. ``criteria``: the verdict's
+    (as :func:`scenes.simulate` takes them); ``planned_goals``, ``goals_done``: see the module
+    docstring."""
 
-    def __init__(self, scene: scenes.Scene, q=None, dq=None, t_s: float = 0.0, window_s: float = WINDOW_S):
+    def __init__(self, scene: scenes.Scene, q=None, dq=None, t_s: float = 0.0, window_s: float = WINDOW_S,
+                 criteria: Criteria = Criteria(), planned_goals=None, goals_done: int = 0):
         self._lock = threading.Lock()
         self.window_rows = max(2, int(round(window_s / scene.dt_s)))
+        self.criteria = criteria
+        self.planned_goals = None if planned_goals is None else np.asarray(planned_goals, dtype=float).reshape(-1, 3)
         self.latencies_s: list[float] = []
         self._pending: tuple[scenes.Scene, float] | None = None
         self.held: dict[int, np.ndarray] = {}  # obstacles held by a drag: index -> where (m, world)
-        self._build(scene)
-        self.reset(q, dq, t_s)
+        self.scene = scene
+        self.reset(q, dq, t_s, goals_done)
 
     # ---- the task -----------------------------------------------------------------------------
 
-    def _build(self, scene: scenes.Scene) -> None:
-        """Arrays for ``scene`` (the state is kept while the robot is the same: ``scenes.load_robot``
-        gives each thread its own copy of an arm, so an edit built on the live thread is the same robot
-        under another object)."""
-        same_arm = getattr(self, "scene", None) is not None and self.scene.robot_ref == scene.robot_ref
-        self.scene = scene
-        robot = scene.load_robot()
-        if getattr(self, "robot", None) is not robot:
-            old_kin = self.kin if same_arm else None
-            self.robot = robot
-            self.kin = robot.new_state()
-            if old_kin is not None:
-                self.kin.q[:] = old_kin.q
-                self.kin.dq[:] = old_kin.dq
-            try:
-                self.chain = robot_chain(robot)
-            except UnsupportedChain:
-                self.chain = None
-            self.chain_scratch = ChainScratch.new(robot.n_joints)
-            self.arm = RobotArrays.of(robot)
-            self.scratch = Scratch.new(robot.n_joints)
-            self.ddq = np.zeros(robot.n_joints)
+    def _task(self, scene: scenes.Scene) -> Task:
         task = scene.task()
-        self.task = TaskArrays(task.target_position.copy(), task.target_axis.copy(), obstacle_arrays(task.obstacles))
-        self.motion = task.motion_arrays(scene.dt_s)
-        self.final_target = task.target_position.copy()
-        self.gains = scene.gains()
-        self.codes = scene.switches.codes()
-        self.referee = robots.CollisionReferee(robot, task.obstacles)
-        self.obstacle_task = task
+        if scene.switches.intermediate_goals and not len(task.intermediate_goals) and self.planned_goals is not None:
+            task = task.with_goals(self.planned_goals)
+        return task
+
+    def _new_run(self, scene: scenes.Scene, robot: robots.Robot, task: Task, q, dq, rows: int) -> Run:
+        run = new_run(robot, task, q, dq, scene.gains(), scene.switches, self.criteria, scene.dt_s, NO_TIME_LIMIT,
+                      rows)
+        run.progress[P_REF_D] = run.progress[P_REF_GAMMA] = np.inf  # the next state starts the progress memory
+        return run
+
+    def _set_goals_done(self, done: int, switch_steps=None) -> None:
+        goals = self.stepper.run.goals
+        if goals.points_m.shape[0] == 0:
+            return
+        done = min(max(int(done), 0), goals.points_m.shape[0])
+        goals.state[G_INDEX] = done
+        for j in range(done):
+            goals.state[1 + j] = -1 if switch_steps is None else switch_steps[j]
+        target = goals.points_m[done] if done < goals.points_m.shape[0] else goals.final_target_m
+        self.stepper.run.task.target_position[:] = target
+
+    def _build(self, scene: scenes.Scene) -> None:
+        """The running movement's task becomes ``scene``'s; its state, record, counters and the goals
+        done (when there are as many goals) are kept. ``scenes.load_robot`` gives each thread its own
+        copy of an arm, so an edit built on the live thread is the same robot under another object."""
+        old = self.stepper.run
+        robot = scene.load_robot()
+        task = self._task(scene)
+        run = self._new_run(scene, robot, task, old.kin.q, old.kin.dq, 1)
+        run = run._replace(record=old.record, counters=old.counters)
+        if robot is self.stepper.robot:
+            run = run._replace(kin=old.kin, ddq=old.ddq, scratch=old.scratch)
+        self.i = int(round(self.t_s / scene.dt_s))  # the live clock in the edit's Δt
+        run.counters[C_CHECKED] = min(run.counters[C_CHECKED], self.i - 1)
+        self.scene = scene
+        self.stepper = Stepper(robot, task, run)
+        if old.goals.points_m.shape[0] == run.goals.points_m.shape[0]:
+            self._set_goals_done(old.goals.state[G_INDEX], old.goals.state[1:])
 
     def set_scene(self, scene: scenes.Scene) -> None:
         """The running movement's task becomes ``scene``'s from the next step on (its start is not used)."""
@@ -130,92 +158,111 @@ class LiveEngine:
             self._pending = (moved, time.perf_counter())
         return moved
 
-    def reset(self, q=None, dq=None, t_s: float = 0.0) -> None:
-        """Back to ``q``, ``dq`` (default: the scene's start, at rest) at live time ``t_s``."""
-        n = self.robot.n_joints
-        self.kin.q[:] = np.asarray(self.scene.start if q is None else q, dtype=float)
-        start_dq = self.scene.start_velocity if dq is None and self.scene.start_velocity is not None else dq
-        self.kin.dq[:] = 0.0 if start_dq is None else np.asarray(start_dq, dtype=float)
-        self.t_s = float(t_s)
+    def reset(self, q=None, dq=None, t_s: float = 0.0, goals_done: int = 0) -> None:
+        """Back to ``q``, ``dq`` (default: the scene's start, at rest) at live time ``t_s`` (rounded to
+        a step) with ``goals_done`` intermediate goals done."""
+        scene = self.scene
+        robot = scene.load_robot()
+        q = np.asarray(scene.start if q is None else q, dtype=float)
+        start_dq = scene.start_velocity if dq is None and scene.start_velocity is not None else dq
+        dq = np.zeros(robot.n_joints) if start_dq is None else np.asarray(start_dq, dtype=float)
+        task = self._task(scene)
+        self.stepper = Stepper(robot, task, self._new_run(scene, robot, task, q, dq, self.window_rows))
+        self.i = int(round(t_s / scene.dt_s))
+        self.stepper.run.counters[C_CHECKED] = self.i - 1
+        self._set_goals_done(goals_done)
         self.steps = 0
         self.contact = ""
+        self.diverged = False
+        self.reached = False
+        self.stuck = False
         with self._lock:
             self.held.clear()  # a drag whose release never came (a closed tab) holds nothing after a reset
-        rows = self.window_rows
-        self.record = Record.new(rows, n, len(self.robot.segments))
-        self.times = np.full(rows, np.nan)
-        self.p_tool = np.zeros(3)
-        self.reached = False
+        self.times = np.full(self.window_rows, np.nan)
+        self.p_tool = self.kin.p_world_tool.copy()
+
+    # ---- what the step works on -----------------------------------------------------------------
+
+    @property
+    def robot(self) -> robots.Robot:
+        return self.stepper.robot
+
+    @property
+    def run(self) -> Run:
+        return self.stepper.run
+
+    @property
+    def kin(self):
+        return self.stepper.run.kin
+
+    @property
+    def task(self):
+        """The running task's arrays (forcelets.compose.TaskArrays): the obstacles where they are now."""
+        return self.stepper.run.task
+
+    @property
+    def motion(self):
+        return self.stepper.run.motion
+
+    @property
+    def record(self):
+        return self.stepper.run.record
+
+    @property
+    def final_target(self) -> np.ndarray:
+        return self.stepper.run.goals.final_target_m
+
+    @property
+    def t_s(self) -> float:
+        """The live time of the next step (s)."""
+        return self.i * self.scene.dt_s
+
+    @property
+    def stopped(self) -> bool:
+        """A contact or a divergence stopped the movement (until a reset)."""
+        return bool(self.contact) or self.diverged
 
     # ---- one step -----------------------------------------------------------------------------
 
     def step(self) -> bool:
-        """Integrate one Euler step from the current state; False when a contact stopped it."""
+        """One engine step from the current state; False when a contact or a divergence stopped it."""
         with self._lock:
             pending, self._pending = self._pending, None
-            held = dict(self.held) if self.held else None
+            held = dict(self.held) if self.held else {}
         if pending is not None:
             robot_before = self.scene.robot_ref
-            self._build(pending[0])
-            if self.scene.robot_ref != robot_before:  # another robot: its own start
+            if pending[0].robot_ref != robot_before:  # another robot: its own start (and no planned goals)
+                self.scene = pending[0]
+                self.planned_goals = None
                 self.reset()
-        if self.contact:
+            else:
+                self._build(pending[0])
+        if self.stopped:
             return False
-        dt = self.scene.dt_s
-        if self.motion.moving:
-            if place(self.motion, self.task.obstacles, self.final_target, self.t_s):
-                self.task.target_position[:] = self.final_target
-        if held:  # a drag holds these where the hand is, at rest
-            self._hold(held)
-        kin = self.kin
-        if self.chain is not None:
-            chain_kinematics(self.chain, kin, self.chain_scratch)
-        else:
-            self.robot.kinematics(kin.q, kin.dq, out=kin)
-        k = self.steps % self.window_rows
-        rec = self.record
-        row = RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
-        compose(kin, self.arm, self.task, self.gains, self.codes, self.ddq, row, self.scratch, dt)
+        stepper = self.stepper
+        stepper.held = held
+        i, k = self.i, self.steps % self.window_rows
+        row = stepper.row(k)
+        stepper.compose(i, row)
         if pending is not None:  # the first step that uses the edit
             self.latencies_s.append(time.perf_counter() - pending[1])
-        rec.q[k] = kin.q
-        rec.dq[k] = kin.dq
-        rec.p_tool[k] = kin.p_world_tool
         self.times[k] = self.t_s
-        self.p_tool = kin.p_world_tool.copy()
-        crit = Criteria()
-        s = row.scalars
-        self.reached = bool(s[S_D] <= crit.reach_tol_m and s[S_SPEED] <= crit.speed_tol_m_s
-                            and (not self.codes.orientation or s[S_GAMMA] <= crit.gamma_tol_rad))
-        close = [i for i in range(row.clearance.shape[0])
-                 if row.clearance[i] <= crit.referee_margin_m + self.arm.segment_slack_m[i]]
-        if close:
-            if held:
-                self.referee.place_obstacles(self.task.obstacles.center.copy())
-            elif self.motion.moving:
-                self.referee.place_obstacles(self.obstacle_task.obstacle_centers(self.t_s)[0])
-            report = self.referee.check(kin.q, segments=close)
-            if report.in_collision:
-                self.contact = report.link
-                return False
-        dq, q = kin.dq, kin.q
-        dq += dt * self.ddq
-        q += dt * dq
-        clamp(kin.q, kin.dq, self.arm.lower_rad, self.arm.upper_rad)
-        self.t_s += dt
+        status = stepper.judge(i, row, k)
+        self.p_tool = self.kin.p_world_tool.copy()
+        if status == COLLISION:
+            self.contact = stepper.collision_link
+            return False
+        if status == DIVERGED:
+            self.diverged = True
+            return False
+        self.reached = status == REACHED  # live mode goes on: the arm holds the target
+        self.stuck = status == STUCK
+        if status == JOINT_LIMIT:  # the clamp acted: shown by the margins, not an end in live mode
+            stepper.run.counters[C_LIMIT_PENDING] = 0
+        stepper.advance()
+        self.i += 1
         self.steps += 1
         return True
-
-    def _hold(self, held: dict[int, np.ndarray]) -> None:
-        obs = self.task.obstacles
-        for i, p in held.items():
-            if i >= obs.center.shape[0]:
-                continue
-            shift = p - obs.center[i]
-            obs.p0[i] += shift
-            obs.p1[i] += shift
-            obs.center[i] = p
-            obs.velocity[i] = 0.0
 
     # ---- what is shown ------------------------------------------------------------------------
 
@@ -241,8 +288,8 @@ class LiveMode:
 
     ``pose(q)`` poses the arm, ``draw(traj)`` the plots (a window with the playhead at its end),
     ``show_obstacles(centers, held)`` moves the obstacles' nodes (not the ``held`` ones, being
-    dragged), ``state()`` gives (scene, q, dq, t) to start from; ``on_change(on)`` tells the app
-    that live mode went on or off.
+    dragged), ``state()`` gives (scene, q, dq, t, planned_goals, goals_done) to start from
+    (:class:`LiveEngine`'s arguments); ``on_change(on)`` tells the app that live mode went on or off.
     """
 
     def __init__(self, server, state: Callable[[], tuple], pose: Callable[[np.ndarray], None],
@@ -275,9 +322,9 @@ class LiveMode:
         if on == self.on:
             return
         if on:
-            scene, q, dq, t = self._state()
+            scene, q, dq, t, planned_goals, goals_done = self._state()
             with self._engine_lock:
-                self.engine = LiveEngine(scene, q, dq, t)
+                self.engine = LiveEngine(scene, q, dq, t, planned_goals=planned_goals, goals_done=goals_done)
             self.paused = False
             self._stop.clear()
             self._thread = threading.Thread(target=self._loop, name="workbench-live", daemon=True)
@@ -345,7 +392,8 @@ class LiveMode:
         if force_plots or now - getattr(self, "_plots_at", 0.0) >= 1.0 / PLOTS_HZ:
             self._plots_at = now
             self._draw(e.window())
-            state = f"contact ({e.contact}): paused" if e.contact else ("reached" if e.reached else "moving")
+            state = f"contact ({e.contact}): paused" if e.contact else "diverged: paused" if e.diverged else \
+                "reached" if e.reached else "stuck" if e.stuck else "moving"
             self.status_md.content = (f"t = {e.t_s:.2f} s · {state} · d = {np.linalg.norm(e.p_tool - e.final_target):.3f} m"
                                       + (f" · drag→step {1000 * e.latencies_s[-1]:.1f} ms" if e.latencies_s else ""))
 
@@ -359,7 +407,7 @@ class LiveMode:
                     return
                 dt = e.scene.dt_s
                 now = time.monotonic()
-                if self.paused or e.contact:
+                if self.paused or e.stopped:
                     next_step = now + dt
                 else:
                     n = 0
@@ -390,9 +438,11 @@ def attach(app) -> LiveMode:
     def state():
         scene, shown = app.scene, app.shown
         if shown is None or shown.scene.robot_ref != scene.robot_ref:
-            return scene, None, None, 0.0
-        k = int(np.clip(round(app.playback.t_s / shown.scene.dt_s), 0, len(shown.traj) - 1))
-        return scene, shown.traj.q[k], shown.traj.dq[k], float(shown.traj.t[k])
+            return scene, None, None, 0.0, None, 0
+        traj = shown.traj
+        k = int(np.clip(round(app.playback.t_s / shown.scene.dt_s), 0, len(traj) - 1))
+        planned = traj.goals if getattr(traj.plan, "source", None) == "planner" else None
+        return scene, traj.q[k], traj.dq[k], float(traj.t[k]), planned, goals_done_at(traj, k)
 
     def pose(q):
         poser = app.stage.arm.poser
