@@ -99,3 +99,45 @@ def test_pink_is_imported_only_inside_functions():
         names = {a.name.split(".")[0] for n in top if isinstance(n, ast.Import) for a in n.names}
         names |= {(n.module or "").split(".")[0] for n in top if isinstance(n, ast.ImportFrom)}
         assert not names & {"pink", "daqp", "qpsolvers"}, path
+
+
+@pytest.mark.parametrize("barriers", [True, False], ids=["free-reach", "bare-collision"])
+def test_pink_is_judged_by_the_engines_public_judge(scene, free_reach, barriers):
+    """Pink's states judged again in order by forcelets.stepper (compose, θ̈ from pink's velocity,
+    the judge with the referee) go on to the last, which ends the movement with pink's outcome:
+    the same judge as the engine's (tests/test_integrate.py holds the engine's movements to it)."""
+    from test_integrate import replay_judged
+
+    from forcelets.planning.pink import set_velocity
+    from forcelets.trajectory import CONTINUE
+    from forcelets.verdict import outcome
+
+    traj = free_reach if barriers else simulate_with(scene, "pink", PinkGains(barriers=False))
+    task = (scene.with_changes(obstacles=()) if barriers else scene).task()
+
+    def pink_ddq(run, row, i):
+        set_velocity(run, row, traj.dq[min(i + 1, len(traj) - 1)])
+
+    statuses, run = replay_judged(scene.load_robot(), task, traj, int(round(scene.duration_s / scene.dt_s)),
+                                  path="reference", set_ddq=pink_ddq)
+    assert len(statuses) == len(traj) and set(statuses[:-1]) == {CONTINUE}
+    assert outcome(statuses[-1], run.counters, run.progress, run.crit, scene.dt_s) == traj.verdict.outcome
+    assert traj.verdict.outcome == ("reached" if barriers else "collision")
+    assert np.array_equal(run.record.scalars, traj.scalars)
+
+
+def test_pink_moves_past_a_box_with_its_barrier(scene):
+    """A box obstacle (issue 27: the geometry model read Box.rotation as a method): placed as the box
+    is, and pink's movement past it judged."""
+    import robots
+    from robots.geometry import rotation_from_z
+
+    box = robots.Box(scene.obstacles[0].center, (0.08, 0.1, 0.3), (0.0, 0.3, 1.0))
+    boxed = scene.with_changes(obstacles=(box,), duration_s=1.0)
+    robot = boxed.load_robot()
+    geom = collision_model(robot, robot.model, boxed.obstacles)
+    placed = geom.geometryObjects[geom.getGeometryId("obstacle_0")].placement
+    np.testing.assert_allclose(placed.rotation, rotation_from_z(box.axis))
+    np.testing.assert_allclose(placed.translation, box.center)
+    traj = simulate_with(boxed, "pink")
+    assert traj.verdict.outcome != "collision" and traj.verdict.min_clearance_m > 0.0

@@ -1004,7 +1004,8 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     row = RecordRow.new(8, len(cora.segments))
     arm = RobotArrays.of(cora)
     task = TaskArrays(target, a_obj, obstacle_arrays([obs]))
-    compose(kin, arm, task, gains, sw.codes(), ddq, row, Scratch.new(8))
+    scratch = Scratch.new(8)
+    compose(kin, arm, task, gains, sw.codes(), ddq, row, scratch)
     F_pos, (d, _, _, iota_d) = call_reaching(kin, target, gains.reaching)
     F_ori, (gamma, _, _, iota_g) = call_orientation(kin, a_obj, gains.orientation, d=d, coupling_on=True)
     F_obs, total, _ = call_obstacles(cora, kin, obs, gains.obstacles)
@@ -1020,6 +1021,8 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
                  np.zeros(8), np.zeros(8))
     assert 0 < iota_d < 1 and 0 < iota_g < 1 and w > 0 and total > 0  # every forcelet acts
     np.testing.assert_allclose(ddq, F_pos + F_ori + F_obs + F_damp + F_lim, atol=1e-12)
+    # each forcelet's share, in the order of eq. 25 (forcelets/breakdown.py reads them)
+    np.testing.assert_allclose(scratch.parts, np.array([F_pos, F_ori, F_obs, F_damp, F_lim]), atol=1e-12)
     named = dict(zip(SCALARS, row.scalars))
     assert named["mag_reaching"] == pytest.approx(np.linalg.norm(F_pos))
     assert named["mag_orientation"] == pytest.approx(np.linalg.norm(F_ori))
@@ -1035,5 +1038,7 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     np.testing.assert_allclose(ddq, others + F_lim_ahead, atol=1e-12)
     # a forcelet switched off contributes nothing
     compose(kin, arm, task, gains, Switches(obstacles=False, orientation=False, damping="off").codes(), ddq, row,
-            Scratch.new(8))
+            scratch)
     np.testing.assert_allclose(ddq, F_pos + F_lim, atol=1e-12)
+    assert not scratch.parts[1:4].any()  # the shares of the forcelets switched off are zero
+    np.testing.assert_allclose(scratch.parts[[0, 4]], [F_pos, F_lim], atol=1e-12)

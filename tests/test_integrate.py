@@ -329,3 +329,47 @@ def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(sc
         assert referee.checks == 1
     if scene_ref == "default-panda":  # the meshes' triangle bounds spare most of the 16 checks
         assert referee.cleared >= 8 and referee.checks + referee.cleared <= 16, (referee.checks, referee.cleared)
+
+
+def replay_judged(robot, task, traj, i_max: int, gains=forcelets.Gains(), switches=forcelets.Switches(),
+                  path: str = "compiled", set_ddq=None):
+    """Judge a trajectory's recorded states again, in order, by the public step's parts
+    (forcelets.stepper: compose, then the judge with the referee): the statuses and the Run.
+    ``set_ddq(run, row, i)``: θ̈ after compose (pink's), else compose's."""
+    from forcelets.stepper import Stepper, new_run
+    from forcelets.trajectory import CONTINUE
+
+    run = new_run(robot, task, traj.q[0], traj.dq[0], gains, switches, forcelets.Criteria(), traj.t[1] - traj.t[0],
+                  i_max, len(traj))
+    stepper = Stepper(robot, task, run, path)
+    statuses = []
+    for i in range(len(traj)):
+        run.kin.q[:] = traj.q[i]
+        run.kin.dq[:] = traj.dq[i]
+        row = stepper.row(i)
+        stepper.compose(i, row)
+        if set_ddq is not None:
+            set_ddq(run, row, i)
+        statuses.append(stepper.judge(i, row))
+        if statuses[-1] != CONTINUE:
+            break
+    return statuses, run
+
+
+@pytest.mark.parametrize("scene_ref", ["default", "s0-t3-o10"])
+def test_a_movement_judged_again_state_by_state_gives_its_verdict(scene_ref):
+    """The engine's movement is the public judge's: its states, judged again in order by
+    forcelets.stepper, go on to the last, which ends it with the verdict's outcome (a collision: the
+    referee asked by the stepper), with the same record."""
+    from forcelets.trajectory import CONTINUE
+    from forcelets.verdict import outcome
+    from scenes.survey import design
+
+    scene = scenes.load_bundled(scene_ref) if scene_ref == "default" else design.case(scene_ref)
+    traj = scenes.simulate(scene)
+    assert traj.verdict.clamp_events == 0  # the clamp acts in the Euler step, which a replay does not take
+    statuses, run = replay_judged(scene.load_robot(), scene.task(), traj, int(round(scene.duration_s / scene.dt_s)),
+                                  scene.gains(), scene.switches)
+    assert len(statuses) == len(traj) and set(statuses[:-1]) == {CONTINUE}
+    assert outcome(statuses[-1], run.counters, run.progress, run.crit, scene.dt_s) == traj.verdict.outcome
+    assert np.array_equal(run.record.scalars, traj.scalars) and np.array_equal(run.record.clearance, traj.clearance)

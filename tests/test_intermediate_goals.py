@@ -139,6 +139,29 @@ def test_planner_rescues_a_trapped_case_deterministically():
     assert a.plan.compute_s > 0.0
 
 
+def test_planner_finds_a_detour_around_a_box():
+    """A box in the trapped case's way (issue 27: the planner read Box.rotation as a method): the
+    direct movement fails, a candidate around the box reaches."""
+    scene = design.case(TRAPPED)
+    box = robots.Box(scene.obstacles[0].center, (0.1, 0.1, 0.3))
+    on_scene = scene.with_changes(obstacles=(box,), switches=dataclasses.replace(scene.switches, intermediate_goals=True))
+    traj = scenes.simulate(on_scene)
+    assert traj.plan.source == "planner" and traj.plan.rollouts >= 2 and traj.verdict.outcome == "reached"
+
+
+def test_candidates_clear_a_tilted_box_by_its_corners():
+    """The candidates above a tilted box sit above its highest corner by the planner's clearance."""
+    from forcelets.planning.detour import candidate_catalogue
+
+    box = robots.Box((0.5, 0.0, 0.2), (0.1, 0.2, 0.3), (0.0, 0.6, 0.8))
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    corners = box.center + (signs * (0.5 * box.size)) @ box.rotation.T
+    catalogue = candidate_catalogue(np.array([0.3, -0.4, 0.2]), np.array([0.6, 0.4, 0.2]), box)
+    params = PlannerParams()
+    assert catalogue["up0"][0][2] == pytest.approx(corners[:, 2].max() + params.above_m[0])
+    assert catalogue["up1"][0][2] == pytest.approx(corners[:, 2].max() + params.above_m[1])
+
+
 def test_planner_leaves_a_movement_that_reaches_alone(cora):
     task = forcelets.Task((0.6, 0.0, 0.2), (0, 0, 1), [robots.Cylinder((0.5, -0.3, 0.15), (0, 0, 1), 0.04, 0.3)])
     plain = forcelets.integrate(cora, task, START)
