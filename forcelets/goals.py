@@ -4,7 +4,7 @@ The paper (section IV) leaves as future work the remedy for the local method's o
 reaches round the wrong side of an obstacle and is too short on that route): first move into a
 globally different regime, represented as an intermediate goal, then switch the reaching
 forcelet to the final target and run the same local dynamics. This module is that goal sequence;
-``forcelets/detour.py`` is the planner that finds one. docs/EQUATIONS.md § Intermediate goals.
+``forcelets/planning/detour.py`` is the planner that finds one. docs/EQUATIONS.md § Intermediate goals.
 
 - The goals are points for the **tool point** only (world frame, m). Only the reaching
   forcelet's target g (eq. 4–9) changes; every forcelet stays the paper's. An elbow goal would
