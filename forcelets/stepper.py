@@ -1,14 +1,10 @@
-"""The engine's step (eq. 26), the one every caller uses: a movement (forcelets/integrate.py), live
-mode (workbench/live.py), the pink baseline (forcelets/planning/pink.py).
+"""The engine's step, one for every caller: a movement (forcelets/integrate.py), live mode
+(workbench/live.py), the pink baseline (forcelets/planning/pink.py). docs/EQUATIONS.md § The complete
+behaviour (eq. 25–26); the judge's rules: docs/SURVEY.md, "Success of one movement".
 
-A step of state i is: the moving obstacles and target placed (:func:`move`), θ̈ composed into the
-state's record row (:func:`compose_state`, eq. 25), the state recorded and judged (:func:`judge`:
-the verdict's status, the goal switch), and, when it goes on, the semi-implicit Euler step and the
-clamp (:func:`euler_step`). :func:`step` is the four in order; :func:`run_compiled` loops it in
-numba. They are inlined into the loop (docs/MEASUREMENTS.md § hot-path-named-arguments).
-:class:`Stepper` holds a :class:`forcelets.trajectory.Run` with its kinematics and its referee,
-asked in one place when a step returns CHECK_COLLISION. docs/EQUATIONS.md § The complete
-behaviour (eq. 25–26); the verdict's rules: docs/SURVEY.md, "Success of one movement".
+Compiled parts (:func:`move`, :func:`compose_state`, :func:`judge`, :func:`euler_step`; :func:`step`
+is the four, inlined into :func:`run_compiled`: docs/MEASUREMENTS.md § hot-path-named-arguments) and
+:class:`Stepper`, a Run with its kinematics and its referee, asked in one place.
 """
 
 from __future__ import annotations

@@ -1,20 +1,13 @@
 """Live mode: the arm moves in real time from its current state, and a drag changes the running task.
 
-In live mode (the *Live* switch) :class:`LiveEngine` takes one engine step (forcelets/stepper.py,
-the step :func:`forcelets.integrate` loops) every Δt of wall time from the state the arm is in,
-with the task as it is *now*: an edit reaches the next step (:meth:`LiveEngine.set_scene`). It
-differs from a movement only where live mode must: the record is a ring of the last
-:data:`WINDOW_S` seconds, there is no time limit, reaching or resting does not stop it (the arm
-holds the target while the user drags), a contact or a divergence does (the live clock pauses).
-Live time is i Δt at step i. The edit → step latency is recorded (docs/MEASUREMENTS.md
-§ live-drag-to-step). A drag of an obstacle with a ``motion`` moves its reference
-(:func:`reference_for`); held, it stands still under the hand (docs/MEASUREMENTS.md
-§ live-drag-moving-obstacle).
-
-Intermediate goals: the scene's own (``scene.task()``, as :func:`scenes.simulate` follows them);
-when the switch is on and the scene has none, the goals the planner found for the movement shown
-when live mode began (``planned_goals``), kept through edits: live mode cannot plan (a plan is
-whole rollouts). An edit that keeps the number of goals keeps those done.
+:class:`LiveEngine` takes the engine's step (forcelets/stepper.py) every Δt of wall time, with the
+task as it is now (an edit reaches the next step). Unlike a movement: the record is a ring of the
+last :data:`WINDOW_S` s, there is no time limit, reaching or resting does not stop it, a contact or
+a divergence does; live time is i Δt at step i. Intermediate goals are the scene's own, or, with
+the switch on and none of its own, those the planner found for the movement shown when live mode
+began (live mode cannot plan: a plan is whole rollouts); an edit that keeps their number keeps
+those done. docs/MEASUREMENTS.md § live-drag-to-step, § live-drag-moving-obstacle (a dragged
+obstacle's motion moves by the drag, :func:`reference_for`; held, it stands under the hand).
 """
 
 from __future__ import annotations
