@@ -29,7 +29,8 @@ from typing import NamedTuple
 import numpy as np
 
 from forcelets.compose import Gains, Switches
-from forcelets.integrate import Task, Trajectory, integrate
+from forcelets.integrate import integrate
+from forcelets.trajectory import Task, Trajectory
 from robots.geometry import Box, Cylinder, Sphere
 
 __all__ = ["CATALOGUE", "Plan", "PlannerParams", "candidate_catalogue", "candidate_sequences", "compute_summary",
