@@ -293,7 +293,8 @@ class Stepper:
         """State i's obstacles and target placed (the held ones where the hand is), its kinematics,
         θ̈ composed into ``row``."""
         run = self.run
-        move(run, i)
+        if run.motion.moving:  # (a call from Python costs the Run's unboxing: skipped when nothing moves)
+            move(run, i)
         if self.held:
             self._hold()
         self.kinematics()
