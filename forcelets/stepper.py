@@ -3,7 +3,7 @@
 behaviour (eq. 25–26); the judge's rules: docs/SURVEY.md, "Success of one movement".
 
 Compiled parts (:func:`move`, :func:`compose_state`, :func:`judge`, :func:`euler_step`; :func:`step`
-is the four, inlined into :func:`run_compiled`: docs/MEASUREMENTS.md § hot-path-named-arguments) and
+is the four, inlined into :func:`run_compiled`: docs/MEASUREMENTS.md § stepper-one-step) and
 :class:`Stepper`, a Run with its kinematics and its referee, asked in one place.
 """
 
@@ -56,25 +56,20 @@ from forcelets.trajectory import (
 from forcelets.verdict import outcome, verdict
 from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_kinematics, robot_chain
 
-__all__ = ["Stepper", "compose_state", "euler_step", "judge", "move", "new_run", "run_compiled", "run_reference",
-           "step"]
+__all__ = ["Stepper", "advance", "compose_state", "euler_step", "judge", "move", "new_run", "run_compiled",
+           "run_reference", "step"]
 
 
-@njit(inline="always")
-def move(run, i):
-    """The obstacles and the target where they are at state i's time (forcelets/motion.py). A moving
-    target is the reaching target once the intermediate goals are done, and always the final one."""
-    motion = run.motion
-    if motion.moving == 0:
-        return
-    goals = run.goals
-    if place(motion, run.task.obstacles, goals.final_target_m, i * run.dt) \
-            and goals.state[G_INDEX] >= goals.points_m.shape[0]:
+@njit
+def move(motion, task, goals, t):
+    """The obstacles and the target where they are at time t (forcelets/motion.py). A moving target
+    is the reaching target once the intermediate goals are done, and always the final one."""
+    if place(motion, task.obstacles, goals.final_target_m, t) and goals.state[G_INDEX] >= goals.points_m.shape[0]:
         for r in range(3):
-            run.task.target_position[r] = goals.final_target_m[r]
+            task.target_position[r] = goals.final_target_m[r]
 
 
-@njit(inline="always")
+@njit
 def compose_state(run, row):
     """Eq. 25 for the state in ``run.kin`` (its kinematics filled in): θ̈ into ``run.ddq``, its
     behavioural variables into ``row``, each forcelet's share into ``run.scratch.parts``."""
@@ -147,38 +142,42 @@ def judge(run, row, i, k):
 
 
 @njit(inline="always")
-def euler_step(run):
+def euler_step(q, dq, ddq, lower_rad, upper_rad, limits_mode, counters, dt):
     """The semi-implicit Euler step θ̇ ← θ̇ + Δt θ̈, θ ← θ + Δt θ̇, then the clamp (counted; outside
-    clip mode the next judgement ends the movement: JOINT_LIMIT)."""
-    q = run.kin.q
-    dq = run.kin.dq
+    clip mode the next judgement ends the movement: JOINT_LIMIT). Takes arrays, not the Run: an
+    inlined function taking the Run costs the step its fields' reference counts."""
     for j in range(q.shape[0]):
-        dq[j] += run.dt * run.ddq[j]
-        q[j] += run.dt * dq[j]
-    events = clamp(q, dq, run.arm.lower_rad, run.arm.upper_rad)
+        dq[j] += dt * ddq[j]
+        q[j] += dt * dq[j]
+    events = clamp(q, dq, lower_rad, upper_rad)
     if events > 0:
-        run.counters[C_CLAMP] += events
-        if run.sw.joint_limits != LIMITS_CLIP:
-            run.counters[C_LIMIT_PENDING] = 1
+        counters[C_CLAMP] += events
+        if limits_mode != LIMITS_CLIP:
+            counters[C_LIMIT_PENDING] = 1
 
 
-@njit(inline="always")
-def record_row(run, k):
-    """Row k of the record, as :func:`forcelets.compose.compose` writes it."""
-    rec = run.record
-    return RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
+@njit
+def advance(run):
+    """:func:`euler_step` of the Run (a call from Python)."""
+    euler_step(run.kin.q, run.kin.dq, run.ddq, run.arm.lower_rad, run.arm.upper_rad, run.sw.joint_limits,
+               run.counters, run.dt)
 
 
 @njit(inline="always")
 def step(run, i, k):
     """One step of state i (its kinematics filled in ``run.kin``), recorded in row k: :func:`move`,
-    :func:`compose_state`, :func:`judge`, and on CONTINUE :func:`euler_step`. Returns the status."""
-    row = record_row(run, k)
-    move(run, i)
-    compose_state(run, row)
+    eq. 25 (:func:`forcelets.compose.compose`, as :func:`compose_state`), :func:`judge`, and on
+    CONTINUE :func:`euler_step`. Returns the status. Only :func:`judge` takes the Run whole
+    (docs/MEASUREMENTS.md § stepper-one-step)."""
+    rec = run.record
+    row = RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
+    if run.motion.moving != 0:
+        move(run.motion, run.task, run.goals, i * run.dt)
+    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
     status = judge(run, row, i, k)
     if status == CONTINUE:
-        euler_step(run)
+        euler_step(run.kin.q, run.kin.dq, run.ddq, run.arm.lower_rad, run.arm.upper_rad, run.sw.joint_limits,
+                   run.counters, run.dt)
     return status
 
 
@@ -293,8 +292,8 @@ class Stepper:
         """State i's obstacles and target placed (the held ones where the hand is), its kinematics,
         θ̈ composed into ``row``."""
         run = self.run
-        if run.motion.moving:  # (a call from Python costs the Run's unboxing: skipped when nothing moves)
-            move(run, i)
+        if run.motion.moving:
+            move(run.motion, run.task, run.goals, i * run.dt)
         if self.held:
             self._hold()
         self.kinematics()
@@ -315,7 +314,7 @@ class Stepper:
 
     def advance(self) -> None:
         """:func:`euler_step`."""
-        euler_step(self.run)
+        advance(self.run)
 
     def step(self, i: int, k: int | None = None) -> int:
         """One step of state i from Python (record row ``k``, default i); returns its status."""
