@@ -2,7 +2,7 @@
 
 The remedy the paper (section IV) leaves as future work for the local method's trap: goals of the
 tool point before the target, the reaching forcelet switched from one to the next when the tool
-comes within ``switch_radius_m`` (:func:`switch_goal`); ``forcelets/detour.py`` is the planner
+comes within ``switch_radius_m`` (:func:`switch_goal`); ``forcelets/planning/detour.py`` is the planner
 that finds them. The method: docs/EQUATIONS.md § Intermediate goals (the goal sequence, what
 orientation keeps, the switching criterion, the verdict). The switch radius:
 docs/MEASUREMENTS.md § intermediate-goals-planner. With no goals nothing of this runs but one

@@ -310,14 +310,15 @@ class _CountingReferee:
 @pytest.mark.parametrize("scene_ref", ["default", "default-panda", "s2-t17-o13", "s0-t3-o22", "s5-t20-o4"])
 def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(scene_ref):
     import robots
-    from forcelets.integrate import REACHED, _verdict
+    from forcelets.trajectory import REACHED
+    from forcelets.verdict import verdict as judge_again
     from scenes.survey import design
 
     scene = scenes.load(scenes.bundled_path(scene_ref)) if scene_ref.startswith("default") else design.case(scene_ref)
     traj = scenes.simulate(scene)
     assert not traj.verdict.collision_link
     referee = _CountingReferee(robots.CollisionReferee(scene.load_robot(), list(scene.obstacles)))
-    verdict = _verdict(traj, traj.verdict.outcome, REACHED, 0, "", referee, scene.dt_s)
+    verdict = judge_again(traj, traj.verdict.outcome, REACHED, 0, "", referee, scene.dt_s)
     nearest_steps = np.argsort(traj.clearance.min(axis=1))[:16]
     exact_m = [referee._referee.check(traj.q[k]).clearance_m for k in nearest_steps]
     assert verdict.min_clearance_m == min(exact_m) == traj.verdict.min_clearance_m
@@ -328,3 +329,47 @@ def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(sc
         assert referee.checks == 1
     if scene_ref == "default-panda":  # the meshes' triangle bounds spare most of the 16 checks
         assert referee.cleared >= 8 and referee.checks + referee.cleared <= 16, (referee.checks, referee.cleared)
+
+
+def replay_judged(robot, task, traj, i_max: int, gains=forcelets.Gains(), switches=forcelets.Switches(),
+                  path: str = "compiled", set_ddq=None):
+    """Judge a trajectory's recorded states again, in order, by the public step's parts
+    (forcelets.stepper: compose, then the judge with the referee): the statuses and the Run.
+    ``set_ddq(run, row, i)``: θ̈ after compose (pink's), else compose's."""
+    from forcelets.stepper import Stepper, new_run
+    from forcelets.trajectory import CONTINUE
+
+    run = new_run(robot, task, traj.q[0], traj.dq[0], gains, switches, forcelets.Criteria(), traj.t[1] - traj.t[0],
+                  i_max, len(traj))
+    stepper = Stepper(robot, task, run, path)
+    statuses = []
+    for i in range(len(traj)):
+        run.kin.q[:] = traj.q[i]
+        run.kin.dq[:] = traj.dq[i]
+        row = stepper.row(i)
+        stepper.compose(i, row)
+        if set_ddq is not None:
+            set_ddq(run, row, i)
+        statuses.append(stepper.judge(i, row))
+        if statuses[-1] != CONTINUE:
+            break
+    return statuses, run
+
+
+@pytest.mark.parametrize("scene_ref", ["default", "s0-t3-o10"])
+def test_a_movement_judged_again_state_by_state_gives_its_verdict(scene_ref):
+    """The engine's movement is the public judge's: its states, judged again in order by
+    forcelets.stepper, go on to the last, which ends it with the verdict's outcome (a collision: the
+    referee asked by the stepper), with the same record."""
+    from forcelets.trajectory import CONTINUE
+    from forcelets.verdict import outcome
+    from scenes.survey import design
+
+    scene = scenes.load_bundled(scene_ref) if scene_ref == "default" else design.case(scene_ref)
+    traj = scenes.simulate(scene)
+    assert traj.verdict.clamp_events == 0  # the clamp acts in the Euler step, which a replay does not take
+    statuses, run = replay_judged(scene.load_robot(), scene.task(), traj, int(round(scene.duration_s / scene.dt_s)),
+                                  scene.gains(), scene.switches)
+    assert len(statuses) == len(traj) and set(statuses[:-1]) == {CONTINUE}
+    assert outcome(statuses[-1], run.counters, run.progress, run.crit, scene.dt_s) == traj.verdict.outcome
+    assert np.array_equal(run.record.scalars, traj.scalars) and np.array_equal(run.record.clearance, traj.clearance)

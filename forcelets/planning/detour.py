@@ -29,7 +29,8 @@ from typing import NamedTuple
 import numpy as np
 
 from forcelets.compose import Gains, Switches
-from forcelets.integrate import Task, Trajectory, integrate
+from forcelets.integrate import integrate
+from forcelets.trajectory import Task, Trajectory
 from robots.geometry import Box, Cylinder, Sphere
 
 __all__ = ["CATALOGUE", "Plan", "PlannerParams", "candidate_catalogue", "candidate_sequences", "compute_summary",
@@ -66,7 +67,7 @@ def _half_extents(obstacle) -> np.ndarray:
         a = np.abs(np.asarray(obstacle.axis, dtype=float))
         return 0.5 * obstacle.length * a + obstacle.radius * np.sqrt(np.clip(1.0 - a * a, 0.0, 1.0))
     if isinstance(obstacle, Box):
-        return np.abs(obstacle.rotation()) @ (0.5 * np.asarray(obstacle.size, dtype=float))
+        return np.abs(obstacle.rotation) @ (0.5 * np.asarray(obstacle.size, dtype=float))
     raise TypeError(f"unsupported obstacle type {type(obstacle).__name__}")
 
 
