@@ -87,7 +87,7 @@ DESIGN = {
                                sideways_m=0.03, centre_z=(0.1, 0.3), min_target_gap_m=0.15, axis="vertical"),
 }
 # intermediate-goals: the one goal, a single-point candidate of the planner's catalogue
-# (forcelets/detour.py) drawn by name, "other" the +e2 side of the start-target line
+# (forcelets/planning/detour.py) drawn by name, "other" the +e2 side of the start-target line
 GOAL_NAMES = ("up0", "side_other0", "side_same0", "side_other1", "side_same1", "behind_other", "behind_same",
               "high_other", "high_same")
 BASE_FORCELETS = {

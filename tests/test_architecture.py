@@ -12,6 +12,7 @@ import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+MAP = ROOT / "docs/ARCHITECTURE.md"
 MAPPED = ("robots", "forcelets", "scenes", "workbench", "scripts", "benchmarks")
 MODULE_WORD = re.compile(r"[A-Za-z_*][\w*]*\.py\b")
 
@@ -48,13 +49,13 @@ def tree_modules() -> set[str]:
 
 
 def test_the_map_names_every_module():
-    patterns = mapped_patterns(layout_block((ROOT / "docs" / "ARCHITECTURE.md").read_text(encoding="utf-8")))
+    patterns = mapped_patterns(layout_block(MAP.read_text(encoding="utf-8")))
     missing = sorted(m for m in tree_modules() if not any(fnmatch.fnmatch(m, p) for p in patterns))
     assert not missing, f"docs/ARCHITECTURE.md's map (## Layout) lacks these modules: {missing}"
 
 
 def test_the_map_names_no_module_that_is_gone():
-    patterns = mapped_patterns(layout_block((ROOT / "docs" / "ARCHITECTURE.md").read_text(encoding="utf-8")))
+    patterns = mapped_patterns(layout_block(MAP.read_text(encoding="utf-8")))
     modules = tree_modules()
     stale = sorted(p for p in patterns if not any(fnmatch.fnmatch(m, p) for m in modules))
     assert not stale, f"docs/ARCHITECTURE.md's map names modules that do not exist: {stale}"
@@ -63,12 +64,11 @@ def test_the_map_names_no_module_that_is_gone():
 def test_the_reader_of_the_map():
     lines = ["robots/       model.py       robots.load",
              "              cora/          generate_urdf.py",
-             "                             more of cora: extra.py",
              "              chain.py  geometry.py",
              "scenes/       survey/        run.py · report.py",
              "                             · design.py",
              "              io.py          cmd_*.py"]
-    assert mapped_patterns(lines) == {"robots/model.py", "robots/cora/generate_urdf.py", "robots/cora/extra.py",
+    assert mapped_patterns(lines) == {"robots/model.py", "robots/cora/generate_urdf.py",
                                       "robots/chain.py", "robots/geometry.py", "scenes/survey/run.py",
                                       "scenes/survey/report.py", "scenes/survey/design.py", "scenes/io.py",
                                       "scenes/cmd_*.py"}

@@ -9,7 +9,7 @@ the engine (docs/EQUATIONS.md § Intermediate goals). Variants of
 - ``direct``: the paper's dynamics alone (``intermediate_goals`` off);
 - ``goal``: the same movement through the scene's ONE intermediate goal, a fixed point stored in
   the scene file (no search: the planner leaves a scene's own goals alone);
-- ``planner``: the scene without its goal, the planner's own search (forcelets/detour.py); shown,
+- ``planner``: the scene without its goal, the planner's own search (forcelets/planning/detour.py); shown,
   not claimed.
 
 Claims: ``direct`` is trapped (its outcome one of :data:`TRAPPED`, not a collision); ``goal``
