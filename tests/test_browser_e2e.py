@@ -2,7 +2,7 @@
 
 The recipe, fixtures and helpers are tests/test_workbench_browser.py's (Debian's chromium, never
 a playwright download; skipped when it is missing, unless CI=true; the app in-process on a free
-port in test mode). Covered there and in tests/test_robustness.py, and not repeated here: two
+port in test mode). Covered there and in tests/test_robustness_uploads.py, and not repeated here: two
 tabs editing one scene, a malformed upload showing its error, dragging the target gizmo.
 
 Here: the 3D view shows the robot (its pixels go when it is hidden and come back when it is
@@ -27,7 +27,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def _recipe():
-    """tests/test_workbench_browser.py, loaded by path (as tests/test_robustness.py does)."""
+    """tests/test_workbench_browser.py, loaded by path (as tests/test_robustness_uploads.py does)."""
     spec = importlib.util.spec_from_file_location("workbench_browser_recipe_e2e", HERE / "test_workbench_browser.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

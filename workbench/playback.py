@@ -11,7 +11,7 @@ Four threads move the time: the runner's (a new result, :meth:`Playback.show`), 
 threads (a scrub of the slider, a seek), the render clock, and the app's. Each reads ``t_s``,
 poses the arm there and writes ``t_s`` back under one lock, so none undoes another: without it a
 result drawn while the user scrubbed put the arm and the slider back to the time before the scrub
-(tests/test_workbench.py, a scrub during a result's drawing).
+(tests/test_workbench_app_edits.py, a scrub during a result's drawing).
 """
 
 from __future__ import annotations

@@ -58,7 +58,7 @@ class CameraView(NamedTuple):
 
 
 # Hand-set views of the bundled robots, each showing the whole arm at its start and the space in
-# front of it where its default scene's target is (tests/test_workbench_units.py checks that the
+# front of it where its default scene's target is (tests/test_workbench_robots_views.py checks that the
 # arm's visual geometry at the start and the default target lie inside the view). A robot of
 # your own gets one from its size: camera_view.
 VIEWS = {
