@@ -17,6 +17,26 @@ from forcelets.orientation import OrientationGains
 from forcelets.reaching import ReachingGains
 from forcelets.trajectory import OUTCOMES, Cancelled, Criteria, Task, Trajectory, Verdict
 
-__all__ = ["Cancelled", "Criteria", "DAMPING_MODES", "DampingGains", "GAIN_GROUPS", "Gains",
-           "JointLimitGains", "LIMIT_MODES", "Motion", "OUTCOMES", "ObstacleGains", "OrientationGains", "PAPER",
-           "ReachingGains", "SCALARS", "Switches", "Task", "Trajectory", "Verdict", "gain_meta", "integrate"]
+__all__ = [
+    "Cancelled",
+    "Criteria",
+    "DAMPING_MODES",
+    "DampingGains",
+    "GAIN_GROUPS",
+    "Gains",
+    "JointLimitGains",
+    "LIMIT_MODES",
+    "Motion",
+    "OUTCOMES",
+    "ObstacleGains",
+    "OrientationGains",
+    "PAPER",
+    "ReachingGains",
+    "SCALARS",
+    "Switches",
+    "Task",
+    "Trajectory",
+    "Verdict",
+    "gain_meta",
+    "integrate",
+]

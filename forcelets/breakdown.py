@@ -31,8 +31,17 @@ from forcelets.compose import (
 from forcelets.obstacles import keep_off_tool_task, obstacle_avoidance
 from robots.distance import SHAPE_CAPSULE, closest_segment_obstacle
 
-__all__ = ["FORCELETS", "Breakdown", "I_DAMPING", "I_JOINT_LIMITS", "I_OBSTACLES", "I_ORIENTATION", "I_REACHING",
-           "breakdown", "target_at_row"]
+__all__ = [
+    "FORCELETS",
+    "Breakdown",
+    "I_DAMPING",
+    "I_JOINT_LIMITS",
+    "I_OBSTACLES",
+    "I_ORIENTATION",
+    "I_REACHING",
+    "breakdown",
+    "target_at_row",
+]
 
 
 class Breakdown(NamedTuple):
@@ -87,10 +96,21 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
     obstacles = task.obstacles
     f, one = np.zeros(n), np.zeros(1)
     for k in range(n_seg):
-        ends = np.ascontiguousarray(kin.points_world[2 * k:2 * k + 2])
-        J_ends = np.ascontiguousarray(kin.J_points[2 * k:2 * k + 2])
-        total = obstacle_avoidance(ends, J_ends, kin.dq, arm.segment_radius_m[k:k + 1].copy(), obstacles,
-                                   gains.obstacles, f, one, scratch.Jq, scratch.work_n, scratch.work3)
+        ends = np.ascontiguousarray(kin.points_world[2 * k : 2 * k + 2])
+        J_ends = np.ascontiguousarray(kin.J_points[2 * k : 2 * k + 2])
+        total = obstacle_avoidance(
+            ends,
+            J_ends,
+            kin.dq,
+            arm.segment_radius_m[k : k + 1].copy(),
+            obstacles,
+            gains.obstacles,
+            f,
+            one,
+            scratch.Jq,
+            scratch.work_n,
+            scratch.work3,
+        )
         s_best, p_best, o_best, best = 0.5, 0.5 * (ends[0] + ends[1]), 0.5 * (ends[0] + ends[1]), np.inf
         for m in range(obstacles.kind.shape[0]):
             s, ox, oy, oz = closest_segment_obstacle(ends[0], ends[1], obstacles, m)
@@ -104,11 +124,30 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
         near[k] = o_best
         if not sw.obstacles or total <= 0.0:
             continue
-        keep_off_tool_task(f, d, kin.J_tool, kin.J_omega_tool, task.target_axis, gains.obstacles, scratch.task_T,
-                           scratch.task_G, scratch.task_y)
+        keep_off_tool_task(
+            f,
+            d,
+            kin.J_tool,
+            kin.J_omega_tool,
+            task.target_axis,
+            gains.obstacles,
+            scratch.task_T,
+            scratch.task_G,
+            scratch.task_y,
+        )
         ddq_seg[k] = f
         J_point = (1.0 - s_best) * J_ends[0] + s_best * J_ends[1]
         a_seg[k] = J_point @ f
     parts = scratch.parts.copy()
-    return Breakdown(parts, parts @ kin.J_tool.T, kin.p_world_tool.copy(), kin.axis_world_grasp.copy(), points,
-                     near, a_seg, row.clearance.copy(), kin.points_world.reshape(n_seg, 2, 3).copy(), ddq_seg)
+    return Breakdown(
+        parts,
+        parts @ kin.J_tool.T,
+        kin.p_world_tool.copy(),
+        kin.axis_world_grasp.copy(),
+        points,
+        near,
+        a_seg,
+        row.clearance.copy(),
+        kin.points_world.reshape(n_seg, 2, 3).copy(),
+        ddq_seg,
+    )

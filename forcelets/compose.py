@@ -14,10 +14,15 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from forcelets import damping as _damping
+from forcelets import joint_limits as _joint_limits
+from forcelets import obstacles as _obstacles
+from forcelets import orientation as _orientation
+from forcelets import reaching as _reaching
 from forcelets._jit import njit
 from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
@@ -55,23 +60,41 @@ class Gains(NamedTuple):
         return self._replace(**{g: getattr(self, g)._replace(**c) for g, c in changes.items()})
 
 
-GAIN_GROUPS = {
+GAIN_GROUPS: dict[str, Any] = {  # each group's NamedTuple class
     "reaching": ReachingGains,
     "orientation": OrientationGains,
     "obstacles": ObstacleGains,
     "damping": DampingGains,
     "joint_limits": JointLimitGains,
 }
+# every flat gain name → (unit, slider min, slider max), from each forcelet module's GAIN_META
+GAIN_META: dict[str, tuple[str, float, float]] = {
+    **_reaching.GAIN_META,
+    **_orientation.GAIN_META,
+    **_obstacles.GAIN_META,
+    **_damping.GAIN_META,
+    **_joint_limits.GAIN_META,
+}
 
 # The paper's values where the defaults differ (section V and the extensions off):
-PAPER = Gains().replace(epsilon_s=0.01, alpha_lim_combined=0.2, c_lim=0.1, damping_pos_singular=0.0, b_speed=0.0,
-                        min_pull_m_s2=0.0, alpha_push=0.0, task_null_share=0.0, lookahead_steps=0.0,
-                        ahead_cut=0.0, ahead_rise=0.0)
+PAPER = Gains().replace(
+    epsilon_s=0.01,
+    alpha_lim_combined=0.2,
+    c_lim=0.1,
+    damping_pos_singular=0.0,
+    b_speed=0.0,
+    min_pull_m_s2=0.0,
+    alpha_push=0.0,
+    task_null_share=0.0,
+    lookahead_steps=0.0,
+    ahead_cut=0.0,
+    ahead_rise=0.0,
+)
 
 
 def gain_meta(name: str) -> tuple[str, float, float]:
     """(unit, slider min, slider max) of a flat gain name."""
-    return GAIN_GROUPS[Gains.names()[name]].META[name]
+    return GAIN_META[name]
 
 
 @dataclass(frozen=True)
@@ -100,8 +123,14 @@ class Switches:
             raise ValueError(f"joint_limits must be one of {', '.join(LIMIT_MODES)}, got {self.joint_limits!r}")
 
     def codes(self) -> SwitchCodes:
-        return SwitchCodes(int(self.reaching), int(self.orientation), int(self.coupling),
-                           int(self.obstacles), DAMPING_MODES[self.damping], LIMIT_MODES[self.joint_limits])
+        return SwitchCodes(
+            int(self.reaching),
+            int(self.orientation),
+            int(self.coupling),
+            int(self.obstacles),
+            DAMPING_MODES[self.damping],
+            LIMIT_MODES[self.joint_limits],
+        )
 
     def as_dict(self) -> dict:
         out = dataclasses.asdict(self)
@@ -120,11 +149,38 @@ class SwitchCodes(NamedTuple):
 
 
 # Scalar columns of the record, one row per time step (the state's behavioural variables).
-SCALARS = ("d", "phi", "speed", "gamma", "rho", "w_gamma", "iota_tr_d", "iota_tr_gamma",
-           "damping_weight", "mag_reaching", "mag_orientation", "mag_obstacles", "mag_damping",
-           "mag_joint_limits")
-S_D, S_PHI, S_SPEED, S_GAMMA, S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W, \
-    S_MAG_POS, S_MAG_ORI, S_MAG_OBS, S_MAG_DAMP, S_MAG_LIM = range(len(SCALARS))
+SCALARS = (
+    "d",
+    "phi",
+    "speed",
+    "gamma",
+    "rho",
+    "w_gamma",
+    "iota_tr_d",
+    "iota_tr_gamma",
+    "damping_weight",
+    "mag_reaching",
+    "mag_orientation",
+    "mag_obstacles",
+    "mag_damping",
+    "mag_joint_limits",
+)
+(
+    S_D,
+    S_PHI,
+    S_SPEED,
+    S_GAMMA,
+    S_RHO,
+    S_W_GAMMA,
+    S_IOTA_D,
+    S_IOTA_GAMMA,
+    S_DAMP_W,
+    S_MAG_POS,
+    S_MAG_ORI,
+    S_MAG_OBS,
+    S_MAG_DAMP,
+    S_MAG_LIM,
+) = range(len(SCALARS))
 
 
 # the forcelets in the order of eq. 25: the rows of Scratch.parts
@@ -180,8 +236,16 @@ class Scratch(NamedTuple):
 
     @classmethod
     def new(cls, n: int) -> Scratch:
-        return cls(np.zeros(n), np.zeros(n), np.zeros(3), np.zeros((3, n)), np.zeros((5, n)), np.zeros((5, 5)),
-                   np.zeros(5), np.zeros((len(FORCELETS), n)))
+        return cls(
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(3),
+            np.zeros((3, n)),
+            np.zeros((5, n)),
+            np.zeros((5, 5)),
+            np.zeros(5),
+            np.zeros((len(FORCELETS), n)),
+        )
 
 
 @njit
@@ -226,8 +290,16 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     parts = scratch.parts
     for j in range(ddq.shape[0]):
         ddq[j] = 0.0
-    d, phi, speed, iota_d = reaching(kin.p_world_tool, kin.v_world_tool, J_tool, kin.dJdq_tool, task.target_position,
-                                     gains.reaching, f, scratch.work3)
+    d, phi, speed, iota_d = reaching(
+        kin.p_world_tool,
+        kin.v_world_tool,
+        J_tool,
+        kin.dJdq_tool,
+        task.target_position,
+        gains.reaching,
+        f,
+        scratch.work3,
+    )
     scalars[S_D] = d
     scalars[S_PHI] = phi
     scalars[S_SPEED] = speed
@@ -235,9 +307,18 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     scalars[S_MAG_POS] = _add_norm(ddq, f) if sw.reaching else 0.0
     _share(parts, I_REACHING, f, sw.reaching != 0)
 
-    gamma, rho, w_gamma, iota_g = orientation(kin.axis_world_grasp, kin.omega_world_tool, J_omega,
-                                              kin.dJdq_omega_tool, axis_obj, d, gains.reaching.v_des,
-                                              sw.coupling != 0, gains.orientation, f)
+    gamma, rho, w_gamma, iota_g = orientation(
+        kin.axis_world_grasp,
+        kin.omega_world_tool,
+        J_omega,
+        kin.dJdq_omega_tool,
+        axis_obj,
+        d,
+        gains.reaching.v_des,
+        sw.coupling != 0,
+        gains.orientation,
+        f,
+    )
     scalars[S_GAMMA] = gamma
     scalars[S_RHO] = rho
     scalars[S_W_GAMMA] = w_gamma
@@ -245,12 +326,24 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     scalars[S_MAG_ORI] = _add_norm(ddq, f) if sw.orientation else 0.0
     _share(parts, I_ORIENTATION, f, sw.orientation != 0)
 
-    obs_total = obstacle_avoidance(kin.points_world, kin.J_points, dq, arm.segment_radius_m, task.obstacles,
-                                   gains.obstacles, f, row.clearance, scratch.Jq, scratch.work_n, scratch.work3)
+    obs_total = obstacle_avoidance(
+        kin.points_world,
+        kin.J_points,
+        dq,
+        arm.segment_radius_m,
+        task.obstacles,
+        gains.obstacles,
+        f,
+        row.clearance,
+        scratch.Jq,
+        scratch.work_n,
+        scratch.work3,
+    )
     if sw.obstacles:
         if obs_total > 0.0:
-            keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, gains.obstacles, scratch.task_T, scratch.task_G,
-                               scratch.task_y)
+            keep_off_tool_task(
+                f, d, J_tool, J_omega, axis_obj, gains.obstacles, scratch.task_T, scratch.task_G, scratch.task_y
+            )
         _add_norm(ddq, f)
         scalars[S_MAG_OBS] = obs_total
     else:
@@ -269,7 +362,17 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     ahead = gains.joint_limits.lookahead_steps * dt
     for j in range(dq.shape[0]):
         dq_lim[j] = dq[j] + ahead * ddq[j]
-    joint_limits(q, dq_lim, arm.lower_rad, arm.upper_rad, sw.joint_limits, gains.joint_limits, f, row.margin_upper,
-                 row.margin_lower, dt)
+    joint_limits(
+        q,
+        dq_lim,
+        arm.lower_rad,
+        arm.upper_rad,
+        sw.joint_limits,
+        gains.joint_limits,
+        f,
+        row.margin_upper,
+        row.margin_lower,
+        dt,
+    )
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
     _share(parts, I_JOINT_LIMITS, f, True)

@@ -21,7 +21,9 @@ DAMPING_MODES = {"off": DAMPING_OFF, "state": DAMPING_STATE, "permanent": DAMPIN
 class DampingGains(NamedTuple):
     alpha_damp: float = 1.0  # 1/s, damping rate (eq. 17) [?]
 
-    META = {"alpha_damp": ("1/s", 0.0, 10.0)}
+
+# the unit and slider range (min, max) of each gain of DampingGains
+GAIN_META: dict[str, tuple[str, float, float]] = {"alpha_damp": ("1/s", 0.0, 10.0)}
 
 
 @njit

@@ -28,14 +28,36 @@ from forcelets.trajectory import (
     check_duration,
 )
 
-__all__ = ["Cancelled", "Criteria", "OUTCOMES", "PAPER", "Record", "Run", "Task", "Trajectory", "Verdict",
-           "check_duration", "integrate"]
+__all__ = [
+    "Cancelled",
+    "Criteria",
+    "OUTCOMES",
+    "PAPER",
+    "Record",
+    "Run",
+    "Task",
+    "Trajectory",
+    "Verdict",
+    "check_duration",
+    "integrate",
+]
 
 
-def integrate(robot: robots.Robot, task: Task, q0, gains: Gains = Gains(), switches: Switches = Switches(),
-              duration_s: float = 60.0, dt_s: float = 0.025, dq0=None, criteria: Criteria = Criteria(),
-              path: str = "compiled", should_stop: Callable[[], bool] | None = None,
-              chunk_steps: int = 200, obstacle_velocity_seen: bool = True) -> Trajectory:
+def integrate(
+    robot: robots.Robot,
+    task: Task,
+    q0,
+    gains: Gains = Gains(),
+    switches: Switches = Switches(),
+    duration_s: float = 60.0,
+    dt_s: float = 0.025,
+    dq0=None,
+    criteria: Criteria = Criteria(),
+    path: str = "compiled",
+    should_stop: Callable[[], bool] | None = None,
+    chunk_steps: int = 200,
+    obstacle_velocity_seen: bool = True,
+) -> Trajectory:
     """Integrate one movement from (q0, dq0) and judge it.
 
     ``path``: "compiled" (default) or "reference" (pinocchio, Python loop; a chain numba cannot

@@ -37,15 +37,17 @@ class JointLimitGains(NamedTuple):
     delta_floor_rad: float = 1e-3  # rad, guard of δ → 0 in eq. 22 (and at least α_lim Δt)
     lookahead_steps: float = 0.5  # extension: combined ν on θ̇ + this · Δt · ΣF_others (0 = the paper's θ̇)
 
-    META = {
-        "alpha_lim_simple": ("rad/s²", 0.0, 50.0),
-        "alpha_lim_combined": ("1/s", 0.0, 10.0),
-        "a_lim": ("rad", 0.0, 0.5),
-        "b_lim": ("rad", 0.01, 1.0),
-        "c_lim": ("rad/s", 0.0, 1.0),
-        "delta_floor_rad": ("rad", 1e-6, 0.1),
-        "lookahead_steps": ("", 0.0, 1.0),
-    }
+
+# the unit and slider range (min, max) of each gain of JointLimitGains
+GAIN_META: dict[str, tuple[str, float, float]] = {
+    "alpha_lim_simple": ("rad/s²", 0.0, 50.0),
+    "alpha_lim_combined": ("1/s", 0.0, 10.0),
+    "a_lim": ("rad", 0.0, 0.5),
+    "b_lim": ("rad", 0.01, 1.0),
+    "c_lim": ("rad/s", 0.0, 1.0),
+    "delta_floor_rad": ("rad", 1e-6, 0.1),
+    "lookahead_steps": ("", 0.0, 1.0),
+}
 
 
 @njit

@@ -53,8 +53,9 @@ class Motion:
         t = np.array(self.times_s, dtype=float).reshape(-1)
         p = np.array(self.points_m, dtype=float)
         if t.size < 1 or p.shape != (t.size, 3):
-            raise ValueError(f"waypoints need as many points (x, y, z) as times, got {t.size} times and "
-                             f"points of shape {p.shape}")
+            raise ValueError(
+                f"waypoints need as many points (x, y, z) as times, got {t.size} times and points of shape {p.shape}"
+            )
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(p))):
             raise ValueError("waypoints must be finite numbers")
         if t[0] != 0.0 or np.any(np.diff(t) <= 0.0):
@@ -68,6 +69,12 @@ class Motion:
         rows = np.array(rows, dtype=float).reshape(-1, 4)
         return cls(times_s=rows[:, 0], points_m=rows[:, 1:])
 
+    def waypoint_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times (K,) s, points (K, 3) m) of a motion by waypoints."""
+        if self.times_s is None or self.points_m is None:
+            raise ValueError("a motion by velocity has no waypoints")
+        return self.times_s, self.points_m
+
     @property
     def kind(self) -> int:
         return KIND_VELOCITY if self.velocity_m_s is not None else KIND_WAYPOINTS
@@ -77,7 +84,7 @@ class Motion:
         """From this time on the point stands still (inf for a nonzero velocity)."""
         if self.velocity_m_s is not None:
             return math.inf if np.any(self.velocity_m_s != 0.0) else 0.0
-        return float(self.times_s[-1])
+        return float(self.waypoint_arrays()[0][-1])
 
     def position(self, p0_m, t_s) -> np.ndarray:
         """Positions (…, 3) at times ``t_s`` (scalar or (N,)) of a point that is at ``p0_m`` at t = 0
@@ -85,11 +92,12 @@ class Motion:
         t = np.asarray(t_s, dtype=float)
         if self.velocity_m_s is not None:
             return np.asarray(p0_m, dtype=float) + t[..., None] * self.velocity_m_s
-        return np.stack([np.interp(t, self.times_s, self.points_m[:, r]) for r in range(3)], axis=-1)
+        times, points = self.waypoint_arrays()
+        return np.stack([np.interp(t, times, points[:, r]) for r in range(3)], axis=-1)
 
     def start_m(self, p0_m=None) -> np.ndarray:
         """The position at t = 0: the first waypoint, or ``p0_m`` for a velocity."""
-        return np.asarray(p0_m, dtype=float) if self.velocity_m_s is not None else self.points_m[0].copy()
+        return np.asarray(p0_m, dtype=float) if self.velocity_m_s is not None else self.waypoint_arrays()[1][0].copy()
 
     def center_at(self, center_m, t_s) -> np.ndarray:
         """Where an obstacle whose scene centre is ``center_m`` is at times ``t_s`` (…, 3): that centre moved
@@ -105,7 +113,7 @@ class MotionArrays(NamedTuple):
     velocity: np.ndarray  # (M, 3) m/s, the constant velocities
     times: np.ndarray  # (M, K) s, waypoint times (padded with the last)
     offsets: np.ndarray  # (M, K, 3) m, waypoint positions less the first
-    count: np.ndarray  # (M,) int64, waypoints per obstacle
+    waypoint_count: np.ndarray  # (M,) int64, waypoints per obstacle
     base_p0: np.ndarray  # (M, 3) each obstacle's core at t = 0
     base_p1: np.ndarray  # (M, 3)
     base_center: np.ndarray  # (M, 3)
@@ -122,8 +130,9 @@ def _steps_until(t_s: float, dt_s: float) -> int:
     return int(math.ceil(t_s / dt_s - 1e-9))
 
 
-def motion_arrays(obstacles, motions, target_motion: Motion | None, dt_s: float,
-                  velocity_seen: bool = True) -> MotionArrays:
+def motion_arrays(
+    obstacles, motions, target_motion: Motion | None, dt_s: float, velocity_seen: bool = True
+) -> MotionArrays:
     """Pack a task's motions (one :class:`Motion` or None per obstacle, or an empty tuple; the target's).
     ``velocity_seen`` False: the obstacle forcelet is told every obstacle is at rest (it still sees
     where they are), the control of docs/MEASUREMENTS.md § moving-obstacle-relative-velocity."""
@@ -154,14 +163,28 @@ def motion_arrays(obstacles, motions, target_motion: Motion | None, dt_s: float,
     if target_motion is not None:
         if target_motion.kind != KIND_WAYPOINTS:
             raise ValueError("the target moves by waypoints only")
-        target_times, target_points = target_motion.times_s.copy(), target_motion.points_m.copy()
+        target_times, target_points = (a.copy() for a in target_motion.waypoint_arrays())
         target_rest = _steps_until(target_motion.rest_time_s, dt_s)
     else:
         target_times, target_points, target_rest = np.zeros(0), np.zeros((0, 3)), 0
     rest = max(rest, target_rest)
     moving = int(bool(np.any(kind != KIND_STATIC)) or target_times.size > 0)
-    return MotionArrays(moving, kind, velocity, times, offsets, count, base.p0.copy(), base.p1.copy(),
-                        base.center.copy(), target_times, target_points, target_rest, rest, 1.0 if velocity_seen else 0.0)
+    return MotionArrays(
+        moving,
+        kind,
+        velocity,
+        times,
+        offsets,
+        count,
+        base.p0.copy(),
+        base.p1.copy(),
+        base.center.copy(),
+        target_times,
+        target_points,
+        target_rest,
+        rest,
+        1.0 if velocity_seen else 0.0,
+    )
 
 
 @njit(inline="always")
@@ -192,7 +215,7 @@ def place(motion, obstacles, target, t):
                 off = t * motion.velocity[i, r]
                 vel = motion.velocity[i, r]
             else:
-                k = motion.count[i]
+                k = motion.waypoint_count[i]
                 ts = motion.times[i]
                 off = _interp(ts, motion.offsets[i], k, t, r)
                 vel = 0.0

@@ -49,33 +49,37 @@ class ObstacleGains(NamedTuple):
     alpha_push: float = 1.0  # m/s², extension: push-away of a close segment (0 = off, the paper)
     b_push: float = 0.01  # m, extension: range of the push-away
     b_speed: float = 0.01  # m/s, extension: full strength only above this segment speed (0 = off, the paper)
-    task_null_share: float = 1.0  # extension: share of F_obs kept out of the tool's task at the target (0 = off, the paper)
+    task_null_share: float = (
+        1.0  # extension: share of F_obs kept out of the tool's task at the target (0 = off, the paper)
+    )
     b_task_null: float = 0.05  # m, extension: tool–target distance below which that share fades in
     damping_task_null: float = 0.01  # λ of the pseudoinverse of the tool's task in that projection
     ahead_cut: float = 0.7  # extension: share of the turn's lead along a moving obstacle's motion taken out (0 = off)
     b_ahead: float = 0.01  # m/s, extension: the obstacle's speed across u at which that cut is whole
     ahead_rise: float = 0.5  # extension: share of that cut given to a turn upward, ẑ ⟂ u (0 = none)
 
-    META = {
-        "alpha_obs": ("m/s²", 0.0, 200.0),
-        "a_delta": ("m", 0.0, 0.1),
-        "b_delta": ("m", 0.005, 0.4),
-        "a_psi": ("rad", 0.0, math.pi),
-        "b_psi": ("rad", 0.01, math.pi),
-        "a_m": ("m/s", 0.0, 0.2),
-        "b_m": ("m/s", 0.001, 0.5),
-        "kappa_up": ("", 0.0, 2.0),
-        "damping_obs": ("", 0.0, 1.0),
-        "alpha_push": ("m/s²", 0.0, 100.0),
-        "b_push": ("m", 0.001, 0.2),
-        "b_speed": ("m/s", 0.0, 0.2),
-        "task_null_share": ("", 0.0, 1.0),
-        "b_task_null": ("m", 0.001, 0.5),
-        "damping_task_null": ("", 0.0, 0.2),
-        "ahead_cut": ("", 0.0, 2.0),
-        "b_ahead": ("m/s", 0.001, 0.2),
-        "ahead_rise": ("", 0.0, 2.0),
-    }
+
+# the unit and slider range (min, max) of each gain of ObstacleGains
+GAIN_META: dict[str, tuple[str, float, float]] = {
+    "alpha_obs": ("m/s²", 0.0, 200.0),
+    "a_delta": ("m", 0.0, 0.1),
+    "b_delta": ("m", 0.005, 0.4),
+    "a_psi": ("rad", 0.0, math.pi),
+    "b_psi": ("rad", 0.01, math.pi),
+    "a_m": ("m/s", 0.0, 0.2),
+    "b_m": ("m/s", 0.001, 0.5),
+    "kappa_up": ("", 0.0, 2.0),
+    "damping_obs": ("", 0.0, 1.0),
+    "alpha_push": ("m/s²", 0.0, 100.0),
+    "b_push": ("m", 0.001, 0.2),
+    "b_speed": ("m/s", 0.0, 0.2),
+    "task_null_share": ("", 0.0, 1.0),
+    "b_task_null": ("m", 0.001, 0.5),
+    "damping_task_null": ("", 0.0, 0.2),
+    "ahead_cut": ("", 0.0, 2.0),
+    "b_ahead": ("m/s", 0.001, 0.2),
+    "ahead_rise": ("", 0.0, 2.0),
+}
 
 
 @njit

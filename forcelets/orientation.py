@@ -32,15 +32,17 @@ class OrientationGains(NamedTuple):
     epsilon_s: float = 0.5  # s, slope of the coupling switch (eq. 14); the paper: 0.01
     damping_ori: float = 0.01  # λ of the damped pseudoinverse [?]
 
-    META = {
-        "alpha_gamma": ("1/s²", 0.0, 40.0),
-        "alpha_rho": ("1/s", 0.0, 40.0),
-        "rho_des": ("rad/s", -2.0, -0.01),
-        "a_gamma": ("rad", 0.0, 0.5),
-        "b_gamma": ("rad", 0.01, 1.5),
-        "epsilon_s": ("s", 0.001, 5.0),
-        "damping_ori": ("", 0.0, 0.2),
-    }
+
+# the unit and slider range (min, max) of each gain of OrientationGains
+GAIN_META: dict[str, tuple[str, float, float]] = {
+    "alpha_gamma": ("1/s²", 0.0, 40.0),
+    "alpha_rho": ("1/s", 0.0, 40.0),
+    "rho_des": ("rad/s", -2.0, -0.01),
+    "a_gamma": ("rad", 0.0, 0.5),
+    "b_gamma": ("rad", 0.01, 1.5),
+    "epsilon_s": ("s", 0.001, 5.0),
+    "damping_ori": ("", 0.0, 0.2),
+}
 
 
 @njit

@@ -35,18 +35,20 @@ class ReachingGains(NamedTuple):
     min_pull_m_s2: float = 0.25  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
 
-    META = {
-        "alpha_phi": ("1/s", 0.0, 40.0),
-        "v_des": ("m/s", 0.01, 0.5),
-        "alpha_v": ("1/s", 0.0, 40.0),
-        "alpha_p": ("1/s²", 0.0, 40.0),
-        "a_d": ("m", 0.0, 0.2),
-        "b_d": ("m", 0.01, 0.5),
-        "damping_pos": ("m", 0.0, 0.2),
-        "damping_pos_singular": ("m", 0.0, 0.5),
-        "min_pull_m_s2": ("m/s²", 0.0, 2.0),
-        "min_pull_scale_m": ("m", 0.001, 0.1),
-    }
+
+# the unit and slider range (min, max) of each gain of ReachingGains
+GAIN_META: dict[str, tuple[str, float, float]] = {
+    "alpha_phi": ("1/s", 0.0, 40.0),
+    "v_des": ("m/s", 0.01, 0.5),
+    "alpha_v": ("1/s", 0.0, 40.0),
+    "alpha_p": ("1/s²", 0.0, 40.0),
+    "a_d": ("m", 0.0, 0.2),
+    "b_d": ("m", 0.01, 0.5),
+    "damping_pos": ("m", 0.0, 0.2),
+    "damping_pos_singular": ("m", 0.0, 0.5),
+    "min_pull_m_s2": ("m/s²", 0.0, 2.0),
+    "min_pull_scale_m": ("m", 0.001, 0.1),
+}
 
 
 @njit

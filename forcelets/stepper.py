@@ -56,8 +56,18 @@ from forcelets.trajectory import (
 from forcelets.verdict import outcome, verdict
 from robots.chain import ChainArrays, ChainScratch, UnsupportedChain, chain_kinematics, robot_chain
 
-__all__ = ["Stepper", "advance", "compose_state", "euler_step", "judge", "move", "new_run", "run_compiled",
-           "run_reference", "step"]
+__all__ = [
+    "Stepper",
+    "advance",
+    "compose_state",
+    "euler_step",
+    "judge",
+    "move",
+    "new_run",
+    "run_compiled",
+    "run_reference",
+    "step",
+]
 
 
 @njit
@@ -117,8 +127,13 @@ def judge(run, row, i, k):
     speed = scalars[S_SPEED]
     orientation_on = run.sw.orientation != 0
     goals = run.goals
-    if goals.state[G_INDEX] >= goals.points_m.shape[0] and d <= crit.reach_tol_m and speed <= crit.speed_tol_m_s \
-            and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad) and i >= run.motion.target_rest_step:
+    if (
+        goals.state[G_INDEX] >= goals.points_m.shape[0]
+        and d <= crit.reach_tol_m
+        and speed <= crit.speed_tol_m_s
+        and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad)
+        and i >= run.motion.target_rest_step
+    ):
         return REACHED
     gamma = scalars[S_GAMMA] if orientation_on else 0.0
     if i == 0 or d < progress[P_REF_D] - crit.progress_m or gamma < progress[P_REF_GAMMA] - crit.progress_rad:
@@ -129,8 +144,11 @@ def judge(run, row, i, k):
     else:
         counters[C_NO_PROGRESS] += 1
         progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
-        if counters[C_NO_PROGRESS] * run.dt >= crit.progress_window_s and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s \
-                and i >= run.motion.rest_step:
+        if (
+            counters[C_NO_PROGRESS] * run.dt >= crit.progress_window_s
+            and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s
+            and i >= run.motion.rest_step
+        ):
             return STUCK
     if i >= run.i_max:
         return TIMEOUT
@@ -159,8 +177,9 @@ def euler_step(q, dq, ddq, lower_rad, upper_rad, limits_mode, counters, dt):
 @njit
 def advance(run):
     """:func:`euler_step` of the Run (a call from Python)."""
-    euler_step(run.kin.q, run.kin.dq, run.ddq, run.arm.lower_rad, run.arm.upper_rad, run.sw.joint_limits,
-               run.counters, run.dt)
+    euler_step(
+        run.kin.q, run.kin.dq, run.ddq, run.arm.lower_rad, run.arm.upper_rad, run.sw.joint_limits, run.counters, run.dt
+    )
 
 
 @njit(inline="always")
@@ -176,8 +195,16 @@ def step(run, i, k):
     compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
     status = judge(run, row, i, k)
     if status == CONTINUE:
-        euler_step(run.kin.q, run.kin.dq, run.ddq, run.arm.lower_rad, run.arm.upper_rad, run.sw.joint_limits,
-                   run.counters, run.dt)
+        euler_step(
+            run.kin.q,
+            run.kin.dq,
+            run.ddq,
+            run.arm.lower_rad,
+            run.arm.upper_rad,
+            run.sw.joint_limits,
+            run.counters,
+            run.dt,
+        )
     return status
 
 
@@ -208,8 +235,19 @@ def run_reference(run: Run, robot: robots.Robot, i: int, i_pause: int) -> tuple[
             return i, PAUSE
 
 
-def new_run(robot: robots.Robot, task: Task, q, dq, gains: Gains, switches: Switches, criteria: Criteria,
-            dt_s: float, i_max: int, rows: int, obstacle_velocity_seen: bool = True) -> Run:
+def new_run(
+    robot: robots.Robot,
+    task: Task,
+    q,
+    dq,
+    gains: Gains,
+    switches: Switches,
+    criteria: Criteria,
+    dt_s: float,
+    i_max: int,
+    rows: int,
+    obstacle_velocity_seen: bool = True,
+) -> Run:
     """A fresh Run of ``task`` from (q, dq) with a record of ``rows`` rows (no goal done, no step judged)."""
     n = robot.n_joints
     kin = robot.new_state()
@@ -221,9 +259,23 @@ def new_run(robot: robots.Robot, task: Task, q, dq, gains: Gains, switches: Swit
         task_arrays = task_arrays._replace(target_position=goals.points_m[0].copy())
     elif task.target_motion is not None:  # the step moves the target here: a copy, likewise
         task_arrays = task_arrays._replace(target_position=task.target_position.copy())
-    run = Run(float(dt_s), int(i_max), kin, RobotArrays.of(robot), task_arrays, gains, switches.codes(),
-              Criteria(*map(float, criteria)), np.zeros(n), Scratch.new(n), Record.new(rows, n, len(robot.segments)),
-              np.zeros(4, dtype=np.int64), np.zeros(3), goals, task.motion_arrays(dt_s, obstacle_velocity_seen))
+    run = Run(
+        float(dt_s),
+        int(i_max),
+        kin,
+        RobotArrays.of(robot),
+        task_arrays,
+        gains,
+        switches.codes(),
+        Criteria(*map(float, criteria)),
+        np.zeros(n),
+        Scratch.new(n),
+        Record.new(rows, n, len(robot.segments)),
+        np.zeros(4, dtype=np.int64),
+        np.zeros(3),
+        goals,
+        task.motion_arrays(dt_s, obstacle_velocity_seen),
+    )
     run.counters[C_CHECKED] = -1
     return run
 
@@ -333,7 +385,9 @@ class Stepper:
         run = self.run
         rec = run.record
         slack = run.arm.segment_slack_m
-        close = [s for s in range(rec.clearance.shape[1]) if rec.clearance[k, s] <= run.crit.referee_margin_m + slack[s]]
+        close = [
+            s for s in range(rec.clearance.shape[1]) if rec.clearance[k, s] <= run.crit.referee_margin_m + slack[s]
+        ]
         if self.held:
             self.referee.place_obstacles(run.task.obstacles.center.copy())
         elif run.motion.moving:  # the obstacles where they are at step i
@@ -364,17 +418,34 @@ class Stepper:
         rows = i + 1
         rec = run.record
         goals = run.goals
-        traj = Trajectory(np.arange(rows) * dt_s, rec.q[:rows], rec.dq[:rows], rec.p_tool[:rows], rec.scalars[:rows],
-                          rec.margin_upper[:rows], rec.margin_lower[:rows], rec.clearance[:rows], None,
-                          tuple(s.name for s in robot.segments), robot.joint_names)
+        traj = Trajectory(
+            np.arange(rows) * dt_s,
+            rec.q[:rows],
+            rec.dq[:rows],
+            rec.p_tool[:rows],
+            rec.scalars[:rows],
+            rec.margin_upper[:rows],
+            rec.margin_lower[:rows],
+            rec.clearance[:rows],
+            None,  # type: ignore[arg-type]  # the verdict, judged below from the trajectory itself
+            tuple(s.name for s in robot.segments),
+            robot.joint_names,
+        )
         traj.goals = goals.points_m
         if task.moving:
             traj.obstacle_positions = task.obstacle_centers(traj.t)
             traj.target_positions = task.target_positions(traj.t)
         traj.goal_switch_t = tuple(float(s) * dt_s for s in goals.state[1:] if s >= 0)
-        traj.verdict = verdict(traj, outcome(status, run.counters, run.progress, run.crit, dt_s), status,
-                               int(run.counters[C_CLAMP]), self.collision_link, self.referee, dt_s,
-                               traj.obstacle_positions if task.moving else None)
+        traj.verdict = verdict(
+            traj,
+            outcome(status, run.counters, run.progress, run.crit, dt_s),
+            status,
+            int(run.counters[C_CLAMP]),
+            self.collision_link,
+            self.referee,
+            dt_s,
+            traj.obstacle_positions if task.moving else None,
+        )
         if goals.pending:  # ended before the last switch: the final distance is to the target, not to a goal
             traj.verdict = dataclasses.replace(traj.verdict, final_distance_m=distance_to_final(traj.p_tool[-1], goals))
         return traj

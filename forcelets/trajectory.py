@@ -41,9 +41,9 @@ class Task:
     """
 
     target_position: np.ndarray
-    target_axis: np.ndarray = (0.0, 0.0, 1.0)
+    target_axis: np.ndarray = (0.0, 0.0, 1.0)  # type: ignore[assignment]  # an array after __post_init__
     obstacles: tuple = ()
-    intermediate_goals: np.ndarray = ()
+    intermediate_goals: np.ndarray = ()  # type: ignore[assignment]  # an (G, 3) array after __post_init__
     goal_switch_radius_m: float = DEFAULT_SWITCH_RADIUS_M
     obstacle_motions: tuple = ()  # one forcelets.motion.Motion or None per obstacle, or () (none moves)
     target_motion: Motion | None = None  # waypoints of the target (its target_position is the first)
@@ -65,8 +65,9 @@ class Task:
         if goals.size == 0:
             goals = np.zeros((0, 3))
         if goals.ndim != 2 or goals.shape[1] != 3 or not np.all(np.isfinite(goals)):
-            raise ValueError(f"intermediate goals must be a list of points of 3 finite numbers, "
-                             f"got {self.intermediate_goals!r}")
+            raise ValueError(
+                f"intermediate goals must be a list of points of 3 finite numbers, got {self.intermediate_goals!r}"
+            )
         object.__setattr__(self, "intermediate_goals", goals)
         r = self.goal_switch_radius_m
         if not (isinstance(r, (int, float)) and math.isfinite(r) and r > 0):
@@ -78,8 +79,9 @@ class Task:
         if any(m is not None and not isinstance(m, Motion) for m in motions):
             raise ValueError("obstacle motions must be forcelets.motion.Motion or None")
         object.__setattr__(self, "obstacle_motions", motions if any(m is not None for m in motions) else ())
-        if self.target_motion is not None and (not isinstance(self.target_motion, Motion)
-                                               or self.target_motion.kind != KIND_WAYPOINTS):
+        if self.target_motion is not None and (
+            not isinstance(self.target_motion, Motion) or self.target_motion.kind != KIND_WAYPOINTS
+        ):
             raise ValueError("the target moves by waypoints only (a forcelets.motion.Motion of waypoints)")
 
     @property
@@ -118,8 +120,15 @@ class Task:
     def with_goals(self, goals, switch_radius_m: float | None = None) -> Task:
         """A copy with these intermediate goals ((G, 3) m) instead."""
         radius = self.goal_switch_radius_m if switch_radius_m is None else switch_radius_m
-        return Task(self.target_position, self.target_axis, self.obstacles, goals, radius, self.obstacle_motions,
-                    self.target_motion)
+        return Task(
+            self.target_position,
+            self.target_axis,
+            self.obstacles,
+            goals,
+            radius,
+            self.obstacle_motions,
+            self.target_motion,
+        )
 
 
 class Criteria(NamedTuple):
@@ -155,11 +164,18 @@ class Verdict:
         return self.outcome == "reached"
 
     def as_dict(self) -> dict:
-        return {"outcome": self.outcome, "reached": self.reached, "time_s": self.time_s,
-                "clamp_events": self.clamp_events, "collision_link": self.collision_link,
-                "min_clearance_m": self.min_clearance_m, "min_joint_margin_rad": self.min_joint_margin_rad,
-                "final_distance_m": self.final_distance_m, "final_gamma_rad": self.final_gamma_rad,
-                "steps": self.steps}
+        return {
+            "outcome": self.outcome,
+            "reached": self.reached,
+            "time_s": self.time_s,
+            "clamp_events": self.clamp_events,
+            "collision_link": self.collision_link,
+            "min_clearance_m": self.min_clearance_m,
+            "min_joint_margin_rad": self.min_joint_margin_rad,
+            "final_distance_m": self.final_distance_m,
+            "final_gamma_rad": self.final_gamma_rad,
+            "steps": self.steps,
+        }
 
 
 @dataclass
@@ -231,8 +247,15 @@ class Record(NamedTuple):
 
     @classmethod
     def new(cls, rows: int, n: int, n_segments: int) -> Record:
-        return cls(np.zeros((rows, n)), np.zeros((rows, n)), np.zeros((rows, 3)), np.zeros((rows, len(SCALARS))),
-                   np.zeros((rows, n)), np.zeros((rows, n)), np.full((rows, n_segments), np.inf))
+        return cls(
+            np.zeros((rows, n)),
+            np.zeros((rows, n)),
+            np.zeros((rows, 3)),
+            np.zeros((rows, len(SCALARS))),
+            np.zeros((rows, n)),
+            np.zeros((rows, n)),
+            np.full((rows, n_segments), np.inf),
+        )
 
 
 class Run(NamedTuple):

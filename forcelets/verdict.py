@@ -27,16 +27,25 @@ from forcelets.trajectory import (
 
 __all__ = ["VERDICT_BOUND_TOLERANCE_M", "VERDICT_SKIP_MARGIN_M", "outcome", "verdict"]
 
-_STATUS_OUTCOME = {REACHED: "reached", DIVERGED: "diverged", TIMEOUT: "timeout", STUCK: "stuck",
-                   JOINT_LIMIT: "joint_limit", COLLISION: "collision"}
+_STATUS_OUTCOME = {
+    REACHED: "reached",
+    DIVERGED: "diverged",
+    TIMEOUT: "timeout",
+    STUCK: "stuck",
+    JOINT_LIMIT: "joint_limit",
+    COLLISION: "collision",
+}
 
 
 def outcome(status: int, counters: np.ndarray, progress: np.ndarray, crit: Criteria, dt_s: float) -> str:
     """The outcome of a run whose last step returned ``status`` (COLLISION: the referee found a
     contact): a time limit reached while the arm kept moving without progress for
     ``cycle_window_s`` is a cycle."""
-    if status == TIMEOUT and counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s \
-            and progress[P_MAX_SPEED] > crit.cycle_speed_m_s:
+    if (
+        status == TIMEOUT
+        and counters[C_NO_PROGRESS] * dt_s >= crit.cycle_window_s
+        and progress[P_MAX_SPEED] > crit.cycle_speed_m_s
+    ):
         return "cycle"
     return _STATUS_OUTCOME[status]
 
@@ -47,8 +56,16 @@ VERDICT_BOUND_TOLERANCE_M = 1e-6  # a bound this far above the best exact cleara
 VERDICT_SKIP_MARGIN_M = 1e-4
 
 
-def verdict(traj: Trajectory, outcome: str, status: int, clamp_events: int, collision_link: str,
-             referee: robots.CollisionReferee, dt_s: float, obstacle_centers: np.ndarray | None = None) -> Verdict:
+def verdict(
+    traj: Trajectory,
+    outcome: str,
+    status: int,
+    clamp_events: int,
+    collision_link: str,
+    referee: robots.CollisionReferee,
+    dt_s: float,
+    obstacle_centers: np.ndarray | None = None,
+) -> Verdict:
     """The verdict of ``traj`` (rows 0..N−1, the last one where it ended) with ``outcome`` and the
     last ``status``; ``obstacle_centers`` (N, M, 3): where moving obstacles are at each step (None:
     at rest)."""

@@ -213,12 +213,12 @@ def closest_segment_obstacle(a, b, obstacles, m):
         o0 = obstacles.p0[m]
         o1 = obstacles.p1[m]
         s, t = closest_segment_segment(a, b, o0, o1)
-        return (s, o0[0] + t * (o1[0] - o0[0]), o0[1] + t * (o1[1] - o0[1]),
-                o0[2] + t * (o1[2] - o0[2]))
+        return (s, o0[0] + t * (o1[0] - o0[0]), o0[1] + t * (o1[1] - o0[1]), o0[2] + t * (o1[2] - o0[2]))
     center = obstacles.center[m]
     R = obstacles.R[m]
     half = obstacles.half[m]
     s = closest_segment_box(a, b, center, R, half)
-    ox, oy, oz = _clamp_to_box(a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]),
-                               center, R, half)
+    ox, oy, oz = _clamp_to_box(
+        a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]), center, R, half
+    )
     return s, ox, oy, oz

@@ -32,8 +32,9 @@ def segments_distance(a0, a1, b0, b1) -> np.ndarray:
     points = [np.asarray(x, dtype=float) for x in (a0, a1, b0, b1)]
     shape = np.broadcast_shapes(*(p.shape for p in points))
     if not shape or shape[-1] != 3:
-        raise ValueError(f"segment end points must be 3-vectors (shape (..., 3)), got shapes "
-                         f"{[p.shape for p in points]}")
+        raise ValueError(
+            f"segment end points must be 3-vectors (shape (..., 3)), got shapes {[p.shape for p in points]}"
+        )
     a0, a1, b0, b1 = (np.broadcast_to(p, shape) for p in points)
     d1, d2, r = a1 - a0, b1 - b0, a0 - b0  # new arrays of the full shape: one arithmetic for every row
     a, e = _dot(d1, d1), _dot(d2, d2)

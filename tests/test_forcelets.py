@@ -9,6 +9,7 @@ computed here, independently of the forcelet's code, from the formulas of docs/E
 
 from __future__ import annotations
 
+import importlib
 import math
 
 import numpy as np
@@ -21,6 +22,7 @@ import scenes
 from forcelets.common import project_null_space, regime_blend, sigmoid, solve_damped_1, solve_damped_3
 from forcelets.compose import (
     GAIN_GROUPS,
+    GAIN_META,
     SCALARS,
     Gains,
     RecordRow,
@@ -984,7 +986,9 @@ def test_gain_names_are_unique_across_forcelets():
     assert set(GAIN_GROUPS) == set(Gains._fields)
     for group, cls in GAIN_GROUPS.items():
         assert isinstance(getattr(Gains(), group), cls)
-        assert set(cls.META) == set(cls._fields), group  # every gain has its unit and slider range
+        module = importlib.import_module(f"forcelets.{group}")
+        assert set(module.GAIN_META) == set(cls._fields), group  # every gain has its unit and slider range
+    assert set(GAIN_META) == set(Gains.names())
 
 
 

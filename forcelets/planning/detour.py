@@ -33,8 +33,15 @@ from forcelets.integrate import integrate
 from forcelets.trajectory import Task, Trajectory
 from robots.geometry import Box, Cylinder, Sphere
 
-__all__ = ["CATALOGUE", "Plan", "PlannerParams", "candidate_catalogue", "candidate_sequences", "compute_summary",
-           "plan_movement"]
+__all__ = [
+    "CATALOGUE",
+    "Plan",
+    "PlannerParams",
+    "candidate_catalogue",
+    "candidate_sequences",
+    "compute_summary",
+    "plan_movement",
+]
 
 
 class PlannerParams(NamedTuple):
@@ -46,8 +53,16 @@ class PlannerParams(NamedTuple):
     side_m: tuple = (0.12, 0.20)  # m beyond the obstacle's side, across the start–target line
     max_rollouts: int = 8  # candidate rollouts at most (the direct one not counted)
     # tried in turn: the greedy cover of the even half's rescues, then the next best there
-    order: tuple = ("side_behind_other", "front_same", "behind_same", "up0", "side_same1", "side_other0",
-                    "behind_other", "high_other")
+    order: tuple = (
+        "side_behind_other",
+        "front_same",
+        "behind_same",
+        "up0",
+        "side_same1",
+        "side_other0",
+        "behind_other",
+        "high_other",
+    )
 
 
 class Plan(NamedTuple):
@@ -81,14 +96,34 @@ def _frame(p_start, target) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return e1, np.cross(e3, e1), e3
 
 
-CATALOGUE = ("up0", "up1", "side_other0", "side_same0", "side_other1", "side_same1",
-             "behind_other", "behind_same", "front_other", "front_same", "side_behind_other",
-             "side_behind_same", "side_up_other", "side_up_same", "up_behind", "high_other", "high_same",
-             "over_target0", "over_target1", "up_over_target", "beyond_target")
+CATALOGUE = (
+    "up0",
+    "up1",
+    "side_other0",
+    "side_same0",
+    "side_other1",
+    "side_same1",
+    "behind_other",
+    "behind_same",
+    "front_other",
+    "front_same",
+    "side_behind_other",
+    "side_behind_same",
+    "side_up_other",
+    "side_up_same",
+    "up_behind",
+    "high_other",
+    "high_same",
+    "over_target0",
+    "over_target1",
+    "up_over_target",
+    "beyond_target",
+)
 
 
-def candidate_catalogue(p_start, target, obstacle, p_end=None,
-                        params: PlannerParams = PlannerParams()) -> dict[str, np.ndarray]:
+def candidate_catalogue(
+    p_start, target, obstacle, p_end=None, params: PlannerParams = PlannerParams()
+) -> dict[str, np.ndarray]:
     """Every candidate goal sequence ((G, 3) arrays) around one obstacle, by name (see CATALOGUE).
 
     In the obstacle's frame (e1 horizontal from the tool's start to the target, e3 up, e2 = e3 ×
@@ -129,8 +164,9 @@ def candidate_catalogue(p_start, target, obstacle, p_end=None,
     return out
 
 
-def candidate_sequences(p_start, target, obstacle, p_end=None,
-                        params: PlannerParams = PlannerParams()) -> list[np.ndarray]:
+def candidate_sequences(
+    p_start, target, obstacle, p_end=None, params: PlannerParams = PlannerParams()
+) -> list[np.ndarray]:
     """The candidate goal sequences in the order they are tried (``params.order`` of
     :func:`candidate_catalogue`)."""
     catalogue = candidate_catalogue(p_start, target, obstacle, p_end, params)
@@ -154,8 +190,15 @@ def _nearest_obstacle(task: Task, traj: Trajectory):
     return best
 
 
-def plan_movement(robot, task: Task, q0, gains: Gains = Gains(), switches: Switches = Switches(),
-                  params: PlannerParams = PlannerParams(), **integrate_kwargs) -> Trajectory:
+def plan_movement(
+    robot,
+    task: Task,
+    q0,
+    gains: Gains = Gains(),
+    switches: Switches = Switches(),
+    params: PlannerParams = PlannerParams(),
+    **integrate_kwargs,
+) -> Trajectory:
     """The movement with intermediate goals where it needs them (see the module docstring).
 
     ``task.intermediate_goals`` given (a user's): they are used as they are, no search. Keyword
@@ -173,10 +216,10 @@ def plan_movement(robot, task: Task, q0, gains: Gains = Gains(), switches: Switc
         direct.plan = Plan(np.zeros((0, 3)), "direct", time.perf_counter() - t0, rollouts)
         return direct
     obstacle = _nearest_obstacle(task, direct)
-    for goals in candidate_sequences(direct.p_tool[0], task.target_position, obstacle, direct.p_tool[-1],
-                                     params)[: params.max_rollouts]:
-        traj = integrate(robot, task.with_goals(goals, params.switch_radius_m), q0, gains, switches,
-                         **integrate_kwargs)
+    for goals in candidate_sequences(direct.p_tool[0], task.target_position, obstacle, direct.p_tool[-1], params)[
+        : params.max_rollouts
+    ]:
+        traj = integrate(robot, task.with_goals(goals, params.switch_radius_m), q0, gains, switches, **integrate_kwargs)
         rollouts += 1
         if traj.verdict.outcome == "reached":
             traj.plan = Plan(goals, "planner", time.perf_counter() - t0, rollouts)
@@ -190,5 +233,10 @@ def compute_summary(compute_ms) -> dict:
     ms = np.asarray(list(compute_ms), dtype=float)
     if ms.size == 0:
         return {"movements": 0}
-    return {"movements": int(ms.size), "median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)),
-            "max_ms": float(ms.max()), "total_s": float(ms.sum() / 1000.0)}
+    return {
+        "movements": int(ms.size),
+        "median_ms": float(np.median(ms)),
+        "p95_ms": float(np.percentile(ms, 95)),
+        "max_ms": float(ms.max()),
+        "total_s": float(ms.sum() / 1000.0),
+    }

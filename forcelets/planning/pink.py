@@ -105,8 +105,10 @@ def _import_pink():
         import pink
         from pink import barriers, limits, tasks
     except ImportError as exc:
-        raise PinkUnavailable(f"the pink baseline needs the optional extra 'baselines' "
-                              f"(pip install 'attractor-workbench[baselines]'): {exc}") from None
+        raise PinkUnavailable(
+            f"the pink baseline needs the optional extra 'baselines' "
+            f"(pip install 'attractor-workbench[baselines]'): {exc}"
+        ) from None
     return pink, tasks, limits, barriers
 
 
@@ -133,13 +135,17 @@ def _obstacle_object(k: int, obstacle) -> pin.GeometryObject:
     import coal
 
     if isinstance(obstacle, Cylinder):
-        shape, placement = coal.Cylinder(obstacle.radius, obstacle.length), pin.SE3(
-            rotation_from_z(obstacle.axis), np.asarray(obstacle.center, dtype=float))
+        shape, placement = (
+            coal.Cylinder(obstacle.radius, obstacle.length),
+            pin.SE3(rotation_from_z(obstacle.axis), np.asarray(obstacle.center, dtype=float)),
+        )
     elif isinstance(obstacle, Sphere):
         shape, placement = coal.Sphere(obstacle.radius), pin.SE3(np.eye(3), np.asarray(obstacle.center, dtype=float))
     elif isinstance(obstacle, Box):
-        shape, placement = coal.Box(*(float(s) for s in obstacle.size)), pin.SE3(
-            obstacle.rotation, np.asarray(obstacle.center, dtype=float))
+        shape, placement = (
+            coal.Box(*(float(s) for s in obstacle.size)),
+            pin.SE3(obstacle.rotation, np.asarray(obstacle.center, dtype=float)),
+        )
     else:
         raise TypeError(f"the pink baseline cannot model an obstacle of type {type(obstacle).__name__}")
     return pin.GeometryObject(f"obstacle_{k}", 0, 0, placement, shape)
@@ -155,8 +161,9 @@ def collision_model(robot: robots.Robot, model: pin.Model, obstacles) -> pin.Geo
         frame = model.frames[frame_id]
         if frame.parentJoint == 0:  # fixed to the base: no velocity can change its distance
             continue
-        placement = frame.placement * pin.SE3(np.asarray(element.R_link_element, dtype=float),
-                                              np.asarray(element.p_link_element, dtype=float))
+        placement = frame.placement * pin.SE3(
+            np.asarray(element.R_link_element, dtype=float), np.asarray(element.p_link_element, dtype=float)
+        )
         obj = pin.GeometryObject(element.name, frame.parentJoint, frame_id, placement, _shape(element.kind, element))
         element_ids.append(geom.addGeometryObject(obj))
     for k, obstacle in enumerate(obstacles):
@@ -196,16 +203,34 @@ def set_velocity(run, row, v):
     the forcelet-only variables of ``row`` (composed for the state's d, γ, speed, clearances and
     margins) set to zero: no forcelet acted."""
     s = row.scalars
-    for k in (S_RHO, S_W_GAMMA, S_IOTA_D, S_IOTA_GAMMA, S_DAMP_W, S_MAG_POS, S_MAG_ORI, S_MAG_OBS,
-              S_MAG_DAMP, S_MAG_LIM):
+    for k in (
+        S_RHO,
+        S_W_GAMMA,
+        S_IOTA_D,
+        S_IOTA_GAMMA,
+        S_DAMP_W,
+        S_MAG_POS,
+        S_MAG_ORI,
+        S_MAG_OBS,
+        S_MAG_DAMP,
+        S_MAG_LIM,
+    ):
         s[k] = 0.0
     for j in range(v.shape[0]):
         run.ddq[j] = (v[j] - run.kin.dq[j]) / run.dt
 
 
-def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = NATURAL, duration_s: float = 60.0,
-                   dt_s: float = 0.025, criteria: Criteria = Criteria(),
-                   should_stop: Callable[[], bool] | None = None, chunk_steps: int = 200) -> Trajectory:
+def integrate_pink(
+    robot: robots.Robot,
+    task: Task,
+    q0,
+    pink_gains: PinkGains = NATURAL,
+    duration_s: float = 60.0,
+    dt_s: float = 0.025,
+    criteria: Criteria = Criteria(),
+    should_stop: Callable[[], bool] | None = None,
+    chunk_steps: int = 200,
+) -> Trajectory:
     """Plan the movement of ``task`` from rest at ``q0`` by pink and judge it as the engine judges its
     own (module docstring). ``should_stop``: polled every ``chunk_steps`` steps; True raises
     :class:`forcelets.Cancelled`. Intermediate goals of the task are not followed."""
@@ -222,20 +247,36 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
 
     model = _grasp_model(robot)
     geom = collision_model(robot, model, task.obstacles) if pink_gains.barriers else None
-    has_pairs = geom is not None and len(geom.collisionPairs) > 0
-    configuration = pink.Configuration(model, model.createData(), q,
-                                       collision_model=geom if has_pairs else None)
-    frame_task = tasks.FrameTask(GRASP_FRAME, position_cost=pink_gains.position_cost,
-                                 orientation_cost=[pink_gains.tilt_cost, pink_gains.tilt_cost, 0.0],
-                                 gain=pink_gains.frame_gain)
+    n_pairs = len(geom.collisionPairs) if geom is not None else 0
+    has_pairs = n_pairs > 0
+    configuration = pink.Configuration(model, model.createData(), q, collision_model=geom if has_pairs else None)
+    frame_task = tasks.FrameTask(
+        GRASP_FRAME,
+        position_cost=pink_gains.position_cost,
+        orientation_cost=[pink_gains.tilt_cost, pink_gains.tilt_cost, 0.0],
+        gain=pink_gains.frame_gain,
+    )
     posture_task = tasks.PostureTask(cost=pink_gains.posture_cost)
     posture_task.set_target(q.copy())
-    ik_limits = [limits.ConfigurationLimit(model, config_limit_gain=pink_gains.config_limit_gain),
-                 limits.VelocityLimit(model, None if pink_gains.velocity_limit_rad_s is None
-                                      else np.full(model.nv, pink_gains.velocity_limit_rad_s))]
-    ik_barriers = [barriers.SelfCollisionBarrier(len(geom.collisionPairs), gain=pink_gains.barrier_gain,
-                                                 safe_displacement_gain=pink_gains.safe_displacement_gain,
-                                                 d_min=pink_gains.barrier_d_min_m)] if has_pairs else []
+    ik_limits = [
+        limits.ConfigurationLimit(model, config_limit_gain=pink_gains.config_limit_gain),
+        limits.VelocityLimit(
+            model,
+            None if pink_gains.velocity_limit_rad_s is None else np.full(model.nv, pink_gains.velocity_limit_rad_s),
+        ),
+    ]
+    ik_barriers = (
+        [
+            barriers.SelfCollisionBarrier(
+                n_pairs,
+                gain=pink_gains.barrier_gain,
+                safe_displacement_gain=pink_gains.safe_displacement_gain,
+                d_min=pink_gains.barrier_d_min_m,
+            )
+        ]
+        if has_pairs
+        else []
+    )
     p_target = np.asarray(task.target_position, dtype=float)
     axis_obj = np.asarray(task.target_axis, dtype=float)
     from pink.exceptions import NoSolutionFound
@@ -252,8 +293,15 @@ def integrate_pink(robot: robots.Robot, task: Task, q0, pink_gains: PinkGains = 
         R = configuration.get_transform_frame_to_world(GRASP_FRAME).rotation
         frame_task.set_target(pin.SE3(_tilt_target(R, axis_obj), p_target))
         try:
-            v[:] = pink.solve_ik(configuration, [frame_task, posture_task], dt_s, solver=QP_SOLVER, limits=ik_limits,
-                                 barriers=ik_barriers, safety_break=False)
+            v[:] = pink.solve_ik(
+                configuration,
+                [frame_task, posture_task],
+                dt_s,
+                solver=QP_SOLVER,
+                limits=ik_limits,
+                barriers=ik_barriers,
+                safety_break=False,
+            )
         except NoSolutionFound:
             v[:] = 0.0
         row = stepper.row(i)
