@@ -3,6 +3,9 @@ import numpy as np
 import pytest
 
 import robots
+import scenes
+
+pytest.register_assert_rewrite("forcelet_calls")  # its asserts on the obstacle it places report as a test's do
 
 
 @pytest.fixture(scope="session")
@@ -20,6 +23,12 @@ def arm(request) -> robots.Robot:
 def panda() -> robots.Robot:
     """The Panda (tests/arms.py), loaded once per test process."""
     return arms.bundled_arm("panda")
+
+
+@pytest.fixture(scope="module")
+def q_start() -> np.ndarray:
+    """The default scene's start: a relaxed, non-singular posture of CoRA (σ_min(J_tool) ≈ 0.42 m)."""
+    return np.array(scenes.load_bundled("default").start)
 
 
 @pytest.fixture
