@@ -1,6 +1,7 @@
 """The developer guide's limits on the code, read from its syntax trees: no module in robots/ forcelets/
-scenes/ workbench/ over 500 lines, no numba-compiled function over 16 parameters; and the numba
-cache's key (robots/_jit.py), which an edit of comments or docstrings leaves as it is."""
+scenes/ workbench/ benchmarks/ scripts/ tests/ over 500 lines, no numba-compiled function over 16
+parameters; and the numba cache's key (robots/_jit.py), which an edit of comments or docstrings leaves
+as it is."""
 
 from __future__ import annotations
 
@@ -13,14 +14,14 @@ import pytest
 from robots import _jit
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("robots", "forcelets", "scenes", "workbench")
+PACKAGES = ("robots", "forcelets", "scenes", "workbench", "benchmarks", "scripts", "tests")
 MAX_MODULE_LINES = 500
 MAX_COMPILED_PARAMETERS = 16
 COMPILERS = {"njit", "jit", "generated_jit", "vectorize", "guvectorize", "cfunc", "stencil"}
 
 
-def _modules() -> list[Path]:
-    return sorted(p for package in PACKAGES for p in (ROOT / package).rglob("*.py"))
+def _modules(packages: tuple[str, ...] = PACKAGES) -> list[Path]:
+    return sorted(p for package in packages for p in (ROOT / package).rglob("*.py"))
 
 
 def _is_compiler(decorator: ast.expr) -> bool:
@@ -61,21 +62,13 @@ def test_no_compiled_function_takes_more_than_16_parameters():
     assert not wide, wide
 
 
-def _long_modules() -> list[str]:
-    lengths = {p: len(p.read_text().splitlines()) for p in _modules()}
-    return [f"{p.relative_to(ROOT)}: {n} lines" for p, n in lengths.items() if n > MAX_MODULE_LINES]
-
-
-@pytest.mark.xfail(bool([m for m in _long_modules() if not m.startswith("robots")]), strict=False,
-                   reason="modules of other packages are over 500 lines until their split is merged (issue 26)")
-def test_no_module_is_over_500_lines():
-    long = _long_modules()
-    assert not long, long
-
-
-def test_robots_has_no_module_over_500_lines():
-    """robots/ holds to it now (its split is done); the other packages follow (the test above)."""
-    long = [m for m in _long_modules() if m.startswith("robots")]
+@pytest.mark.parametrize("package", PACKAGES)
+def test_no_module_is_over_500_lines(package):
+    """Split a longer module by concept (tests/test_forcelets_*.py are one file's parts, one per forcelet)."""
+    modules = _modules((package,))
+    assert modules, f"{package}/ has no modules: renamed?"
+    lengths = {p: len(p.read_text().splitlines()) for p in modules}
+    long = [f"{p.relative_to(ROOT)}: {n} lines" for p, n in lengths.items() if n > MAX_MODULE_LINES]
     assert not long, long
 
 
