@@ -83,8 +83,9 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
     n = kin.q.shape[0]
     n_seg = arm.segment_radius_m.shape[0]
     scratch = Scratch.new(n)
+    parts = np.zeros((len(FORCELETS), n))
     row = RecordRow.new(n, n_seg)
-    compose(kin, arm, task, gains, sw, np.zeros(n), row, scratch, dt_s)
+    compose(kin, arm, task, gains, sw, np.zeros(n), row, scratch, dt_s, parts)
     d = row.scalars[S_D]
 
     # the obstacle forcelet segment by segment: the move into the tool task's null space near the
@@ -138,7 +139,6 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
         ddq_seg[k] = f
         J_point = (1.0 - s_best) * J_ends[0] + s_best * J_ends[1]
         a_seg[k] = J_point @ f
-    parts = scratch.parts.copy()
     return Breakdown(
         parts,
         parts @ kin.J_tool.T,

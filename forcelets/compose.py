@@ -183,7 +183,7 @@ SCALARS = (
 ) = range(len(SCALARS))
 
 
-# the forcelets in the order of eq. 25: the rows of Scratch.parts
+# the forcelets in the order of eq. 25: the rows of compose's ``parts``
 FORCELETS = ("reaching", "orientation", "obstacles", "damping", "joint_limits")
 I_REACHING, I_ORIENTATION, I_OBSTACLES, I_DAMPING, I_JOINT_LIMITS = range(len(FORCELETS))
 
@@ -232,7 +232,6 @@ class Scratch(NamedTuple):
     task_T: np.ndarray  # (5, n)
     task_G: np.ndarray  # (5, 5)
     task_y: np.ndarray  # (5,)
-    parts: np.ndarray  # (len(FORCELETS), n) rad/s², each forcelet's share of θ̈ (zero when switched off)
 
     @classmethod
     def new(cls, n: int) -> Scratch:
@@ -244,7 +243,6 @@ class Scratch(NamedTuple):
             np.zeros((5, n)),
             np.zeros((5, 5)),
             np.zeros(5),
-            np.zeros((len(FORCELETS), n)),
         )
 
 
@@ -265,13 +263,15 @@ def _share(parts, index, part, on):
 
 
 @njit
-def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
+def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
 
     ``kin``: the state and its kinematics (:class:`robots.KinematicState`); ``arm``:
     :class:`RobotArrays`; ``task``: :class:`TaskArrays`; ``sw``: :class:`SwitchCodes`.
     Writes the state's behavioural variables into ``row.scalars`` (see ``SCALARS``),
-    each forcelet's share of θ̈ into ``scratch.parts`` (rows in the order of ``FORCELETS``),
+    with ``parts`` ((len(FORCELETS), n), the breakdown's) each forcelet's share of θ̈ there; without it
+    (the integration step) the code that keeps them is not compiled in (docs/MEASUREMENTS.md
+    § stepper-one-step),
     the joint-limit margins δ⁺, δ⁻ and every segment's clearance (capsule model).
     The magnitude of each forcelet's contribution is ‖F_x‖ in rad/s²; for the
     obstacle forcelet it is Σ f_obs (m/s²), so that it reads as the paper's f_obs.
@@ -287,7 +287,6 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     axis_obj = task.target_axis
     scalars = row.scalars
     f = scratch.f_part
-    parts = scratch.parts
     for j in range(ddq.shape[0]):
         ddq[j] = 0.0
     d, phi, speed, iota_d = reaching(
@@ -305,7 +304,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     scalars[S_SPEED] = speed
     scalars[S_IOTA_D] = iota_d
     scalars[S_MAG_POS] = _add_norm(ddq, f) if sw.reaching else 0.0
-    _share(parts, I_REACHING, f, sw.reaching != 0)
+    if parts is not None:
+        _share(parts, I_REACHING, f, sw.reaching != 0)
 
     gamma, rho, w_gamma, iota_g = orientation(
         kin.axis_world_grasp,
@@ -324,7 +324,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
     scalars[S_W_GAMMA] = w_gamma
     scalars[S_IOTA_GAMMA] = iota_g
     scalars[S_MAG_ORI] = _add_norm(ddq, f) if sw.orientation else 0.0
-    _share(parts, I_ORIENTATION, f, sw.orientation != 0)
+    if parts is not None:
+        _share(parts, I_ORIENTATION, f, sw.orientation != 0)
 
     obs_total = obstacle_avoidance(
         kin.points_world,
@@ -348,14 +349,16 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
         scalars[S_MAG_OBS] = obs_total
     else:
         scalars[S_MAG_OBS] = 0.0
-    _share(parts, I_OBSTACLES, f, sw.obstacles != 0)
+    if parts is not None:
+        _share(parts, I_OBSTACLES, f, sw.obstacles != 0)
 
     # ι_st of a switched-off goal counts as stabilized, so damping can still act
     iota_st_d = 1.0 - iota_d if sw.reaching else 1.0
     iota_st_g = 1.0 - iota_g if sw.orientation else 1.0
     scalars[S_DAMP_W] = damping(dq, sw.damping, iota_st_d, iota_st_g, gains.damping, f)
     scalars[S_MAG_DAMP] = _add_norm(ddq, f)
-    _share(parts, I_DAMPING, f, True)
+    if parts is not None:
+        _share(parts, I_DAMPING, f, True)
 
     # the combined forcelet's ν is taken at θ̇ + lookahead Δt ΣF_others (forcelets/joint_limits.py)
     dq_lim = scratch.work_n
@@ -375,4 +378,5 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0):
         dt,
     )
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
-    _share(parts, I_JOINT_LIMITS, f, True)
+    if parts is not None:
+        _share(parts, I_JOINT_LIMITS, f, True)

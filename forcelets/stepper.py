@@ -82,7 +82,7 @@ def move(motion, task, goals, t):
 @njit
 def compose_state(run, row):
     """Eq. 25 for the state in ``run.kin`` (its kinematics filled in): θ̈ into ``run.ddq``, its
-    behavioural variables into ``row``, each forcelet's share into ``run.scratch.parts``."""
+    behavioural variables into ``row`` (not the forcelets' shares: forcelets/breakdown.py asks compose for those)."""
     compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
 
 

@@ -126,11 +126,11 @@ def test_the_breakdown_adds_up_to_the_step(colliding):
         b = breakdown(robot, task, gains, sw, traj.q[k], traj.dq[k], scene.dt_s)
         kin = robot.kinematics(traj.q[k].copy(), traj.dq[k].copy())
         ddq = np.zeros(n)
-        scratch = Scratch.new(n)
+        parts = np.zeros((len(FORCELETS), n))
         compose(kin, RobotArrays.of(robot), task, gains, sw, ddq, RecordRow.new(n, len(robot.segments)),
-                scratch, scene.dt_s)
+                Scratch.new(n), scene.dt_s, parts)
         np.testing.assert_allclose(b.ddq, ddq, atol=1e-9)
-        np.testing.assert_allclose(scratch.parts.sum(axis=0), ddq, atol=1e-12)  # compose's own shares
+        np.testing.assert_allclose(parts.sum(axis=0), ddq, atol=1e-12)  # compose's own shares
         # the obstacle forcelet taken apart by segment adds up to its share
         np.testing.assert_allclose(b.ddq_segment_obstacle.sum(axis=0), b.ddq_parts[FORCELETS.index("obstacles")],
                                    atol=1e-9)

@@ -66,8 +66,8 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     row = RecordRow.new(8, len(cora.segments))
     arm = RobotArrays.of(cora)
     task = TaskArrays(target, a_obj, obstacle_arrays([obs]))
-    scratch = Scratch.new(8)
-    compose(kin, arm, task, gains, sw.codes(), ddq, row, scratch)
+    scratch, parts = Scratch.new(8), np.full((5, 8), np.nan)
+    compose(kin, arm, task, gains, sw.codes(), ddq, row, scratch, 0.0, parts)
     F_pos, (d, _, _, iota_d) = call_reaching(kin, target, gains.reaching)
     F_ori, (gamma, _, _, iota_g) = call_orientation(kin, a_obj, gains.orientation, d=d, coupling_on=True)
     F_obs, total, _ = call_obstacles(cora, kin, obs, gains.obstacles)
@@ -84,7 +84,7 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     assert 0 < iota_d < 1 and 0 < iota_g < 1 and w > 0 and total > 0  # every forcelet acts
     np.testing.assert_allclose(ddq, F_pos + F_ori + F_obs + F_damp + F_lim, atol=1e-12)
     # each forcelet's share, in the order of eq. 25 (forcelets/breakdown.py reads them)
-    np.testing.assert_allclose(scratch.parts, np.array([F_pos, F_ori, F_obs, F_damp, F_lim]), atol=1e-12)
+    np.testing.assert_allclose(parts, np.array([F_pos, F_ori, F_obs, F_damp, F_lim]), atol=1e-12)
     named = dict(zip(SCALARS, row.scalars))
     assert named["mag_reaching"] == pytest.approx(np.linalg.norm(F_pos))
     assert named["mag_orientation"] == pytest.approx(np.linalg.norm(F_ori))
@@ -100,7 +100,12 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     np.testing.assert_allclose(ddq, others + F_lim_ahead, atol=1e-12)
     # a forcelet switched off contributes nothing
     compose(kin, arm, task, gains, Switches(obstacles=False, orientation=False, damping="off").codes(), ddq, row,
-            scratch)
+            scratch, 0.0, parts)
     np.testing.assert_allclose(ddq, F_pos + F_lim, atol=1e-12)
-    assert not scratch.parts[1:4].any()  # the shares of the forcelets switched off are zero
-    np.testing.assert_allclose(scratch.parts[[0, 4]], [F_pos, F_lim], atol=1e-12)
+    assert not parts[1:4].any()  # the shares of the forcelets switched off are zero
+    np.testing.assert_allclose(parts[[0, 4]], [F_pos, F_lim], atol=1e-12)
+    # without parts, the same θ̈ (the integration step's call)
+    ddq_alone = np.zeros(8)
+    compose(kin, arm, task, gains, Switches(obstacles=False, orientation=False, damping="off").codes(), ddq_alone,
+            row, scratch)
+    np.testing.assert_array_equal(ddq_alone, ddq)
