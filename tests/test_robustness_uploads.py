@@ -24,10 +24,10 @@ import pytest
 import repo_modules
 from polling import wait_for
 from repo_modules import load_clients
+from workbench_app import started_app
 
 import scenes
 from workbench import app as app_module
-from workbench.app import App
 
 HERE = Path(__file__).resolve().parent
 TIMEOUT = 30.0
@@ -71,12 +71,7 @@ def same_plots(a, b):
 
 @pytest.fixture(scope="module")
 def upload_app():
-    a = App(port=0, light=True, autoplay=False)
-    try:
-        assert a.wait_results(1, TIMEOUT), "no first result"
-        yield a
-    finally:
-        a.close()
+    yield from started_app()
 
 
 def _unchanged(app, scene, generation, edits, plots_before):

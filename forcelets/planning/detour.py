@@ -1,24 +1,8 @@
-"""The planner of intermediate goals: when a movement needs a detour, and which (beyond the paper).
-
-Method (docs/EQUATIONS.md § Intermediate goals; parameters chosen on the survey's even cases:
-docs/MEASUREMENTS.md § intermediate-goals-planner):
-
-1. Roll out the movement as it is (the local dynamics alone). If it is ``reached``, that is the
-   movement: no goal, and the planner spent one rollout.
-2. Otherwise build candidate goal sequences around the obstacle that the direct movement came
-   closest to, in that obstacle's own frame: e1 the horizontal direction from the tool's start to
-   the target, e3 up, e2 = e3 × e1. Candidates are single points above the obstacle's top and
-   beside it (either side of the start–target line), and two-point sequences (beside, then above
-   the target side); their distances are the obstacle's half-extents plus fixed clearances
-   (:class:`PlannerParams`). The side the direct movement ended on is tried last: its failure says
-   that route is too short.
-3. Roll the candidates out in that order with the same engine, gains, criteria and time limit
-   (60 s, the detour included), and take the first whose verdict is ``reached``. When none is,
-   the movement is the direct one (its verdict stands).
-
-Deterministic: the candidates and their order are functions of the scene only, and the engine is
-deterministic. Its compute (wall time of every rollout, the direct one included) is measured and
-returned in :class:`Plan`.
+"""The planner of intermediate goals (beyond the paper): roll the movement out as it is; when it is
+not reached, roll out candidate goal sequences around the obstacle it came closest to, in a fixed
+order, and take the first that is reached (:func:`plan_movement`, :class:`Plan`). Deterministic; its
+compute is measured and returned. The method: docs/EQUATIONS.md § Intermediate goals; the candidates
+and their order: docs/MEASUREMENTS.md § intermediate-goals-planner.
 """
 
 from __future__ import annotations

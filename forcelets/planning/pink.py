@@ -1,29 +1,9 @@
-"""A baseline planner to compare with: differential inverse kinematics by pink (a QP on pinocchio).
-
-Not the attractor dynamics approach: the comparison the survey runs beside it (``--planner pink``).
-It needs the optional extra ``baselines`` (``pip install attractor-workbench[baselines]``: pin-pink
-and the QP solver daqp); pink is imported only when a movement is planned, so the rest of the
-package works without it.
-
-The problem, as a pink user sets it up for a reach with a grasp axis:
-
-- a ``FrameTask`` on a frame at the tool point whose z axis is the grasp axis: position cost, and
-  orientation cost on the two axes normal to the grasp axis only (zero about it), so that only the
-  tilt γ counts. Its target is the target point with the orientation that tilts the current grasp
-  axis onto the object axis by the shortest rotation (the axis has no sign), renewed every step;
-- a small ``PostureTask`` towards the start posture;
-- ``ConfigurationLimit`` (the robot's joint limits) and ``VelocityLimit`` (the URDF's joint speeds,
-  or one speed for every joint);
-- a ``SelfCollisionBarrier`` over a pinocchio geometry model of the robot's URDF collision elements
-  and the obstacles, one pair per moving element and obstacle;
-- q ← q + v Δt with the scene's Δt, up to its time limit.
-
-It is judged by the engine's own step, state by state (forcelets/stepper.py): each state is
-composed (d, γ, the tool speed, the capsule clearances, the joint margins) and judged by the same
-judge (the referee, the clamp, the reach, γ and rest thresholds, stuck and cycle rules), with θ̈ set
-to (v − θ̇)/Δt so that the Euler step is pink's q ← q + v Δt (:func:`set_velocity`). The result is
-the engine's :class:`forcelets.Trajectory` (its forcelet magnitudes zero: no forcelet acted). A step
-whose QP has no solution keeps the arm still (v = 0), as a controller would.
+"""A baseline to compare with (``--planner pink``), not the attractor dynamics approach: differential
+inverse kinematics by pink (a QP on pinocchio), as a pink user sets it up for a reach with a grasp
+axis, judged state by state by the engine's own judge (forcelets/stepper.py). The set-up and how it is
+judged: docs/EQUATIONS.md § The pink baseline; its gain sets: docs/MEASUREMENTS.md
+§ pink-baseline-gains. It needs the optional extra ``baselines`` (pin-pink and the QP solver daqp),
+imported only when a movement is planned.
 """
 
 from __future__ import annotations
