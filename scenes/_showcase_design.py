@@ -18,7 +18,7 @@ Each seed draws one candidate scene with its own ``numpy.random.default_rng(seed
   s ∈ ``ALONG`` of the way from the start's tool point to the target, moved sideways by a normal
   offset (``SIDEWAYS_M``), its centre at a uniform height (``CENTRE_Z``);
 - for ``intermediate-goals``, one goal of the tool point: a single-point candidate of the planner's
-  catalogue (:func:`forcelets.detour.candidate_catalogue`, ``GOAL_NAMES``) around that cylinder,
+  catalogue (:func:`forcelets.planning.detour.candidate_catalogue`, ``GOAL_NAMES``) around that cylinder,
   drawn by name, stored in the scene as a fixed point (``intermediate_goals: true``).
 
 Candidates whose start is closer than 3 cm to the cylinder (python-fcl referee) or whose target
@@ -59,7 +59,7 @@ import numpy as np
 
 import forcelets
 import robots
-from forcelets.detour import candidate_catalogue
+from forcelets.planning.detour import candidate_catalogue
 from scenes import showcases
 from scenes.posture_search import soft_posture
 from scenes.scene import Scene, SceneError
