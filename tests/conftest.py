@@ -31,6 +31,16 @@ def q_start() -> np.ndarray:
     return np.array(scenes.load_bundled("default").start)
 
 
+@pytest.fixture(scope="session", autouse=True)
+def compiled_engine() -> None:
+    """Before a test process's first test, one short movement: it compiles the step (or loads it from
+    numba's cache), so that a fresh clone's compile (a minute or more, beside another worker compiling)
+    happens here, under pytest's own timeout, and not inside a test's wait for a served workbench's
+    first result, which would read it as a server that never drew (docs/CI.md § ci-cold-compile)."""
+    scene = scenes.load_bundled("default")
+    scenes.simulate(scene.with_changes(duration_s=1.0))
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
