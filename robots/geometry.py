@@ -1,16 +1,18 @@
-"""Obstacle shapes, and the rotation that orients a cylinder or box by its axis.
+"""Obstacle shapes, and the rotations that orient a cylinder or box.
 
-Shapes are given in the world frame (metres). A cylinder or box is oriented
-by ``axis``: the direction of its local z axis (a cylinder's symmetry axis).
-Shapes are values: equal when of the same kind with the same numbers
-(robots/records.py). The closest points of a segment and a shape are in
-robots/distance.py.
+Shapes are given in the world frame (metres). A cylinder or box is oriented by
+``orientation``, a unit quaternion [x, y, z, w] (the ROS/MoveIt order), or by the
+shorthand ``axis``: the direction of its local z axis (a cylinder's symmetry
+axis), the frame about it :func:`rotation_from_z`'s. ``rotation`` is the 3×3
+matrix of the shape's frame either way; ``axis`` is its third column. Shapes are
+values: equal when of the same kind with the same numbers (robots/records.py).
+The closest points of a segment and a shape are in robots/distance.py.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -39,6 +41,91 @@ def _unit_axis(value) -> np.ndarray:
     return axis / norm
 
 
+QUATERNION_UNIT_TOL = 1e-6  # |‖q‖ − 1| allowed of an orientation quaternion
+
+
+def _positive_required(name: str, value) -> float:
+    if value is None:
+        raise ValueError(f"{name} is required")
+    return _positive(name, value)
+
+
+def unit_quaternion(value, name: str = "orientation") -> np.ndarray:
+    """``value`` as a float array [x, y, z, w] (kept as given), checked: 4 finite numbers, norm 1 within
+    :data:`QUATERNION_UNIT_TOL`."""
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape != (4,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be 4 finite numbers [x, y, z, w], got {value!r}")
+    norm = math.sqrt(sum(float(v) * float(v) for v in arr))  # as scenes/validate.py's quaternion
+    if abs(norm - 1.0) > QUATERNION_UNIT_TOL:
+        raise ValueError(
+            f"{name} must be a unit quaternion [x, y, z, w] (norm 1 within "
+            f"{QUATERNION_UNIT_TOL:g}), got norm {norm:.9g}"
+        )
+    return arr
+
+
+def rotation_from_quaternion(q) -> np.ndarray:
+    """The rotation matrix of the quaternion [x, y, z, w] of any norm: the homogeneous form over ‖q‖²,
+    exact for the quarter turns (±√½ components square to 0.5000000000000001, over a norm² that is too)."""
+    x, y, z, w = (float(v) for v in q)
+    xx, yy, zz, ww = x * x, y * y, z * z, w * w
+    nn = xx + yy + zz + ww
+    return np.array(
+        [
+            [(ww + xx - yy - zz) / nn, 2.0 * (x * y - z * w) / nn, 2.0 * (x * z + y * w) / nn],
+            [2.0 * (x * y + z * w) / nn, (ww - xx + yy - zz) / nn, 2.0 * (y * z - x * w) / nn],
+            [2.0 * (x * z - y * w) / nn, 2.0 * (y * z + x * w) / nn, (ww - xx - yy + zz) / nn],
+        ]
+    )
+
+
+def quaternion_from_rotation(R) -> np.ndarray:
+    """A unit quaternion [x, y, z, w] (w ≥ 0) of the rotation matrix ``R`` (Shepperd's method)."""
+    R = np.asarray(R, dtype=float)
+    trace = R[0, 0] + R[1, 1] + R[2, 2]
+    if trace > 0.0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s]
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = [0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s, (R[2, 1] - R[1, 2]) / s]
+    elif R[1, 1] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = [(R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s, (R[0, 2] - R[2, 0]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = [(R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s, (R[1, 0] - R[0, 1]) / s]
+    unit = np.array(q) / math.sqrt(sum(v * v for v in q))
+    return -unit if unit[3] < 0.0 else unit
+
+
+def _oriented(shape, default_axis) -> None:
+    """Check and set a cylinder's or box's ``axis`` and ``orientation`` (frozen: by object.__setattr__).
+    With an orientation, ``axis`` becomes its z column; an axis given as well must be that one (as
+    dataclasses.replace passes it back), else the two are contradictory."""
+    if shape.orientation is None:
+        object.__setattr__(shape, "axis", _unit_axis(default_axis if shape.axis is None else shape.axis))
+        return
+    q = unit_quaternion(shape.orientation)
+    object.__setattr__(shape, "orientation", q)
+    z = rotation_from_quaternion(q)[:, 2]
+    if shape.axis is not None:
+        given = _unit_axis(shape.axis)
+        if not np.allclose(given, z, rtol=0.0, atol=1e-9):
+            raise ValueError(
+                f"give axis or orientation, not both: axis {given.tolist()} is not the "
+                f"orientation's z axis {z.tolist()}"
+            )
+    object.__setattr__(shape, "axis", z)
+
+
+def _rotation(shape) -> np.ndarray:
+    if shape.orientation is None:
+        return rotation_from_z(shape.axis)
+    return rotation_from_quaternion(shape.orientation)
+
+
 def rotation_from_z(axis) -> np.ndarray:
     """A rotation matrix whose third column is the unit vector along ``axis``.
 
@@ -60,21 +147,31 @@ def rotation_from_z(axis) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Cylinder:
-    """A finite cylinder: centre (m), unit symmetry axis, radius (m), length (m)."""
+    """A finite cylinder: centre (m), unit symmetry axis, radius (m), length (m); or, in place of the
+    axis, ``orientation`` [x, y, z, w] (its z axis the symmetry axis; ``axis`` then that one)."""
 
     center: np.ndarray
-    axis: np.ndarray
-    radius: float
-    length: float
+    # None in a call: not given (an axis or an orientation is; radius and length are required)
+    axis: np.ndarray = None  # type: ignore[assignment]
+    radius: float = None  # type: ignore[assignment]
+    length: float = None  # type: ignore[assignment]
+    orientation: np.ndarray | None = None
     kind = "cylinder"
     __eq__ = record_eq
     __hash__ = record_hash
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", _vec3("center", self.center))
-        object.__setattr__(self, "axis", _unit_axis(self.axis))
-        object.__setattr__(self, "radius", _positive("radius", self.radius))
-        object.__setattr__(self, "length", _positive("length", self.length))
+        if self.axis is None and self.orientation is None:
+            raise ValueError("a cylinder needs an axis or an orientation")
+        _oriented(self, None)
+        object.__setattr__(self, "radius", _positive_required("radius", self.radius))
+        object.__setattr__(self, "length", _positive_required("length", self.length))
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """The cylinder's frame (world ← local, its z the symmetry axis)."""
+        return _rotation(self)
 
     @property
     def segment(self) -> tuple[np.ndarray, np.ndarray]:
@@ -99,11 +196,13 @@ class Sphere:
 
 @dataclass(frozen=True, eq=False)
 class Box:
-    """A box: centre (m), edge lengths ``size`` (m) along its local x, y, z; local z = ``axis``."""
+    """A box: centre (m), edge lengths ``size`` (m) along its local x, y, z; its frame ``orientation``
+    [x, y, z, w], or else local z = ``axis`` (default vertical) and x, y as :func:`rotation_from_z`'s."""
 
     center: np.ndarray
     size: np.ndarray
-    axis: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    axis: np.ndarray = None  # type: ignore[assignment]  # None: vertical, or the orientation's
+    orientation: np.ndarray | None = None
     kind = "box"
     __eq__ = record_eq
     __hash__ = record_hash
@@ -114,11 +213,12 @@ class Box:
         if np.any(size <= 0):
             raise ValueError(f"size must be positive, got {self.size!r}")
         object.__setattr__(self, "size", size)
-        object.__setattr__(self, "axis", _unit_axis(self.axis))
+        _oriented(self, (0.0, 0.0, 1.0))
 
     @property
     def rotation(self) -> np.ndarray:
-        return rotation_from_z(self.axis)
+        """The box's frame (world ← local)."""
+        return _rotation(self)
 
 
 Obstacle = Cylinder | Sphere | Box

@@ -91,7 +91,7 @@ class ClearanceReport:
 
 def _fcl_shape(obstacle: Obstacle):
     if isinstance(obstacle, Cylinder):
-        return fcl.Cylinder(obstacle.radius, obstacle.length), rotation_from_z(obstacle.axis)
+        return fcl.Cylinder(obstacle.radius, obstacle.length), obstacle.rotation
     if isinstance(obstacle, Sphere):
         return fcl.Sphere(obstacle.radius), np.eye(3)
     if isinstance(obstacle, Box):

@@ -33,6 +33,7 @@ from scenes.validate import (
     number,
     position,
     positive,
+    quaternion,
     show,
     unit_axis,
     unknown_name,
@@ -42,9 +43,9 @@ from scenes.validate import (
 MOTION_KEYS = ("velocity", "waypoints")
 SWITCH_MODES = {"damping": tuple(forcelets.DAMPING_MODES), "joint_limits": tuple(forcelets.LIMIT_MODES)}
 SHAPE_KEYS = {
-    "cylinder": {"required": ("center", "radius", "length"), "optional": ("axis",)},
+    "cylinder": {"required": ("center", "radius", "length"), "optional": ("axis", "orientation")},
     "sphere": {"required": ("center", "radius"), "optional": ()},
-    "box": {"required": ("center", "size"), "optional": ("axis",)},
+    "box": {"required": ("center", "size"), "optional": ("axis", "orientation")},
 }
 VERTICAL = (0.0, 0.0, 1.0)
 
@@ -124,27 +125,40 @@ def obstacle_from_dict(data: Any, key: str = "obstacle") -> Obstacle:
     center = position(f"{key}.center", data["center"])
     if shape == "sphere":
         return Sphere(center, positive(f"{key}.radius", data["radius"], "m", MAX_SIZE_M))
-    axis = unit_axis(direction(f"{key}.axis", data.get("axis", VERTICAL)))
+    if "orientation" in data:
+        if "axis" in data:
+            raise SceneError("give axis or orientation, not both (axis is the shorthand of an orientation "
+                             "whose z axis it is)", f"{key}.orientation")
+        axis, orientation = None, quaternion(f"{key}.orientation", data["orientation"])
+    else:
+        axis, orientation = unit_axis(direction(f"{key}.axis", data.get("axis", VERTICAL))), None
     if shape == "cylinder":
         return Cylinder(center, axis, positive(f"{key}.radius", data["radius"], "m", MAX_SIZE_M),
-                        positive(f"{key}.length", data["length"], "m", MAX_SIZE_M))
+                        positive(f"{key}.length", data["length"], "m", MAX_SIZE_M), orientation=orientation)
     size = vector(f"{key}.size", data["size"], 3, "positive numbers (edge lengths in m)")
     for i, x in enumerate(size):
         positive(f"{key}.size[{i}]", x, "m", MAX_SIZE_M)
-    return Box(center, size, axis)
+    return Box(center, size, axis, orientation=orientation)
+
+
+def _pose_to_dict(obstacle: Cylinder | Box) -> dict:
+    """``orientation`` when the obstacle was given one, else ``axis``."""
+    if obstacle.orientation is not None:
+        return {"orientation": [float(x) for x in obstacle.orientation]}
+    return {"axis": [float(x) for x in obstacle.axis]}
 
 
 def obstacle_to_dict(obstacle: Obstacle) -> dict:
     """The scene-file mapping of an obstacle (plain Python floats)."""
     center = [float(x) for x in obstacle.center]
     if isinstance(obstacle, Cylinder):
-        return {"shape": "cylinder", "center": center, "axis": [float(x) for x in obstacle.axis],
+        return {"shape": "cylinder", "center": center, **_pose_to_dict(obstacle),
                 "radius": float(obstacle.radius), "length": float(obstacle.length)}
     if isinstance(obstacle, Sphere):
         return {"shape": "sphere", "center": center, "radius": float(obstacle.radius)}
     if isinstance(obstacle, Box):
         return {"shape": "box", "center": center, "size": [float(x) for x in obstacle.size],
-                "axis": [float(x) for x in obstacle.axis]}
+                **_pose_to_dict(obstacle)}
     raise SceneError(f"unsupported obstacle type {type(obstacle).__name__}", "obstacles")
 
 

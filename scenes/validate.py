@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from robots.geometry import QUATERNION_UNIT_TOL
+
 MAX_DURATION_S = 3600.0  # s, the longest time limit a scene may ask for
 MAX_STEPS = 200_000  # integration steps (duration / dt): bounds the trajectory's memory
 MAX_COORDINATE_M = 100.0  # m, |coordinate| of any position: a sanity bound, not a workspace
@@ -119,6 +121,16 @@ def direction(key: str, value: Any) -> tuple[float, float, float]:
     if norm < 1e-9 or not math.isfinite(norm):
         raise SceneError(f"must be a non-zero direction, got {show(list(a))}", key)
     return a  # type: ignore[return-value]
+
+
+def quaternion(key: str, value: Any) -> tuple[float, float, float, float]:
+    """A unit quaternion [x, y, z, w] (the ROS/MoveIt order), norm 1 within QUATERNION_UNIT_TOL; kept as given."""
+    q = vector(key, value, 4, "numbers (a unit quaternion x, y, z, w)")
+    norm = math.sqrt(sum(x * x for x in q))
+    if not abs(norm - 1.0) <= QUATERNION_UNIT_TOL:
+        raise SceneError(f"must be a unit quaternion [x, y, z, w] (norm 1 within {QUATERNION_UNIT_TOL:g}), "
+                         f"got norm {norm:.9g}", key)
+    return q  # type: ignore[return-value]
 
 
 def unit_axis(a: Iterable[float]) -> tuple[float, float, float]:

@@ -22,6 +22,15 @@ import scenes
 vectors = lambda n, lo, hi: st.lists(st.floats(lo, hi, allow_nan=False), min_size=n, max_size=n)  # noqa: E731
 
 
+def _unit(v: list[float]) -> list[float]:
+    n = math.sqrt(sum(x * x for x in v))
+    return [x / n for x in v]
+
+
+# unit quaternions [x, y, z, w] (within the reader's 1e-6 of norm 1), the identity and half turns among them
+quaternions = st.one_of(
+    vectors(4, -2.0, 2.0).filter(lambda v: math.sqrt(sum(x * x for x in v)) > 1e-2).map(_unit),
+    st.sampled_from([[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.5, -0.5, 0.5, 0.5]]))
 texts = st.text(st.characters(blacklist_categories=("Cs",)), max_size=40)
 
 
@@ -33,15 +42,16 @@ def random_scenes(draw) -> scenes.Scene:
     for _ in range(draw(st.integers(0, 3))):
         shape = draw(st.sampled_from(["cylinder", "sphere", "box"]))
         center = draw(vectors(3, -99.0, 99.0))
-        if shape == "cylinder":
-            obstacles.append({"shape": shape, "center": center, "axis": draw(nonzero), "radius": draw(positive),
-                              "length": draw(positive)})
-        elif shape == "sphere":
+        if shape == "sphere":
             obstacles.append({"shape": shape, "center": center, "radius": draw(positive)})
+            continue
+        pose = {"orientation": draw(quaternions)} if draw(st.booleans()) else {"axis": draw(nonzero)}
+        if shape == "cylinder":
+            obstacles.append({"shape": shape, "center": center, **pose, "radius": draw(positive),
+                              "length": draw(positive)})
         else:
             obstacles.append({"shape": shape, "center": center, "size": draw(st.lists(positive, min_size=3,
-                                                                                          max_size=3)),
-                              "axis": draw(nonzero)})
+                                                                                          max_size=3)), **pose})
     names = sorted(forcelets.Gains.names())
     gains = draw(st.dictionaries(st.sampled_from(names), st.floats(-1e3, 1e3, allow_nan=False), max_size=5))
     duration = draw(st.floats(0.1, 3600.0))
@@ -82,7 +92,9 @@ def test_file_round_trip(tmp_path, suffix, rng):
              "radius": float(rng.uniform(0.01, 0.1)), "length": float(rng.uniform(0.1, 0.5))},
             {"shape": "box", "center": rng.uniform(-1, 1, 3).tolist(), "size": rng.uniform(0.01, 1, 3).tolist(),
              "axis": rng.normal(size=3).tolist()},
-            {"shape": "sphere", "center": rng.uniform(-1, 1, 3).tolist(), "radius": float(rng.uniform(0.01, 0.1))}],
+            {"shape": "sphere", "center": rng.uniform(-1, 1, 3).tolist(), "radius": float(rng.uniform(0.01, 0.1))},
+            {"shape": "box", "center": rng.uniform(-1, 1, 3).tolist(), "size": rng.uniform(0.01, 1, 3).tolist(),
+             "orientation": _unit(rng.normal(size=4).tolist())}],
         gains={"alpha_phi": float(rng.uniform(0, 40)), "rho_des": float(rng.uniform(-2, 0))},
         start=rng.uniform(-1.5, 1.5, 8).tolist(), dt=float(rng.uniform(0.001, 0.05)))
     first = scenes.from_dict(data)
@@ -101,6 +113,8 @@ def test_file_round_trip(tmp_path, suffix, rng):
     for a, b in zip(first.obstacles, second.obstacles):
         assert np.array_equal(a.center, b.center)
         assert np.array_equal(getattr(a, "axis", 0), getattr(b, "axis", 0))
+        assert np.array_equal(getattr(a, "rotation", 0), getattr(b, "rotation", 0))
+    assert "orientation" in text and second.obstacles[3].orientation is not None
 
 
 def test_obstacle_axes_are_stable_unit_vectors(rng):

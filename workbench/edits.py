@@ -16,7 +16,7 @@ from viser import transforms as vtf
 
 import forcelets
 import robots
-from robots.geometry import rotation_from_z
+from robots.geometry import quaternion_from_rotation, rotation_from_z
 
 OBSTACLE_KINDS = ("cylinder", "sphere", "box")
 _TOL = 1e-9
@@ -36,9 +36,11 @@ def wxyz_from_axis(axis) -> np.ndarray:
 
 
 def obstacle_wxyz(obstacle) -> np.ndarray:
+    """The unit quaternion (w ≥ 0) of the obstacle's frame (``rotation``; a sphere's: the identity)."""
     if isinstance(obstacle, robots.Sphere):
         return np.array([1.0, 0.0, 0.0, 0.0])
-    return wxyz_from_axis(obstacle.axis)
+    wxyz = vtf.SO3.from_matrix(obstacle.rotation).normalize().wxyz
+    return wxyz if wxyz[0] >= 0 else -wxyz
 
 
 def _same(a, b) -> bool:
@@ -128,7 +130,11 @@ def move_obstacle(scene, index: int, position=None, wxyz=None):
         p = np.asarray(position, dtype=float).reshape(-1)
         if not _same(p, old.center):
             changes["center"] = p
-    if wxyz is not None and hasattr(old, "axis"):
+    if wxyz is not None and getattr(old, "orientation", None) is not None:  # a full pose: turned whole
+        R = vtf.SO3(np.asarray(wxyz, dtype=float)).normalize().as_matrix()
+        if not _same(R, old.rotation):
+            changes["orientation"], changes["axis"] = quaternion_from_rotation(R), None
+    elif wxyz is not None and hasattr(old, "axis"):
         a = axis_from_wxyz(wxyz)
         if not _same(a, old.axis):
             changes["axis"] = a

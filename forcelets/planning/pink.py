@@ -117,7 +117,7 @@ def _obstacle_object(k: int, obstacle) -> pin.GeometryObject:
     if isinstance(obstacle, Cylinder):
         shape, placement = (
             coal.Cylinder(obstacle.radius, obstacle.length),
-            pin.SE3(rotation_from_z(obstacle.axis), np.asarray(obstacle.center, dtype=float)),
+            pin.SE3(obstacle.rotation, np.asarray(obstacle.center, dtype=float)),
         )
     elif isinstance(obstacle, Sphere):
         shape, placement = coal.Sphere(obstacle.radius), pin.SE3(np.eye(3), np.asarray(obstacle.center, dtype=float))
