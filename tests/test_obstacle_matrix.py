@@ -17,7 +17,7 @@ import scenes
 from forcelets.planning import pink
 from scenes.planners import simulate_with
 
-DURATION_S = 12.0  # s: past the direct movement's stuck time (10.7 s on the showcase cylinder)
+DURATION_S = 20.0  # s: past the direct movement's stuck time (10.7 s on the showcase cylinder) and its detour's reaching (18.6 s)
 TILT = [math.sin(0.5 * 0.35), 0.0, 0.0, math.cos(0.5 * 0.35)]  # 20° about x
 TURN = [0.0, 0.0, math.sin(math.pi / 8), math.cos(math.pi / 8)]  # 45° about z
 
@@ -54,28 +54,25 @@ def _panda_scene(goals_on: bool) -> scenes.Scene:
     return _scene(base, SHAPES["box, turned"](mid), goals_on)
 
 
-def _judged(scene: scenes.Scene, planner: str) -> forcelets.Trajectory:
-    traj = simulate_with(scene, planner)
+def _judged(scene: scenes.Scene, planner: tuple[str, bool]) -> forcelets.Trajectory:
+    """The movement by ``planner``, with a verdict; the direct one (goals off) does not reach."""
+    name, goals_on = planner
+    traj = simulate_with(scene, name)
     assert traj.verdict.outcome in forcelets.OUTCOMES
     assert len(traj.t) >= 1 and np.all(np.isfinite(traj.q))
+    if name == "attractor" and goals_on:
+        assert traj.plan is not None and traj.plan.source in ("direct", "planner", "none")
+    if name == "attractor" and not goals_on:
+        assert traj.verdict.outcome != "reached"  # the scene is one the direct movement fails
     return traj
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
 @pytest.mark.parametrize("shape", list(SHAPES))
 def test_cora_every_shape_and_planner_gives_a_verdict(shape, planner):
-    name, goals_on = planner
-    traj = _judged(_cora_scene(shape, goals_on), name)
-    if name == "attractor" and goals_on:
-        assert traj.plan is not None and traj.plan.source in ("direct", "planner", "none")
+    _judged(_cora_scene(shape, planner[1]), planner)
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_panda_turned_box_and_every_planner_give_a_verdict(planner):
-    name, goals_on = planner
-    _judged(_panda_scene(goals_on), name)
-
-
-def test_the_matrix_scene_fails_directly():
-    """The scene the matrix runs on is one the direct movement does not reach (the showcase's cylinder)."""
-    assert scenes.simulate(_cora_scene("cylinder", False)).verdict.outcome != "reached"
+    _judged(_panda_scene(planner[1]), planner)
