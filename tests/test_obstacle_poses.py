@@ -270,3 +270,76 @@ def test_the_workbench_draws_and_turns_an_oriented_obstacle():
     turned = edits.move_obstacle(scene, 0, wxyz=[math.cos(0.6), 0.0, 0.0, math.sin(0.6)]).obstacles[0]
     assert turned.orientation is not None
     np.testing.assert_allclose(turned.rotation, rotation_from_quaternion(about_z(1.2)), atol=1e-12)
+
+
+def test_the_gizmo_turns_a_box_whole_and_a_typed_axis_or_orientation_sets_it():
+    from workbench import edits
+
+    scene = obstacles_scene({"shape": "box", "center": [0.5, 0.0, 0.1], "size": [0.1, 0.2, 0.3]},
+                            {"shape": "cylinder", "center": [0.5, 0.3, 0.1], "radius": 0.04, "length": 0.3})
+    box, cylinder = scene.obstacles
+    # moved, not turned: the shorthand stays (the gizmo's pose is the one drawn)
+    moved = edits.move_obstacle(scene, 0, position=[0.4, 0.0, 0.1], wxyz=edits.obstacle_wxyz(box)).obstacles[0]
+    assert moved.orientation is None and np.array_equal(moved.axis, box.axis)
+    # turned about its axis: kept, as an orientation
+    spin = rotation_from_z(box.axis) @ rotation_from_quaternion(about_z(0.4))
+    wxyz = np.roll(quaternion_from_rotation(spin), 1)
+    turned = edits.move_obstacle(scene, 0, wxyz=wxyz).obstacles[0]
+    assert turned.orientation is not None
+    np.testing.assert_allclose(turned.rotation, spin, atol=1e-12)
+    np.testing.assert_allclose(turned.axis, box.axis, atol=1e-12)
+    # a cylinder by its axis: only the axis counts
+    assert edits.move_obstacle(scene, 1, wxyz=np.roll(quaternion_from_rotation(
+        rotation_from_z(cylinder.axis) @ rotation_from_quaternion(about_z(0.4))), 1)) is scene
+    # typed: an orientation (normalised), and an axis back to the shorthand
+    q = edits.parse_quaternion("0, 0, 0.38, 0.92")
+    typed = edits.set_obstacle_orientation(scene, 0, q)
+    np.testing.assert_allclose(typed.obstacles[0].orientation, np.array([0, 0, 0.38, 0.92]) / math.hypot(0.38, 0.92))
+    assert edits.set_obstacle_orientation(typed, 0, q) is typed
+    np.testing.assert_allclose(edits.parse_quaternion(edits.format_quaternion(typed.obstacles[0])), q, atol=1e-15)
+    back = edits.set_obstacle_axis(typed, 0, [0, 0, 2]).obstacles[0]
+    assert back == box
+    for bad in ("0, 0, 1", "a, b, c, d", "0 0 0 0"):
+        with pytest.raises(ValueError, match="an orientation must be 4 numbers"):
+            edits.parse_quaternion(bad)
+    with pytest.raises(ValueError, match="a sphere has no orientation"):
+        edits.set_obstacle_orientation(obstacles_scene({"shape": "sphere", "center": [0.5, 0, 0.1], "radius": 0.1}),
+                                       0, q)
+
+
+@pytest.fixture
+def app():
+    import workbench_app
+
+    yield from workbench_app.started_app()
+
+
+def test_the_panel_types_an_orientation_and_the_gizmo_keeps_a_turn(app):
+    """Driven server-side (tests/workbench_app.py): a box's typed orientation turns its gizmo (and the
+    shape on it); the gizmo turned about the box's axis and let go keeps the turn; a bad one is refused."""
+    from types import SimpleNamespace
+
+    from workbench_app import rerun
+
+    from workbench import edits
+
+    app.controls.add_kind.value = "box"
+    rerun(app, lambda: setattr(app.controls.add_button, "value", True))
+    i = len(app.scene.obstacles) - 1
+    rerun(app, lambda: setattr(app.controls.obstacles[i].orientation, "value", "0, 0, 0.3826834, 0.9238795"))
+    box = app.scene.obstacles[i]
+    np.testing.assert_allclose(box.orientation, about_z(math.pi / 4), atol=1e-7)
+    np.testing.assert_allclose(app.stage.obstacles[i].gizmo.wxyz, edits.obstacle_wxyz(box), atol=1e-15)
+    gizmo = app.stage.obstacles[i].gizmo
+    gizmo.wxyz = tuple(np.roll(about_z(math.pi / 3), 1))
+    rerun(app, lambda: app._on_obstacle_gizmo(i, app._obstacle_version, SimpleNamespace(client=None,
+                                                                                         phase="end")))
+    np.testing.assert_allclose(app.scene.obstacles[i].rotation, rotation_from_quaternion(about_z(math.pi / 3)),
+                               atol=1e-12)
+    np.testing.assert_allclose(gizmo.wxyz, np.roll(about_z(math.pi / 3), 1), atol=1e-12)  # no snap back
+    assert edits.parse_quaternion(app.controls.obstacles[i].orientation.value) == pytest.approx(
+        about_z(math.pi / 3), abs=1e-12)
+    scene = app.scene
+    app.controls.obstacles[i].orientation.value = "1, 2, 3"
+    assert app.scene is scene
+    assert app.controls.error_md.visible and "orientation" in app.controls.error_md.content

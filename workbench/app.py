@@ -249,7 +249,7 @@ class App(WholeScenes):
                 position = self.live.drag_obstacle(self.scene, i, position, getattr(event, "phase", "end")) \
                     .obstacles[i].center
             self.edit(lambda s: edits.move_obstacle(s, i, position, wxyz), Sync.OBSTACLE_INPUTS)
-            if getattr(event, "phase", "") == "end":  # a box or cylinder keeps only its axis: snap to it
+            if getattr(event, "phase", "") == "end":  # a cylinder by its axis keeps only that: snap to it
                 obs = self.scene.obstacles[i]
                 with self.queue.quietly():
                     gizmo.wxyz = tuple(edits.obstacle_wxyz(obs))

@@ -123,24 +123,68 @@ def _replace_obstacle(scene, index: int, new):
 
 
 def move_obstacle(scene, index: int, position=None, wxyz=None):
-    """The scene with obstacle ``index`` moved to ``position`` and turned so its axis is the pose's z."""
+    """The scene with obstacle ``index`` moved to ``position`` and turned to the pose ``wxyz``: a box,
+    or a shape with an orientation, turned whole (a frame other than its axis's shorthand becomes an
+    ``orientation``: a box's turn about its axis is kept); a cylinder by its axis: its axis the pose's z."""
     old = scene.obstacles[index]
     changes = {}
     if position is not None:
         p = np.asarray(position, dtype=float).reshape(-1)
         if not _same(p, old.center):
             changes["center"] = p
-    if wxyz is not None and getattr(old, "orientation", None) is not None:  # a full pose: turned whole
+    if wxyz is not None and hasattr(old, "axis"):
         R = vtf.SO3(np.asarray(wxyz, dtype=float)).normalize().as_matrix()
-        if not _same(R, old.rotation):
-            changes["orientation"], changes["axis"] = quaternion_from_rotation(R), None
-    elif wxyz is not None and hasattr(old, "axis"):
-        a = axis_from_wxyz(wxyz)
-        if not _same(a, old.axis):
-            changes["axis"] = a
+        if isinstance(old, robots.Box) or old.orientation is not None:
+            if not _same(R, old.rotation):
+                if old.orientation is None and _same(R, rotation_from_z(R[:, 2])):
+                    changes["axis"] = R[:, 2]  # the axis's own frame: the shorthand stays
+                else:
+                    changes["orientation"], changes["axis"] = quaternion_from_rotation(R), None
+        elif not _same(R[:, 2], old.axis):
+            changes["axis"] = R[:, 2]
     if not changes:
         return scene
     return _replace_obstacle(scene, index, dataclasses.replace(old, **changes))
+
+
+def set_obstacle_axis(scene, index: int, axis):
+    """The scene with obstacle ``index`` along ``axis`` (the shorthand: its frame rotation_from_z's)."""
+    old = scene.obstacles[index]
+    if not hasattr(old, "axis"):
+        raise ValueError(f"a {old.kind} has no axis")
+    a = _unit(axis)
+    if old.orientation is None and _same(a, old.axis):
+        return scene
+    return _replace_obstacle(scene, index, dataclasses.replace(old, axis=a, orientation=None))
+
+
+def parse_quaternion(text: str) -> np.ndarray:
+    """A typed orientation "x, y, z, w" (commas or spaces), normalised: the panel's input, not a scene file."""
+    parts = [p for p in str(text).replace(",", " ").split() if p]
+    try:
+        q = np.array([float(p) for p in parts])
+    except ValueError:
+        q = np.zeros(0)
+    if q.shape != (4,) or not np.all(np.isfinite(q)) or float(np.linalg.norm(q)) < 1e-9:
+        raise ValueError(f"an orientation must be 4 numbers x, y, z, w (a quaternion, not zero), got {text!r}")
+    return q / float(np.linalg.norm(q))
+
+
+def format_quaternion(obstacle) -> str:
+    """The obstacle's orientation as the panel shows it: x, y, z, w (of its frame, also when given by its axis)."""
+    q = obstacle.orientation if obstacle.orientation is not None else quaternion_from_rotation(obstacle.rotation)
+    return ", ".join(repr(float(v)) for v in q)
+
+
+def set_obstacle_orientation(scene, index: int, orientation):
+    """The scene with obstacle ``index`` (a cylinder or box) in the frame of the quaternion [x, y, z, w]."""
+    old = scene.obstacles[index]
+    if not hasattr(old, "axis"):
+        raise ValueError(f"a {old.kind} has no orientation")
+    q = np.asarray(orientation, dtype=float)
+    if old.orientation is not None and np.array_equal(q, old.orientation):
+        return scene
+    return _replace_obstacle(scene, index, dataclasses.replace(old, axis=None, orientation=q))
 
 
 def resize_obstacle(scene, index: int, **dims):

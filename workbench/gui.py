@@ -93,6 +93,7 @@ class ObstacleControls:
     length: viser.GuiSliderHandle[float] | None
     size: tuple[viser.GuiSliderHandle[float], ...] | None  # x, y, z of a box
     remove: viser.GuiButtonHandle
+    orientation: viser.GuiTextHandle | None = None  # x, y, z, w of a cylinder or box
 
 
 @dataclasses.dataclass
@@ -274,6 +275,10 @@ def build_obstacle_controls(server: viser.ViserServer, controls: Controls, scene
             with gui.add_folder(f"Obstacle {edits.obstacle_label(i, obs)}") as folder:
                 center = gui.add_vector3("Centre (m)", tuple(obs.center), step=0.01)
                 axis = gui.add_vector3("Axis", tuple(obs.axis), step=0.01) if hasattr(obs, "axis") else None
+                orientation = gui.add_text("Orientation", edits.format_quaternion(obs),
+                                           hint="a quaternion x, y, z, w (normalised): the whole frame; "
+                                                "typing an axis sets the axis's own frame") \
+                    if hasattr(obs, "axis") else None
                 radius = _slider(gui, "Radius (m)", 0.005, 0.4, 0.005, float(obs.radius)) \
                     if hasattr(obs, "radius") else None
                 length = _slider(gui, "Length (m)", 0.01, 1.5, 0.01, float(obs.length)) \
@@ -281,7 +286,7 @@ def build_obstacle_controls(server: viser.ViserServer, controls: Controls, scene
                 size = tuple(_slider(gui, f"Size {a} (m)", 0.01, 1.5, 0.01, float(obs.size[k]))
                              for k, a in enumerate("xyz")) if hasattr(obs, "size") else None
                 remove = gui.add_button("Remove", icon=viser.Icon.TRASH, color="red")
-            built.append(ObstacleControls(folder, center, axis, radius, length, size, remove))
+            built.append(ObstacleControls(folder, center, axis, radius, length, size, remove, orientation))
     controls.obstacles = built
     return built
 
@@ -325,6 +330,8 @@ def _show_obstacle(inputs: ObstacleControls, obs: robots.Sphere | robots.Cylinde
     inputs.center.value = tuple(float(v) for v in obs.center)
     if inputs.axis is not None:
         inputs.axis.value = tuple(float(v) for v in obs.axis)
+    if inputs.orientation is not None:
+        inputs.orientation.value = edits.format_quaternion(obs)
     if inputs.radius is not None:
         inputs.radius.value = float(obs.radius)
     if inputs.length is not None:

@@ -81,7 +81,10 @@ def wire_obstacles(app: App, version: int) -> None:
             ev, i, version, lambda s: edits.move_obstacle(s, i, position=x), moves))
         if inputs.axis is not None:
             q.on_change(inputs.axis, lambda ev, x, i=i: app._obstacle_input(
-                ev, i, version, lambda s: edits.move_obstacle(s, i, wxyz=edits.wxyz_from_axis(x)), moves))
+                ev, i, version, lambda s: edits.set_obstacle_axis(s, i, x), moves))
+        if inputs.orientation is not None:
+            q.on_change(inputs.orientation, lambda ev, x, i=i: app._obstacle_input(
+                ev, i, version, lambda s: edits.set_obstacle_orientation(s, i, edits.parse_quaternion(x)), moves))
         for key in ("radius", "length"):
             if getattr(inputs, key) is not None:
                 q.on_change(getattr(inputs, key), lambda ev, x, i=i, key=key: app._obstacle_input(
