@@ -40,6 +40,7 @@ __all__ = [
     "I_ORIENTATION",
     "I_REACHING",
     "breakdown",
+    "goals_done_at_row",
     "target_at_row",
 ]
 
@@ -64,12 +65,16 @@ class Breakdown(NamedTuple):
         return self.ddq_parts.sum(axis=0)
 
 
-def target_at_row(goals: np.ndarray, goal_switch_t, target_position: np.ndarray, dt_s: float, k: int) -> np.ndarray:
-    """The reaching target of recorded state ``k``: the intermediate goal then current, else the target.
+def goals_done_at_row(goal_switch_t, dt_s: float, k: int) -> int:
+    """How many intermediate goals were done when recorded state ``k`` was composed. The loop switches
+    goals after recording the state that came close, so the switch at t_s takes effect from row
+    round(t_s / dt) + 1 (as in ``workbench.goals_view.goal_stage_column``)."""
+    return sum(1 for t_s in goal_switch_t if k >= int(round(t_s / dt_s)) + 1)
 
-    The loop switches goals after recording the state that came close, so the switch at t_s takes
-    effect from row round(t_s / dt) + 1 (as in ``workbench.goals_view.goal_stage_column``)."""
-    index = sum(1 for t_s in goal_switch_t if k >= int(round(t_s / dt_s)) + 1)
+
+def target_at_row(goals: np.ndarray, goal_switch_t, target_position: np.ndarray, dt_s: float, k: int) -> np.ndarray:
+    """The reaching target of recorded state ``k``: the intermediate goal then current, else the target."""
+    index = goals_done_at_row(goal_switch_t, dt_s, k)
     goals = np.asarray(goals, dtype=float).reshape(-1, 3)
     return goals[index].copy() if index < goals.shape[0] else np.asarray(target_position, dtype=float).copy()
 

@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from robots.records import record_eq, record_hash
 
@@ -81,23 +82,9 @@ def rotation_from_quaternion(q) -> np.ndarray:
 
 
 def quaternion_from_rotation(R) -> np.ndarray:
-    """A unit quaternion [x, y, z, w] (w ≥ 0) of the rotation matrix ``R`` (Shepperd's method)."""
-    R = np.asarray(R, dtype=float)
-    trace = R[0, 0] + R[1, 1] + R[2, 2]
-    if trace > 0.0:
-        s = 2.0 * math.sqrt(1.0 + trace)
-        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s]
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q = [0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s, (R[2, 1] - R[1, 2]) / s]
-    elif R[1, 1] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q = [(R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s, (R[0, 2] - R[2, 0]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q = [(R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s, (R[1, 0] - R[0, 1]) / s]
-    unit = np.array(q) / math.sqrt(sum(v * v for v in q))
-    return -unit if unit[3] < 0.0 else unit
+    """A unit quaternion [x, y, z, w] (w ≥ 0) of the rotation matrix ``R`` (pinocchio's, Eigen's)."""
+    q = pin.Quaternion(np.asarray(R, dtype=float)).normalized().coeffs()  # [x, y, z, w]
+    return -q if q[3] < 0.0 else q
 
 
 def _oriented(shape, default_axis) -> None:

@@ -21,6 +21,7 @@ import numpy as np
 
 import robots
 import scenes
+from forcelets.breakdown import goals_done_at_row
 from forcelets.goals import G_INDEX
 from forcelets.stepper import Stepper, new_run
 from forcelets.trajectory import (
@@ -62,10 +63,10 @@ def reference_for(scene: scenes.Scene, index: int, p_world_m, t_s: float) -> np.
 
 
 def goals_done_at(traj: Trajectory, k: int) -> int:
-    """How many intermediate goals were done when ``traj`` recorded row k (a switch at step s takes
-    effect from row s + 1)."""
+    """How many intermediate goals were done when ``traj`` recorded row k
+    (:func:`forcelets.breakdown.goals_done_at_row`)."""
     dt_s = float(traj.t[1] - traj.t[0]) if len(traj) > 1 else 1.0
-    return sum(1 for t_s in traj.goal_switch_t if k >= int(round(t_s / dt_s)) + 1)
+    return goals_done_at_row(traj.goal_switch_t, dt_s, k)
 
 
 class LiveEngine:
