@@ -449,6 +449,8 @@ class Stepper:
             self.referee,
             dt_s,
             traj.obstacle_positions if task.moving else None,
+            robot.rate_limits,
+            run.crit,
         )
         if goals.pending:  # ended before the last switch: the final distance is to the target, not to a goal
             traj.verdict = dataclasses.replace(traj.verdict, final_distance_m=distance_to_final(traj.p_tool[-1], goals))

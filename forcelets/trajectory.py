@@ -21,13 +21,37 @@ from forcelets.route_following import route_arrays
 from robots.distance import obstacle_arrays
 from robots.records import record_eq, record_hash
 
-__all__ = ["Cancelled", "Criteria", "OUTCOMES", "Record", "Run", "Task", "Trajectory", "Verdict", "check_duration"]
+__all__ = [
+    "Cancelled",
+    "Criteria",
+    "OUTCOMES",
+    "RATE_FIELDS",
+    "Record",
+    "Run",
+    "Task",
+    "Trajectory",
+    "Verdict",
+    "check_duration",
+]
 
 # what a step returns (forcelets/stepper.py): go on, or why the loop stopped. COLLISION: the referee
 # found a contact (asked by Python when the step returned CHECK_COLLISION)
 CONTINUE, REACHED, DIVERGED, CHECK_COLLISION, TIMEOUT, STUCK, JOINT_LIMIT, PAUSE, CYCLE, COLLISION = range(10)
-OUTCOMES = ("reached", "collision", "joint_limit", "timeout", "stuck", "cycle", "diverged")
+OUTCOMES = ("reached", "collision", "joint_limit", "timeout", "stuck", "cycle", "diverged", "over_limits")
 # Run.counters (int64) and Run.progress (float64)
+# the Verdict's rate figures, as forcelets.rates.RateFigures names them
+RATE_FIELDS = (
+    "velocity_ratio",
+    "velocity_joint",
+    "velocity_t_s",
+    "acceleration_ratio",
+    "acceleration_joint",
+    "acceleration_t_s",
+    "jerk_ratio",
+    "jerk_joint",
+    "jerk_t_s",
+    "chatter_steps",
+)
 C_CLAMP, C_NO_PROGRESS, C_LIMIT_PENDING, C_CHECKED = range(4)
 P_REF_D, P_REF_GAMMA, P_MAX_SPEED = range(3)
 
@@ -152,12 +176,26 @@ class Criteria(NamedTuple):
     cycle_window_s: float = 20.0  # a timeout without progress for this long while moving: a cycle
     max_joint_speed_rad_s: float = 50.0
     referee_margin_m: float = 1e-4
+    # the arm's rate limits judged (forcelets/rates.py): a reached movement whose velocity or acceleration
+    # (the 25 ms steps') or jerk (at 1 kHz) exceeds the robot's limit by more than rate_tolerance (a share
+    # of the limit) is "over_limits". A float flag, 1.0 on, 0.0 off (compiled code reads the criteria as
+    # floats); off by default until the engine keeps movements within the limits (issue 28, point 3)
+    rate_limits: float = 0.0
+    rate_tolerance: float = 1e-6
+
+    def as_dict(self) -> dict:
+        """The criteria as a mapping for results files: the rate limits' only where they are judged (a
+        file written with them off reads as one from before them)."""
+        out = self._asdict()
+        if not self.rate_limits:
+            del out["rate_limits"], out["rate_tolerance"]
+        return out
 
 
 @dataclass(frozen=True)
 class Verdict:
     outcome: str  # one of OUTCOMES
-    reached: bool  # the goal was reached (with every constraint met only if outcome == "reached")
+    reached: bool  # the goal was reached (with every constraint met only if outcome == "reached"; also over_limits)
     time_s: float  # time of reaching, or of the failure, or the time limit
     clamp_events: int
     collision_link: str = ""
@@ -166,12 +204,45 @@ class Verdict:
     final_distance_m: float = math.nan
     final_gamma_rad: float = math.nan
     steps: int = 0
+    # the largest ratio of each joint rate to the robot's limit (1 = at it), its joint (0-based; -1: not
+    # measured, a robot without limits) and time (s): velocity and acceleration of the 25 ms steps, jerk
+    # at the controller's rate; the chatter count; whether the criteria judged them (forcelets/rates.py)
+    velocity_ratio: float = 0.0
+    velocity_joint: int = -1
+    velocity_t_s: float = 0.0
+    acceleration_ratio: float = 0.0
+    acceleration_joint: int = -1
+    acceleration_t_s: float = 0.0
+    jerk_ratio: float = 0.0
+    jerk_joint: int = -1
+    jerk_t_s: float = 0.0
+    chatter_steps: int = 0
+    rates_judged: bool = False
 
     @property
     def success(self) -> bool:
         return self.outcome == "reached"
 
-    def as_dict(self) -> dict:
+    def largest_rate(self) -> tuple[str, float, int, float]:
+        """The rate figure nearest to (or furthest over) its limit: (quantity, ratio, joint, time s),
+        quantity "velocity", "acceleration" or "jerk"; the first of equal ones."""
+        return max(
+            (
+                ("velocity", self.velocity_ratio, self.velocity_joint, self.velocity_t_s),
+                ("acceleration", self.acceleration_ratio, self.acceleration_joint, self.acceleration_t_s),
+                ("jerk", self.jerk_ratio, self.jerk_joint, self.jerk_t_s),
+            ),
+            key=lambda figure: figure[1],
+        )
+
+    def rate_dict(self) -> dict:
+        """The rate figures (forcelets.rates.RateFigures' fields)."""
+        return {k: getattr(self, k) for k in RATE_FIELDS}
+
+    def as_dict(self, rates: bool | None = None) -> dict:
+        """The verdict as a mapping; with the rate figures where ``rates`` (None: where they were judged,
+        so that a results file written with the rate limits off reads as one from before them)."""
+        with_rates = self.rates_judged if rates is None else rates
         return {
             "outcome": self.outcome,
             "reached": self.reached,
@@ -183,6 +254,7 @@ class Verdict:
             "final_distance_m": self.final_distance_m,
             "final_gamma_rad": self.final_gamma_rad,
             "steps": self.steps,
+            **(self.rate_dict() if with_rates else {}),
         }
 
 

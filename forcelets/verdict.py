@@ -1,6 +1,8 @@
 """The verdict of a movement that has ended (docs/SURVEY.md, "Success of one movement"): its outcome
 from the step's last status, and its exact minimum clearance, asked of the referee at the steps the
-capsule model puts nearest (docs/MEASUREMENTS.md § verdict-triangle-bounds).
+capsule model puts nearest (docs/MEASUREMENTS.md § verdict-triangle-bounds); its rate figures against
+the robot's limits and its chatter (forcelets/rates.py), a reached movement over the limits "over_limits"
+where the criteria judge them (``Criteria.rate_limits``).
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ import numpy as np
 
 import robots
 from forcelets.compose import S_D, S_GAMMA
+from forcelets.rates import NOT_MEASURED, over_limits, rate_figures
 from forcelets.trajectory import (
     C_NO_PROGRESS,
     COLLISION,
@@ -65,10 +68,14 @@ def verdict(
     referee: robots.CollisionReferee,
     dt_s: float,
     obstacle_centers: np.ndarray | None = None,
+    rate_limits: robots.RateLimits | None = None,
+    crit: Criteria = Criteria(),
 ) -> Verdict:
     """The verdict of ``traj`` (rows 0..N−1, the last one where it ended) with ``outcome`` and the
     last ``status``; ``obstacle_centers`` (N, M, 3): where moving obstacles are at each step (None:
-    at rest)."""
+    at rest). ``rate_limits``: the robot's (None: the rates are not measured); where ``crit.rate_limits``
+    is on, a reached movement over them by more than ``crit.rate_tolerance`` is "over_limits" (its
+    ``reached`` stays true)."""
     last = len(traj) - 1
     min_clearance = math.inf
     if traj.clearance.shape[1] and referee.obstacles:
@@ -101,6 +108,10 @@ def verdict(
                     continue
                 min_clearance = min(min_clearance, referee.check(traj.q[k], segments=near).clearance_m)
     margins = np.minimum(traj.margin_upper, traj.margin_lower)
+    rates = NOT_MEASURED if rate_limits is None else rate_figures(traj.t, traj.q, traj.dq, rate_limits)
+    judged = bool(crit.rate_limits) and rate_limits is not None
+    if judged and outcome == "reached" and over_limits(rates, crit.rate_tolerance):
+        outcome = "over_limits"
     return Verdict(
         outcome=outcome,
         reached=bool(status == REACHED),
@@ -112,4 +123,6 @@ def verdict(
         final_distance_m=float(traj.scalars[last, S_D]),
         final_gamma_rad=float(traj.scalars[last, S_GAMMA]),
         steps=last,
+        **rates._asdict(),
+        rates_judged=judged,
     )

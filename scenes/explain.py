@@ -5,6 +5,8 @@ its verdict, and of its scene where it names an obstacle or takes the forcelets 
   again at the last state, which names the pair), and which forcelets were strongest just before.
 - *joint_limit*: the joint at its limit (the smallest margin at the last state, where the clamp
   acted), which limit, and the forcelets just before.
+- *over_limits*: reached, but over the arm's rate limits: the quantity (velocity, acceleration, jerk),
+  joint and time of the largest ratio to its limit, and the chatter (forcelets/rates.py).
 - *stuck*, *cycle*, *timeout*: how far from the target (or how far the grasp axis is off), and
   which forcelets balanced or took turns in the last seconds, from their magnitudes. With the
   scene, each forcelet's θ̈ share is evaluated again at up to :data:`SAMPLES` states of the window
@@ -185,6 +187,12 @@ def explain(traj: forcelets.Trajectory, scene=None, criteria: forcelets.Criteria
     t_end = float(traj.t[last])
     if v.outcome == "reached":
         return Explanation(v.outcome, f"reached in {v.time_s:.2f} s", v.time_s)
+    if v.outcome == "over_limits":
+        quantity, ratio, j, t_s = v.largest_rate()
+        chatter = f"; its acceleration flipped sign at {v.chatter_steps} steps (chatter)" if v.chatter_steps else ""
+        text = (f"reached in {v.time_s:.2f} s, but over the arm's rate limits: {_joint_words(traj, j)}'s {quantity} "
+                f"was {ratio:.2f} × its limit at {t_s:.3f} s{chatter}.")
+        return Explanation(v.outcome, text, t_s, joint=traj.joint_names[j] if 0 <= j < len(traj.joint_names) else "")
     if v.outcome in ("collision", "joint_limit", "diverged"):
         acting = _acting(traj, _rows(traj, BEFORE_S), scene)
         before = ""

@@ -49,9 +49,12 @@ def run(capsys, *argv: str) -> tuple[int, str, str]:
 def test_run_prints_the_verdict_line(capsys):
     code, out, err = run(capsys, DEFAULT)
     assert code == 0, err
-    line = out.strip()
+    line, rates = out.strip().split("\n")  # the verdict, then its rate figures (forcelets/rates.py)
     assert re.fullmatch(r"reached in \d+\.\d s \(min clearance -?\d+\.\d{3} m, min joint margin \d+\.\d\d rad, "
                         r"\d+ clamp events?\)", line), line
+    assert re.fullmatch(r"rate figures \(25 ms steps, jerk at 1 kHz; not judged\): \w+ \d+\.\d\d × its limit, "
+                        r"joint \d at \d+\.\d{3} s( · \w+ \d+\.\d\d × \(joint \d, \d+\.\d{3} s\)){2} · chatter \d+ steps?",
+                        rates), rates
     assert err == ""
 
 
@@ -91,7 +94,8 @@ def test_not_reached_exits_1_and_says_why(capsys, tmp_path):
     scenes.save(scenes.load(DEFAULT).with_changes(duration_s=1.0), path)
     code, out, err = run(capsys, str(path))
     assert code == 1 and err == ""
-    first, why = out.strip().split("\n")
+    first, rates, why = out.strip().split("\n")
+    assert rates.startswith("rate figures (")
     assert first.startswith("timeout at 1.0 s (final distance ")
     # the second line is the explanation the JSON carries, in words
     code, out_json, _ = run(capsys, str(path), "--json")

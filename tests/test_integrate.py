@@ -193,7 +193,8 @@ def test_verdict_counts_clamp_events_in_clip_mode(cora, q_start):
 
 
 def test_verdict_outcomes_are_the_documented_ones():
-    assert set(forcelets.OUTCOMES) == {"reached", "collision", "joint_limit", "timeout", "stuck", "cycle", "diverged"}
+    assert set(forcelets.OUTCOMES) == {
+        "reached", "collision", "joint_limit", "timeout", "stuck", "cycle", "diverged", "over_limits"}
 
 
 def test_bad_arguments_are_refused(cora, q_start):

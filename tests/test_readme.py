@@ -74,7 +74,8 @@ def test_a_missing_block_or_results_file_is_an_error(readme_script):
 
 def test_the_quoted_run_of_the_default_scene_is_what_it_prints(capsys):
     text = (ROOT / "README.md").read_text()
-    quoted = re.search(r"^workbench run default +# (.*)$", text, re.M)
+    quoted = re.search(r"^workbench run default +# (.*)$((?:\n +# .*$)*)", text, re.M)
     assert quoted, "README.md quotes `workbench run default` and its output"
+    lines = [quoted.group(1), *re.findall(r"^ +# (.*)$", quoted.group(2), re.M)]  # its lines, one comment each
     assert cli.main(["run", "default"]) == 0
-    assert capsys.readouterr().out.strip() == quoted.group(1).strip()
+    assert capsys.readouterr().out.strip().splitlines() == [line.strip() for line in lines]

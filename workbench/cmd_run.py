@@ -23,7 +23,7 @@ TRAJECTORY_FORMATS = (".csv", ".npz")
 EPILOG = """\
 exit status:
   0  the movement reached the target with every constraint met (outcome "reached")
-  1  it ran but did not succeed (collision, joint_limit, timeout, stuck, diverged, ...)
+  1  it ran but did not succeed (collision, joint_limit, timeout, stuck, diverged, over_limits, ...)
   2  bad input: the scene file is missing or invalid, the rate is not one the movement can be
      resampled at, or the trajectory file cannot be written; the reason is printed to stderr as
      "error: <message>"
@@ -137,11 +137,15 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(out, allow_nan=False))
     else:
         print(describe(verdict))
+        from workbench.verdict import rate_figures_line
+
+        if rates := rate_figures_line(verdict):
+            print(rates)
         if traj.plan is not None:
             print(describe_plan(traj))
         if traj.route is not None:
             print(describe_route(traj.route))
-        if planner == "attractor" and not verdict.reached:  # why, in words (the JSON's "explanation")
+        if planner == "attractor" and verdict.outcome != "reached":  # why, in words (the JSON's "explanation")
             from scenes.explain import explain
 
             print(f"why: {explain(traj, scene).text}")
@@ -157,7 +161,7 @@ def _finite_or_none(value: Any) -> Any:
 def verdict_dict(verdict, scene=None, traj=None) -> dict:
     """Verdict.as_dict() with inf and NaN as None (valid JSON), plus the scene's name and robot, and
     (when intermediate goals were on) the goals, their switch times and the planner's compute."""
-    out = {k: _finite_or_none(v) for k, v in verdict.as_dict().items()}
+    out = {k: _finite_or_none(v) for k, v in verdict.as_dict(rates=verdict.velocity_joint >= 0).items()}
     if scene is not None:
         out["scene"] = scene.name
         out["robot"] = scene.robot
@@ -215,6 +219,10 @@ def describe(verdict) -> str:
         return f"reached in {verdict.time_s:.1f} s ({clearance}, {margin}, {clamps})"
     if verdict.outcome == "collision":
         return f"collision at {verdict.time_s:.1f} s ({verdict.collision_link})"
+    if verdict.outcome == "over_limits":
+        quantity, ratio, joint, t_s = verdict.largest_rate()
+        return (f"reached in {verdict.time_s:.1f} s, over the arm's rate limits ({quantity} {ratio:.2f} × its limit, "
+                f"joint {joint + 1} at {t_s:.3f} s; {clearance}, {margin}, {clamps})")
     return (f"{verdict.outcome} at {verdict.time_s:.1f} s (final distance {verdict.final_distance_m:.3f} m, "
             f"gamma {verdict.final_gamma_rad:.3f} rad, {clearance}, {margin}, {clamps})")
 

@@ -40,6 +40,9 @@ def headline(v: forcelets.Verdict) -> str:
         return f"cycling at {t} (moving without progress)"
     if v.outcome == "diverged":
         return f"diverged at {t}"
+    if v.outcome == "over_limits":
+        quantity, ratio, joint, t_s = v.largest_rate()
+        return f"reached in {t}, over the arm's rate limits ({quantity} {ratio:.2f} × its limit, joint {joint + 1} at {t_s:.3f} s)"
     return f"{v.outcome} at {t}"
 
 
@@ -61,11 +64,33 @@ def key_numbers(v: forcelets.Verdict) -> dict[str, str]:
     }
 
 
+def rate_figures_line(v: forcelets.Verdict) -> str:
+    """The verdict's rate figures in one line (forcelets/rates.py), the largest ratio first, e.g.
+    (default-panda) "rate figures (25 ms steps, jerk at 1 kHz; not judged): acceleration 2.27 × its
+    limit, joint 2 at 6.050 s · velocity 0.42 × (joint 4, 3.750 s) · jerk 1.17 × (joint 2, 6.050 s) ·
+    chatter 76 steps"; "" where they were not measured (a robot without limits)."""
+    if v.velocity_joint < 0:
+        return ""
+    top = v.largest_rate()
+    figures = [("velocity", v.velocity_ratio, v.velocity_joint, v.velocity_t_s),
+               ("acceleration", v.acceleration_ratio, v.acceleration_joint, v.acceleration_t_s),
+               ("jerk", v.jerk_ratio, v.jerk_joint, v.jerk_t_s)]
+    judged = ("over the limits" if v.outcome == "over_limits" else "within the limits") if v.rates_judged \
+        else "not judged"
+    head = (f"rate figures (25 ms steps, jerk at 1 kHz; {judged}): {top[0]} {top[1]:.2f} × its limit, "
+            f"joint {top[2] + 1} at {top[3]:.3f} s")
+    rest = [f"{q} {r:.2f} × (joint {j + 1}, {t:.3f} s)" for q, r, j, t in figures if q != top[0]]
+    steps = "1 step" if v.chatter_steps == 1 else f"{v.chatter_steps} steps"
+    return " · ".join([head, *rest, f"chatter {steps}"])
+
+
 def markdown(v: forcelets.Verdict, elapsed_ms: float | None = None, scene_name: str = "") -> str:
-    """The verdict panel: the headline in bold, then the key numbers."""
+    """The verdict panel: the headline in bold, then the key numbers, the rate figures."""
     lines = [f"### {headline(v)}", ""]
     nums = key_numbers(v)
     lines.append(" · ".join(f"{k}: **{val}**" for k, val in nums.items()))
+    if rates := rate_figures_line(v):
+        lines += ["", rates]
     extra = []
     if scene_name:
         extra.append(f"scene {literal(scene_name)}")

@@ -102,7 +102,7 @@ def summarize(results: Sequence[dict], *, intermediate_goals: bool, source: dict
               "machine": provenance.machine(), "workers": workers,
               "elapsed_s": None if elapsed_s is None else round(float(elapsed_s), 2), "selection": selection,
               "switches": switches,
-              "duration_s": DURATION_S, "criteria": forcelets.Criteria()._asdict(),
+              "duration_s": DURATION_S, "criteria": forcelets.Criteria().as_dict(),
               "case_fields": list(CASE_FIELDS), "case_results": [_row(r) for r in results]}
     rows = [dict(zip(CASE_FIELDS, row)) for row in record["case_results"]]
     table = scenario_table(record)

@@ -36,14 +36,57 @@ from scenes.survey.run import ERROR
 
 ROBOT_TITLES = {"cora": "CoRA", "panda": "Franka Panda", "xarm7": "UFactory xArm7", "ur5": "UR5"}
 
-__all__ = ["ROBOT_TITLES", "RESULTS_FIELDS", "failure_lines", "headline", "outcome_counts", "read_results", "results_record",
-           "summarize", "write_figure", "write_report", "write_results"]
+__all__ = ["ROBOT_TITLES", "RATE_FIELDS", "RESULTS_FIELDS", "failure_lines", "headline", "outcome_counts", "rate_lines",
+           "rates", "read_results", "results_record", "summarize", "write_figure", "write_report", "write_results"]
+
+# a case's rate figures (forcelets/rates.py; scenes.survey.run.scene_result), where its robot has limits
+RATE_FIELDS = ("velocity_ratio", "acceleration_ratio", "jerk_ratio", "chatter_steps")
 
 
 def _rate(rows: list[dict]) -> dict:
     n = len(rows)
     ok = sum(r["outcome"] == "reached" for r in rows)
     return {"cases": n, "reached": ok, "success_rate": (ok / n) if n else None}
+
+
+def rates(results: Sequence[dict]) -> dict:
+    """The rate figures of the movements that reached their goal (``reached``: the outcome reached or
+    over_limits): per quantity (velocity, acceleration of the 25 ms steps, jerk at 1 kHz) the median
+    and the largest of each movement's largest ratio to its limit, and how many (and what share) are
+    over it by more than the criteria's tolerance; the chatter steps per movement (median, mean,
+    largest) and the share of movements without chatter. Cases without figures are left out."""
+    rows = [r for r in results if r.get("reached") and r.get("chatter_steps") is not None]
+    out: dict = {"movements": len(rows)}
+    if not rows:
+        return out
+    top = 1.0 + forcelets.Criteria().rate_tolerance
+    for key in RATE_FIELDS[:3]:
+        values = np.array([float(r[key]) for r in rows])
+        over = int(np.count_nonzero(values > top))
+        out[key] = {"median": round(float(np.median(values)), 4), "largest": round(float(values.max()), 4),
+                    "over": over, "over_share": round(over / len(rows), 6)}
+    chatter = np.array([int(r["chatter_steps"]) for r in rows])
+    without = int(np.count_nonzero(chatter == 0))
+    out["chatter_steps"] = {"median": float(np.median(chatter)), "mean": round(float(chatter.mean()), 3),
+                            "largest": int(chatter.max()), "movements_without": without,
+                            "without_share": round(without / len(rows), 6)}
+    return out
+
+
+def rate_lines(summary: dict) -> list[str]:
+    """The summary's rate figures (:func:`rates`) in a few lines; none where it has none."""
+    r = summary.get("rates") or {}
+    if not r.get("movements"):
+        return []
+    lines = [f"  rate figures of the {r['movements']} movements that reached their goal (largest ratio to the limit):"]
+    for key, name in zip(RATE_FIELDS, ("velocity", "acceleration", "jerk (1 kHz)")):
+        q = r[key]
+        lines.append(f"    {name:<13} median {q['median']:.2f}  largest {q['largest']:.2f}  "
+                     f"over the limit {q['over']} ({percent(q['over_share'])}%)")
+    c = r["chatter_steps"]
+    lines.append(f"    chatter       {c['mean']:.1f} steps a movement (median {c['median']:g}, largest {c['largest']}); "
+                 f"{c['movements_without']} without ({percent(c['without_share'])}%)")
+    return lines
 
 
 def robot_title(robot: str) -> str:
@@ -55,7 +98,10 @@ def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, worker
               robot: str = DEFAULT_ROBOT) -> dict:
     """The survey's summary (survey.json): counts, rates by start, target and grid position, setup."""
     outcomes = Counter(r["outcome"] for r in results)
-    classes = list(forcelets.OUTCOMES) + ([ERROR] if outcomes.get(ERROR) else [])
+    criteria = forcelets.Criteria()
+    # over_limits listed where the rate limits are judged or it occurs (a record from before them unchanged)
+    classes = [k for k in forcelets.OUTCOMES if k != "over_limits" or criteria.rate_limits or outcomes.get(k)]
+    classes += [ERROR] if outcomes.get(ERROR) else []
     classes += sorted(k for k in outcomes if k not in classes)
     n = len(results)
     reached = outcomes.get("reached", 0)
@@ -107,13 +153,15 @@ def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, worker
                          "length_m": d.obstacle_length_m},
             "gains": sample_scene.gains().flat(),
             "switches": sample_scene.switches.as_dict(),
-            "criteria": forcelets.Criteria()._asdict(),
+            "criteria": criteria.as_dict(),
         },
+        "rates": rates(results),
         "case_fields": ["id", "outcome", "time_s", "reached", "clamp_events", "min_clearance_m",
-                        "collision_link", "start_in_collision"],
+                        "collision_link", "start_in_collision", *RATE_FIELDS],
         "case_results": [[r["id"], r["outcome"], r["time_s"], r["reached"], r["clamp_events"],
                           None if r["min_clearance_m"] is None else round(r["min_clearance_m"], 5),
-                          r["collision_link"], r["start_in_collision"]] for r in results],
+                          r["collision_link"], r["start_in_collision"], *(r.get(k) for k in RATE_FIELDS)]
+                         for r in results],
     }
 
 
@@ -144,7 +192,7 @@ def failure_lines(summary: dict) -> list[str]:
         if k == "collision" and summary["start_in_collision"]:
             extra = f" ({summary['start_in_collision']} already at the start)"
         lines.append(f"  {k:<12} {v:5d}{extra}")
-    return lines or ["  (no failures)"]
+    return (lines or ["  (no failures)"]) + rate_lines(summary)
 
 
 def write_figure(summary: dict, path: str | Path) -> Path:
@@ -285,9 +333,13 @@ RESULTS_FIELDS = ("id", "outcome", "time_s", "clamp_events")  # a case of the re
 
 def results_record(summary: dict) -> dict:
     """The compact record of a survey run that README.md quotes (docs/results/survey.json): counts,
-    rates by start, where and on what code it ran, and every case's outcome and time."""
+    rates by start, where and on what code it ran, and every case's outcome and time; where the
+    summary's criteria judge the rate limits, also the rate figures (:func:`rates`, and per case
+    :data:`RATE_FIELDS`), so that a record written with them off is the one from before them."""
     fields = summary["case_fields"]
-    keep = [fields.index(f) for f in RESULTS_FIELDS]
+    judged = bool(summary["setup"]["criteria"].get("rate_limits")) and "rates" in summary
+    record_fields = RESULTS_FIELDS + (RATE_FIELDS if judged else ())
+    keep = [fields.index(f) for f in record_fields]
     git = summary.get("git", {})
     robot = summary.get("robot", DEFAULT_ROBOT)
     switches = summary["setup"]["switches"]  # as Switches.as_dict: intermediate_goals only where on
@@ -316,8 +368,9 @@ def results_record(summary: dict) -> dict:
         "start_in_collision": summary["start_in_collision"],
         "collision_links": summary["collision_links"],
         "by_start": summary["by_start"],
+        **({"rates": summary["rates"]} if judged else {}),
         "paper": summary["paper"],
-        "case_fields": list(RESULTS_FIELDS),
+        "case_fields": list(record_fields),
         "case_results": [[row[k] for k in keep] for row in summary["case_results"]],
     }
 
