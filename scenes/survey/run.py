@@ -66,9 +66,9 @@ def scene_result(scene, planner: str = "attractor", pink_set=None, goal_seeds_ra
                    clamp_events=int(v.clamp_events), min_clearance_m=_finite(v.min_clearance_m),
                    collision_link=v.collision_link, start_in_collision=False,
                    final_distance_m=_finite(v.final_distance_m), steps=int(v.steps))
-        if v.velocity_joint >= 0:  # the robot's rate limits measured (forcelets/rates.py)
-            out.update(velocity_ratio=round(v.velocity_ratio, 4), acceleration_ratio=round(v.acceleration_ratio, 4),
-                       jerk_ratio=round(v.jerk_ratio, 4), chatter_steps=int(v.chatter_steps))
+        if v.velocity_joint >= 0:  # the robot's rate limits measured (forcelets/rates.py); unrounded: judged
+            out.update(velocity_ratio=float(v.velocity_ratio), acceleration_ratio=float(v.acceleration_ratio),
+                       jerk_ratio=float(v.jerk_ratio), chatter_steps=int(v.chatter_steps))  # against 1 + 10⁻⁶
     return out
 
 
