@@ -371,7 +371,9 @@ def results_record(summary: dict) -> dict:
         **({"rates": summary["rates"]} if judged else {}),
         "paper": summary["paper"],
         "case_fields": list(record_fields),
-        "case_results": [[row[k] for k in keep] for row in summary["case_results"]],
+        # the ratios to six digits; the rest as they are
+        "case_results": [[row[k] if f not in RATE_FIELDS[:3] or row[k] is None else round(row[k], 6)
+                          for f, k in zip(record_fields, keep)] for row in summary["case_results"]],
     }
 
 
