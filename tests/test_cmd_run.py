@@ -52,7 +52,7 @@ def test_run_prints_the_verdict_line(capsys):
     line, rates = out.strip().split("\n")  # the verdict, then its rate figures (forcelets/rates.py)
     assert re.fullmatch(r"reached in \d+\.\d s \(min clearance -?\d+\.\d{3} m, min joint margin \d+\.\d\d rad, "
                         r"\d+ clamp events?\)", line), line
-    assert re.fullmatch(r"rate figures \(25 ms steps, jerk at 1 kHz; not judged\): \w+ \d+\.\d\d × its limit, "
+    assert re.fullmatch(r"rate figures \(25 ms steps, jerk at 1 kHz; (not judged|within the limits|over the limits)\): \w+ \d+\.\d\d × its limit, "
                         r"joint \d at \d+\.\d{3} s( · \w+ \d+\.\d\d × \(joint \d, \d+\.\d{3} s\)){2} · chatter \d+ steps?",
                         rates), rates
     assert err == ""

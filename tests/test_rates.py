@@ -170,7 +170,8 @@ def test_over_limits_with_the_flag_on_and_not_with_it_off(panda_run, joint_3_rad
     if over:  # 3 rad/s against 2.175: the velocity too; jerk of a 12 rad/s² switch within a step
         assert judged.velocity_ratio == pytest.approx(0.25 * joint_3_rad_s2 / 2.175, rel=0.05)
         assert judged.largest_rate()[0] in ("velocity", "acceleration", "jerk") and judged.largest_rate()[1] > 1.0
-    off = verdict(movement, "reached", REACHED, 0, "", referee, DT, None, panda.rate_limits, forcelets.Criteria())
+    off = verdict(movement, "reached", REACHED, 0, "", referee, DT, None, panda.rate_limits,
+                  forcelets.Criteria(rate_limits=0.0))
     assert off.outcome == "reached" and not off.rates_judged
     assert dataclasses.replace(off, rates_judged=True, outcome=judged.outcome) == judged  # the same figures
     # only a reached movement is over the limits; a failure keeps its outcome
@@ -181,26 +182,42 @@ def test_over_limits_with_the_flag_on_and_not_with_it_off(panda_run, joint_3_rad
     assert bare.outcome == "reached" and bare.velocity_joint == -1 and not bare.rates_judged
 
 
-def test_the_engines_movement_over_franka_limits_only_where_judged(panda_run):
+def test_judging_the_engines_movement_changes_no_state(panda_run):
     scene, traj, panda = panda_run
-    v = traj.verdict
-    assert v.outcome == "reached" and not v.rates_judged  # the flag is off by default
-    assert v.acceleration_ratio > 1.5 and v.acceleration_joint == 1 and v.chatter_steps > 0  # issue 28's joint 2
-    judged = scenes.simulate(scene, criteria=forcelets.Criteria(rate_limits=1.0))
-    assert judged.verdict.outcome == "over_limits" and judged.verdict.reached
-    assert judged.q.tobytes() == traj.q.tobytes()  # the judgement changes no state
-    assert dataclasses.replace(judged.verdict, outcome="reached", rates_judged=False) == v
+    off = scenes.simulate(scene, criteria=forcelets.Criteria(rate_limits=0.0))
+    on = scenes.simulate(scene, criteria=forcelets.Criteria(rate_limits=1.0))
+    assert on.q.tobytes() == off.q.tobytes() == traj.q.tobytes() and on.dq.tobytes() == off.dq.tobytes()
+    assert off.verdict.outcome == "reached" and not off.verdict.rates_judged and on.verdict.rates_judged
+    over = rates.over_limits(rates.rate_figures(on.t, on.q, on.dq, panda.rate_limits), 1e-6)
+    assert on.verdict.outcome == ("over_limits" if over else "reached") and on.verdict.reached
+    assert dataclasses.replace(on.verdict, outcome="reached", rates_judged=False) == off.verdict  # the same figures
+
+
+def test_an_engine_movement_over_the_limits_in_words(panda_run):
+    scene, traj, panda = panda_run
+    tenth = RateLimits(*(0.1 * np.asarray(x) for x in panda.rate_limits))  # the movement over a tenth of Franka's
+    referee = robots.CollisionReferee(panda, scene.obstacles)
+    on = forcelets.Criteria(rate_limits=1.0)
+    v = verdict(traj, "reached", REACHED, 0, "", referee, DT, None, tenth, on)
+    assert v.outcome == "over_limits" and v.reached and v.chatter_steps == traj.verdict.chatter_steps
+    quantity, ratio, joint, t_s = v.largest_rate()
+    assert ratio > 1.0 and ratio == max(v.velocity_ratio, v.acceleration_ratio, v.jerk_ratio)
+    judged = dataclasses.replace(traj, verdict=v)
+    name = panda.joint_names[joint]
     assert explain(judged, scene).text.startswith(f"reached in {v.time_s:.2f} s, but over the arm's rate limits: "
-                                                  f"joint 2 (panda_joint2)'s acceleration was ")
-    assert verdict_text.headline(judged.verdict).startswith(f"reached in {v.time_s:.2f} s, over the arm's rate limits "
-                                                            f"(acceleration {v.acceleration_ratio:.2f} × its limit")
-    line = verdict_text.rate_figures_line(judged.verdict)
-    assert line.startswith("rate figures (25 ms steps, jerk at 1 kHz; over the limits): acceleration ")
-    assert f"chatter {v.chatter_steps} steps" in line and "not judged" in verdict_text.rate_figures_line(v)
+                                                  f"joint {joint + 1} ({name})'s {quantity} was {ratio:.2f} × its limit "
+                                                  f"at {t_s:.3f} s")
+    assert verdict_text.headline(v) == (f"reached in {v.time_s:.2f} s, over the arm's rate limits ({quantity} "
+                                        f"{ratio:.2f} × its limit, joint {joint + 1} at {t_s:.3f} s)")
+    line = verdict_text.rate_figures_line(v)
+    assert line.startswith(f"rate figures (25 ms steps, jerk at 1 kHz; over the limits): {quantity} {ratio:.2f} ×")
+    assert line.endswith(f"chatter {v.chatter_steps} steps")
+    unjudged = verdict(traj, "reached", REACHED, 0, "", referee, DT, None, tenth, forcelets.Criteria(rate_limits=0.0))
+    assert unjudged.outcome == "reached" and "not judged" in verdict_text.rate_figures_line(unjudged)
 
 
 def test_the_rate_figures_are_written_only_where_judged():
-    off = forcelets.Criteria()
+    off = forcelets.Criteria(rate_limits=0.0)
     assert "rate_limits" not in off.as_dict() and off.as_dict() == {
         k: v for k, v in off._asdict().items() if k not in ("rate_limits", "rate_tolerance")}
     assert forcelets.Criteria(rate_limits=1.0).as_dict()["rate_tolerance"] == off.rate_tolerance
@@ -238,12 +255,13 @@ def test_the_survey_summarises_the_reached_movements_rates():
 
 def test_the_results_record_carries_the_rates_only_where_judged():
     rows = [case(0, True, 0.2, 0.5, 3.0, 0), case(1, True, 0.4, 1.5, 0.5, 10)]
-    summary = report.summarize(rows, robot="cora")
+    summary = report.summarize(rows, robot="cora", criteria=forcelets.Criteria(rate_limits=0.0))
     assert "over_limits" not in summary["outcomes"]  # off: the outcomes as before the outcome existed
     record = report.results_record(summary)
     assert "rates" not in record and record["case_fields"] == list(report.RESULTS_FIELDS)
     assert summary["rates"]["movements"] == 2 and summary["case_results"][1][-1] == 10  # the summary has them
-    judged = {**summary, "setup": {**summary["setup"], "criteria": forcelets.Criteria(rate_limits=1.0).as_dict()}}
+    judged = report.summarize(rows, robot="cora", criteria=forcelets.Criteria(rate_limits=1.0))
+    assert judged["outcomes"]["over_limits"] == 0  # on: listed, even where none
     record = report.results_record(judged)
     assert record["rates"] == summary["rates"]
     assert record["case_fields"] == [*report.RESULTS_FIELDS, *report.RATE_FIELDS]

@@ -59,7 +59,7 @@ def rates(results: Sequence[dict]) -> dict:
     out: dict = {"movements": len(rows)}
     if not rows:
         return out
-    top = 1.0 + forcelets.Criteria().rate_tolerance
+    top = 1.0 + forcelets.Criteria().rate_tolerance  # the survey's criteria
     for key in RATE_FIELDS[:3]:
         values = np.array([float(r[key]) for r in rows])
         over = int(np.count_nonzero(values > top))
@@ -95,10 +95,11 @@ def robot_title(robot: str) -> str:
 
 def summarize(results: Sequence[dict], *, elapsed_s: float | None = None, workers: int | None = None,
               scheduler: str = "", selection: dict | None = None, chunk_size: int | None = None,
-              robot: str = DEFAULT_ROBOT) -> dict:
-    """The survey's summary (survey.json): counts, rates by start, target and grid position, setup."""
+              robot: str = DEFAULT_ROBOT, criteria: forcelets.Criteria | None = None) -> dict:
+    """The survey's summary (survey.json): counts, rates by start, target and grid position, setup;
+    ``criteria``: those the cases were judged by (None: the default ones, the survey's)."""
     outcomes = Counter(r["outcome"] for r in results)
-    criteria = forcelets.Criteria()
+    criteria = forcelets.Criteria() if criteria is None else criteria
     # over_limits listed where the rate limits are judged or it occurs (a record from before them unchanged)
     classes = [k for k in forcelets.OUTCOMES if k != "over_limits" or criteria.rate_limits or outcomes.get(k)]
     classes += [ERROR] if outcomes.get(ERROR) else []
