@@ -1,6 +1,7 @@
 """How hard a movement drives the arm: each joint's largest velocity, acceleration and jerk as a ratio
 to the robot's rate limits (``robots.RateLimits``, docs/ROBOTS.md § Rate limits), with its joint and
-time, and the movement's chatter (docs/EQUATIONS.md § Rate limits and chatter).
+time, and the movement's chatter (docs/EQUATIONS.md § Rate limits and chatter; how much of each the
+survey's movements have: docs/MEASUREMENTS.md § rate-limits-before).
 
 Off the hot path: numpy over a whole record, once per ended movement. The velocities are the recorded
 θ̇ₖ, the accelerations the 25 ms steps' θ̈ₖ = (θ̇ₖ₊₁ − θ̇ₖ) / Δt (the semi-implicit Euler step, eq. 26),
