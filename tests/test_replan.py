@@ -7,6 +7,7 @@ changes nothing bit for bit; a failed replan keeps the old route and says so."""
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 import pytest
@@ -140,3 +141,28 @@ def test_bad_replan_parameters_are_named():
         rp.ReplanParams(check_steps=0).checked()
     with pytest.raises(ValueError, match="latency_s"):
         rp.ReplanParams(latency_s=float("nan")).checked()
+
+
+def test_live_mode_replans_a_dragged_obstacle_in_the_background_and_never_waits(replanned):
+    from workbench.live import LiveEngine
+
+    scene = crossing_scene().with_changes(obstacle_motions=(None,))  # the sphere at rest beside the route
+    engine = LiveEngine(scene, route=replanned.route)
+    live_route = engine.live_route
+    assert live_route is not None and engine.run.task.route is not None
+    for _ in range(16):
+        assert engine.step()
+    assert live_route.replanner.requests == 0  # nothing moved
+    engine.drag_obstacle(scene, 0, PARK_M, held=False)  # dropped onto the route
+    steps_while_planning = 0
+    deadline = time.monotonic() + 60.0
+    while live_route.version == 0 and time.monotonic() < deadline:
+        assert engine.step(), engine.contact
+        steps_while_planning += live_route.replanner.pending is not None
+    engine.close()
+    assert live_route.version == 1, live_route.describe()
+    assert steps_while_planning > 0  # the movement went on while the thread planned
+    adopted = live_route.replanner.replans[-1]
+    assert adopted.adopted and adopted.t_done_s >= adopted.t_request_s
+    assert np.array_equal(engine.run.task.route.waypoints_rad, adopted.route.waypoints_rad)
+    assert "1 adopted" in live_route.describe()

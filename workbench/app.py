@@ -38,6 +38,7 @@ import viser
 
 import forcelets
 import scenes
+from forcelets.planning.replan import describe_replans, route_at
 from workbench import arrows, edits, goals_view, gui, live, plot_seek, plots, stage, verdict, wiring
 from workbench.compare_view import CompareView
 from workbench.edit_queue import EditQueue
@@ -335,10 +336,11 @@ class App(WholeScenes):
             rate_line = verdict.rate_line(traj, rate_limits, peaks)
             c.verdict_md.content = verdict.markdown(traj.verdict, 1000.0 * elapsed_s, scene.name) + (
                 "\n\n" + goals_view.verdict_line(traj) if traj.plan is not None else "") + (
-                "\n\n" + rate_line if rate_line else "")
+                "\n\n" + rate_line if rate_line else "") + (
+                "\n\n" + describe_replans(traj.replans) if traj.replans else "")
             self.goal_markers.show(traj)
             stage.draw_path(self.stage, traj.p_tool)
-            stage.draw_route(self.stage, scene.load_robot(), traj.route)
+            stage.draw_route(self.stage, scene.load_robot(), route_at(traj, float(traj.t[-1])))  # after its replans
             poser = self.stage.arm.poser
             quats = poser.quaternions(traj.q) if poser.fast else np.zeros((len(traj), 0, 4))
             shown = Shown(generation, scene, traj, quats, data, elapsed_s)

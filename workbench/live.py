@@ -6,8 +6,9 @@ last :data:`WINDOW_S` s, there is no time limit, reaching or resting does not st
 a divergence does; live time is i Δt at step i. Intermediate goals are the scene's own, or, with
 the switch on and none of its own, those the planner found for the movement shown when live mode
 began (live mode cannot plan: a plan is whole rollouts); an edit that keeps their number keeps
-those done. docs/MEASUREMENTS.md § live-drag-to-step, § live-drag-moving-obstacle (a dragged
-obstacle's motion moves by the drag, :func:`reference_for`; held, it stands under the hand).
+those done. The global route shown is followed and replanned beside it (workbench/live_route.py).
+docs/MEASUREMENTS.md § live-drag-to-step, § live-drag-moving-obstacle (a dragged obstacle's motion moves
+by the drag, :func:`reference_for`; held, it stands under the hand).
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from forcelets.trajectory import (
     Task,
     Trajectory,
 )
+from workbench.live_route import LiveRoute
 
 __all__ = ["LiveEngine", "LiveMode", "WINDOW_S", "attach", "goals_done_at", "reference_for"]
 
@@ -72,11 +74,11 @@ def goals_done_at(traj: Trajectory, k: int) -> int:
 class LiveEngine:
     """One movement stepped in real time, its task changeable between steps. Thread-safe:
     :meth:`set_scene` may come from any thread, :meth:`step` from one. ``criteria``: the verdict's
-    (as :func:`scenes.simulate` takes them); ``planned_goals``, ``goals_done``: see the module
-    docstring."""
+    (as :func:`scenes.simulate` takes them); ``planned_goals``, ``goals_done``, ``route`` (the global
+    route of the movement shown, forcelets.planning.route.Route): see the module docstring."""
 
     def __init__(self, scene: scenes.Scene, q=None, dq=None, t_s: float = 0.0, window_s: float = WINDOW_S,
-                 criteria: Criteria = Criteria(), planned_goals=None, goals_done: int = 0):
+                 criteria: Criteria = Criteria(), planned_goals=None, goals_done: int = 0, route=None):
         self._lock = threading.Lock()
         self.window_rows = max(2, int(round(window_s / scene.dt_s)))
         self.criteria = criteria
@@ -84,6 +86,7 @@ class LiveEngine:
         self.latencies_s: list[float] = []
         self._pending: tuple[scenes.Scene, float] | None = None
         self.held: dict[int, np.ndarray] = {}  # obstacles held by a drag: index -> where (m, world)
+        self.route, self.live_route = route, None
         self.scene = scene
         self.reset(q, dq, t_s, goals_done)
 
@@ -93,6 +96,8 @@ class LiveEngine:
         task = scene.task()
         if scene.switches.intermediate_goals and not len(task.intermediate_goals) and self.planned_goals is not None:
             task = task.with_goals(self.planned_goals)
+        if self.live_route is not None and scene.switches.global_route:
+            task = self.live_route.attach(task)
         return task
 
     def _new_run(self, scene: scenes.Scene, robot: robots.Robot, task: Task, q, dq, rows: int) -> Run:
@@ -127,6 +132,8 @@ class LiveEngine:
         run.counters[C_CHECKED] = min(run.counters[C_CHECKED], self.i - 1)
         self.scene = scene
         self.stepper = Stepper(robot, task, run)
+        if self.live_route is not None:
+            self.live_route.carry(old, run)
         if old.goals.points_m.shape[0] == run.goals.points_m.shape[0]:
             self._set_goals_done(old.goals.state[G_INDEX], old.goals.state[1:])
 
@@ -160,8 +167,11 @@ class LiveEngine:
         q = np.asarray(scene.start if q is None else q, dtype=float)
         start_dq = scene.start_velocity if dq is None and scene.start_velocity is not None else dq
         dq = np.zeros(robot.n_joints) if start_dq is None else np.asarray(start_dq, dtype=float)
+        self.live_route = LiveRoute.restart(self.live_route, robot, scene, self.route)
         task = self._task(scene)
         self.stepper = Stepper(robot, task, self._new_run(scene, robot, task, q, dq, self.window_rows))
+        if self.live_route is not None:
+            self.live_route.anchor(self.stepper.run)
         self.i = int(round(t_s / scene.dt_s))
         self.stepper.run.counters[C_CHECKED] = self.i - 1
         self._set_goals_done(goals_done)
@@ -227,12 +237,14 @@ class LiveEngine:
             robot_before = self.scene.robot_ref
             if pending[0].robot_ref != robot_before:  # another robot: its own start (and no planned goals)
                 self.scene = pending[0]
-                self.planned_goals = None
+                self.planned_goals = self.route = None
                 self.reset()
             else:
                 self._build(pending[0])
         if self.stopped:
             return False
+        if self.live_route is not None:  # the route replanned beside the movement, adopted when done
+            self.live_route.tick(self.t_s, self.stepper)
         stepper = self.stepper
         stepper.held = held
         i, k = self.i, self.steps % self.window_rows
@@ -258,6 +270,10 @@ class LiveEngine:
         self.steps += 1
         return True
 
+    def close(self) -> None:
+        """The route's replanning thread let go (live mode off)."""
+        self.live_route = LiveRoute.restart(self.live_route)
+
     # ---- what is shown ------------------------------------------------------------------------
 
     def obstacle_centers(self) -> np.ndarray:
@@ -282,15 +298,16 @@ class LiveMode:
 
     ``pose(q)`` poses the arm, ``draw(traj)`` the plots (a window with the playhead at its end),
     ``show_obstacles(centers, held)`` moves the obstacles' nodes (not the ``held`` ones, being
-    dragged), ``state()`` gives (scene, q, dq, t, planned_goals, goals_done) to start from
-    (:class:`LiveEngine`'s arguments); ``on_change(on)`` tells the app that live mode went on or off.
-    """
+    dragged), ``state()`` gives (scene, q, dq, t, planned_goals, goals_done, route) to start from
+    (:class:`LiveEngine`'s arguments); ``on_change(on)``: live mode went on or off; ``show_route(route)``
+    draws a route adopted while live."""
 
     def __init__(self, server, state: Callable[[], tuple], pose: Callable[[np.ndarray], None],
                  draw: Callable[[Trajectory], None], show_obstacles: Callable[[np.ndarray, tuple], None],
-                 on_change: Callable[[bool], None]):
+                 on_change: Callable[[bool], None], show_route: Callable[[object], None] | None = None):
         self._state, self._pose, self._draw, self._show_obstacles, self._on_change = \
             state, pose, draw, show_obstacles, on_change
+        self._show_route, self._route_version = show_route, 0
         self.engine: LiveEngine | None = None
         self.paused = False
         self._stop = threading.Event()
@@ -316,9 +333,11 @@ class LiveMode:
         if on == self.on:
             return
         if on:
-            scene, q, dq, t, planned_goals, goals_done = self._state()
+            scene, q, dq, t, planned_goals, goals_done, route = self._state()
             with self._engine_lock:
-                self.engine = LiveEngine(scene, q, dq, t, planned_goals=planned_goals, goals_done=goals_done)
+                self.engine = LiveEngine(scene, q, dq, t, planned_goals=planned_goals, goals_done=goals_done,
+                                         route=route)
+                self._route_version = 0
             self.paused = False
             self._stop.clear()
             self._thread = threading.Thread(target=self._loop, name="workbench-live", daemon=True)
@@ -328,6 +347,8 @@ class LiveMode:
             if self._thread is not None:
                 self._thread.join(2.0)
             with self._engine_lock:
+                if self.engine is not None:
+                    self.engine.close()
                 self.engine = None
         for b in (self.pause_button, self.step_button, self.reset_button):
             b.disabled = not on
@@ -382,6 +403,10 @@ class LiveMode:
         self._pose(e.kin.q.copy())
         if e.motion.moving:
             self._show_obstacles(e.obstacle_centers(), tuple(e.held))  # a held one stays under the pointer
+        live_route = e.live_route
+        if live_route is not None and live_route.version != self._route_version and self._show_route is not None:
+            self._route_version = live_route.version  # a route adopted: drawn
+            self._show_route(live_route.route)
         now = time.monotonic()
         if force_plots or now - getattr(self, "_plots_at", 0.0) >= 1.0 / PLOTS_HZ:
             self._plots_at = now
@@ -389,7 +414,8 @@ class LiveMode:
             state = f"contact ({e.contact}): paused" if e.contact else "diverged: paused" if e.diverged else \
                 "reached" if e.reached else "stuck" if e.stuck else "moving"
             self.status_md.content = (f"t = {e.t_s:.2f} s · {state} · d = {np.linalg.norm(e.p_tool - e.final_target):.3f} m"
-                                      + (f" · drag→step {1000 * e.latencies_s[-1]:.1f} ms" if e.latencies_s else ""))
+                                      + (f" · drag→step {1000 * e.latencies_s[-1]:.1f} ms" if e.latencies_s else "")
+                                      + (f" · {live_route.describe()}" if live_route is not None else ""))
 
     def _loop(self) -> None:
         last_render = 0.0
@@ -427,16 +453,18 @@ def attach(app) -> LiveMode:
     """The *Live* panel wired to a :class:`workbench.app.App`: live mode starts from the state the
     arm is shown in (the playback's time of the drawn movement), poses the app's arm and plots, and
     moves its obstacles' nodes; switched off, the scene is run again from its start as usual."""
-    from workbench import plots
+    from forcelets.planning.replan import route_at
+    from workbench import plots, stage
 
     def state():
         scene, shown = app.scene, app.shown
         if shown is None or shown.scene.robot_ref != scene.robot_ref:
-            return scene, None, None, 0.0, None, 0
+            return scene, None, None, 0.0, None, 0, None
         traj = shown.traj
         k = int(np.clip(round(app.playback.t_s / shown.scene.dt_s), 0, len(traj) - 1))
         planned = traj.goals if getattr(traj.plan, "source", None) == "planner" else None
-        return scene, traj.q[k], traj.dq[k], float(traj.t[k]), planned, goals_done_at(traj, k)
+        route = route_at(traj, float(traj.t[k])) if scene.switches.global_route else None
+        return scene, traj.q[k], traj.dq[k], float(traj.t[k]), planned, goals_done_at(traj, k), route
 
     def pose(q):
         poser = app.stage.arm.poser
@@ -466,4 +494,7 @@ def attach(app) -> LiveMode:
         else:
             app.runner.submit(app.scene)  # the movement from its start again, as every edit does
 
-    return LiveMode(app.server, state, pose, draw, show_obstacles, on_change)
+    def show_route(route):
+        stage.draw_route(app.stage, app.scene.load_robot(), route)
+
+    return LiveMode(app.server, state, pose, draw, show_obstacles, on_change, show_route)

@@ -249,7 +249,8 @@ class Replanner:
     when the route changed (else None). ``submit(function, *args)`` runs the planner beside the movement
     and returns a Future (an executor's submit). ``simulated``: the headless model, the route adopted at
     the first check ``latency_s`` after its request (waiting for the thread there if it is not done,
-    which costs wall time only); False (live mode): adopted at the first check after the thread is done."""
+    which costs wall time only); False (live mode): adopted at the first check after the thread is done.
+    After a failed replan no request is raised until an obstacle has moved again (``moved_m``)."""
 
     def __init__(
         self,
@@ -278,6 +279,7 @@ class Replanner:
         self.replans: list[Replan] = []
         self.pending: _Pending | None = None
         self.requests = 0
+        self.failed_at_m: np.ndarray | None = None  # the obstacles' centres of a failed replan: not again till they move
 
     def check(self, t_s: float, run) -> RouteArrays | None:
         """See the class. ``run``: the movement's :class:`forcelets.trajectory.Run` (its obstacles where
@@ -288,11 +290,18 @@ class Replanner:
             return self._finish(t_s, run) if due else None
         if self.requests >= p.max_replans or run.task.route is None:
             return None
+        centers_now = run.task.obstacles.center
+        if self.failed_at_m is not None:
+            if self.failed_at_m.shape == centers_now.shape and np.all(
+                np.linalg.norm(centers_now - self.failed_at_m, axis=1) <= p.moved_m
+            ):
+                return None
+            self.failed_at_m = None
         sigma = float(run.task.route.state[R_SIGMA])
         clearance, index, arc = self.watch.nearest(run.task.obstacles, p.moved_m, sigma, p.margin_m)
         if index < 0 or clearance > p.margin_m:
             return None
-        centers = run.task.obstacles.center.copy()
+        centers = centers_now.copy()
         q = run.kin.q.copy()
         reason = f"obstacle {index + 1} {clearance:.3f} m from the route {max(0.0, arc - sigma):.2f} rad ahead"
         seeds = self.route.goals_rad
@@ -307,6 +316,7 @@ class Replanner:
         try:
             route = pending.future.result()
         except Exception as exc:  # noqa: BLE001 - a planner's error is a failed replan, said in the record
+            self.failed_at_m = pending.reference_m
             self.replans.append(
                 Replan(
                     pending.t_request_s,
@@ -319,6 +329,7 @@ class Replanner:
             )
             return None
         if not route.found:
+            self.failed_at_m = pending.reference_m
             self.replans.append(
                 Replan(pending.t_request_s, pending.reason, pending.q_start_rad, float(t_s), route.failure, route)
             )
