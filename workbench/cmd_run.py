@@ -141,6 +141,10 @@ def _run(args: argparse.Namespace) -> int:
             print(describe_plan(traj))
         if traj.route is not None:
             print(describe_route(traj.route))
+        if traj.replans:  # the route replanned under a moving obstacle (forcelets/planning/replan.py)
+            from forcelets.planning.replan import describe_replans
+
+            print(describe_replans(traj.replans))
         if planner == "attractor" and not verdict.reached:  # why, in words (the JSON's "explanation")
             from scenes.explain import explain
 
@@ -152,6 +156,10 @@ def _finite_or_none(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
+
+
+def _finite_or_none_dict(values: dict) -> dict:
+    return {k: _finite_or_none(v) for k, v in values.items()}
 
 
 def verdict_dict(verdict, scene=None, traj=None) -> dict:
@@ -171,6 +179,8 @@ def verdict_dict(verdict, scene=None, traj=None) -> dict:
         out["global_route"] = {"found": r.found, "failure": r.failure, "waypoints": len(r.waypoints_rad),
                                "goal_configurations": len(r.goals_rad), "compute_ms": 1000.0 * r.compute_s,
                                "validity_checks": r.validity_checks, "referee_checks": r.referee_checks}
+        if traj.replans:
+            out["global_route"]["replans"] = [_finite_or_none_dict(p.as_dict()) for p in traj.replans]
     return out
 
 
