@@ -55,7 +55,7 @@ class ReplanParams(NamedTuple):
     """When a route is replanned and how (docs/MEASUREMENTS.md § route-replanning)."""
 
     enabled: bool = True  # False: the route planned at the start is followed to the end, whatever moves
-    margin_m: float = 0.03  # a watched obstacle this close to the remaining route's capsules asks for a new route
+    margin_m: float = 0.01  # a watched obstacle this close to the remaining route's capsules asks for a new route
     moved_m: float = 0.005  # an obstacle farther than this from where the route was planned with it is watched
     check_steps: int = 8  # steps between checks (0.2 s at Δt = 25 ms)
     latency_s: float = 0.5  # headless: simulated time from a request to the new route's adoption
