@@ -166,3 +166,19 @@ def test_live_mode_replans_a_dragged_obstacle_in_the_background_and_never_waits(
     assert adopted.adopted and adopted.t_done_s >= adopted.t_request_s
     assert np.array_equal(engine.run.task.route.waypoints_rad, adopted.route.waypoints_rad)
     assert "1 adopted" in live_route.describe()
+
+
+def test_the_workbench_lists_the_replans_and_draws_the_route_followed_at_the_playhead():
+    from workbench.app import App
+
+    app = App(scene=crossing_scene(), port=0, light=True, autoplay=False)
+    try:
+        assert app.wait_results(1, 120.0), "no first result"
+        traj = app.shown.traj
+        assert traj.replans and "replans: " in app.controls.verdict_md.content
+        app.playback.seek(0.0)
+        assert app.stage.route_drawn is traj.route and app.stage.route_line.visible
+        app.playback.seek(float(traj.t[-1]))
+        assert app.stage.route_drawn is rp.route_at(traj, float(traj.t[-1])) is traj.replans[-1].route
+    finally:
+        app.close()

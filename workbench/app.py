@@ -38,7 +38,7 @@ import viser
 
 import forcelets
 import scenes
-from forcelets.planning.replan import describe_replans, route_at
+from forcelets.planning.replan import describe_replans
 from workbench import arrows, edits, goals_view, gui, live, plot_seek, plots, stage, verdict, wiring
 from workbench.compare_view import CompareView
 from workbench.edit_queue import EditQueue
@@ -305,6 +305,8 @@ class App(WholeScenes):
     def _pose(self, shown: Shown, k: int) -> None:
         """Row ``k`` of the drawn movement: the arm, and the forcelets' arrows (workbench/arrows.py)."""
         stage.pose(self.stage.arm, shown, k)
+        if shown.traj.replans:  # the route followed then (beyond the paper: replanned under a moving obstacle)
+            stage.draw_route_at(self.stage, shown.scene.load_robot(), shown.traj, float(shown.traj.t[k]))
         try:
             self.arrows.show(shown, k)
         except Exception as exc:  # noqa: BLE001 - the arrows never stop playback; the page says why
@@ -340,7 +342,7 @@ class App(WholeScenes):
                 "\n\n" + describe_replans(traj.replans) if traj.replans else "")
             self.goal_markers.show(traj)
             stage.draw_path(self.stage, traj.p_tool)
-            stage.draw_route(self.stage, scene.load_robot(), route_at(traj, float(traj.t[-1])))  # after its replans
+            stage.draw_route_at(self.stage, scene.load_robot(), traj, t_play)  # after its replans, at the playhead
             poser = self.stage.arm.poser
             quats = poser.quaternions(traj.q) if poser.fast else np.zeros((len(traj), 0, 4))
             shown = Shown(generation, scene, traj, quats, data, elapsed_s)

@@ -78,7 +78,7 @@ class LiveRoute:
         if self._steps % max(1, int(self.params.check_steps)) != 0:
             return
         arrays = self.replanner.check(t_s, stepper.run)
-        if arrays is not None:
+        if arrays is not None and stepper.run.task.route is not None:  # (an edit may have turned the route off)
             stepper.run = stepper.run._replace(task=stepper.run.task._replace(route=arrays))
             self.version += 1
 

@@ -12,7 +12,9 @@ wires the gizmos' callbacks.
 :func:`draw_route` draws the global route a movement followed (``traj.route``, beyond the paper:
 docs/MEASUREMENTS.md § global-route-following): its tool path (the tool point along the route's
 straight joint-space segments) and a ghost of the arm at each waypoint after the start (the axes of
-its collision capsules, one line each: meshes per waypoint would cost seconds for the Panda).
+its collision capsules, one line each: meshes per waypoint would cost seconds for the Panda);
+:func:`draw_route_at` the route followed at a time of a movement whose route was replanned
+(docs/EQUATIONS.md § Replanning), redrawn in playback when it changes.
 
 Light mode (``light=True``): no shadows and no environment map, for software WebGL.
 """
@@ -33,6 +35,7 @@ from viser.extras import ViserUrdf
 
 import robots
 import scenes
+from forcelets.planning.replan import route_at
 from robots import robot_data
 from workbench import edits, plots
 from workbench.playback import Shown
@@ -40,8 +43,8 @@ from workbench.poser import Poser
 from workbench.sync import Sync
 
 __all__ = ["Arm", "CameraView", "ObstacleNodes", "Stage", "build_arm", "build_obstacle_nodes", "build_stage",
-           "camera_view", "draw_path", "draw_route", "frame_camera", "pose", "route_ghost_segments", "route_tool_path",
-           "setup_look", "show_scene", "visual_urdf"]
+           "camera_view", "draw_path", "draw_route", "draw_route_at", "frame_camera", "pose", "route_ghost_segments",
+           "route_tool_path", "setup_look", "show_scene", "visual_urdf"]
 
 TABLE_COLOR = (205, 185, 150)
 OBSTACLE_COLOR = (110, 125, 150)
@@ -102,6 +105,7 @@ class Stage:
     obstacles: list[ObstacleNodes] = dataclasses.field(default_factory=list)
     route_line: viser.LineSegmentsHandle | None = None  # the global route's tool path (hidden: none)
     route_ghost: viser.LineSegmentsHandle | None = None  # the arm's capsule axes at the route's waypoints
+    route_drawn: object = None  # the route drawn now (a replanned movement's changes in playback)
 
 
 def setup_look(server: viser.ViserServer, light: bool, view: CameraView = VIEWS["cora"]) -> None:
@@ -332,6 +336,15 @@ def draw_route(stage: Stage, robot: robots.Robot, route) -> None:
         stage.route_line.points = path_segments(route_tool_path(robot, route.waypoints_rad))
         stage.route_ghost.points = route_ghost_segments(robot, route.waypoints_rad)
     stage.route_line.visible = stage.route_ghost.visible = found
+    stage.route_drawn = route
+
+
+def draw_route_at(stage: Stage, robot: robots.Robot, traj, t_s: float) -> None:
+    """The route ``traj`` followed at movement time ``t_s`` (after its replans,
+    :func:`forcelets.planning.replan.route_at`) drawn, when it is not the one drawn already."""
+    route = route_at(traj, t_s)
+    if route is not stage.route_drawn:
+        draw_route(stage, robot, route)
 
 
 def pose(arm: Arm, shown: Shown, k: int) -> None:

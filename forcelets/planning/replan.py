@@ -279,7 +279,8 @@ class Replanner:
         self.replans: list[Replan] = []
         self.pending: _Pending | None = None
         self.requests = 0
-        self.failed_at_m: np.ndarray | None = None  # the obstacles' centres of a failed replan: not again till they move
+        # the obstacles' centres at a failed replan: no request again until they have moved
+        self.failed_at_m: np.ndarray | None = None
 
     def check(self, t_s: float, run) -> RouteArrays | None:
         """See the class. ``run``: the movement's :class:`forcelets.trajectory.Run` (its obstacles where
