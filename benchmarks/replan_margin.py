@@ -67,10 +67,11 @@ def main(argv=None) -> None:
     cases = variants()
     for label, params in settings:
         t0 = time.perf_counter()
-        rows = []
+        rows, checks = [], []
         for k, (name, scene) in enumerate(cases):
             traj = scenes.simulate(scene, replan=params)
             compute = [r.route.compute_s for r in traj.replans if r.route is not None]
+            checks.extend(r.route.validity_checks for r in traj.replans if r.route is not None)
             rows.append((k, name, traj.verdict.outcome, len(traj.replans), sum(r.adopted for r in traj.replans),
                          compute, traj.verdict.time_s))
         for half, keep in (("even", 0), ("odd", 1), ("all", None)):
@@ -85,6 +86,10 @@ def main(argv=None) -> None:
                   f"{np.percentile(compute, 90) if compute else float('nan'):.2f} s, max {max(compute, default=float('nan')):.2f} s "
                   f"({sum(c > params.latency_s for c in compute)} above the latency), "
                   f"reached in median {np.median(t_reach) if t_reach else float('nan'):.1f} s")
+        total = sum(c for r in rows for c in r[5])
+        if checks:
+            print(f"    replans' validity checks: median {np.median(checks):.0f}, max {max(checks)}; compute "
+                  f"{1e6 * total / sum(checks):.0f} µs a check")
         print("   ", "; ".join(f"{r[0]} {r[2]}" for r in rows), f"[{time.perf_counter() - t0:.0f} s]", flush=True)
 
 

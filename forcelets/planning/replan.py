@@ -58,7 +58,8 @@ class ReplanParams(NamedTuple):
     margin_m: float = 0.01  # a watched obstacle this close to the remaining route's capsules asks for a new route
     moved_m: float = 0.005  # an obstacle farther than this from where the route was planned with it is watched
     check_steps: int = 8  # steps between checks (0.2 s at Δt = 25 ms)
-    latency_s: float = 0.5  # headless: simulated time from a request to the new route's adoption
+    latency_s: float = 0.5  # headless: simulated time from a request to the new route's adoption, at least
+    check_cost_s: float = 1e-4  # headless: ... and at least the replan's validity checks times this (s a check)
     resolution_rad: float = 0.05  # the remaining route's states checked at most this far apart (joint space)
     max_replans: int = 8  # requests per movement at most
     route_checks: int = 30_000  # the replan's RRTConnect budget of validity checks (RouteParams.route_checks)
@@ -73,6 +74,8 @@ class ReplanParams(NamedTuple):
             raise ValueError(f"replan check_steps must be at least 1, got {self.check_steps!r}")
         if not (self.latency_s >= 0.0 and math.isfinite(self.latency_s)):
             raise ValueError(f"replan latency_s must be a finite time >= 0 (s), got {self.latency_s!r}")
+        if not (self.check_cost_s >= 0.0 and math.isfinite(self.check_cost_s)):
+            raise ValueError(f"replan check_cost_s must be a finite time >= 0 (s), got {self.check_cost_s!r}")
         if not self.resolution_rad > 0.0:
             raise ValueError(f"replan resolution_rad must be positive (rad), got {self.resolution_rad!r}")
         if int(self.route_checks) < 1:
@@ -272,6 +275,7 @@ class Replanner:
         self.submit = submit
         self.simulated = simulated
         self.route = route  # the one followed now
+        self.goals_rad = route.goals_rad  # every replan's goal configurations: the first route's, only they
         centers = np.array([o.center for o in task.obstacles], dtype=float).reshape(-1, 3)
         self.watch = RouteWatch(
             robot, route.waypoints_rad, centers if reference_m is None else reference_m, params.resolution_rad
@@ -287,8 +291,7 @@ class Replanner:
         they are, its route's attractor)."""
         p = self.params
         if self.pending is not None:
-            due = t_s >= self.pending.t_request_s + p.latency_s - 1e-9 if self.simulated else self.pending.future.done()
-            return self._finish(t_s, run) if due else None
+            return self._finish(t_s, run) if self._due(t_s) else None
         if self.requests >= p.max_replans or run.task.route is None:
             return None
         centers_now = run.task.obstacles.center
@@ -305,11 +308,29 @@ class Replanner:
         centers = centers_now.copy()
         q = run.kin.q.copy()
         reason = f"obstacle {index + 1} {clearance:.3f} m from the route {max(0.0, arc - sigma):.2f} rad ahead"
-        seeds = self.route.goals_rad
-        future = self.submit(plan_route, self.robot, _replan_task(self.task, centers), q, self.route_params, seeds)
+        seeds = self.goals_rad  # only these are tried (those no longer free dropped; none: no free goal)
+        route_params = self.route_params._replace(goal_count=len(seeds), goal_attempts=len(seeds))
+        future = self.submit(plan_route, self.robot, _replan_task(self.task, centers), q, route_params, seeds)
         self.pending = _Pending(float(t_s), reason, q, centers, future)
         self.requests += 1
         return None
+
+    def _due(self, t_s: float) -> bool:
+        """Is the pending route to be taken at ``t_s``? Live: when the thread is done. Headless: from
+        t_request + max(latency_s, the replan's validity checks × check_cost_s) on (the thread waited for
+        once the first bound has passed: its count of checks is the same on every run)."""
+        pending = self.pending
+        assert pending is not None
+        if not self.simulated:
+            return pending.future.done()
+        p = self.params
+        if t_s < pending.t_request_s + p.latency_s - 1e-9:
+            return False
+        try:
+            checks = pending.future.result().validity_checks
+        except Exception:  # noqa: BLE001 - the failure is _finish's to record
+            return True
+        return t_s >= pending.t_request_s + max(p.latency_s, checks * p.check_cost_s) - 1e-9
 
     def _finish(self, t_s: float, run) -> RouteArrays | None:
         pending, self.pending = self.pending, None
