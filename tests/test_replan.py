@@ -24,10 +24,10 @@ PARK_M = np.array([0.455, -0.07, 0.094])  # on the tool's way along the route, 8
 ASIDE_M = np.array([0.0, 0.4, 0.0])  # where the sphere waits, beside it
 
 
-def crossing_scene(park_m=PARK_M, radius_m: float = 0.06) -> scenes.Scene:
+def crossing_scene(park_m=PARK_M, radius_m: float = 0.06, obstacle_share_route: float | None = None) -> scenes.Scene:
     """The Panda's default task with the route on and no cylinder; a sphere waits 0.4 m to the side for
-    1 s, then moves onto the route by t = 4 s and rests there. The obstacle forcelet acts along the route
-    (obstacle_share_route 1: it dodges at once)."""
+    1 s, then moves onto the route by t = 4 s and rests there. The route-following gains are the
+    engine's, unless ``obstacle_share_route`` is given (1: the obstacle forcelet whole along the route)."""
     base = scenes.load_bundled("default-panda")
     start = np.asarray(park_m) + ASIDE_M
     motion = Motion.waypoints([[0.0, *start], [1.0, *start], [4.0, *park_m]])
@@ -35,7 +35,7 @@ def crossing_scene(park_m=PARK_M, radius_m: float = 0.06) -> scenes.Scene:
         obstacles=(robots.Sphere(center=start, radius=radius_m),),
         obstacle_motions=(motion,),
         switches=dataclasses.replace(base.switches, global_route=True),
-    ).with_gains(obstacle_share_route=1.0)
+    ).with_gains(obstacle_share_route=obstacle_share_route)
 
 
 @pytest.fixture(scope="module")
@@ -61,6 +61,12 @@ def test_a_sphere_moving_onto_the_route_is_replanned_around_and_the_movement_rea
     last = traj.replans[-1]
     assert rp.route_at(traj, 0.0) is traj.route and rp.route_at(traj, traj.t[-1]) is last.route
     assert "adopted" in rp.describe_replans(traj.replans)
+
+
+def test_with_the_obstacle_forcelet_whole_along_the_route_it_reaches_too():
+    traj = scenes.simulate(crossing_scene(obstacle_share_route=1.0))
+    assert traj.verdict.outcome == "reached" and traj.verdict.min_clearance_m > 0.0, traj.verdict
+    assert any(r.adopted for r in traj.replans)
 
 
 def test_without_replanning_the_same_scene_fails(replanned):
@@ -146,7 +152,8 @@ def test_bad_replan_parameters_are_named():
 def test_live_mode_replans_a_dragged_obstacle_in_the_background_and_never_waits(replanned):
     from workbench.live import LiveEngine
 
-    scene = crossing_scene().with_changes(obstacle_motions=(None,))  # the sphere at rest beside the route
+    # the sphere at rest beside the route; the obstacle forcelet whole along it: the arm dodges while the thread plans
+    scene = crossing_scene(obstacle_share_route=1.0).with_changes(obstacle_motions=(None,))
     engine = LiveEngine(scene, route=replanned.route)
     live_route = engine.live_route
     assert live_route is not None and engine.run.task.route is not None
@@ -158,6 +165,7 @@ def test_live_mode_replans_a_dragged_obstacle_in_the_background_and_never_waits(
     deadline = time.monotonic() + 60.0
     while live_route.version == 0 and time.monotonic() < deadline:
         assert engine.step(), engine.contact
+        time.sleep(scene.dt_s)  # in real time, as live mode steps
         steps_while_planning += live_route.replanner.pending is not None
     engine.close()
     assert live_route.version == 1, live_route.describe()
