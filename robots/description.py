@@ -11,6 +11,9 @@ Every key, with its default (docs/ROBOTS.md has the worked meaning of each):
 ``tool_frame``         the tool link or frame (default: the last link of the longest chain)
 ``grasp_axis_in_tool`` the grasp axis a_eef in the tool frame ([0, 0, 1])
 ``locked_joints``      {joint: value} joints held fixed, rad or m ({}); the rest move
+``locked_beyond_limits``  true: a locked value may lie outside the URDF's limits, for a model of
+                       another project's (MotionBenchMaker's Panda opens its fingers 0.065 m, the
+                       URDF's 0.04) (false: a locked value outside them is an error)
 ``start_group_state``  the SRDF group state that is the start posture (none)
 ``start_posture``      {joint: rad} start posture, over ``start_group_state`` (default: 0 for
                        every joint whose range holds 0, else the middle of its range)
@@ -50,6 +53,7 @@ KEYS = (
     "tool_frame",
     "grasp_axis_in_tool",
     "locked_joints",
+    "locked_beyond_limits",
     "start_group_state",
     "start_posture",
     "segment_links",
@@ -88,6 +92,7 @@ class Description:
     tool_frame: str | None = None
     grasp_axis_in_tool: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     locked_joints: dict[str, float] = field(default_factory=dict)
+    locked_beyond_limits: bool = False
     start_group_state: str | None = None
     start_posture: dict[str, float] = field(default_factory=dict)
     segment_links: tuple[str, ...] | None = None
@@ -115,6 +120,12 @@ def _number(value, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise DescriptionError(f"{what} must be a finite number, got {value!r}")
     return float(value)
+
+
+def _flag(value, what: str) -> bool:
+    if not isinstance(value, bool):
+        raise DescriptionError(f"{what} must be true or false, got {value!r}")
+    return value
 
 
 def _joint_values(value, what: str) -> dict[str, float]:
@@ -254,6 +265,7 @@ def parse(desc: dict, source: Path | None, urdf_path: Path | None = None) -> Des
         tool_frame=tool,
         grasp_axis_in_tool=grasp,
         locked_joints=_joint_values(desc.get("locked_joints"), f"{where}: locked_joints"),
+        locked_beyond_limits=_flag(desc.get("locked_beyond_limits", False), f"{where}: locked_beyond_limits"),
         start_group_state=group_state,
         start_posture=_joint_values(desc.get("start_posture"), f"{where}: start_posture"),
         segment_links=tuple(links) if links is not None else None,

@@ -314,8 +314,11 @@ def _lock(desc: description.Description, urdf_path: Path, model: pin.Model) -> p
             )
         iq = model.joints[jid].idx_q
         lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
-        if not lo <= value <= hi:
-            raise RobotError(f"locked_joints: {joint} = {value} is outside its limits [{lo}, {hi}]")
+        if not lo <= value <= hi and not desc.locked_beyond_limits:
+            raise RobotError(
+                f"locked_joints: {joint} = {value} is outside its limits [{lo}, {hi}] "
+                "(locked_beyond_limits: true allows it, for a model of another project's)"
+            )
         q_ref[iq] = value
         ids.append(jid)
     return pin.buildReducedModel(model, ids, q_ref)

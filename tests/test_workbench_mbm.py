@@ -19,6 +19,7 @@ from workbench_app import TIMEOUT, rerun, same_plots, snapshot
 
 import robots
 import scenes
+from scenes.mbm.problems import ROBOT_DESCRIPTION
 from scenes.uploaded import load_upload, upload_kind
 from workbench import cli, cmd_serve, edits, gui
 from workbench.app import App
@@ -153,7 +154,7 @@ def test_an_mbm_id_is_the_benchmark_s_scene():
     scene = mbm_scene(SHELF, PROBLEMS)
     bench, exclusion, _ = problem_scene(open_problems(PROBLEMS), "bookshelf_small/0007", intermediate_goals=True)
     assert exclusion is None
-    assert scene.name == SHELF and scene.robot == "panda" and scene.duration_s == 60.0
+    assert scene.name == SHELF and scene.robot == ROBOT_DESCRIPTION and scene.duration_s == 60.0  # MBM's Panda
     assert scene.with_changes(description="") == bench.with_changes(description="")
     assert mbm_scene("bookshelf_small/0007", PROBLEMS) == scene  # the prefix may be left out
 

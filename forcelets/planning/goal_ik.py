@@ -1,7 +1,7 @@
 """Goal configurations of a task for the global route (forcelets/planning/route.py): joint values that put
 the tool point on the target and the grasp axis along the object axis (either sign, as the orientation
 forcelet reads it), within the joint limits and free of the obstacles. A damped least-squares
-inverse kinematics (Gauss–Newton, clipped into the limits, on the compiled chain's kinematics) from seeded starts:
+inverse kinematics (Gauss–Newton, clipped into the limits, compiled whole on the chain's kinematics) from seeded starts:
 the seeds given first (a scene's goal configuration, clipped into the limits), then uniform draws within
 the limits; the solutions kept 0.1 rad inside the limits, where the joint-limit forcelet lets the arm go
 (a seed that solves the pose as it is, on a limit, only when nothing else is found). docs/EQUATIONS.md § Global route (the goal configurations).
@@ -9,12 +9,14 @@ the limits; the solutions kept 0.1 rad inside the limits, where the joint-limit 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 
 import robots
+from forcelets._jit import njit
 from robots._jit import entry_point
 from robots.chain import ChainScratch, chain_kinematics, robot_chain
 
@@ -25,6 +27,7 @@ AXIS_TOL = 1e-3  # and |a_eef × a_obj| (sin γ) this small
 MAX_ITERATIONS = 80  # damped Gauss–Newton steps from one start
 DAMPING = 0.05  # λ of the damped least squares
 MAX_STEP_RAD = 0.4  # the longest step (joint space)
+LIMIT_MARGIN_RAD = 0.1  # a solution this far inside the limits at least
 
 
 class GoalSearch(NamedTuple):
@@ -35,52 +38,94 @@ class GoalSearch(NamedTuple):
     attempts: int  # starts of the solver
 
 
-def _residual_and_jacobian(robot: robots.Robot, target_m: np.ndarray, axis: np.ndarray):
-    state = robot.new_state()  # θ̇ = 0
-    chain = robot_chain(robot)
-    scratch = ChainScratch.new(robot.n_joints)
-    compiled = entry_point(chain_kinematics, chain, state, scratch)
+@njit
+def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
+    """Damped Gauss–Newton from ``kin.q`` (clipped into [lower, upper]) toward the tool point ``target`` and
+    the grasp axis along ``axis`` (unit): True when it got there (``kin.q`` the solution). The residual is
+    (p_tool − target, a_eef × axis); d(a × o)/dθ_j = ((J_ω)_j × a) × o."""
+    q = kin.q
+    n = q.shape[0]
+    for j in range(n):
+        q[j] = min(max(q[j], lower[j]), upper[j])
+    r = np.empty(6)
+    J = np.empty((6, n))
+    A = np.empty((6, 6))
+    for _ in range(max_iterations):
+        chain_kinematics(chain, kin, scratch)
+        p = kin.p_world_tool
+        a = kin.axis_world_grasp
+        r[0], r[1], r[2] = p[0] - target[0], p[1] - target[1], p[2] - target[2]
+        r[3] = a[1] * axis[2] - a[2] * axis[1]
+        r[4] = a[2] * axis[0] - a[0] * axis[2]
+        r[5] = a[0] * axis[1] - a[1] * axis[0]
+        if math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2) <= POSITION_TOL_M and (
+            math.sqrt(r[3] ** 2 + r[4] ** 2 + r[5] ** 2) <= AXIS_TOL
+        ):
+            return True
+        Jw = kin.J_omega_tool
+        for j in range(n):
+            J[0, j], J[1, j], J[2, j] = kin.J_tool[0, j], kin.J_tool[1, j], kin.J_tool[2, j]
+            d0 = Jw[1, j] * a[2] - Jw[2, j] * a[1]  # (J_ω)_j × a
+            d1 = Jw[2, j] * a[0] - Jw[0, j] * a[2]
+            d2 = Jw[0, j] * a[1] - Jw[1, j] * a[0]
+            J[3, j] = d1 * axis[2] - d2 * axis[1]  # (...) × o
+            J[4, j] = d2 * axis[0] - d0 * axis[2]
+            J[5, j] = d0 * axis[1] - d1 * axis[0]
+        for u in range(6):
+            for v in range(6):
+                acc = 0.0
+                for j in range(n):
+                    acc += J[u, j] * J[v, j]
+                A[u, v] = acc + (DAMPING * DAMPING if u == v else 0.0)
+        y = np.linalg.solve(A, r)
+        length2 = 0.0
+        step = np.empty(n)
+        for j in range(n):
+            acc = 0.0
+            for u in range(6):
+                acc += J[u, j] * y[u]
+            step[j] = acc
+            length2 += acc * acc
+        scale = 1.0
+        length = math.sqrt(length2)
+        if length > MAX_STEP_RAD:
+            scale = MAX_STEP_RAD / length
+        for j in range(n):
+            q[j] = min(max(q[j] - scale * step[j], lower[j]), upper[j])
+    return False
 
-    def kinematics(q: np.ndarray) -> None:
-        state.q[:] = q
-        compiled(chain, state, scratch)
 
-    def residual(q: np.ndarray) -> np.ndarray:
-        kinematics(q)
-        return np.concatenate((state.p_world_tool - target_m, np.cross(state.axis_world_grasp, axis)))
+class _Solver:
+    """:func:`_solve` compiled for one robot's arrays (robots._jit.entry_point), its work arrays its own."""
 
-    def jacobian(q: np.ndarray) -> np.ndarray:
-        kinematics(q)
-        a = state.axis_world_grasp
-        # d(a × o)/dθ_j = ((J_ω)_j × a) × o
-        da = np.cross(state.J_omega_tool.T, a)
-        return np.vstack((state.J_tool, np.cross(da, axis).T))
+    def __init__(self, robot: robots.Robot):
+        self.robot = robot
+        self.chain = robot_chain(robot)
+        self.kin = robot.new_state()  # θ̇ = 0
+        self.scratch = ChainScratch.new(robot.n_joints)
+        self.lower = np.zeros(robot.n_joints)
+        self.upper = np.zeros(robot.n_joints)
+        self._args = (self.chain, self.kin, self.scratch, np.zeros(3), np.zeros(3), self.lower, self.upper,
+                      MAX_ITERATIONS)
+        self._compiled = entry_point(_solve, *self._args)
 
-    return residual, jacobian
+    def solve(self, target_m, axis, q0, limit_margin_rad: float) -> np.ndarray | None:
+        target = np.asarray(target_m, dtype=float).reshape(3)
+        a = np.asarray(axis, dtype=float).reshape(3)
+        a = a / np.linalg.norm(a)
+        self.lower[:] = self.robot.lower_rad + limit_margin_rad
+        self.upper[:] = self.robot.upper_rad - limit_margin_rad
+        self.kin.q[:] = np.asarray(q0, dtype=float).reshape(self.robot.n_joints)
+        if self._compiled(self.chain, self.kin, self.scratch, target, a, self.lower, self.upper, MAX_ITERATIONS):
+            return self.kin.q.copy()
+        return None
 
 
-def solve_pose(robot: robots.Robot, target_m, axis, q0, limit_margin_rad: float = 0.1) -> np.ndarray | None:
+def solve_pose(robot: robots.Robot, target_m, axis, q0, limit_margin_rad: float = 0.1,
+               solver: _Solver | None = None) -> np.ndarray | None:
     """A configuration from q0 whose tool point is at ``target_m`` and grasp axis along ``axis``
     (at least ``limit_margin_rad`` inside the limits), or None when the solver does not get there."""
-    target = np.asarray(target_m, dtype=float).reshape(3)
-    a = np.asarray(axis, dtype=float).reshape(3)
-    a = a / np.linalg.norm(a)
-    lower = robot.lower_rad + limit_margin_rad
-    upper = robot.upper_rad - limit_margin_rad
-    residual, jacobian = _residual_and_jacobian(robot, target, a)
-    q = np.clip(np.asarray(q0, dtype=float), lower, upper)
-    eye = np.eye(6)
-    for _ in range(MAX_ITERATIONS):
-        r = residual(q)
-        if np.linalg.norm(r[:3]) <= POSITION_TOL_M and np.linalg.norm(r[3:]) <= AXIS_TOL:
-            return q
-        J = jacobian(q)
-        step = J.T @ np.linalg.solve(J @ J.T + DAMPING**2 * eye, r)
-        length = np.linalg.norm(step)
-        if length > MAX_STEP_RAD:
-            step *= MAX_STEP_RAD / length
-        q = np.clip(q - step, lower, upper)
-    return None
+    return (solver or _Solver(robot)).solve(target_m, axis, q0, limit_margin_rad)
 
 
 def goal_configurations(
@@ -99,6 +144,7 @@ def goal_configurations(
     (joint-space distance) from the others, from ``attempts`` solver starts at most: ``seeds_rad`` first,
     then draws within the limits by numpy's generator of ``seed``. Deterministic."""
     rng = np.random.default_rng(seed)
+    solver = _Solver(robot)
     found: list[np.ndarray] = []
     solved = 0
     tried = 0
@@ -106,7 +152,7 @@ def goal_configurations(
     while tried < attempts and len(found) < count:
         q0 = starts[tried] if tried < len(starts) else rng.uniform(robot.lower_rad, robot.upper_rad)
         tried += 1
-        q = solve_pose(robot, target_m, axis, q0)
+        q = solver.solve(target_m, axis, q0, LIMIT_MARGIN_RAD)
         if q is None:
             continue
         solved += 1
@@ -116,7 +162,7 @@ def goal_configurations(
             found.append(q)
     if not found:  # the seeds as they are (a scene's goal on or near a limit): better than none
         for q0 in starts:
-            if robot.within_limits(q0) and solve_pose(robot, target_m, axis, q0, 0.0) is not None and free(q0):
+            if robot.within_limits(q0) and solver.solve(target_m, axis, q0, 0.0) is not None and free(q0):
                 found.append(q0)
                 break
     configurations = np.array(found).reshape(-1, robot.n_joints)

@@ -100,6 +100,24 @@ def _budget(checker: StateChecker, checks: int, time_s: float) -> ob.PlannerTerm
     return ob.PlannerTerminationCondition(lambda: checker.checks >= checks or time.perf_counter() > deadline)
 
 
+class _MotionValidator(ob.MotionValidator):
+    """OMPL's check of a motion by :meth:`StateChecker.motion_free` (its states at the route's resolution)."""
+
+    def __init__(self, info, checker: StateChecker, n: int, resolution_rad: float):
+        super().__init__(info)
+        self.checker = checker
+        self.resolution_rad = resolution_rad
+        self.q_a = np.zeros(n)
+        self.q_b = np.zeros(n)
+
+    def checkMotion(self, s1, s2) -> bool:
+        q_a, q_b = self.q_a, self.q_b
+        for j in range(q_a.shape[0]):
+            q_a[j] = s1[j]
+            q_b[j] = s2[j]
+        return self.checker.motion_free(q_a, q_b, self.resolution_rad)
+
+
 def _state(space, q) -> ob.State:
     s = space.allocState()
     for j, x in enumerate(q):
@@ -160,6 +178,8 @@ def plan_route(
     setup.setStateValidityChecker(free)
     info = setup.getSpaceInformation()
     info.setStateValidityCheckingResolution(params.resolution_rad / space.getMaximumExtent())
+    validator = _MotionValidator(info, checker, n, params.resolution_rad)
+    info.setMotionValidator(validator)
     setup.setStartState(_state(space, q0))
     goal = ob.GoalStates(info)
     for g in goals:

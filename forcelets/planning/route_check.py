@@ -2,8 +2,10 @@
 first (the obstacle forcelet's segments and cores, robots/distance.py), compiled; the exact referee
 (robots.CollisionReferee) only for the segments the capsules bring within a margin. A state is free
 when every capsule is farther than the margin, or the referee finds those segments farther than its
-own smaller clearance. docs/EQUATIONS.md § Global route (the validity of a state); the margins:
-docs/MEASUREMENTS.md § global-route-planner.
+own smaller clearance. A motion (:meth:`StateChecker.motion_free`) is its states ``resolution_rad``
+apart, the end first, then halving (the middle, the quarters, ...), the capsules of the states run in
+one compiled call up to the first that needs the referee. docs/EQUATIONS.md § Global route (the
+validity of a state); the margins and the motion's order: docs/MEASUREMENTS.md § global-route-planner.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from robots._jit import entry_point
 from robots.chain import ChainScratch, chain_kinematics, robot_chain
 from robots.distance import SHAPE_CAPSULE, clearance_lower_bound, closest_segment_obstacle, obstacle_arrays
 
-__all__ = ["StateChecker", "capsule_clearances"]
+__all__ = ["StateChecker", "capsule_clearances", "halving_order", "next_close_state"]
 
 
 @njit
@@ -53,6 +55,33 @@ def capsule_clearances(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_
         if best <= cutoff_m[k]:
             close += 1
     return close
+
+
+@njit
+def next_close_state(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_m, clearance_out, q_a, q_b, order,
+                     start):
+    """The states q_a + (j/n)(q_b − q_a), j = ``order[start]``, ``order[start + 1]``, ... (n = len(order)), through
+    :func:`capsule_clearances` until one has a capsule within its cutoff: its position in ``order`` (``kin.q``
+    and ``clearance_out`` are its), or len(order) when none has."""
+    n = order.shape[0]
+    for p in range(start, n):
+        s = order[p] / n
+        for j in range(q_a.shape[0]):
+            kin.q[j] = q_a[j] + s * (q_b[j] - q_a[j])
+        if capsule_clearances(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_m, clearance_out):
+            return p
+    return n
+
+
+def halving_order(n: int) -> np.ndarray:
+    """1..n in the order a motion of n steps is checked: n (its end), then the odd multiples of the largest
+    power of two below n, then of the next smaller, ... (the middle, the quarters, ...; each once)."""
+    order = [n]
+    step = 1 << max(0, (n - 1).bit_length() - 1)
+    while step >= 1:
+        order.extend(range(step, n, 2 * step))
+        step //= 2
+    return np.array(order, dtype=np.int64)
 
 
 class StateChecker:
@@ -94,6 +123,8 @@ class StateChecker:
         self.upper_rad = robot.upper_rad
         self.checks = 0
         self.referee_checks = 0
+        self._orders: dict[int, np.ndarray] = {}
+        self._motion = None  # next_close_state compiled for these arguments, at the first motion
 
     def free(self, q) -> bool:
         """True when q is within the joint limits and clear of every obstacle (as the class says)."""
@@ -106,10 +137,42 @@ class StateChecker:
             return True
         if not self._clearances(*self._args):
             return True
+        return self._referee_free()
+
+    def _referee_free(self) -> bool:
+        """The referee's word on ``kin.q``, for the segments the capsules found within the margin: free when
+        its lower bounds show them farther than ``referee_clear_m`` (:meth:`robots.CollisionReferee.clears`,
+        sound; it misses only states within ~0.3 mm above the clearance, at a tenth of an exact check's cost)."""
         close = np.flatnonzero(self.clearance_m <= self.threshold_m)
         self.referee_checks += 1
-        report = self.referee.check(kin.q, segments=close.tolist())
-        return not report.in_collision and report.clearance_m > self.referee_clear_m
+        return self.referee.clears(self.kin.q, self.referee_clear_m, segments=close.tolist())
+
+    def motion_free(self, q_a, q_b, resolution_rad: float) -> bool:
+        """True when every state of the straight motion q_a → q_b (rad; q_a taken as free, both within the
+        limits) at most ``resolution_rad`` apart is free, by :meth:`free`'s rule; each state judged counts
+        as a check. The capsules of a run of states in one compiled call (:func:`next_close_state`), the
+        referee for a state they bring within the margin; the first state not free ends it."""
+        q_a = np.asarray(q_a, dtype=float)
+        q_b = np.asarray(q_b, dtype=float)
+        n = max(1, int(math.ceil(float(np.linalg.norm(q_b - q_a)) / resolution_rad)))
+        order = self._orders.get(n)
+        if order is None:
+            order = self._orders[n] = halving_order(n)
+        if not self.obstacles:
+            self.checks += n
+            return True
+        args = (*self._args, q_a, q_b, order, 0)
+        if self._motion is None:
+            self._motion = entry_point(next_close_state, *args)
+        start = 0
+        while True:
+            p = self._motion(*args[:-1], start)
+            self.checks += min(p + 1, n) - start
+            if p >= n:
+                return True
+            if not self._referee_free():
+                return False
+            start = p + 1
 
     def clearance_m_of(self, q) -> float:
         """The referee's clearance (m) of the whole robot at q (a test's and a report's question)."""

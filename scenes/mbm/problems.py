@@ -17,13 +17,17 @@ import tarfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from robots.description import DESCRIPTIONS_DIR
 from scenes.io import load_data
 from scenes.mbm.fetch import FetchError
 
-__all__ = ["DURATION_S", "ROBOT", "SCENARIOS", "ProblemSet", "open_problems", "parse_id", "problem_id",
+__all__ = ["DURATION_S", "ROBOT", "ROBOT_DESCRIPTION", "SCENARIOS", "ProblemSet", "open_problems", "parse_id", "problem_id",
            "select"]
 
-ROBOT = "panda"
+ROBOT = "panda"  # the robot the problems are written for (the results files' names)
+# the Panda as MBM models it, its fingers 0.065 m open as the requests' start states give them, beyond the
+# real hand's 0.04 m (robots/descriptions/panda_mbm.yaml; docs/MBM.md § Treatment): a problem's scene loads it
+ROBOT_DESCRIPTION = str(DESCRIPTIONS_DIR / "panda_mbm.yaml")
 SCENARIOS = ("bookshelf_small", "bookshelf_tall", "bookshelf_thin", "box", "cage", "table_pick",
              "table_under_pick")
 DURATION_S = 60.0  # s, the time limit of every problem: the survey's (scenes/survey/design.py)

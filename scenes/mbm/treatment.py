@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 import robots
-from scenes.mbm.problems import DURATION_S, ROBOT, ProblemSet
+from scenes.mbm.problems import DURATION_S, ROBOT_DESCRIPTION, ProblemSet
 from scenes.moveit import from_moveit
 from scenes.scene import Scene
 
@@ -41,7 +41,7 @@ def problem_scene(problems: ProblemSet, pid: str, intermediate_goals: bool,
     global route on or off: forcelets/planning/route.py), why it is excluded (None: it is run), and what
     our Panda model reads differently in it (:func:`differences`)."""
     scene_msg, request_msg = problems.read(pid)
-    scene = from_moveit(scene_msg, request_msg, robot=ROBOT)
+    scene = from_moveit(scene_msg, request_msg, robot=ROBOT_DESCRIPTION)
     scene = scene.with_changes(name=f"mbm:{pid}", duration_s=DURATION_S,
                                switches=dataclasses.replace(scene.switches, intermediate_goals=intermediate_goals,
                                                             global_route=global_route))
