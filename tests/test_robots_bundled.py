@@ -153,3 +153,23 @@ def test_the_pandas_scenes_have_intermediate_goals_on():
     assert not survey.case("s2-t17-o13").switches.intermediate_goals  # CoRA: the paper's engine
     off = survey.simulate_case("s2-t17-o13", "panda", intermediate_goals=False)
     assert "planner_ms" not in off and "planner_ms" in survey.simulate_case("s2-t17-o13", "panda")
+
+
+def test_mbm_s_panda_opens_its_fingers_as_motionbenchmaker_does(panda):
+    """robots/descriptions/panda_mbm.yaml: the Panda but for its fingers, 0.065 m either side (MBM's requests'
+    start states, VAMP's model), beyond the URDF's 0.04 m by ``locked_beyond_limits``."""
+    from scenes.mbm.problems import ROBOT_DESCRIPTION
+
+    mbm = robots.load(ROBOT_DESCRIPTION)
+    assert mbm.name == "panda" and mbm.joint_names == panda.joint_names
+    assert mbm.locked_joints == {"panda_finger_joint1": 0.065, "panda_finger_joint2": 0.065}
+    np.testing.assert_array_equal(mbm.lower_rad, panda.lower_rad)
+    np.testing.assert_array_equal(mbm.upper_rad, panda.upper_rad)
+    q = panda.start_posture_rad
+    poses, ours = mbm.link_placements(q), panda.link_placements(q)
+    hand = poses["panda_hand"]
+    for finger, sign in (("panda_leftfinger", 1), ("panda_rightfinger", -1)):
+        offset = hand[:3, :3].T @ (poses[finger][:3, 3] - hand[:3, 3])
+        np.testing.assert_allclose(offset, [0, sign * 0.065, 0.0584], atol=1e-9)
+    np.testing.assert_allclose(poses["panda_hand"], ours["panda_hand"], atol=1e-12)  # the arm is the Panda's
+    np.testing.assert_allclose(mbm.tool_pose(q)[0], panda.tool_pose(q)[0], atol=1e-12)

@@ -67,6 +67,8 @@ def test_own_arm_with_a_description_and_an_override(tmp_path):
     ("urdf: myarm.urdf\ntool_frame: gripper\n", "tool frame 'gripper'"),
     ("urdf: myarm.urdf\nlocked_joints: {j9: 0.0}\n", "locked_joints: joint 'j9'"),
     ("urdf: myarm.urdf\nlocked_joints: {j3: 0.0}\n", r"locked_joints: j3 = 0.0 is outside its limits"),
+    ("urdf: myarm.urdf\nlocked_joints: {j1: 0.0}\nlocked_beyond_limits: yes please\n",
+     "locked_beyond_limits must be true or false"),
     ("urdf: myarm.urdf\nlocked_joints: {j1: open}\n", "locked_joints.j1 must be a finite number"),
     ("urdf: myarm.urdf\nlocked_joints: [j1]\n", "locked_joints must be a mapping"),
     ("urdf: myarm.urdf\ngrasp_axis_in_tool: [0, 0]\n", "grasp_axis_in_tool must be 3"),
@@ -92,6 +94,13 @@ def test_description_errors_name_the_problem(tmp_path, text, message):
     (tmp_path / "robot.yaml").write_text(text)
     with pytest.raises(robots.RobotError, match=message):
         robots.load(tmp_path / "robot.yaml")
+
+
+def test_a_locked_joint_beyond_its_limits_only_where_the_description_says_so(tmp_path):
+    write_arm(tmp_path)
+    (tmp_path / "robot.yaml").write_text("urdf: myarm.urdf\nlocked_joints: {j3: 0.0}\nlocked_beyond_limits: true\n")
+    robot = robots.load(tmp_path / "robot.yaml")
+    assert robot.locked_joints == {"j3": 0.0} and robot.joint_names == ("j1", "j2")
 
 
 def test_a_descriptions_defaults_are_its_scenes_defaults(tmp_path):

@@ -107,7 +107,34 @@ def test_the_state_checker_agrees_with_the_referee_at_its_clearance(problem):
     rng = np.random.default_rng(5)
     for q in rng.uniform(arm.lower_rad, arm.upper_rad, (150, arm.n_joints)):
         clearance = referee.check(q).clearance_m
-        if abs(clearance - 0.003) > 1e-6:
-            assert checker.free(q) == (clearance > 0.003), clearance
+        free = checker.free(q)
+        assert not free or clearance > 0.003, clearance  # sound: never free within the clearance
+        if clearance > 0.004:  # the referee's lower bounds miss only states within ~0.3 mm above it
+            assert free, clearance
     with pytest.raises(ValueError, match="margins"):
         StateChecker(arm, scene.obstacles, 0.001, 0.003)
+
+
+def test_a_motion_is_free_as_its_states_are(problem):
+    """StateChecker.motion_free (the capsules of a run of states in one compiled call) answers as free() on
+    each state at the resolution would, the end first, then halving; each state judged is a check."""
+    from forcelets.planning.route_check import halving_order
+
+    for n in (1, 2, 5, 8, 13):
+        order = halving_order(n)
+        assert order[0] == n and sorted(order.tolist()) == list(range(1, n + 1))
+    scene, arm, _ = problem
+    checker = StateChecker(arm, scene.obstacles, 0.01, 0.003)
+    rng = np.random.default_rng(3)
+    answers = set()
+    while len(answers) < 2 or checker.checks < 2000:
+        q_a = rng.uniform(arm.lower_rad, arm.upper_rad)
+        if not checker.free(q_a):
+            continue
+        q_b = np.clip(q_a + rng.normal(0.0, 0.4, arm.n_joints), arm.lower_rad, arm.upper_rad)
+        n = max(1, int(np.ceil(np.linalg.norm(q_b - q_a) / 0.02)))
+        each = all(checker.free(q_a + (j / n) * (q_b - q_a)) for j in range(1, n + 1))
+        before = checker.checks
+        assert checker.motion_free(q_a, q_b, 0.02) == each
+        assert 1 <= checker.checks - before <= n
+        answers.add(each)

@@ -27,7 +27,10 @@ AXIS_TOL = 1e-3  # and |a_eef × a_obj| (sin γ) this small
 MAX_ITERATIONS = 80  # damped Gauss–Newton steps from one start
 DAMPING = 0.05  # λ of the damped least squares
 MAX_STEP_RAD = 0.4  # the longest step (joint space)
-LIMIT_MARGIN_RAD = 0.1  # a solution this far inside the limits at least
+LIMIT_MARGIN_RAD = 0.1  # a solution this far inside the limits at least (closer, the joint-limit forcelet holds the arm off)
+LIMIT_BAND_RAD = 0.3  # within this of a bound (the limits less the margin) the solver pushes a joint back ...
+LIMIT_PUSH = 0.3  # ... by this share of its depth in the band per step, in the task's null space ...
+POLISH_ITERATIONS = 20  # ... but in the last steps, which solve the pose alone
 
 
 class GoalSearch(NamedTuple):
@@ -50,7 +53,9 @@ def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
     r = np.empty(6)
     J = np.empty((6, n))
     A = np.empty((6, 6))
-    for _ in range(max_iterations):
+    h = np.empty(n)
+    Jh = np.empty(6)
+    for it in range(max_iterations):
         chain_kinematics(chain, kin, scratch)
         p = kin.p_world_tool
         a = kin.axis_world_grasp
@@ -85,7 +90,27 @@ def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
             for u in range(6):
                 acc += J[u, j] * y[u]
             step[j] = acc
-            length2 += acc * acc
+        if it < max_iterations - POLISH_ITERATIONS:
+            # away from the limits in the task's null space: h pushes each joint within LIMIT_BAND_RAD of a
+            # bound back by LIMIT_PUSH of its depth in the band; (I − J⁺J) h, J⁺ the damped pseudo-inverse
+            any_near = False
+            for j in range(n):
+                h[j] = LIMIT_PUSH * (max(0.0, lower[j] + LIMIT_BAND_RAD - q[j]) - max(0.0, q[j] - upper[j] + LIMIT_BAND_RAD))
+                any_near = any_near or h[j] != 0.0
+            if any_near:
+                for u in range(6):
+                    acc = 0.0
+                    for j in range(n):
+                        acc += J[u, j] * h[j]
+                    Jh[u] = acc
+                z = np.linalg.solve(A, Jh)
+                for j in range(n):
+                    acc = 0.0
+                    for u in range(6):
+                        acc += J[u, j] * z[u]
+                    step[j] -= h[j] - acc  # q − step: the null-space push is added
+        for j in range(n):
+            length2 += step[j] * step[j]
         scale = 1.0
         length = math.sqrt(length2)
         if length > MAX_STEP_RAD:
@@ -121,7 +146,7 @@ class _Solver:
         return None
 
 
-def solve_pose(robot: robots.Robot, target_m, axis, q0, limit_margin_rad: float = 0.1,
+def solve_pose(robot: robots.Robot, target_m, axis, q0, limit_margin_rad: float = LIMIT_MARGIN_RAD,
                solver: _Solver | None = None) -> np.ndarray | None:
     """A configuration from q0 whose tool point is at ``target_m`` and grasp axis along ``axis``
     (at least ``limit_margin_rad`` inside the limits), or None when the solver does not get there."""

@@ -55,11 +55,12 @@ class RouteParams(NamedTuple):
     resolution_rad: float = 0.02  # joint-space distance between the checked states of a motion
     time_limit_s: float = 10.0  # RRTConnect's time at most (a safety: its budget of checks ends it first)
     route_checks: int = 60_000  # RRTConnect's validity checks at most: the same search whatever the load
-    simplify_s: float = 1.0  # the simplifier's time at most (likewise)
-    simplify_checks: int = 6_000  # the simplifier's validity checks at most
+    simplify_s: float = 1.0  # no longer read: the simplifier's steps end on their own counts (kept for callers)
+    simplify_checks: int = 6_000  # no longer read (likewise)
     goal_count: int = 4  # free goal configurations sought
-    goal_attempts: int = 40  # the goal search's solver starts at most
+    goal_attempts: int = 100  # the goal search's solver starts at most
     seed: int = 1  # OMPL's RNG and the goal search's
+    range_rad: float = 0.7  # RRTConnect's longest extension (joint space); 0: OMPL's own, a fifth of the space's extent
 
 
 class Route(NamedTuple):
@@ -186,13 +187,21 @@ def plan_route(
         goal.addState(_state(space, g))
     setup.setGoal(goal)
     ou.RNG.setSeed(max(1, int(params.seed)))  # OMPL's RNGs made from here on are seeded by it
-    setup.setPlanner(og.RRTConnect(info))
+    planner = og.RRTConnect(info)
+    if params.range_rad > 0.0:
+        planner.setRange(params.range_rad)
+    setup.setPlanner(planner)
     budget = checker.checks + params.route_checks
     solved = setup.solve(_budget(checker, budget, params.time_limit_s))
     if not solved or not setup.haveExactSolutionPath():
         return failed(NO_ROUTE_CHECKS if checker.checks >= budget else NO_ROUTE, goals, goal_s)
-    setup.simplifySolution(_budget(checker, checker.checks + params.simplify_checks, params.simplify_s))
+    # OMPL's PathSimplifier: vertices cut, a rope shortcut, vertices cut again (its full simplify, B-spline
+    # smoothing included, takes 2-3 times the checks for a route 4 % shorter: § global-route-planner)
+    simplifier = og.PathSimplifier(info, goal)
     path = setup.getSolutionPath()
+    simplifier.reduceVertices(path)
+    simplifier.ropeShortcutPath(path)
+    simplifier.reduceVertices(path)
     waypoints = np.array([[path.getState(k)[j] for j in range(n)] for k in range(path.getStateCount())])
     return Route(waypoints, "", goals, time.perf_counter() - t0, goal_s, checker.checks, checker.referee_checks)
 
