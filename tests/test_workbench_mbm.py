@@ -197,10 +197,42 @@ def test_run_takes_an_mbm_id(capsys):
     assert load_scene(SHELF, PROBLEMS) == mbm_scene(SHELF, PROBLEMS)
     code = cli.main(["run", SHELF, "--problems", str(PROBLEMS), "--json", "--no-intermediate-goals"])
     out = json.loads(capsys.readouterr().out)
-    assert out["scene"] == SHELF and out["robot"] == "panda"
+    assert out["scene"] == SHELF and out["robot"] == ROBOT_DESCRIPTION  # MBM's Panda
     assert code == (0 if out["outcome"] == "reached" else 1)
     assert cli.main(["run", "mbm:nope/0001", "--problems", str(PROBLEMS)]) == 2
     assert "not a MotionBenchMaker problem id" in capsys.readouterr().err
+
+
+def test_an_mbm_scene_s_route_is_seeded_by_the_request_s_goal(monkeypatch):
+    """workbench run and the workbench pass an MBM problem's goal configuration as the route's first goal seed
+    (as workbench benchmark mbm does); any other scene, or the switch off, none."""
+    import dataclasses
+
+    from scenes.mbm import open_problems
+    from scenes.mbm.treatment import goal_configuration
+    from workbench.scene_refs import goal_seeds
+
+    scene = mbm_scene(SHELF, PROBLEMS)
+    routed = scene.with_changes(switches=dataclasses.replace(scene.switches, global_route=True))
+    q_goal = goal_configuration(open_problems(PROBLEMS).read("bookshelf_small/0007")[1], scene.load_robot().joint_names)
+    (seed,) = goal_seeds(routed, PROBLEMS)
+    np.testing.assert_array_equal(seed, q_goal)
+    assert goal_seeds(scene, PROBLEMS) == ()  # the switch off
+    assert goal_seeds(routed.with_changes(name="my shelf"), PROBLEMS) == ()
+    passed = {}
+
+    def simulate(scene, **kwargs):
+        passed.update(kwargs)
+        raise ValueError("stop here")
+
+    monkeypatch.setattr(scenes, "simulate", simulate)
+    assert cli.main(["run", SHELF, "--problems", str(PROBLEMS), "--global-route"]) == 2
+    np.testing.assert_array_equal(passed["goal_seeds_rad"][0], q_goal)
+    app = SimpleNamespace(mbm_problems=PROBLEMS)
+    passed.clear()
+    with pytest.raises(ValueError):
+        App._work(app, routed, lambda: False)
+    np.testing.assert_array_equal(passed["goal_seeds_rad"][0], q_goal)
 
 
 def test_the_scene_tab_opens_an_mbm_problem_and_refuses_an_unknown_one(app):

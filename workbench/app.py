@@ -299,7 +299,9 @@ class App(WholeScenes):
     # ---- running and drawing -------------------------------------------------------------------
 
     def _work(self, scene: scenes.Scene, should_stop: Callable[[], bool]) -> forcelets.Trajectory:
-        return scenes.simulate(scene, should_stop=should_stop)
+        from workbench.scene_refs import goal_seeds  # an MBM problem's goal configuration seeds its route
+
+        return scenes.simulate(scene, goal_seeds_rad=goal_seeds(scene, self.mbm_problems), should_stop=should_stop)
 
     def _pose(self, shown: Shown, k: int) -> None:
         """Row ``k`` of the drawn movement: the arm, and the forcelets' arrows (workbench/arrows.py)."""

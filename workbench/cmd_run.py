@@ -106,7 +106,9 @@ def _run(args: argparse.Namespace) -> int:
     planner = getattr(args, "planner", "attractor")
     try:
         if planner == "attractor":
-            traj = scenes.simulate(scene)
+            from workbench.scene_refs import goal_seeds
+
+            traj = scenes.simulate(scene, goal_seeds_rad=goal_seeds(scene, getattr(args, "problems", None)))
         else:
             from scenes.planners import simulate_with
 

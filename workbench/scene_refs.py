@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import scenes
 
-__all__ = ["MBM_PREFIX", "ServeTarget", "is_mbm", "load_scene", "mbm_scene", "serve_target"]
+__all__ = ["MBM_PREFIX", "ServeTarget", "goal_seeds", "is_mbm", "load_scene", "mbm_scene", "serve_target"]
 
 MBM_PREFIX = "mbm:"
 
@@ -76,6 +76,27 @@ def mbm_scene(ref: str, problems: str | Path | None = None) -> scenes.Scene:
     if exclusion is not None:
         description += f"\nNote: the benchmark excludes it: {exclusion.reason}"
     return scene.with_changes(description=description)
+
+
+def goal_seeds(scene: scenes.Scene, problems: str | Path | None = None) -> tuple:
+    """The global route's first goal seed for a scene of an MBM problem (named ``mbm:<id>``, the switch on):
+    the request's goal configuration (rad), as ``workbench benchmark mbm`` passes it; () for any other scene.
+    A seed only starts the goal search (forcelets/planning/goal_ik.py): a target dragged since still gets
+    its own solution from it."""
+    name = scene.name or ""
+    if not scene.switches.global_route or not is_mbm(name):
+        return ()
+    from scenes import mbm
+    from scenes.mbm.treatment import goal_configuration
+
+    try:
+        pid = mbm.problem_id(*mbm.parse_id(name[len(MBM_PREFIX):].strip()))
+        problem_set = mbm.open_problems(mbm.problems_path(problems))
+        if pid not in problem_set.files:
+            return ()
+        return (goal_configuration(problem_set.read(pid)[1], scene.load_robot().joint_names),)
+    except (ValueError, KeyError, mbm.FetchError):  # not a problem's name after all: no seed
+        return ()
 
 
 def load_scene(ref: str, problems: str | Path | None = None) -> scenes.Scene:

@@ -187,8 +187,9 @@ def goal_configurations(
             found.append(q)
     if not found:  # the seeds as they are (a scene's goal on or near a limit): better than none
         for q0 in starts:
-            if robot.within_limits(q0) and solver.solve(target_m, axis, q0, 0.0) is not None and free(q0):
-                found.append(q0)
+            q = solver.solve(target_m, axis, q0, 0.0) if robot.within_limits(q0) else None
+            if q is not None and free(q):  # q0 itself where it solves the pose as it is
+                found.append(q)
                 break
     configurations = np.array(found).reshape(-1, robot.n_joints)
     return GoalSearch(configurations, solved, tried)
