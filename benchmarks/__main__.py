@@ -8,7 +8,8 @@ bundled robot, the Panda's ≤ 20, and the referee's ms per check on each (bench
 with intermediate goals (issue 15) survey_goals_s ≤ 120 and planner_median_ms ≤ 150; (issue 18) step_us_moving,
 and live mode's drag → step latency live_drag_to_step_ms ≤ 25 (one step; benchmarks/bench_live.py); (issue 27)
 step_us_mbm, the Panda among MotionBenchMaker's 21 obstacles, at most 3 × the Panda's step with one
-(step_ratio_mbm ≤ 3, the two in the same turns: benchmarks/bench_engine.py).
+(step_ratio_mbm ≤ 3, the two in the same turns: benchmarks/bench_engine.py); (issue 29) mbm_route_compute_ms ≤ 500,
+a movement with the global route, planning included, on a fixed sample of MBM's problems (benchmarks/bench_mbm_route.py).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from benchmarks import ROOT, commit
 RESULTS = ROOT / "benchmarks" / "results.json"
 TARGETS = {"step_us": 40.0, "step_us_panda": 20.0, "rerun_ms": 40.0, "edit_to_plot_ms": 100.0, "survey_s": 120.0,
            "survey_peak_mb": 1024.0, "survey_goals_s": 120.0, "planner_median_ms": 150.0,
-           "live_drag_to_step_ms": 25.0, "step_ratio_mbm": 3.0}
+           "live_drag_to_step_ms": 25.0, "step_ratio_mbm": 3.0, "mbm_route_compute_ms": 500.0}
 
 
 def _tree_rss_mb(pid: int) -> float:
@@ -88,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--survey-limit", type=int, default=None, help="survey only the first N cases")
     args = parser.parse_args(argv)
 
-    from benchmarks import bench_edit_to_plot, bench_engine, bench_goals, bench_live, bench_robots
+    from benchmarks import bench_edit_to_plot, bench_engine, bench_goals, bench_live, bench_mbm_route, bench_robots
 
     load_before = os.getloadavg()[0]
     figures: dict = {}
@@ -96,6 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     figures.update(bench_robots.run())
     figures.update(bench_edit_to_plot.run())
     figures.update(bench_live.run())
+    figures.update(bench_mbm_route.run())  # a movement with the global route, planning included (issue 29)
     if not args.skip_survey:
         figures.update(survey(args.survey_limit))
         figures.update(bench_goals.run(args.survey_limit))  # the survey with intermediate goals (issue 15)

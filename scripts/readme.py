@@ -119,6 +119,8 @@ BENCH_ROWS = (  # figure, what it is, how it is shown
     ("survey_peak_mb", "peak memory of the survey's process tree", "{:.0f} MB", "≤ {:g} MB"),
     ("survey_goals_s", "the survey with `--intermediate-goals`, `--workers 2`", "{:.1f} s", "≤ {:g} s"),
     ("planner_median_ms", "the planner's compute per survey movement (median)", "{:.1f} ms", "≤ {:g} ms"),
+    ("mbm_route_compute_ms", "a movement with the global route, planning included, on 70 MBM problems (median)",
+     "{:.0f} ms", "≤ {:g} ms"),
 )
 
 
