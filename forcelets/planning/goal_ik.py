@@ -42,6 +42,29 @@ class GoalSearch(NamedTuple):
 
 
 @njit
+def _spd_solve(A, b, L, out):
+    """``out`` = A⁻¹ b for a symmetric positive definite A (6 × 6 here) by its Cholesky factor ``L``
+    (scratch): no allocation, no LAPACK call."""
+    m = A.shape[0]
+    for i in range(m):
+        for j in range(i + 1):
+            acc = A[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = math.sqrt(acc) if i == j else acc / L[j, j]
+    for i in range(m):  # L y = b
+        acc = b[i]
+        for k in range(i):
+            acc -= L[i, k] * out[k]
+        out[i] = acc / L[i, i]
+    for i in range(m - 1, -1, -1):  # Lᵀ x = y
+        acc = out[i]
+        for k in range(i + 1, m):
+            acc -= L[k, i] * out[k]
+        out[i] = acc / L[i, i]
+
+
+@njit
 def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
     """Damped Gauss–Newton from ``kin.q`` (clipped into [lower, upper]) toward the tool point ``target`` and
     the grasp axis along ``axis`` (unit): True when it got there (``kin.q`` the solution). The residual is
@@ -55,6 +78,10 @@ def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
     A = np.empty((6, 6))
     h = np.empty(n)
     Jh = np.empty(6)
+    y = np.empty(6)
+    z = np.empty(6)
+    L = np.zeros((6, 6))
+    step = np.empty(n)
     for it in range(max_iterations):
         chain_kinematics(chain, kin, scratch)
         p = kin.p_world_tool
@@ -82,9 +109,8 @@ def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
                 for j in range(n):
                     acc += J[u, j] * J[v, j]
                 A[u, v] = acc + (DAMPING * DAMPING if u == v else 0.0)
-        y = np.linalg.solve(A, r)
+        _spd_solve(A, r, L, y)
         length2 = 0.0
-        step = np.empty(n)
         for j in range(n):
             acc = 0.0
             for u in range(6):
@@ -103,7 +129,7 @@ def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
                     for j in range(n):
                         acc += J[u, j] * h[j]
                     Jh[u] = acc
-                z = np.linalg.solve(A, Jh)
+                _spd_solve(A, Jh, L, z)
                 for j in range(n):
                     acc = 0.0
                     for u in range(6):

@@ -17,21 +17,36 @@ import numpy as np
 import robots
 from forcelets._jit import njit
 from robots._jit import entry_point
-from robots.chain import ChainScratch, chain_kinematics, robot_chain
+from robots.chain import ChainScratch, _place_joint, robot_chain
 from robots.distance import SHAPE_CAPSULE, clearance_lower_bound, closest_segment_obstacle, obstacle_arrays
 
-__all__ = ["StateChecker", "capsule_clearances", "halving_order", "next_close_state"]
+__all__ = ["StateChecker", "capsule_clearances", "halving_order", "next_close_state", "segment_points"]
+
+
+@njit
+def segment_points(chain, q, chain_scratch, points_out):
+    """The segments' end points (world, m) at ``q`` into ``points_out`` (2S, 3): the joints placed as
+    :func:`robots.chain.chain_kinematics` and :func:`robots.chain.link_poses` place them, the points on
+    their joints; none of the Jacobians chain_kinematics also computes (a state check needs none)."""
+    R, o, M = chain_scratch.R, chain_scratch.o, chain_scratch.M
+    for i in range(q.shape[0]):
+        _place_joint(i, chain.parent[i], chain.placement_R, chain.placement_p, chain.axis, q, R, o, M)
+    for k in range(chain.point_joint.shape[0]):
+        i = chain.point_joint[k]
+        off = chain.point_offset[k]
+        for r in range(3):
+            points_out[k, r] = o[i, r] + R[i, r, 0] * off[0] + R[i, r, 1] * off[1] + R[i, r, 2] * off[2]
 
 
 @njit
 def capsule_clearances(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_m, clearance_out):
-    """The kinematics of ``kin.q`` (its θ̇ zero), then every segment's clearance to its nearest
-    obstacle (capsule model, m) into ``clearance_out`` (S,), where it is at most ``cutoff_m`` (S,);
-    elsewhere a lower bound above the cutoff. A pair is computed exactly only when the obstacle
-    forcelet's broad-phase bound (:func:`robots.distance.clearance_lower_bound`) is within the cutoff.
-    Returns the number of segments within their cutoff."""
-    chain_kinematics(chain, kin, chain_scratch)
+    """The segments' end points at ``kin.q`` (:func:`segment_points`, into ``kin.points_world``), then every
+    segment's clearance to its nearest obstacle (capsule model, m) into ``clearance_out`` (S,), where it is
+    at most ``cutoff_m`` (S,); elsewhere a lower bound above the cutoff. A pair is computed exactly only when
+    the obstacle forcelet's broad-phase bound (:func:`robots.distance.clearance_lower_bound`) is within the
+    cutoff. Returns the number of segments within their cutoff."""
     points = kin.points_world
+    segment_points(chain, kin.q, chain_scratch, points)
     close = 0
     for k in range(seg_radius.shape[0]):
         a = points[2 * k]
