@@ -27,7 +27,9 @@ AXIS_TOL = 1e-3  # and |a_eef × a_obj| (sin γ) this small
 MAX_ITERATIONS = 80  # damped Gauss–Newton steps from one start
 DAMPING = 0.05  # λ of the damped least squares
 MAX_STEP_RAD = 0.4  # the longest step (joint space)
-LIMIT_MARGIN_RAD = 0.1  # a solution this far inside the limits at least (closer, the joint-limit forcelet holds the arm off)
+LIMIT_MARGIN_RAD = (
+    0.1  # a solution this far inside the limits at least (closer, the joint-limit forcelet holds the arm off)
+)
 LIMIT_BAND_RAD = 0.3  # within this of a bound (the limits less the margin) the solver pushes a joint back ...
 LIMIT_PUSH = 0.3  # ... by this share of its depth in the band per step, in the task's null space ...
 POLISH_ITERATIONS = 20  # ... but in the last steps, which solve the pose alone
@@ -121,7 +123,9 @@ def _solve(chain, kin, scratch, target, axis, lower, upper, max_iterations):
             # bound back by LIMIT_PUSH of its depth in the band; (I − J⁺J) h, J⁺ the damped pseudo-inverse
             any_near = False
             for j in range(n):
-                h[j] = LIMIT_PUSH * (max(0.0, lower[j] + LIMIT_BAND_RAD - q[j]) - max(0.0, q[j] - upper[j] + LIMIT_BAND_RAD))
+                h[j] = LIMIT_PUSH * (
+                    max(0.0, lower[j] + LIMIT_BAND_RAD - q[j]) - max(0.0, q[j] - upper[j] + LIMIT_BAND_RAD)
+                )
                 any_near = any_near or h[j] != 0.0
             if any_near:
                 for u in range(6):
@@ -156,8 +160,16 @@ class _Solver:
         self.scratch = ChainScratch.new(robot.n_joints)
         self.lower = np.zeros(robot.n_joints)
         self.upper = np.zeros(robot.n_joints)
-        self._args = (self.chain, self.kin, self.scratch, np.zeros(3), np.zeros(3), self.lower, self.upper,
-                      MAX_ITERATIONS)
+        self._args = (
+            self.chain,
+            self.kin,
+            self.scratch,
+            np.zeros(3),
+            np.zeros(3),
+            self.lower,
+            self.upper,
+            MAX_ITERATIONS,
+        )
         self._compiled = entry_point(_solve, *self._args)
 
     def solve(self, target_m, axis, q0, limit_margin_rad: float) -> np.ndarray | None:
@@ -172,8 +184,9 @@ class _Solver:
         return None
 
 
-def solve_pose(robot: robots.Robot, target_m, axis, q0, limit_margin_rad: float = LIMIT_MARGIN_RAD,
-               solver: _Solver | None = None) -> np.ndarray | None:
+def solve_pose(
+    robot: robots.Robot, target_m, axis, q0, limit_margin_rad: float = LIMIT_MARGIN_RAD, solver: _Solver | None = None
+) -> np.ndarray | None:
     """A configuration from q0 whose tool point is at ``target_m`` and grasp axis along ``axis``
     (at least ``limit_margin_rad`` inside the limits), or None when the solver does not get there."""
     return (solver or _Solver(robot)).solve(target_m, axis, q0, limit_margin_rad)

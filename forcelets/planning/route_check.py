@@ -11,6 +11,7 @@ validity of a state); the margins and the motion's order: docs/MEASUREMENTS.md Â
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -73,8 +74,7 @@ def capsule_clearances(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_
 
 
 @njit
-def next_close_state(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_m, clearance_out, q_a, q_b, order,
-                     start):
+def next_close_state(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_m, clearance_out, q_a, q_b, order, start):
     """The states q_a + (j/n)(q_b âˆ’ q_a), j = ``order[start]``, ``order[start + 1]``, ... (n = len(order)), through
     :func:`capsule_clearances` until one has a capsule within its cutoff: its position in ``order`` (``kin.q``
     and ``clearance_out`` are its), or len(order) when none has."""
@@ -139,7 +139,9 @@ class StateChecker:
         self.checks = 0
         self.referee_checks = 0
         self._orders: dict[int, np.ndarray] = {}
-        self._motion = None  # next_close_state compiled for these arguments, at the first motion
+        self._motion: Callable[..., int] | None = (
+            None  # next_close_state compiled for these arguments, at the first motion
+        )
 
     def free(self, q) -> bool:
         """True when q is within the joint limits and clear of every obstacle (as the class says)."""
@@ -177,11 +179,12 @@ class StateChecker:
             self.checks += n
             return True
         args = (*self._args, q_a, q_b, order, 0)
-        if self._motion is None:
-            self._motion = entry_point(next_close_state, *args)
+        motion = self._motion
+        if motion is None:
+            motion = self._motion = entry_point(next_close_state, *args)
         start = 0
         while True:
-            p = self._motion(*args[:-1], start)
+            p = motion(*args[:-1], start)
             self.checks += min(p + 1, n) - start
             if p >= n:
                 return True
