@@ -246,7 +246,7 @@ def test_the_scene_tab_opens_an_mbm_problem_and_refuses_an_unknown_one(app):
     app.controls.case_text.value = SHELF
     rerun(app, lambda: setattr(app.controls.case_button, "value", True))
     assert app.scene == mbm_scene(SHELF, PROBLEMS) and app.shown.scene == app.scene
-    assert app.stage.arm.robot_ref == "panda"
+    assert app.stage.arm.robot_ref == ROBOT_DESCRIPTION  # MBM's Panda, its fingers 0.065 m open
     assert app.controls.file_md.content == gui.file_note(None, True)  # no file of the user's: download it
     sent = []
     app.server.send_file_download = lambda name, content, **kw: sent.append((name, content))
