@@ -1,13 +1,15 @@
 """The global route (beyond the paper; issue 29): a path in the robot's joint space from the start to one
-of several free goal configurations of the task (forcelets/planning/goal_ik.py), by OMPL's RRTConnect,
-shortened by OMPL's path simplifier. A state is judged by the project's collision model
-(forcelets/planning/route_check.py: the capsules with a margin, the exact referee within it); a motion is
-checked at states ``resolution_rad`` apart. Deterministic for a seed (OMPL's RNG and the goal search's);
-its compute and validity checks are measured; a failure says why (:data:`NO_GOAL`, :data:`NO_ROUTE`,
-:data:`NO_ROUTE_CHECKS`). The search and the simplification end on a budget of validity checks (the time
-limits only a safety), so that a seed gives the same route on a loaded machine.
-The dynamics that follow it: forcelets/route_following.py. docs/EQUATIONS.md § Global route; the
-parameters: docs/MEASUREMENTS.md § global-route-planner.
+of several free goal configurations of the task (forcelets/planning/goal_ik.py), by OMPL's RRTConnect
+(extensions of at most ``range_rad``), shortened by OMPL's PathSimplifier (vertices cut, a rope shortcut,
+vertices cut again). A state is judged by the project's collision model (forcelets/planning/route_check.py:
+the capsules with a margin, the referee's lower bounds within it); a motion is checked at states
+``resolution_rad`` apart, in one compiled pass up to the referee (:class:`_MotionValidator`). Deterministic
+for a seed (OMPL's RNG and the goal search's); its compute and validity checks are measured; a failure says
+why (:data:`NO_GOAL`, :data:`NO_ROUTE`, :data:`NO_ROUTE_CHECKS`). The search ends on a budget of validity
+checks (the time limit only a safety), the simplifier's steps on their own counts, so that a seed gives
+the same route on a loaded machine. The dynamics that follow it: forcelets/route_following.py.
+docs/EQUATIONS.md § Global route; the parameters: docs/MEASUREMENTS.md § global-route-planner,
+§ global-route-planner-reach-and-speed.
 """
 
 from __future__ import annotations
