@@ -1,13 +1,15 @@
 """The global route (beyond the paper; issue 29): a path in the robot's joint space from the start to one
-of several free goal configurations of the task (forcelets/planning/goal_ik.py), by OMPL's RRTConnect,
-shortened by OMPL's path simplifier. A state is judged by the project's collision model
-(forcelets/planning/route_check.py: the capsules with a margin, the exact referee within it); a motion is
-checked at states ``resolution_rad`` apart. Deterministic for a seed (OMPL's RNG and the goal search's);
-its compute and validity checks are measured; a failure says why (:data:`NO_GOAL`, :data:`NO_ROUTE`,
-:data:`NO_ROUTE_CHECKS`). The search and the simplification end on a budget of validity checks (the time
-limits only a safety), so that a seed gives the same route on a loaded machine.
-The dynamics that follow it: forcelets/route_following.py. docs/EQUATIONS.md § Global route; the
-parameters: docs/MEASUREMENTS.md § global-route-planner.
+of several free goal configurations of the task (forcelets/planning/goal_ik.py), by OMPL's RRTConnect
+(extensions of at most ``range_rad``), shortened by OMPL's PathSimplifier (vertices cut, a rope shortcut,
+vertices cut again). A state is judged by the project's collision model (forcelets/planning/route_check.py:
+the capsules with a margin, the referee's lower bounds within it); a motion is checked at states
+``resolution_rad`` apart, in one compiled pass up to the referee (:class:`_MotionValidator`). Deterministic
+for a seed (OMPL's RNG and the goal search's); its compute and validity checks are measured; a failure says
+why (:data:`NO_GOAL`, :data:`NO_ROUTE`, :data:`NO_ROUTE_CHECKS`). The search ends on a budget of validity
+checks (the time limit only a safety), the simplifier's steps on their own counts, so that a seed gives
+the same route on a loaded machine. The dynamics that follow it: forcelets/route_following.py.
+docs/EQUATIONS.md § Global route; the parameters: docs/MEASUREMENTS.md § global-route-planner,
+§ global-route-planner-reach-and-speed.
 """
 
 from __future__ import annotations
@@ -55,11 +57,12 @@ class RouteParams(NamedTuple):
     resolution_rad: float = 0.02  # joint-space distance between the checked states of a motion
     time_limit_s: float = 10.0  # RRTConnect's time at most (a safety: its budget of checks ends it first)
     route_checks: int = 60_000  # RRTConnect's validity checks at most: the same search whatever the load
-    simplify_s: float = 1.0  # the simplifier's time at most (likewise)
-    simplify_checks: int = 6_000  # the simplifier's validity checks at most
+    simplify_s: float = 1.0  # no longer read: the simplifier's steps end on their own counts (kept for callers)
+    simplify_checks: int = 6_000  # no longer read (likewise)
     goal_count: int = 4  # free goal configurations sought
-    goal_attempts: int = 40  # the goal search's solver starts at most
+    goal_attempts: int = 100  # the goal search's solver starts at most
     seed: int = 1  # OMPL's RNG and the goal search's
+    range_rad: float = 0.7  # RRTConnect's longest extension (joint space); 0: OMPL's own, a fifth of the space's extent
 
 
 class Route(NamedTuple):
@@ -98,6 +101,24 @@ def _budget(checker: StateChecker, checks: int, time_s: float) -> ob.PlannerTerm
     budget of checks makes the search the same on a loaded machine as on an idle one."""
     deadline = time.perf_counter() + time_s
     return ob.PlannerTerminationCondition(lambda: checker.checks >= checks or time.perf_counter() > deadline)
+
+
+class _MotionValidator(ob.MotionValidator):
+    """OMPL's check of a motion by :meth:`StateChecker.motion_free` (its states at the route's resolution)."""
+
+    def __init__(self, info, checker: StateChecker, n: int, resolution_rad: float):
+        super().__init__(info)
+        self.checker = checker
+        self.resolution_rad = resolution_rad
+        self.q_a = np.zeros(n)
+        self.q_b = np.zeros(n)
+
+    def checkMotion(self, s1, s2) -> bool:
+        q_a, q_b = self.q_a, self.q_b
+        for j in range(q_a.shape[0]):
+            q_a[j] = s1[j]
+            q_b[j] = s2[j]
+        return self.checker.motion_free(q_a, q_b, self.resolution_rad)
 
 
 def _state(space, q) -> ob.State:
@@ -160,19 +181,29 @@ def plan_route(
     setup.setStateValidityChecker(free)
     info = setup.getSpaceInformation()
     info.setStateValidityCheckingResolution(params.resolution_rad / space.getMaximumExtent())
+    validator = _MotionValidator(info, checker, n, params.resolution_rad)
+    info.setMotionValidator(validator)
     setup.setStartState(_state(space, q0))
     goal = ob.GoalStates(info)
     for g in goals:
         goal.addState(_state(space, g))
     setup.setGoal(goal)
     ou.RNG.setSeed(max(1, int(params.seed)))  # OMPL's RNGs made from here on are seeded by it
-    setup.setPlanner(og.RRTConnect(info))
+    planner = og.RRTConnect(info)
+    if params.range_rad > 0.0:
+        planner.setRange(params.range_rad)
+    setup.setPlanner(planner)
     budget = checker.checks + params.route_checks
     solved = setup.solve(_budget(checker, budget, params.time_limit_s))
     if not solved or not setup.haveExactSolutionPath():
         return failed(NO_ROUTE_CHECKS if checker.checks >= budget else NO_ROUTE, goals, goal_s)
-    setup.simplifySolution(_budget(checker, checker.checks + params.simplify_checks, params.simplify_s))
+    # OMPL's PathSimplifier: vertices cut, a rope shortcut, vertices cut again (its full simplify, B-spline
+    # smoothing included, takes 2-3 times the checks for a route 4 % shorter: § global-route-planner)
+    simplifier = og.PathSimplifier(info, goal)
     path = setup.getSolutionPath()
+    simplifier.reduceVertices(path)
+    simplifier.ropeShortcutPath(path)
+    simplifier.reduceVertices(path)
     waypoints = np.array([[path.getState(k)[j] for j in range(n)] for k in range(path.getStateCount())])
     return Route(waypoints, "", goals, time.perf_counter() - t0, goal_s, checker.checks, checker.referee_checks)
 
