@@ -7,6 +7,7 @@ changes nothing bit for bit; a failed replan keeps the old route and says so."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 
 import numpy as np
@@ -20,15 +21,27 @@ from forcelets.planning.route import NO_ROUTE_CHECKS, follow_route
 from forcelets.route_following import R_SEGMENT, R_SIGMA, R_SPEED
 from robots.distance import obstacle_arrays
 
-PARK_M = np.array([0.455, -0.07, 0.094])  # on the tool's way along the route, 8 s into the movement
 ASIDE_M = np.array([0.0, 0.4, 0.0])  # where the sphere waits, beside it
+PARK_T_S = 8.0  # the sphere parks where the tool is this long into the movement with nothing in the way
 
 
-def crossing_scene(park_m=PARK_M, radius_m: float = 0.06, obstacle_share_route: float | None = None) -> scenes.Scene:
+@functools.cache
+def park_point_m() -> np.ndarray:
+    """The tool's point PARK_T_S into the Panda's default task with the route on and no obstacle: on the
+    route's way, whatever route the planner finds."""
+    base = scenes.load_bundled("default-panda")
+    still = scenes.simulate(base.with_changes(
+        obstacles=(), obstacle_motions=(), switches=dataclasses.replace(base.switches, global_route=True)))
+    assert still.verdict.time_s > PARK_T_S + 2.0, still.verdict  # the tool meets the sphere well before the end
+    return still.p_tool[int(round(PARK_T_S / 0.025))].copy()
+
+
+def crossing_scene(park_m=None, radius_m: float = 0.06, obstacle_share_route: float | None = None) -> scenes.Scene:
     """The Panda's default task with the route on and no cylinder; a sphere waits 0.4 m to the side for
     1 s, then moves onto the route by t = 4 s and rests there. The route-following gains are the
     engine's, unless ``obstacle_share_route`` is given (1: the obstacle forcelet whole along the route)."""
     base = scenes.load_bundled("default-panda")
+    park_m = park_point_m() if park_m is None else park_m
     start = np.asarray(park_m) + ASIDE_M
     motion = Motion.waypoints([[0.0, *start], [1.0, *start], [4.0, *park_m]])
     return base.with_changes(
@@ -87,7 +100,7 @@ def test_two_runs_give_the_same_record(replanned):
 
 
 def test_a_sphere_that_never_comes_near_the_route_changes_nothing():
-    far = crossing_scene(park_m=PARK_M + np.array([0.0, 0.9, 0.3]))
+    far = crossing_scene(park_m=park_point_m() + np.array([0.0, 0.9, 0.3]))
     watched = scenes.simulate(far)
     plain = scenes.simulate(far, replan=rp.ReplanParams(enabled=False))
     assert watched.replans == ()
@@ -160,7 +173,7 @@ def test_live_mode_replans_a_dragged_obstacle_in_the_background_and_never_waits(
     for _ in range(16):
         assert engine.step()
     assert live_route.replanner.requests == 0  # nothing moved
-    engine.drag_obstacle(scene, 0, PARK_M, held=False)  # dropped onto the route
+    engine.drag_obstacle(scene, 0, park_point_m(), held=False)  # dropped onto the route
     steps_while_planning = 0
     deadline = time.monotonic() + 60.0
     while live_route.version == 0 and time.monotonic() < deadline:
