@@ -205,6 +205,7 @@ class Trajectory:
     goal_switch_t: tuple[float, ...] = ()  # s, when each intermediate goal was done (as many as were)
     plan: object = None  # what the planner did (forcelets.planning.detour.Plan), when one ran
     route: object = None  # the global route followed (forcelets.planning.route.Route), when one was planned
+    time_law: object = None  # the open-loop baseline's time law (forcelets.planning.timing.TimeLaw), when it ran
     obstacle_positions: np.ndarray | None = None  # (N, M, 3) m, each obstacle's centre per step, when any moves
     target_positions: np.ndarray | None = None  # (N, 3) m, the target per step, when anything moves
 

@@ -1,5 +1,5 @@
 """``workbench run SCENE [--json] [--trajectory FILE.csv|FILE.npz [--rate HZ]] [--intermediate-goals]
-[--planner attractor|pink]``: one scene, headless. With ``--rate`` the trajectory file is the movement
+[--planner attractor|pink|ompl]``: one scene, headless. With ``--rate`` the trajectory file is the movement
 at the controller's rate (forcelets/resample.py; docs/EQUATIONS.md § The movement at the controller's rate)."""
 
 from __future__ import annotations
@@ -62,9 +62,10 @@ def register(sub) -> None:
                    help="beyond the paper: plan a route in joint space (OMPL's RRTConnect) and follow it (as "
                         "'forcelets: {global_route: true}' in the scene does); --no-global-route: off (default: "
                         "the scene's switch)")
-    p.add_argument("--planner", choices=("attractor", "pink"), default="attractor",
-                   help="attractor (the engine, default) or pink: the QP-IK baseline (the optional extra "
-                        "'baselines'), judged by the engine's verdict")
+    p.add_argument("--planner", choices=("attractor", "pink", "ompl"), default="attractor",
+                   help="attractor (the engine, default), pink: the QP-IK baseline (the optional extra "
+                        "'baselines'), or ompl: the open-loop baseline (OMPL's route timed by TOPP-RA, executed "
+                        "as it is); each judged by the engine's verdict")
     p.add_argument("--pink-gains", default=None, metavar="SET",
                    help="the pink baseline's gain set: natural (default) or speed-matched")
     p.set_defaults(func=_run)
@@ -139,7 +140,9 @@ def _run(args: argparse.Namespace) -> int:
         print(describe(verdict))
         if traj.plan is not None:
             print(describe_plan(traj))
-        if traj.route is not None:
+        if planner == "ompl":
+            print(describe_open_loop(traj.route, traj.time_law))
+        elif traj.route is not None:
             print(describe_route(traj.route))
         if planner == "attractor" and not verdict.reached:  # why, in words (the JSON's "explanation")
             from scenes.explain import explain
@@ -171,6 +174,10 @@ def verdict_dict(verdict, scene=None, traj=None) -> dict:
         out["global_route"] = {"found": r.found, "failure": r.failure, "waypoints": len(r.waypoints_rad),
                                "goal_configurations": len(r.goals_rad), "compute_ms": 1000.0 * r.compute_s,
                                "validity_checks": r.validity_checks, "referee_checks": r.referee_checks}
+    law = getattr(traj, "time_law", None) if traj is not None else None
+    if law is not None:
+        out["time_law"] = {"found": law.found, "failure": law.failure, "compute_ms": 1000.0 * law.compute_s,
+                           "duration_s": _finite_or_none(law.duration_s)}
     return out
 
 
@@ -180,6 +187,16 @@ def describe_route(route) -> str:
             else f"none ({route.failure}): the engine alone")
     return (f"global route: {what}; {len(route.goals_rad)} goal configurations, {1000.0 * route.compute_s:.0f} ms, "
             f"{route.validity_checks} validity checks ({route.referee_checks} by the referee)")
+
+
+def describe_open_loop(route, law) -> str:
+    """The open-loop baseline in one line: its route (or why none) and its time law (or why none)."""
+    if not route.found:
+        return f"open loop: no route ({route.failure}), {1000.0 * route.compute_s:.0f} ms; the arm held its start"
+    timed = (f"timed by TOPP-RA to {law.duration_s:.2f} s in {1000.0 * law.compute_s:.0f} ms" if law.found
+             else f"{law.failure}; the arm held its start")
+    return (f"open loop: route of {len(route.waypoints_rad)} waypoints, {route.length_rad():.2f} rad, "
+            f"{1000.0 * route.compute_s:.0f} ms; {timed}")
 
 
 def explanation_dict(traj, scene) -> dict:
