@@ -55,13 +55,13 @@ def simulate_with(scene: Scene, planner: str = "attractor", pink_set=None, **kwa
     set ``pink_set`` (a name of ``forcelets.planning.pink.GAIN_SETS``, a ``PinkGains``, or None:
     natural), the scene's Δt and time limit, judged by the engine's verdict; "ompl" plans the route from
     the scene's start (``goal_seeds_rad`` seeding its goal search, as with the global route), times it
-    and executes it, judged likewise. ``should_stop`` goes through to each."""
+    and executes it (``planned``: a route and time law found before, executed instead), judged likewise. ``should_stop`` goes through to each."""
     if planner == "attractor":
         return simulate(scene, **kwargs)
     if planner == "ompl":
         from forcelets.planning.open_loop import integrate_open_loop
 
-        unknown = set(kwargs) - {"should_stop", "criteria", "goal_seeds_rad"}
+        unknown = set(kwargs) - {"should_stop", "criteria", "goal_seeds_rad", "planned"}
         if unknown:
             raise ValueError(f"the ompl planner takes no {', '.join(sorted(unknown))}")
         return integrate_open_loop(scene.load_robot(), scene.task(), scene.start, scene.switches,

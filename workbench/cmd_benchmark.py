@@ -1,18 +1,22 @@
 """``workbench benchmark mbm --robot panda [--scenario NAME,...] [--limit N] [--workers K] [--out DIR]
-[--problems PATH] [--intermediate-goals | --no-intermediate-goals] [--global-route]``.
+[--problems PATH] [--intermediate-goals | --no-intermediate-goals] [--global-route] [--planner attractor|ompl]
+[--moving-obstacle SPEED]``.
 
 MotionBenchMaker's 700 Panda problems (scenes/mbm/, docs/MBM.md), moved by the engine: the problems
 file fetched once into the user cache by pip (or ``--problems``: a local tar.bz2 or directory), every
 problem (or a scenario's, or the first N) run on K worker processes. Writes DIR/mbm_panda.json (the
 engine alone), DIR/mbm_panda_goals.json (with intermediate goals) or DIR/mbm_panda_route.json (with the
 global route, beyond the paper: docs/MEASUREMENTS.md § global-route-following; the request's goal
-configuration seeds its goal search) and the figure beside it, and
+configuration seeds its goal search), DIR/mbm_panda_ompl.json (``--planner ompl``: the open-loop baseline,
+OMPL's route timed by TOPP-RA and executed as it is), each ``_moving`` with ``--moving-obstacle SPEED`` (a
+sphere of 5 cm crossing the route at SPEED m/s: docs/MBM.md § The moving sphere), and the figure beside it, and
 prints the headline and the table per scenario. Exit 0 when it ran, 2 on bad input (one line).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -42,6 +46,12 @@ def register(sub) -> None:
     p.add_argument("--global-route", action="store_true",
                    help="a route planned in joint space and followed (beyond the paper; over intermediate goals), "
                         "the request's goal configuration one seed of its goal search: DIR/mbm_panda_route.json")
+    p.add_argument("--planner", choices=("attractor", "ompl"), default="attractor",
+                   help="attractor (the engine, default) or ompl: the open-loop baseline (the same route timed by "
+                        "TOPP-RA at the rate limits and executed as it is): DIR/mbm_panda_ompl.json")
+    p.add_argument("--moving-obstacle", type=float, default=None, metavar="SPEED",
+                   help="add a sphere of radius 5 cm crossing each problem's route mid-movement at SPEED m/s "
+                        "(docs/MBM.md § The moving sphere): the results file's name ends in _moving")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_benchmark)
 
@@ -69,6 +79,11 @@ def _benchmark(args: argparse.Namespace) -> int:
         return _bad("--limit needs a number ≥ 0")
     if args.workers < 1:
         return _bad("--workers needs a number ≥ 1")
+    speed = args.moving_obstacle
+    if speed is not None and not (math.isfinite(speed) and speed > 0.0):
+        return _bad(f"--moving-obstacle needs a positive speed in m/s, got {speed:g}")
+    if args.planner == "ompl" and (args.global_route or args.intermediate_goals):
+        return _bad("--planner ompl is the open-loop baseline: it takes no --global-route or --intermediate-goals")
     from scenes import mbm
     from scenes.codec import default_switches
 
@@ -80,20 +95,25 @@ def _benchmark(args: argparse.Namespace) -> int:
         return _bad(str(exc))
     goals = default_switches(args.robot).intermediate_goals if args.intermediate_goals is None \
         else args.intermediate_goals
+    if args.planner == "ompl":
+        goals = False
     from tqdm import tqdm
 
     from scenes.mbm import report
     from scenes.mbm.run import run_benchmark
 
     out = Path(args.out)
-    print(f"benchmark mbm: {len(ids)} problems on the {args.robot}, intermediate goals {'on' if goals else 'off'}"
-          f"{', global route on' if args.global_route else ''}, "
+    how = ("the open-loop baseline (ompl)" if args.planner == "ompl" else
+           f"intermediate goals {'on' if goals else 'off'}{', global route on' if args.global_route else ''}")
+    print(f"benchmark mbm: {len(ids)} problems on the {args.robot}, {how}"
+          f"{f', a sphere crossing at {speed:g} m/s' if speed is not None else ''}, "
           f"{args.workers} workers -> {out}", flush=True)
     t0 = time.perf_counter()
     try:
         with tqdm(total=len(ids), unit="problem", disable=args.no_progress, file=sys.stderr) as bar:
             results = run_benchmark(ids, path, intermediate_goals=goals, global_route=args.global_route,
-                                    workers=args.workers, progress=bar.update)
+                                    planner=args.planner, moving_obstacle_m_s=speed, workers=args.workers,
+                                    progress=bar.update)
     except KeyboardInterrupt:
         print("benchmark mbm: interrupted", file=sys.stderr)
         return 130
@@ -104,7 +124,8 @@ def _benchmark(args: argparse.Namespace) -> int:
         print(f"benchmark mbm: note: {path} is not the benchmark's problems file (SHA-256 {source['sha256']}, "
               f"expected {source['expected_sha256']}); the results say so", file=sys.stderr)
     record = report.summarize(results, intermediate_goals=goals, source=source, selection=selection,
-                              elapsed_s=elapsed, workers=args.workers, global_route=args.global_route)
+                              elapsed_s=elapsed, workers=args.workers, global_route=args.global_route,
+                              planner=args.planner, moving_obstacle_m_s=speed)
     try:
         json_path, png_path = report.write_report(out, record)
     except OSError as exc:

@@ -137,11 +137,13 @@ def integrate_open_loop(
     timing: TimingParams = TimingParams(),
     goal_seeds_rad=(),
     should_stop: Callable[[], bool] | None = None,
+    planned: tuple[Route, TimeLaw | None] | None = None,
 ) -> Trajectory:
-    """The open-loop movement of ``task`` from rest at ``q0``: :func:`plan_open_loop`, then
-    :func:`execute`. The trajectory's ``route`` is the :class:`Route` (why none, where none) and its
-    ``time_law`` the :class:`TimeLaw` (None without a route)."""
-    route, law = plan_open_loop(robot, task, q0, dt_s, route_params, timing, goal_seeds_rad)
+    """The open-loop movement of ``task`` from rest at ``q0``: :func:`plan_open_loop` (or ``planned``,
+    its result for this task found before), then :func:`execute`. The trajectory's ``route`` is the
+    :class:`Route` (why none, where none) and its ``time_law`` the :class:`TimeLaw` (None without a route)."""
+    route, law = planned if planned is not None else plan_open_loop(robot, task, q0, dt_s, route_params, timing,
+                                                                    goal_seeds_rad)
     traj = execute(robot, task, q0, law, switches, duration_s, dt_s, criteria, should_stop)
     traj.route = route
     traj.time_law = law

@@ -1,5 +1,7 @@
 """The MotionBenchMaker benchmark's report: the results record (mbm_panda.json, mbm_panda_goals.json,
-mbm_panda_route.json with the global route: docs/results/), its figures per scenario, the figure, and README.md's table (docs/MBM.md § Report).
+mbm_panda_route.json with the global route, mbm_panda_ompl.json for the open-loop baseline, each with
+``_moving`` before ``.json`` with the crossing sphere: docs/results/), its figures per scenario, the
+figure, and README.md's tables (docs/MBM.md § Report).
 
 Every figure of the record is computed from its per-problem list (:func:`scenario_table`), so a
 record built by hand, or a stored one, sums up the same way.
@@ -26,13 +28,18 @@ __all__ = ["CASE_FIELDS", "RESULTS_NAMES", "RUNS", "headline", "read_results", "
 
 CASE_FIELDS = ("id", "outcome", "time_s", "final_distance_m", "min_clearance_m", "collision_link", "clamp_events",
                "steps", "sim_s", "planner_ms", "goals", "start_on_limit", "goal_on_limit", "goal_beyond_limit", "goal_in_contact",
-               "reason", "route", "route_ms")
+               "reason", "route", "route_ms", "planning_ms", "law_s", "path_rad", "max_jerk_rad_s3", "jerk_ratio",
+               "sphere_t_s", "sphere_source")
 
 
-def results_name(intermediate_goals: bool, global_route: bool = False) -> str:
-    """The results file's name: ``mbm_panda_route.json`` with the global route (over intermediate
-    goals), else ``mbm_panda_goals.json`` with intermediate goals, else ``mbm_panda.json``."""
-    return f"mbm_{ROBOT}{'_route' if global_route else '_goals' if intermediate_goals else ''}.json"
+def results_name(intermediate_goals: bool, global_route: bool = False, planner: str = "attractor",
+                 moving: bool = False) -> str:
+    """The results file's name: ``mbm_panda_ompl.json`` for the open-loop baseline, else
+    ``mbm_panda_route.json`` with the global route (over intermediate goals), else
+    ``mbm_panda_goals.json`` with intermediate goals, else ``mbm_panda.json``; ``_moving`` before
+    ``.json`` with the crossing sphere."""
+    kind = ("_ompl" if planner == "ompl" else "_route" if global_route else "_goals" if intermediate_goals else "")
+    return f"mbm_{ROBOT}{kind}{'_moving' if moving else ''}.json"
 
 
 def _row(r: dict) -> list:
@@ -40,7 +47,8 @@ def _row(r: dict) -> list:
     values = {**r, "min_clearance_m": None if clearance is None else round(float(clearance), 5),
               "final_distance_m": None if distance is None else round(float(distance), 5),
               "sim_s": r.get("sim_s"), "planner_ms": r.get("planner_ms"), "goals": r.get("goals"),
-              "route": r.get("route"), "route_ms": r.get("route_ms"),
+              **{k: r.get(k) for k in ("route", "route_ms", "planning_ms", "law_s", "path_rad", "max_jerk_rad_s3",
+                                       "jerk_ratio", "sphere_t_s", "sphere_source")},
               "reason": r.get("reason") or r.get("error") or ""}
     return [values.get(k) for k in CASE_FIELDS]
 
@@ -49,7 +57,7 @@ def _median(values: list[float]) -> float | None:
     return round(statistics.median(values), 4) if values else None
 
 
-def _stats(rows: list[dict]) -> dict:
+def _stats(rows: list[dict], measured: bool = False) -> dict:
     run = [r for r in rows if r["outcome"] != EXCLUDED]
     reached = [r for r in run if r["outcome"] == "reached"]
     failures = Counter(r["outcome"] for r in run if r["outcome"] != "reached")
@@ -61,18 +69,26 @@ def _stats(rows: list[dict]) -> dict:
             "collision_links": dict(Counter(r["collision_link"] for r in run
                                             if r["outcome"] == "collision" and r["collision_link"]).most_common()),
             "median_time_s": _median([r["time_s"] for r in reached]),
-            "median_compute_s": _median([r["sim_s"] for r in run if r.get("sim_s") is not None])}
+            "median_compute_s": _median([r["sim_s"] for r in run if r.get("sim_s") is not None]),
+            **({f"median_{k}": _median([r[k] for r in reached if r.get(k) is not None]) for k in MEDIANS}
+               if measured else {})}
+
+
+MEDIANS = ("planning_ms", "path_rad", "max_jerk_rad_s3", "jerk_ratio", "min_clearance_m")  # of the reached, where given
 
 
 def scenario_table(record: dict) -> dict:
     """From a record's per-problem list: every scenario's problems, excluded, cases (run), reached,
     success rate, failure classes, collision links, median movement time (of the reached; s) and median
-    compute per movement (s, the planner's rollouts included); ``"all"`` the same over every problem."""
+    compute per movement (s, the planner's rollouts included), and where the record has the movements'
+    measures (``path_rad`` among its fields) the medians of :data:`MEDIANS` over the reached;
+    ``"all"`` the same over every problem."""
     fields = record["case_fields"]
     rows = [dict(zip(fields, row)) for row in record["case_results"]]
-    table = {s: _stats([r for r in rows if r["id"].split("/")[0] == s]) for s in SCENARIOS
+    measured = "path_rad" in fields  # a record written with the movements' measures (older ones: without)
+    table = {s: _stats([r for r in rows if r["id"].split("/")[0] == s], measured) for s in SCENARIOS
              if any(r["id"].split("/")[0] == s for r in rows)}
-    return {**table, "all": _stats(rows)}
+    return {**table, "all": _stats(rows, measured)}
 
 
 def _differences(rows: list[dict]) -> dict:
@@ -88,16 +104,30 @@ def _differences(rows: list[dict]) -> dict:
 
 
 def summarize(results: Sequence[dict], *, intermediate_goals: bool, source: dict, selection: dict,
-              elapsed_s: float | None = None, workers: int | None = None, global_route: bool = False) -> dict:
+              elapsed_s: float | None = None, workers: int | None = None, global_route: bool = False,
+              planner: str = "attractor", moving_obstacle_m_s: float | None = None) -> dict:
     """The results record of one run of the benchmark (one case a line when written); with
-    ``global_route`` its switches say so and its name is :func:`results_name`'s for the route."""
-    how = " with the global route" if global_route else " with intermediate goals" if intermediate_goals else " alone"
-    flags = "--global-route" if global_route else f"--{'' if intermediate_goals else 'no-'}intermediate-goals"
-    switches = {"intermediate_goals": bool(intermediate_goals), **({"global_route": True} if global_route else {})}
-    record = {"title": "MotionBenchMaker's Panda problems (Chamzas et al., RA-L 2022), by the engine" + how,
+    ``global_route``, the open-loop ``planner`` "ompl" or the crossing sphere its switches say so and
+    its name is :func:`results_name`'s."""
+    open_loop = planner == "ompl"
+    goals = bool(intermediate_goals) and not open_loop
+    how = (", by the open-loop baseline (OMPL's route timed by TOPP-RA)" if open_loop else
+           ", by the engine" + (" with the global route" if global_route else " with intermediate goals" if goals
+                                else " alone"))
+    moving = moving_obstacle_m_s is not None
+    if moving:
+        how += f", a sphere crossing at {moving_obstacle_m_s:g} m/s"
+    flags = ("--planner ompl" if open_loop else "--global-route" if global_route
+             else f"--{'' if goals else 'no-'}intermediate-goals") + \
+        (f" --moving-obstacle {moving_obstacle_m_s:g}" if moving else "")
+    switches = {"intermediate_goals": goals, **({"global_route": True} if global_route and not open_loop else {}),
+                **({"planner": planner} if open_loop else {}),
+                **({"moving_obstacle_m_s": float(moving_obstacle_m_s)} if moving else {})}
+    name = results_name(goals, global_route and not open_loop, planner, moving)
+    record = {"title": "MotionBenchMaker's Panda problems (Chamzas et al., RA-L 2022)" + how,
               "robot": ROBOT,
               "regenerate": (f"workbench benchmark mbm --robot {ROBOT} {flags} --workers 2 --out DIR, then "
-                             f"copy DIR/{results_name(intermediate_goals, global_route)} to docs/results/"),
+                             f"copy DIR/{name} to docs/results/"),
               "source": source, "date": provenance.utc_now(), "git": provenance.git_commit(),
               "machine": provenance.machine(), "workers": workers,
               "elapsed_s": None if elapsed_s is None else round(float(elapsed_s), 2), "selection": selection,
@@ -180,8 +210,10 @@ def write_figure(record: dict, path: str | Path) -> Path:
 
 
 def write_report(out_dir: str | Path, record: dict) -> tuple[Path, Path]:
-    """``mbm_panda[_goals|_route].json`` and ``.png`` into ``out_dir``."""
-    name = results_name(record["switches"]["intermediate_goals"], record["switches"].get("global_route", False))
+    """``mbm_panda[_goals|_route|_ompl][_moving].json`` and ``.png`` into ``out_dir``."""
+    sw = record["switches"]
+    name = results_name(sw["intermediate_goals"], sw.get("global_route", False), sw.get("planner", "attractor"),
+                        "moving_obstacle_m_s" in sw)
     json_path = write_results(record, Path(out_dir) / name)
     return json_path, write_figure(record, json_path.with_suffix(".png"))
 

@@ -37,12 +37,15 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
-def scene_result(scene, planner: str = "attractor", pink_set=None, goal_seeds_rad=()) -> dict:
+def scene_result(scene, planner: str = "attractor", pink_set=None, goal_seeds_rad=(),
+                 measure: Callable[[object], dict] | None = None, **planner_kwargs) -> dict:
     """One scene's movement as the fields of a result record: the exact referee's check of the start
     (a start in collision: outcome "collision", ``start_in_collision`` true, no movement), else the
     movement by ``planner`` and its verdict (``sim_s`` the movement's own wall time; ``planner_ms``
     and ``goals`` where intermediate goals were planned; ``route`` ("found" or why not) and
-    ``route_ms`` where a global route was planned, ``goal_seeds_rad`` seeding its goal search)."""
+    ``route_ms`` where a global route was planned, ``goal_seeds_rad`` seeding its goal search;
+    ``measure``: more fields of the trajectory, e.g. MBM's jerk: scenes/mbm/run.py; ``planner_kwargs``
+    go through to :func:`scenes.planners.simulate_with`)."""
     out: dict = {}
     robot = scene.load_robot()  # cached per worker (scenes.scene.load_robot)
     start = robots.CollisionReferee(robot, scene.obstacles).check(np.array(scene.start))
@@ -53,7 +56,7 @@ def scene_result(scene, planner: str = "attractor", pink_set=None, goal_seeds_ra
     else:
         t_sim = time.perf_counter()
         seeds = {"goal_seeds_rad": goal_seeds_rad} if len(goal_seeds_rad) else {}
-        traj = simulate_with(scene, planner, pink_set, **seeds)
+        traj = simulate_with(scene, planner, pink_set, **seeds, **planner_kwargs)
         out["sim_s"] = round(time.perf_counter() - t_sim, 5)  # the movement alone (compute per step)
         v = traj.verdict
         out.update(path_m=round(float(np.linalg.norm(np.diff(traj.p_tool, axis=0), axis=1).sum()), 5),
@@ -62,6 +65,8 @@ def scene_result(scene, planner: str = "attractor", pink_set=None, goal_seeds_ra
             out.update(planner_ms=round(1000.0 * traj.plan.compute_s, 3), goals=len(traj.goals))
         if traj.route is not None:
             out.update(route=traj.route.failure or "found", route_ms=round(1000.0 * traj.route.compute_s, 3))
+        if measure is not None:
+            out.update(measure(traj))
         out.update(outcome=v.outcome, time_s=float(v.time_s), reached=bool(v.reached),
                    clamp_events=int(v.clamp_events), min_clearance_m=_finite(v.min_clearance_m),
                    collision_link=v.collision_link, start_in_collision=False,
