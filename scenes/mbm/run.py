@@ -54,7 +54,7 @@ def movement_measures(traj, jerk_limit_rad_s3: np.ndarray | None) -> dict:
     out: dict = {"path_rad": round(float(np.linalg.norm(np.diff(q, axis=0), axis=1).sum()), 5),
                  "max_jerk_rad_s3": None, "jerk_ratio": None}
     if rows >= 2:
-        jerk = largest_jerk(traj.t[:rows], q, traj.dq[:rows]).values
+        jerk = largest_jerk(traj.t[:rows], q, traj.dq[:rows]).value
         out["max_jerk_rad_s3"] = round(float(jerk.max()), 3)
         if jerk_limit_rad_s3 is not None:
             out["jerk_ratio"] = round(float(np.max(jerk / jerk_limit_rad_s3)), 4)
