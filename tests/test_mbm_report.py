@@ -99,6 +99,22 @@ def test_the_global_route_has_its_own_results_name_and_switch(record):
     assert record["switches"] == {"intermediate_goals": False}  # off: as before
 
 
+def test_the_open_loop_baseline_and_the_moving_sphere_have_their_own_results_names_and_switches():
+    assert report.results_name(True, False, "ompl") == report.results_name(False, True, "ompl") == "mbm_panda_ompl.json"
+    assert report.results_name(False, False, "ompl", moving=True) == "mbm_panda_ompl_moving.json"
+    assert report.results_name(True, True, moving=True) == "mbm_panda_route_moving.json"
+    rows = [_problem("box/0001", "reached", 2.0, 0.5, planning_ms=400.0, path_rad=3.0, max_jerk_rad_s3=900.0,
+                     jerk_ratio=0.12),
+            _problem("box/0002", "no_route", reason="no route within the validity-check budget")]
+    ompl = report.summarize(rows, intermediate_goals=True, source={"given": "by hand"}, selection={"problems": 2},
+                            planner="ompl", moving_obstacle_m_s=0.1)
+    assert ompl["switches"] == {"intermediate_goals": False, "planner": "ompl", "moving_obstacle_m_s": 0.1}
+    assert "--planner ompl --moving-obstacle 0.1" in ompl["regenerate"] and "mbm_panda_ompl_moving.json" in ompl["regenerate"]
+    box = ompl["by_scenario"]["box"]
+    assert box["failures"] == {"no_route": 1} and box["reached"] == 1
+    assert (box["median_planning_ms"], box["median_path_rad"], box["median_jerk_ratio"]) == (400.0, 3.0, 0.12)
+
+
 # ---------------------------------------------------------------------------- the command
 
 
@@ -140,6 +156,21 @@ def test_the_command_with_the_global_route_plans_and_follows_one(threads, tmp_pa
     assert row["route"] == "found" and 0 < row["route_ms"] < 1000.0 * row["sim_s"], row  # planning within compute
 
 
+def test_the_command_with_the_open_loop_baseline_and_the_sphere(threads, tmp_path, capsys):
+    status = cli.main(["benchmark", "mbm", "--robot", "panda", "--problems", str(FIXTURES), "--scenario", "table_pick",
+                       "--limit", "1", "--planner", "ompl", "--moving-obstacle", "0.1", "--workers", "1",
+                       "--out", str(tmp_path), "--no-progress"])
+    out = capsys.readouterr().out
+    assert status == 0, out
+    assert "open-loop baseline" in out and "0.1 m/s" in out
+    record = report.read_results(tmp_path / "mbm_panda_ompl_moving.json")
+    (row,) = [dict(zip(record["case_fields"], r)) for r in record["case_results"]]
+    assert row["id"] == "table_pick/0001" and row["outcome"] not in ("error", "no_route"), row
+    assert row["route"] == "found" and row["planning_ms"] >= row["route_ms"] > 0 and row["law_s"] > 0, row
+    assert row["sphere_source"] == "route" and 0 < row["sphere_t_s"] < row["law_s"], row
+    assert row["path_rad"] > 0 and row["max_jerk_rad_s3"] > 0 and row["jerk_ratio"] > 0, row
+
+
 def test_the_requests_goal_configuration_seeds_the_route(monkeypatch):
     from scenes.mbm import run as mbm_run
     from scenes.mbm.problems import open_problems
@@ -179,6 +210,8 @@ def test_an_archive_that_is_not_the_benchmarks_is_run_and_said_to_be_other(threa
     (["benchmark", "mbm", "--problems", str(FIXTURES), "--scenario", "shelf"], "unknown scenario 'shelf'"),
     (["benchmark", "mbm", "--problems", str(FIXTURES), "--limit", "-1"], "--limit needs a number"),
     (["benchmark", "mbm", "--problems", str(FIXTURES), "--workers", "0"], "--workers needs a number"),
+    (["benchmark", "mbm", "--problems", str(FIXTURES), "--moving-obstacle", "0"], "--moving-obstacle needs a positive"),
+    (["benchmark", "mbm", "--problems", str(FIXTURES), "--planner", "ompl", "--global-route"], "takes no --global-route"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, says, capsys):
     assert cli.main(argv) == 2
