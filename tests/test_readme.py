@@ -48,17 +48,19 @@ def test_every_block_is_filled_from_its_file(readme_script):
     measured = [rec for rec in changed["survey-robots"].values() if rec is not None]
     if measured:
         measured[0]["reached"] -= 1
-    mbm = [rec for rec in changed["mbm"].values() if rec is not None]
-    if mbm:
-        row = mbm[0]["case_results"][0]
-        row[1] = "stuck" if row[1] != "stuck" else "timeout"
+    for block in ("mbm", "mbm-compare"):
+        mbm = [rec for rec in changed[block].values() if rec is not None]
+        if mbm:
+            row = mbm[0]["case_results"][0]  # the comparison counts the reached, the other block the failures
+            row[1] = ("reached" if row[1] != "reached" else "stuck") if block == "mbm-compare" else \
+                ("stuck" if row[1] != "stuck" else "timeout")
     before = {m.group("name"): m.group("body") for m in readme_script.BLOCK.finditer(text)}
     after = {m.group("name"): m.group("body") for m in readme_script.BLOCK.finditer(readme_script.render(text, changed))}
     assert set(before) == set(after) == set(readme_script.RENDER)
     for name in readme_script.RENDER:
         if name == "survey-robots" and not measured:
             continue  # no docs/results/survey_NAME.json yet: the block says "not measured"
-        if name == "mbm" and not mbm:
+        if name in ("mbm", "mbm-compare") and not mbm:
             continue  # no docs/results/mbm_panda*.json yet: the block says "not measured"
         assert before[name] != after[name], name
 

@@ -62,8 +62,9 @@ def plan_open_loop(
     route = plan_route(robot, planned_task(task), q0, route_params, goal_seeds_rad)
     if not route.found:
         return route, None
-    law = time_route(route.waypoints_rad, robot.rate_limits.velocity_rad_s, robot.rate_limits.acceleration_rad_s2,
-                     dt_s, timing)
+    law = time_route(
+        route.waypoints_rad, robot.rate_limits.velocity_rad_s, robot.rate_limits.acceleration_rad_s2, dt_s, timing
+    )
     return route, law
 
 
@@ -96,8 +97,7 @@ def execute(
     else:
         q_law, dq_law, ddq_law = q[None, :], np.zeros((1, n)), np.zeros((1, n))
     if len(task.intermediate_goals) or task.route_rad.size:
-        task = Task(task.target_position, task.target_axis, task.obstacles, (), task.goal_switch_radius_m,
-                    task.obstacle_motions, task.target_motion)
+        task = dataclasses.replace(task, intermediate_goals=np.zeros((0, 3)), route_rad=np.zeros((0, 0)))
     i_max = int(round(duration_s / dt_s))
     sw = dataclasses.replace(switches, intermediate_goals=False, global_route=False)
     run = new_run(robot, task, q, np.zeros(n), Gains(), sw, criteria, dt_s, i_max, i_max + 1)
@@ -142,8 +142,9 @@ def integrate_open_loop(
     """The open-loop movement of ``task`` from rest at ``q0``: :func:`plan_open_loop` (or ``planned``,
     its result for this task found before), then :func:`execute`. The trajectory's ``route`` is the
     :class:`Route` (why none, where none) and its ``time_law`` the :class:`TimeLaw` (None without a route)."""
-    route, law = planned if planned is not None else plan_open_loop(robot, task, q0, dt_s, route_params, timing,
-                                                                    goal_seeds_rad)
+    route, law = (
+        planned if planned is not None else plan_open_loop(robot, task, q0, dt_s, route_params, timing, goal_seeds_rad)
+    )
     traj = execute(robot, task, q0, law, switches, duration_s, dt_s, criteria, should_stop)
     traj.route = route
     traj.time_law = law

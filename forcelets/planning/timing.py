@@ -54,7 +54,7 @@ class TimeLaw(NamedTuple):
     dq_rad_s: np.ndarray  # (N, n)
     ddq_rad_s2: np.ndarray  # (N, n)
     duration_s: float  # the law's own duration (TOPP-RA's, slowed by ``slow_down``); nan when none
-    slow_down: float  # k ≥ 1: the factor the TOPP-RA law's time was stretched by to keep the limits between its grid points
+    slow_down: float  # k ≥ 1: the TOPP-RA law's time stretched by k to keep the limits between its grid points
     compute_s: float  # wall time of the timing
     failure: str  # "" when found, else TIMING_FAILED and why
 

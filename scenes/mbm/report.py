@@ -23,7 +23,8 @@ from scenes.mbm.treatment import EXCLUDED, ON_LIMIT_RAD
 from scenes.survey.report import read_results, write_record
 from scenes.survey.run import ERROR
 
-__all__ = ["CASE_FIELDS", "RESULTS_NAMES", "RUNS", "headline", "read_results", "readme_block", "results_name", "scenario_table", "summarize",
+__all__ = ["CASE_FIELDS", "COMPARED", "RESULTS_NAMES", "RUNS", "comparison_block", "headline", "read_results",
+           "readme_block", "results_name", "scenario_table", "summarize",
            "write_figure", "write_report", "write_results"]
 
 CASE_FIELDS = ("id", "outcome", "time_s", "final_distance_m", "min_clearance_m", "collision_link", "clamp_events",
@@ -227,7 +228,9 @@ def _failures(failures: dict) -> str:
 
 
 RUNS = (("engine", "engine alone"), ("goals", "with intermediate goals"), ("route", "with the global route"))
-RESULTS_NAMES = {"engine": results_name(False), "goals": results_name(True), "route": results_name(False, True)}
+RESULTS_NAMES = {"engine": results_name(False), "goals": results_name(True), "route": results_name(False, True),
+                 "route_moving": results_name(False, True, moving=True), "ompl": results_name(False, False, "ompl"),
+                 "ompl_moving": results_name(False, False, "ompl", moving=True)}
 
 
 def readme_block(records: dict) -> str:
@@ -255,3 +258,70 @@ def readme_block(records: dict) -> str:
              f"{rec['excluded']} excluded" for key, title, rec in runs if rec is not None]
     return "\n".join(lines) + "\n\nMeasured by `workbench benchmark mbm --robot panda` (docs/MBM.md): " + \
         ("; ".join(notes) or "not yet") + ".\n"
+
+
+COMPARED = (("engine", "engine alone"), ("goals", "engine, intermediate goals"), ("route", "engine, global route"),
+            ("route_moving", "engine, global route, moving sphere"), ("ompl", "open loop (OMPL + TOPP-RA)"),
+            ("ompl_moving", "open loop, moving sphere"))
+THEIRS = (  # their own figures, as they report them (not measured here)
+    ("VAMP's RRTConnect (theirs: its repository's README)", "all 699 valid of the 700", "35 µs median, a desktop CPU"),
+    ("cuRobo (theirs: as it reports)", "100 %", "–"),
+)
+
+
+def _planning_ms(r: dict) -> float | None:
+    for key in ("planning_ms", "route_ms", "planner_ms"):
+        if r.get(key) is not None:
+            return float(r[key])
+    return None
+
+
+def _cell(values: list[float], fmt: str) -> str:
+    return "–" if not values else fmt.format(statistics.median(values))
+
+
+def comparison_block(records: dict) -> str:
+    """README.md's comparison of the engine, the open-loop baseline, still and with the moving sphere,
+    over all 700 problems (``records``: :data:`RESULTS_NAMES`' keys to records, None where not measured),
+    beside VAMP's and cuRobo's own figures; then each run's reached per scenario."""
+    head = ("| run | reached | planning, median | path in joint space | movement duration | largest joint jerk "
+            "(share of its limit) | min clearance |")
+    lines = [head, "|---|---|---|---|---|---|---|"]
+    measured = []
+    for key, title in COMPARED:
+        rec = records.get(key)
+        if rec is None:
+            lines.append(f"| {title} | not measured | | | | | |")
+            continue
+        measured.append((key, title, rec))
+        rows = [dict(zip(rec["case_fields"], row)) for row in rec["case_results"]]
+        run = [r for r in rows if r["outcome"] != EXCLUDED]
+        reached = [r for r in run if r["outcome"] == "reached"]
+
+        def of(k: str, among: list[dict] = reached) -> list[float]:
+            return [float(r[k]) for r in among if r.get(k) is not None]
+
+        planning = [p for p in map(_planning_ms, run) if p is not None]
+        jerk = of("max_jerk_rad_s3")
+        jerk_cell = "–" if not jerk else (f"{statistics.median(jerk):.0f} rad/s³ ({statistics.median(of('jerk_ratio')):.2f}; "
+                                          f"largest {max(of('jerk_ratio')):.2f})")
+        lines.append(f"| {title} | **{len(reached)}/{len(run)}** ({_pct(len(reached) / len(run) if run else None)}) | "
+                     f"{_cell(planning, '{:.0f} ms')} | {_cell(of('path_rad'), '{:.2f} rad')} | "
+                     f"{_cell(of('time_s'), '{:.2f} s')} | {jerk_cell} | {_cell(of('min_clearance_m'), '{:.3f} m')} |")
+    for title, solved, planning in THEIRS:
+        lines.append(f"| {title} | {solved} | {planning} | – | – | – | – |")
+    lines += ["", "| scenario | " + " | ".join(title for _, title, _ in measured) + " |",
+              "|---|" + "---|" * len(measured)]
+    tables = [scenario_table(rec) for _, _, rec in measured]
+    for s in (*SCENARIOS, "all"):
+        cells = [f"{t[s]['reached']}/{t[s]['cases']}" if s in t else "–" for t in tables]
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    notes = [f"{title}: `docs/results/{RESULTS_NAMES[key]}`, {rec['date'][:10]}, commit "
+             f"{rec['git'].get('commit', '')[:10]}, {rec['elapsed_s']} s on {rec['workers']} workers"
+             for key, title, rec in measured]
+    return "\n".join(lines) + ("\n\nPlanning: the median over every problem run (the route's and the time law's "
+                               "compute; the engine's: its route's); the movement's figures: medians over the "
+                               "reached, the largest jerk that of the movement at the controller's rate (quintics through the "
+                               "25 ms states: forcelets/resample.py). "
+                               "Measured here (docs/MBM.md § The open-loop baseline): " + ("; ".join(notes) or "not yet")
+                               + ".\n")
