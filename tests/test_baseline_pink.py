@@ -75,7 +75,7 @@ def test_the_geometry_model_pairs_every_moving_element_with_every_obstacle(scene
 
 
 def test_planner_choice_and_gain_sets_are_checked(scene):
-    assert PLANNERS == ("attractor", "pink")
+    assert PLANNERS == ("attractor", "pink", "ompl")
     with pytest.raises(ValueError, match="unknown planner 'rrt'"):
         simulate_with(scene, "rrt")
     with pytest.raises(ValueError, match="unknown pink gain set 'fast'"):
