@@ -152,3 +152,20 @@ def test_run_with_the_open_loop_planner_exits_cleanly(pid, status, says, capsys)
     assert cli.main(["run", f"mbm:{pid}", "--problems", str(PROBLEMS), "--planner", "ompl"]) == status
     out = capsys.readouterr().out
     assert says in out and "Traceback" not in out, out
+
+
+def test_a_step_sample_that_lands_on_the_peak_round_after_round_is_timed_with_headroom():
+    """bookshelf_small/0097's route (MBM): each slow-down put a 25 ms sample just past the acceleration's
+    peak again, 1e-5 over the limit after four rounds; the last round's headroom ends it."""
+    import robots
+
+    limits = robots.load("panda").rate_limits
+    route = [[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
+             [0.5433952311125012, -0.21715920077558684, -0.6054666856635904, -2.7686780370016617, 1.1705915149700736,
+              2.1981014540732993, 0.14610137111240099],
+             [2.266965213781527, -0.6330178800987982, -2.1961026292038, -1.740563480806031, 2.34068885232834,
+              2.632463768333176, 0.9896230457557713]]
+    law = timing.time_route(route, limits.velocity_rad_s, limits.acceleration_rad_s2)
+    assert law.found, law.failure
+    assert np.all(np.abs(law.ddq_rad_s2) <= limits.acceleration_rad_s2)
+    assert np.all(np.abs(law.dq_rad_s) <= limits.velocity_rad_s)

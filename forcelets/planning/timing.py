@@ -34,6 +34,7 @@ __all__ = ["TIMING_FAILED", "TimeLaw", "TimingParams", "time_route"]
 TIMING_FAILED = "TOPP-RA found no time law"  # the reason, followed by toppra's own where it gives one
 CHECK_DT_S = 0.001  # the samples the limits are checked at (and the slow-down found on)
 SLOW_ROUNDS = 4  # slow-downs at most to bring the step's samples within the limits too
+SLOW_HEADROOM = 1e-3  # the last slow-down's margin beyond the samples' excess
 
 logging.getLogger("toppra").setLevel(logging.ERROR)  # its per-call INFO and DEBUG lines off
 
@@ -127,7 +128,10 @@ def time_route(
     v_share = float(np.max(np.abs(law(check, 1)) / v_max))
     a_share = float(np.max(np.abs(law(check, 2)) / a_max))
     slow = max(1.0, v_share, math.sqrt(a_share))
-    for _ in range(SLOW_ROUNDS):  # the samples themselves within the limits (a sample between two checks)
+    # the step's samples themselves within the limits (a sample between two checks): slowed by their excess;
+    # a sample can land on the peak again, just past it, round after round: the last round's slow-down has a
+    # headroom of SLOW_HEADROOM (docs/MEASUREMENTS.md § open-loop-baseline)
+    for round_ in range(SLOW_ROUNDS + 1):
         steps = int(math.ceil(duration * slow / dt_s - 1e-9))
         t = np.arange(steps + 1) * dt_s
         tau = np.minimum(t / slow, duration)  # the TOPP-RA law's own time; the end held at rest
@@ -136,7 +140,7 @@ def time_route(
         over = max(float(np.max(np.abs(dq) / v_max)), math.sqrt(float(np.max(np.abs(ddq) / a_max))))
         if over <= 1.0:
             break
-        slow *= over
+        slow *= over * (1.0 + SLOW_HEADROOM) if round_ == SLOW_ROUNDS - 1 else over
     else:
         return _failed(n, f"{TIMING_FAILED}: its samples exceed the limits after {SLOW_ROUNDS} slow-downs", t0)
     q = law(tau)
