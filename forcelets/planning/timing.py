@@ -13,8 +13,9 @@ Reconstruction choices (docs/MBM.md § The open-loop baseline; the values: docs/
 - TOPP-RA on :data:`TimingParams.grid_per_knot` grid points per knot interval, its output the
   piecewise-constant path acceleration (``ParametrizeConstAccel``: the path followed exactly);
 - TOPP-RA keeps the limits at its grid points only; between them the acceleration can exceed them
-  (by up to ~18 % on MBM's routes). The law is then slowed uniformly (t → k t: velocity / k,
-  acceleration / k²) by the least k that keeps both within the limits at every 1 ms sample;
+  (by 11–23 % on four MBM routes). The law is then slowed uniformly (t → k t: velocity / k,
+  acceleration / k²) by the least k that keeps both within the limits at every 1 ms sample, and further
+  where a step's sample still exceeds them (:data:`SLOW_ROUNDS` rounds, the last with :data:`SLOW_HEADROOM`);
 - the law sampled at the engine's step Δt (positions, velocities, accelerations), the end held.
 
 A pure function of the route: no file formats, no robot model.
@@ -79,6 +80,12 @@ def time_route(
     """The time law of the route through ``waypoints_rad`` ((K, n) rad, K ≥ 2) from rest to rest, each
     joint's |θ̇| ≤ ``velocity_rad_s`` and |θ̈| ≤ ``acceleration_rad_s2`` ((n,) each) at every sample,
     sampled every ``dt_s`` (module docstring)."""
+    import toppra  # imported on first use (~1–4 s), before the timing's clock starts
+    import toppra.algorithm
+    import toppra.constraint
+
+    from forcelets.planning.route import interpolate_route
+
     t0 = time.perf_counter()
     w = np.asarray(waypoints_rad, dtype=float)
     if w.ndim != 2 or w.shape[0] < 2 or not np.all(np.isfinite(w)):
@@ -93,12 +100,6 @@ def time_route(
         raise ValueError(f"the sampling step must be a positive number of seconds, got {dt_s!r}")
     if not (params.knot_spacing_rad > 0.0 and params.grid_per_knot >= 1):
         raise ValueError(f"the knot spacing must be positive and the grid at least 1 per knot, got {params!r}")
-    import toppra
-    import toppra.algorithm
-    import toppra.constraint
-
-    from forcelets.planning.route import interpolate_route
-
     knots = interpolate_route(w, params.knot_spacing_rad)
     step = np.linalg.norm(np.diff(knots, axis=0), axis=1)
     keep = np.concatenate([[True], step > 1e-12])  # repeated waypoints: one knot (the arc length must ascend)
