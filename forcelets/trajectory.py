@@ -278,6 +278,7 @@ class Trajectory:
     plan: object = None  # what the planner did (forcelets.planning.detour.Plan), when one ran
     route: object = None  # the global route followed (forcelets.planning.route.Route), when one was planned
     replans: tuple = ()  # the route's replans (forcelets.planning.replan.Replan), when an obstacle moved onto it
+    time_law: object = None  # the open-loop baseline's time law (forcelets.planning.timing.TimeLaw), when it ran
     obstacle_positions: np.ndarray | None = None  # (N, M, 3) m, each obstacle's centre per step, when any moves
     target_positions: np.ndarray | None = None  # (N, 3) m, the target per step, when anything moves
 

@@ -1,5 +1,5 @@
 """``workbench run SCENE [--json] [--trajectory FILE.csv|FILE.npz [--rate HZ]] [--intermediate-goals]
-[--planner attractor|pink]``: one scene, headless. With ``--rate`` the trajectory file is the movement
+[--planner attractor|pink|ompl]``: one scene, headless. With ``--rate`` the trajectory file is the movement
 at the controller's rate (forcelets/resample.py; docs/EQUATIONS.md § The movement at the controller's rate)."""
 
 from __future__ import annotations
@@ -62,9 +62,10 @@ def register(sub) -> None:
                    help="beyond the paper: plan a route in joint space (OMPL's RRTConnect) and follow it (as "
                         "'forcelets: {global_route: true}' in the scene does); --no-global-route: off (default: "
                         "the scene's switch)")
-    p.add_argument("--planner", choices=("attractor", "pink"), default="attractor",
-                   help="attractor (the engine, default) or pink: the QP-IK baseline (the optional extra "
-                        "'baselines'), judged by the engine's verdict")
+    p.add_argument("--planner", choices=("attractor", "pink", "ompl"), default="attractor",
+                   help="attractor (the engine, default), pink: the QP-IK baseline (the optional extra "
+                        "'baselines'), or ompl: the open-loop baseline (OMPL's route timed by TOPP-RA, executed "
+                        "as it is); each judged by the engine's verdict")
     p.add_argument("--pink-gains", default=None, metavar="SET",
                    help="the pink baseline's gain set: natural (default) or speed-matched")
     p.set_defaults(func=_run)
@@ -145,7 +146,9 @@ def _run(args: argparse.Namespace) -> int:
             print(rates)
         if traj.plan is not None:
             print(describe_plan(traj))
-        if traj.route is not None:
+        if planner == "ompl":
+            print(describe_open_loop(traj.route, traj.time_law))
+        elif traj.route is not None:
             print(describe_route(traj.route))
         if traj.replans:  # the route replanned under a moving obstacle (forcelets/planning/replan.py)
             from forcelets.planning.replan import describe_replans
@@ -187,6 +190,10 @@ def verdict_dict(verdict, scene=None, traj=None) -> dict:
                                "validity_checks": r.validity_checks, "referee_checks": r.referee_checks}
         if traj.replans:
             out["global_route"]["replans"] = [_finite_or_none_dict(p.as_dict()) for p in traj.replans]
+    law = getattr(traj, "time_law", None) if traj is not None else None
+    if law is not None:
+        out["time_law"] = {"found": law.found, "failure": law.failure, "compute_ms": 1000.0 * law.compute_s,
+                           "duration_s": _finite_or_none(law.duration_s)}
     return out
 
 
@@ -196,6 +203,16 @@ def describe_route(route) -> str:
             else f"none ({route.failure}): the engine alone")
     return (f"global route: {what}; {len(route.goals_rad)} goal configurations, {1000.0 * route.compute_s:.0f} ms, "
             f"{route.validity_checks} validity checks ({route.referee_checks} by the referee)")
+
+
+def describe_open_loop(route, law) -> str:
+    """The open-loop baseline in one line: its route (or why none) and its time law (or why none)."""
+    if not route.found:
+        return f"open loop: no route ({route.failure}), {1000.0 * route.compute_s:.0f} ms; the arm held its start"
+    timed = (f"timed by TOPP-RA to {law.duration_s:.2f} s in {1000.0 * law.compute_s:.0f} ms" if law.found
+             else f"{law.failure}; the arm held its start")
+    return (f"open loop: route of {len(route.waypoints_rad)} waypoints, {route.length_rad():.2f} rad, "
+            f"{1000.0 * route.compute_s:.0f} ms; {timed}")
 
 
 def explanation_dict(traj, scene) -> dict:
