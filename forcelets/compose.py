@@ -30,7 +30,14 @@ from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
 from forcelets.obstacles import ObstacleGains, keep_off_tool_task, obstacle_avoidance
 from forcelets.orientation import OrientationGains, orientation
 from forcelets.reaching import ReachingGains, reaching
-from forcelets.route_following import RouteArrays, RouteGains, route_following, route_weight
+from forcelets.route_following import (
+    RouteArrays,
+    RouteGains,
+    limit_offsets,
+    route_following,
+    route_obstacle_gains,
+    route_weight,
+)
 from robots.distance import ObstacleArrays
 
 
@@ -358,7 +365,10 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
         _share(parts, I_ORIENTATION, f, sw.orientation != 0)
 
     if route_on:  # not among the breakdown's shares
-        route_following(q, dq, route, gains.route_following, w_route, f)
+        g_route = gains.route_following
+        route_following(
+            q, dq, route, g_route, w_route, f, J_tool, J_omega, axis_obj, scratch.task_T, scratch.task_G, scratch.task_y
+        )
         _add_norm(ddq, f)
 
     obs_total = obstacle_avoidance(
@@ -367,7 +377,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
         dq,
         arm.segment_radius_m,
         task.obstacles,
-        gains.obstacles,
+        route_obstacle_gains(gains.obstacles, gains.route_following, w_route) if route_on else gains.obstacles,
         f,
         row.clearance,
         scratch.Jq,
@@ -401,6 +411,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     ahead = gains.joint_limits.lookahead_steps * dt
     for j in range(dq.shape[0]):
         dq_lim[j] = dq[j] + ahead * ddq[j]
+    # along a route its attractor's margins bound the safety offset c (None without: c_lim; route_following.py)
+    c_route = limit_offsets(route, arm.lower_rad, arm.upper_rad, gains.joint_limits.c_lim, gains.route_following)
     joint_limits(
         q,
         dq_lim,
@@ -412,6 +424,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
         row.margin_upper,
         row.margin_lower,
         dt,
+        c_route,
     )
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
     if parts is not None:

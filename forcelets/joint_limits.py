@@ -51,10 +51,11 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
 
 
 @njit
-def joint_limits(q, dq, lower, upper, mode, g, out, margin_upper, margin_lower, dt=0.0) -> None:
+def joint_limits(q, dq, lower, upper, mode, g, out, margin_upper, margin_lower, dt=0.0, offset_rad_s=None) -> None:
     """Eq. 19–24 into ``out`` (n,); writes δ⁺ and δ⁻ (rad) into the margin arrays.
 
-    ``dt``: the Euler step (s), for the floor of δ in the combined mode.
+    ``dt``: the Euler step (s), for the floor of δ in the combined mode. ``offset_rad_s`` (n,): each
+    joint's safety offset c of eq. 23 instead of ``c_lim`` (a global route's: forcelets/route_following.py).
     """
     floor = max(g.delta_floor_rad, g.alpha_lim_combined * dt, 1e-12)
     for i in range(q.shape[0]):
@@ -67,11 +68,12 @@ def joint_limits(q, dq, lower, upper, mode, g, out, margin_upper, margin_lower, 
             f = -g.alpha_lim_simple * (1.0 - sigmoid(dp, g.a_lim, g.b_lim))
             f += g.alpha_lim_simple * (1.0 - sigmoid(dm, g.a_lim, g.b_lim))
         elif mode == LIMITS_COMBINED:
-            nu = dq[i] + g.c_lim
+            c = g.c_lim if offset_rad_s is None else offset_rad_s[i]
+            nu = dq[i] + c
             w = 1.0 - sigmoid(dp, 0.5 * nu, nu)
             if w > 0.0:
                 f -= g.alpha_lim_combined * w * nu / max(dp, floor)
-            nu = -dq[i] + g.c_lim
+            nu = -dq[i] + c
             w = 1.0 - sigmoid(dm, 0.5 * nu, nu)
             if w > 0.0:
                 f += g.alpha_lim_combined * w * nu / max(dm, floor)

@@ -7,11 +7,16 @@ there). σ advances at σ̇, which relaxes (time constant τ) to v_route gated b
 speed below a_lag, none beyond b_lag, so the attractor waits for an arm that obstacles hold back. Near
 the route's end (remaining length plus lag below b_blend) the route hands the movement over to the
 paper's reaching and orientation forcelets, which finish it: their sum is scaled by 1 − w, the route's
-by w. The damping and joint-limit forcelets act throughout; the obstacle forcelet is computed throughout
-and scaled by 1 − w (1 − obstacle_share_route): in the clutter the route was planned clear of, its push
-held the arm off the route's end (docs/MEASUREMENTS.md § global-route-following). With no route the task's
-route is None and every function here takes it as an argument: numba compiles that variant with the
-code pruned, so the step is the one without routes (docs/MEASUREMENTS.md § global-route-off-cost).
+by w (what is kept of it beyond, ``handover_null_share``, in the null space of the tool's task). The
+damping, obstacle and joint-limit forcelets act throughout. Along the route (w = 1) the obstacle
+forcelet's reach b_delta is narrowed to ``obstacle_reach_route`` and its sum scaled by
+``obstacle_share_route`` (both back to the forcelet's own as w falls): the route was planned clear of
+the obstacles as they stand, and the forcelet at full reach and strength held the arm off it. The
+joint-limit forcelet's safety offset c is at most ``limit_offset_rate`` times the attractor's margin to
+the nearer limit, so that it lets the arm follow a route to a goal on a limit
+(docs/MEASUREMENTS.md § global-route-following). With no route the task's route is None and every
+function here takes it as an argument: numba compiles that variant with the code pruned, so the step is
+the one without routes (docs/MEASUREMENTS.md § global-route-off-cost).
 docs/EQUATIONS.md § Route following; the gains: docs/MEASUREMENTS.md § global-route-following.
 """
 
@@ -23,7 +28,8 @@ from typing import NamedTuple
 import numpy as np
 
 from forcelets._jit import njit
-from forcelets.common import sigmoid
+from forcelets.common import project_null_space, sigmoid
+from forcelets.obstacles import ObstacleGains, tool_task_rows
 from robots._jit import NO_JIT
 
 __all__ = [
@@ -33,7 +39,9 @@ __all__ = [
     "advance_route",
     "advance_route_inlined",
     "route_arrays",
+    "limit_offsets",
     "route_following",
+    "route_obstacle_gains",
     "route_weight",
 ]
 
@@ -52,7 +60,10 @@ class RouteGains(NamedTuple):
     b_lag: float = 0.15  # rad, lag at and beyond which it waits
     a_blend: float = 0.01  # rad, remaining route (plus lag) below which reaching and orientation act alone
     b_blend: float = 0.05  # rad, ... above which the route acts alone
-    obstacle_share_route: float = 0.0  # share of F_obs kept while the route acts alone (w = 1); 1: all of it
+    obstacle_share_route: float = 0.3  # share of F_obs kept while the route acts alone (w = 1); 1: all of it
+    obstacle_reach_route: float = 0.02  # m, the obstacle forcelet's reach b_delta while the route acts alone
+    handover_null_share: float = 0.0  # share of F_route kept, in the tool task's null space, as the route hands over
+    limit_offset_rate: float = 1.0  # 1/s, the joint-limit forcelet's offset c at most this × the attractor's margin
 
 
 # the unit and slider range (min, max) of each gain of RouteGains
@@ -66,6 +77,9 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     "a_blend": ("rad", 0.0, 0.5),
     "b_blend": ("rad", 0.01, 1.0),
     "obstacle_share_route": ("", 0.0, 1.0),
+    "obstacle_reach_route": ("m", 0.005, 0.4),
+    "handover_null_share": ("", 0.0, 1.0),
+    "limit_offset_rate": ("1/s", 0.0, 1e9),
 }
 
 
@@ -75,6 +89,8 @@ class RouteArrays(NamedTuple):
     waypoints_rad: np.ndarray  # (K, n) the route's waypoints, K ≥ 2
     arc_rad: np.ndarray  # (K,) arc length at each waypoint (joint space), 0 first
     state: np.ndarray  # (5,) σ (rad), σ̇ (rad/s), the lag (rad), the route's weight w, the segment of σ
+    attractor_rad: np.ndarray  # (n,) q_r(σ), written by route_weight
+    limit_offset_rad_s: np.ndarray  # (n,) the joint-limit forcelet's offset c per joint, written by limit_offsets
 
 
 def route_arrays(waypoints_rad) -> RouteArrays | None:
@@ -85,7 +101,8 @@ def route_arrays(waypoints_rad) -> RouteArrays | None:
     if w.ndim != 2 or w.shape[0] < 2 or not np.all(np.isfinite(w)):
         raise ValueError(f"a route must be at least two finite configurations (K, n), got shape {w.shape}")
     arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(w, axis=0), axis=1))))
-    return RouteArrays(np.ascontiguousarray(w), arc, np.zeros(5))
+    n = w.shape[1]
+    return RouteArrays(np.ascontiguousarray(w), arc, np.zeros(5), np.zeros(n), np.zeros(n))
 
 
 @njit
@@ -120,8 +137,10 @@ def route_weight(q, route, g):
     w0 = route.waypoints_rad[k]
     w1 = route.waypoints_rad[k + 1]
     lag2 = 0.0
+    q_r = route.attractor_rad
     for j in range(q.shape[0]):
-        e = q[j] - (w0[j] + s * (w1[j] - w0[j]))
+        q_r[j] = w0[j] + s * (w1[j] - w0[j])
+        e = q[j] - q_r[j]
         lag2 += e * e
     lag = math.sqrt(lag2)
     remaining = route.arc_rad[route.arc_rad.shape[0] - 1] - sigma + lag
@@ -132,9 +151,12 @@ def route_weight(q, route, g):
 
 
 @njit
-def route_following(q, dq, route, g, w, out):
-    """F_route (n,) into ``out``: w (−α (θ − q_r) − β (θ̇ − σ̇ t̂)), the attractor where
-    :func:`route_weight` found it; nothing for no route (None: pruned when compiled)."""
+def route_following(q, dq, route, g, w, out, J_tool, J_omega, axis_obj, T, G, y):
+    """F_route (n,) into ``out``: w F + (1 − w) η (I − T⁺T) F with F = −α (θ − q_r) − β (θ̇ − σ̇ t̂), the
+    attractor where :func:`route_weight` found it, η = ``handover_null_share`` and T the tool's task
+    (:func:`forcelets.obstacles.tool_task_rows`): as the route hands over, what is kept of its pull
+    holds the posture and leaves the tool's task to reaching and orientation. ``T`` (5, n), ``G``
+    (5, 5), ``y`` (5,) are scratch. Nothing for no route (None: pruned when compiled)."""
     if route is None:
         return
     st = route.state
@@ -143,10 +165,60 @@ def route_following(q, dq, route, g, w, out):
     w1 = route.waypoints_rad[k + 1]
     at_end = sigma >= route.arc_rad[route.arc_rad.shape[0] - 1]
     speed = 0.0 if at_end or length <= 1e-12 else st[R_SPEED] / length
+    kept = (1.0 - w) * g.handover_null_share
+    scale = w + kept
     for j in range(q.shape[0]):
         q_r = w0[j] + s * (w1[j] - w0[j])
         dq_r = speed * (w1[j] - w0[j])
-        out[j] = w * (-g.alpha_route * (q[j] - q_r) - g.beta_route * (dq[j] - dq_r))
+        out[j] = scale * (-g.alpha_route * (q[j] - q_r) - g.beta_route * (dq[j] - dq_r))
+    if kept > 0.0:  # w F + kept (I − T⁺T) F = scale (I − (kept / scale) T⁺T) F
+        tool_task_rows(J_tool, J_omega, axis_obj, T)
+        project_null_space(T, out, 1e-2, kept / scale, G, y)
+
+
+@njit
+def limit_offsets(route, lower, upper, c_lim, g):
+    """The combined joint-limit forcelet's safety offset c (eq. 23) per joint along the route, into
+    ``route.limit_offset_rad_s``: c_j = min(c_lim, k δ_r,j), δ_r,j the attractor's margin to joint j's
+    nearer limit and k = ``limit_offset_rate``. At rest the forcelet acts within δ < c; so it does not
+    push the arm off an attractor the route put closer to a limit (a goal that needs a joint on it).
+    Returns the offsets; None for no route (None: pruned when compiled, the forcelet's c_lim)."""
+    if route is None:
+        return None
+    q_r = route.attractor_rad
+    out = route.limit_offset_rad_s
+    for j in range(q_r.shape[0]):
+        margin = min(upper[j] - q_r[j], q_r[j] - lower[j])
+        out[j] = min(c_lim, g.limit_offset_rate * max(margin, 0.0))
+    return out
+
+
+@njit
+def route_obstacle_gains(g_obs, g, w):
+    """The obstacle forcelet's gains on a route of weight w: its reach b_delta narrowed to
+    ``obstacle_reach_route`` while the route acts alone (w = 1), back to its own as the route hands over
+    (w = 0): the route was planned clear of the obstacles as they stand."""
+    reach = g_obs.b_delta + w * (min(g.obstacle_reach_route, g_obs.b_delta) - g_obs.b_delta)
+    return ObstacleGains(
+        g_obs.alpha_obs,
+        g_obs.a_delta,
+        reach,
+        g_obs.a_psi,
+        g_obs.b_psi,
+        g_obs.a_m,
+        g_obs.b_m,
+        g_obs.kappa_up,
+        g_obs.damping_obs,
+        g_obs.alpha_push,
+        g_obs.b_push,
+        g_obs.b_speed,
+        g_obs.task_null_share,
+        g_obs.b_task_null,
+        g_obs.damping_task_null,
+        g_obs.ahead_cut,
+        g_obs.b_ahead,
+        g_obs.ahead_rise,
+    )
 
 
 @njit
