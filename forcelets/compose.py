@@ -411,7 +411,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     ahead = gains.joint_limits.lookahead_steps * dt
     for j in range(dq.shape[0]):
         dq_lim[j] = dq[j] + ahead * ddq[j]
-    # along a route its attractor's margins bound the safety offset c (None without: c_lim; route_following.py)
+    # along a route its end's limit margins bound the safety offset c (None without: c_lim; route_following.py)
     c_route = limit_offsets(route, arm.lower_rad, arm.upper_rad, gains.joint_limits.c_lim, gains.route_following)
     joint_limits(
         q,

@@ -12,7 +12,7 @@ damping, obstacle and joint-limit forcelets act throughout. Along the route (w =
 forcelet's reach b_delta is narrowed to ``obstacle_reach_route`` and its sum scaled by
 ``obstacle_share_route`` (both back to the forcelet's own as w falls): the route was planned clear of
 the obstacles as they stand, and the forcelet at full reach and strength held the arm off it. The
-joint-limit forcelet's safety offset c is at most ``limit_offset_rate`` times the attractor's margin to
+joint-limit forcelet's safety offset c is at most ``limit_offset_rate`` times the route's end's margin to
 the nearer limit, so that it lets the arm follow a route to a goal on a limit
 (docs/MEASUREMENTS.md § global-route-following). With no route the task's route is None and every
 function here takes it as an argument: numba compiles that variant with the code pruned, so the step is
@@ -63,7 +63,7 @@ class RouteGains(NamedTuple):
     obstacle_share_route: float = 0.3  # share of F_obs kept while the route acts alone (w = 1); 1: all of it
     obstacle_reach_route: float = 0.02  # m, the obstacle forcelet's reach b_delta while the route acts alone
     handover_null_share: float = 0.0  # share of F_route kept, in the tool task's null space, as the route hands over
-    limit_offset_rate: float = 1.0  # 1/s, the joint-limit forcelet's offset c at most this × the attractor's margin
+    limit_offset_rate: float = 1.0  # 1/s, the joint-limit forcelet's offset c at most this × the end's limit margin
 
 
 # the unit and slider range (min, max) of each gain of RouteGains
@@ -89,7 +89,6 @@ class RouteArrays(NamedTuple):
     waypoints_rad: np.ndarray  # (K, n) the route's waypoints, K ≥ 2
     arc_rad: np.ndarray  # (K,) arc length at each waypoint (joint space), 0 first
     state: np.ndarray  # (5,) σ (rad), σ̇ (rad/s), the lag (rad), the route's weight w, the segment of σ
-    attractor_rad: np.ndarray  # (n,) q_r(σ), written by route_weight
     limit_offset_rad_s: np.ndarray  # (n,) the joint-limit forcelet's offset c per joint, written by limit_offsets
 
 
@@ -102,7 +101,7 @@ def route_arrays(waypoints_rad) -> RouteArrays | None:
         raise ValueError(f"a route must be at least two finite configurations (K, n), got shape {w.shape}")
     arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(w, axis=0), axis=1))))
     n = w.shape[1]
-    return RouteArrays(np.ascontiguousarray(w), arc, np.zeros(5), np.zeros(n), np.zeros(n))
+    return RouteArrays(np.ascontiguousarray(w), arc, np.zeros(5), np.zeros(n))
 
 
 @njit
@@ -137,10 +136,8 @@ def route_weight(q, route, g):
     w0 = route.waypoints_rad[k]
     w1 = route.waypoints_rad[k + 1]
     lag2 = 0.0
-    q_r = route.attractor_rad
     for j in range(q.shape[0]):
-        q_r[j] = w0[j] + s * (w1[j] - w0[j])
-        e = q[j] - q_r[j]
+        e = q[j] - (w0[j] + s * (w1[j] - w0[j]))
         lag2 += e * e
     lag = math.sqrt(lag2)
     remaining = route.arc_rad[route.arc_rad.shape[0] - 1] - sigma + lag
@@ -179,16 +176,17 @@ def route_following(q, dq, route, g, w, out, J_tool, J_omega, axis_obj, T, G, y)
 @njit
 def limit_offsets(route, lower, upper, c_lim, g):
     """The combined joint-limit forcelet's safety offset c (eq. 23) per joint along the route, into
-    ``route.limit_offset_rad_s``: c_j = min(c_lim, k δ_r,j), δ_r,j the attractor's margin to joint j's
-    nearer limit and k = ``limit_offset_rate``. At rest the forcelet acts within δ < c; so it does not
-    push the arm off an attractor the route put closer to a limit (a goal that needs a joint on it).
-    Returns the offsets; None for no route (None: pruned when compiled, the forcelet's c_lim)."""
+    ``route.limit_offset_rad_s``: c_j = min(c_lim, k δ_K,j), δ_K,j the margin of the route's end (a goal
+    configuration) to joint j's nearer limit and k = ``limit_offset_rate``. At rest the forcelet acts within
+    δ < c; so it does not hold the arm off a goal that needs a joint on its limit (box), and still pushes
+    a start on a limit off it (table_under_pick). Returns the offsets; None for no route (None: pruned
+    when compiled, the forcelet's c_lim)."""
     if route is None:
         return None
-    q_r = route.attractor_rad
+    q_end = route.waypoints_rad[route.waypoints_rad.shape[0] - 1]
     out = route.limit_offset_rad_s
-    for j in range(q_r.shape[0]):
-        margin = min(upper[j] - q_r[j], q_r[j] - lower[j])
+    for j in range(q_end.shape[0]):
+        margin = min(upper[j] - q_end[j], q_end[j] - lower[j])
         out[j] = min(c_lim, g.limit_offset_rate * max(margin, 0.0))
     return out
 
