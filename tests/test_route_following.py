@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import forcelets
+import robots
 import scenes
 from forcelets.route_following import R_LAG, R_SIGMA, R_SPEED, RouteGains, advance_route, route_arrays
 
@@ -91,3 +92,62 @@ def test_workbench_run_global_route_on_an_mbm_problem(tmp_path, capsys):
     route = out["global_route"]
     assert route["found"] and route["waypoints"] >= 2 and route["compute_ms"] > 0
     assert route["validity_checks"] > route["referee_checks"] > 0
+
+
+def test_along_the_route_the_obstacle_forcelet_keeps_its_gains_but_a_narrower_reach():
+    from forcelets.obstacles import ObstacleGains
+    from forcelets.route_following import route_obstacle_gains
+
+    g_obs = ObstacleGains()._replace(alpha_obs=33.0, b_push=0.012, ahead_rise=0.4)
+    g = RouteGains(obstacle_reach_route=0.02)
+    alone, handed_over, half = (route_obstacle_gains(g_obs, g, w) for w in (1.0, 0.0, 0.5))
+    assert alone.b_delta == pytest.approx(0.02) and handed_over.b_delta == g_obs.b_delta
+    assert half.b_delta == pytest.approx(0.5 * (0.02 + g_obs.b_delta))
+    for field in ObstacleGains._fields:  # every other gain is the forcelet's own
+        if field != "b_delta":
+            assert getattr(alone, field) == getattr(g_obs, field), field
+    wide = route_obstacle_gains(g_obs, RouteGains(obstacle_reach_route=0.5), 1.0)
+    assert wide.b_delta == g_obs.b_delta  # never wider than the forcelet's own
+
+
+def test_the_limit_offset_is_bounded_by_the_route_ends_margin():
+    from forcelets.route_following import limit_offsets
+
+    lower, upper = np.array([-1.0, -1.0, -1.0]), np.array([1.0, 1.0, 1.0])
+    route = route_arrays([[0.0, -1.0, 0.0], [0.0, 0.98, 0.5]])  # starts on joint 2's lower limit
+    c = limit_offsets(route, lower, upper, 0.1, RouteGains(limit_offset_rate=1.0))
+    assert np.allclose(c, [0.1, 0.02, 0.1])  # the end's margin, not the start's
+
+
+def _free_space_route_to_a_goal_on_joint_2s_limit(panda, margin_rad):
+    q0 = panda.start_posture_rad.copy()
+    q_goal = np.array([0.2198, 1.7628 - margin_rad, 0.494, -1.0968, -1.1089, 2.6031, -0.0627])  # MBM box 0002's
+    target, axis = panda.tool_pose(q_goal)
+    task = forcelets.Task(target_position=target, target_axis=axis, route_rad=np.array([q0, q_goal]))
+    return task, q0
+
+
+def test_a_route_to_a_goal_on_a_joint_limit_is_followed_to_it(panda):
+    task, q0 = _free_space_route_to_a_goal_on_joint_2s_limit(panda, 0.002)
+    traj = forcelets.integrate(panda, task, q0, duration_s=40.0)
+    assert traj.verdict.outcome == "reached", traj.verdict
+    assert traj.verdict.clamp_events == 0
+    # the forcelet's own offset c (0.1 rad/s) holds the arm centimetres off that goal
+    held = forcelets.Gains().replace(limit_offset_rate=1e3)
+    off = forcelets.integrate(panda, task, q0, held, duration_s=40.0)
+    assert off.verdict.outcome != "reached" and off.verdict.final_distance_m > 0.02, off.verdict
+
+
+def test_the_obstacle_forcelet_acts_while_the_route_acts_alone(panda):
+    q0 = panda.start_posture_rad.copy()
+    q_goal = q0 + np.array([0.9, 0.3, 0.0, 0.3, 0.0, -0.3, 0.0])
+    target, axis = panda.tool_pose(q_goal)
+    ball = robots.Sphere(center=panda.tool_pose(0.5 * (q0 + q_goal))[0], radius=0.02)  # on the route's way
+    task = forcelets.Task(target_position=target, target_axis=axis, obstacles=(ball,), route_rad=np.array([q0, q_goal]))
+    on = forcelets.integrate(panda, task, q0, duration_s=20.0)
+    off = forcelets.integrate(panda, task, q0, switches=forcelets.Switches(obstacles=False), duration_s=20.0)
+    rows = min(len(on), len(off))
+    differ = np.flatnonzero(np.any(on.q[:rows] != off.q[:rows], axis=1))
+    assert differ.size, "the obstacle forcelet changed nothing"
+    # it acted while the route was far from its end (the route acts alone there: w = 1)
+    assert np.linalg.norm(off.q[differ[0]] - q_goal) > 0.3
