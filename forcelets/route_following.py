@@ -79,7 +79,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     "obstacle_share_route": ("", 0.0, 1.0),
     "obstacle_reach_route": ("m", 0.005, 0.4),
     "handover_null_share": ("", 0.0, 1.0),
-    "limit_offset_rate": ("1/s", 0.0, 1e9),
+    "limit_offset_rate": ("1/s", 0.0, 10.0),
 }
 
 
