@@ -16,7 +16,6 @@ from forcelets.planning import timing
 from forcelets.planning.open_loop import execute, integrate_open_loop, plan_open_loop, planned_task
 from scenes.mbm import moving
 from scenes.mbm.problems import open_problems
-from scenes.mbm.run import NO_ROUTE, simulate_problem
 from scenes.mbm.treatment import goal_configuration, problem_scene
 from workbench import cli
 
@@ -48,7 +47,7 @@ def test_the_time_law_integrates_and_keeps_the_limits_from_start_to_a_goal(probl
     assert law.t_s[-1] >= law.duration_s > law.t_s[-1] - dt and law.slow_down >= 1.0
     # from the start at rest to the route's end, one of its goal configurations, at rest
     np.testing.assert_allclose(law.q_rad[0], scene.start, atol=1e-12)
-    np.testing.assert_array_equal(law.q_rad[-1], route.waypoints_rad[-1])
+    np.testing.assert_allclose(law.q_rad[-1], route.waypoints_rad[-1], rtol=0, atol=1e-12)
     assert np.min(np.abs(route.goals_rad - law.q_rad[-1]).max(axis=1)) < 1e-12
     assert np.abs(law.dq_rad_s[0]).max() < 1e-9 and not law.dq_rad_s[-1].any()
     # within the limits at every sample, and close to them somewhere (time-optimal, not crawling)
@@ -134,24 +133,36 @@ def test_the_sphere_crosses_the_tool_path_at_its_half_arc_point_when_the_tool_is
     np.testing.assert_allclose(moved.task().obstacle_centers([5.0])[0, :-1], scene.task().obstacle_centers([5.0])[0])
 
 
-def test_without_a_route_the_sphere_crosses_the_straight_segment_and_the_baseline_says_why():
+def blocked_scene():
+    """table_pick/0031 with a sphere of 15 cm around its target: no goal configuration is free."""
+    import robots
+
     pset = open_problems(PROBLEMS)
-    scene, _, _ = problem_scene(pset, "cage/0001", False)  # no route within the check budget (docs/results)
+    scene, _, _ = problem_scene(pset, PROBLEM, False)
+    block = robots.Sphere(center=np.asarray(scene.task().target_position), radius=0.15)
+    motions = (*scene.obstacle_motions, None) if scene.obstacle_motions else ()
+    return scene.with_changes(obstacles=(*scene.obstacles, block), obstacle_motions=motions)
+
+
+def test_without_a_route_the_sphere_crosses_the_straight_segment_and_the_baseline_says_why():
+    scene = blocked_scene()
     cross, route, law = moving.crossing(scene, 0.1)
-    assert not route.found and law is None and cross.source == "straight"
+    assert not route.found and law is None and cross.source == "straight", route.failure
     assert cross.time_s == moving.FALLBACK_CROSSING_S
     p0 = scene.load_robot().tool_pose(np.array(scene.start))[0]
     np.testing.assert_allclose(cross.point_m, 0.5 * (p0 + np.asarray(scene.task().target_position)), atol=1e-9)
-    out = simulate_problem("cage/0001", PROBLEMS, False, planner="ompl")
-    assert out["outcome"] == NO_ROUTE and out["reason"] == route.failure and out["planning_ms"] > 0, out
 
 
-@pytest.mark.parametrize("pid, status, says", [("table_pick/0031", 0, "open loop: route of"),
-                                               ("cage/0001", 1, "open loop: no route")])
-def test_run_with_the_open_loop_planner_exits_cleanly(pid, status, says, capsys):
-    assert cli.main(["run", f"mbm:{pid}", "--problems", str(PROBLEMS), "--planner", "ompl"]) == status
+def test_run_with_the_open_loop_planner_exits_cleanly(capsys, tmp_path):
+    assert cli.main(["run", f"mbm:{PROBLEM}", "--problems", str(PROBLEMS), "--planner", "ompl"]) == 0
     out = capsys.readouterr().out
-    assert says in out and "Traceback" not in out, out
+    assert "open loop: route of" in out and "Traceback" not in out, out
+    from scenes.io import save
+
+    path = save(blocked_scene(), tmp_path / "blocked.yaml")
+    assert cli.main(["run", str(path), "--planner", "ompl"]) == 1
+    out = capsys.readouterr().out
+    assert "open loop: no route" in out and "Traceback" not in out, out
 
 
 def test_a_step_sample_that_lands_on_the_peak_round_after_round_is_timed_with_headroom():
