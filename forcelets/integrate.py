@@ -65,6 +65,31 @@ def integrate(
     the run raises :class:`Cancelled`. ``obstacle_velocity_seen`` False: the obstacle forcelet is not
     told how moving obstacles move (a measurement's control, forcelets/motion.py).
     """
+    run = start_run(robot, task, q0, dq0, gains, switches, criteria, duration_s, dt_s, obstacle_velocity_seen)
+    stepper = Stepper(robot, task, run, path)
+    i = 0
+    while True:
+        i, status = stepper.run_to(i, i + chunk_steps)
+        if status != PAUSE:
+            return stepper.trajectory(i, status)
+        if should_stop is not None and should_stop():
+            raise Cancelled()
+
+
+def start_run(
+    robot: robots.Robot,
+    task: Task,
+    q0,
+    dq0,
+    gains: Gains,
+    switches: Switches,
+    criteria: Criteria,
+    duration_s: float,
+    dt_s: float,
+    obstacle_velocity_seen: bool = True,
+):
+    """The run of one movement from (q0, dq0; dq0 None: at rest), its start state and duration checked
+    (a ValueError names what is wrong)."""
     n = robot.n_joints
     check_duration(duration_s, dt_s)
     q = np.array(q0, dtype=float).reshape(-1)
@@ -74,12 +99,4 @@ def integrate(
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
         raise ValueError("start state must be finite")
     i_max = int(round(duration_s / dt_s))
-    run = new_run(robot, task, q, dq, gains, switches, criteria, dt_s, i_max, i_max + 1, obstacle_velocity_seen)
-    stepper = Stepper(robot, task, run, path)
-    i = 0
-    while True:
-        i, status = stepper.run_to(i, i + chunk_steps)
-        if status != PAUSE:
-            return stepper.trajectory(i, status)
-        if should_stop is not None and should_stop():
-            raise Cancelled()
+    return new_run(robot, task, q, dq, gains, switches, criteria, dt_s, i_max, i_max + 1, obstacle_velocity_seen)

@@ -236,6 +236,19 @@ def closest_segment_obstacle(a, b, obstacles, m):
 
 
 @njit
+def segment_clearance(a, b, seg_radius, obstacles, m) -> float:
+    """The clearance (m) between the capsule of segment ab (radius ``seg_radius``) and obstacle ``m``'s
+    surface: the distance of their closest points (:func:`closest_segment_obstacle`) less both radii
+    (a box has none); negative where they overlap."""
+    r_o = obstacles.radius[m] if obstacles.kind[m] == SHAPE_CAPSULE else 0.0
+    s, ox, oy, oz = closest_segment_obstacle(a, b, obstacles, m)
+    ex = ox - (a[0] + s * (b[0] - a[0]))
+    ey = oy - (a[1] + s * (b[1] - a[1]))
+    ez = oz - (a[2] + s * (b[2] - a[2]))
+    return math.sqrt(ex * ex + ey * ey + ez * ez) - seg_radius - r_o
+
+
+@njit
 def clearance_lower_bound(a, b, obstacles, m) -> float:
     """A lower bound (m) on the distance from segment ab to obstacle ``m``'s surface, the core distance
     of :func:`closest_segment_obstacle` less the capsule radius; never above it (to rounding).

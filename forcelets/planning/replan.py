@@ -32,7 +32,7 @@ from forcelets.route_following import R_SEGMENT, R_SIGMA, R_SPEED, RouteArrays, 
 from forcelets.trajectory import Task
 from robots._jit import entry_point
 from robots.chain import ChainScratch, chain_kinematics, robot_chain
-from robots.distance import SHAPE_CAPSULE, clearance_lower_bound, closest_segment_obstacle
+from robots.distance import clearance_lower_bound, segment_clearance
 
 __all__ = [
     "ADOPTED",
@@ -154,7 +154,6 @@ def route_clearance(points, arc_rad, seg_radius, obstacles, reference_m, moved_m
         dz = obstacles.center[m, 2] - reference_m[m, 2]
         if dx * dx + dy * dy + dz * dz <= moved_m * moved_m:
             continue
-        r_o = obstacles.radius[m] if obstacles.kind[m] == SHAPE_CAPSULE else 0.0
         for i in range(first, points.shape[0]):
             for k in range(seg_radius.shape[0]):
                 a = points[i, 2 * k]
@@ -162,11 +161,7 @@ def route_clearance(points, arc_rad, seg_radius, obstacles, reference_m, moved_m
                 lower = clearance_lower_bound(a, b, obstacles, m) - seg_radius[k]
                 if lower > cutoff_m or lower >= best:
                     continue
-                s, ox, oy, oz = closest_segment_obstacle(a, b, obstacles, m)
-                ex = ox - (a[0] + s * (b[0] - a[0]))
-                ey = oy - (a[1] + s * (b[1] - a[1]))
-                ez = oz - (a[2] + s * (b[2] - a[2]))
-                delta = math.sqrt(ex * ex + ey * ey + ez * ez) - seg_radius[k] - r_o
+                delta = segment_clearance(a, b, seg_radius[k], obstacles, m)
                 if delta < best:
                     best = delta
                     best_m = m

@@ -12,15 +12,13 @@ import dataclasses
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
-import numpy as np
-
 import robots
 from forcelets.compose import Gains, Switches
-from forcelets.integrate import integrate
+from forcelets.integrate import integrate, start_run
 from forcelets.planning.replan import Replanner, ReplanParams
 from forcelets.planning.route import RouteParams, follow_route, plan_route
-from forcelets.stepper import Stepper, new_run
-from forcelets.trajectory import PAUSE, Cancelled, Criteria, Task, Trajectory, check_duration
+from forcelets.stepper import Stepper
+from forcelets.trajectory import PAUSE, Cancelled, Criteria, Task, Trajectory
 
 __all__ = ["follow_route_replanning"]
 
@@ -65,17 +63,8 @@ def follow_route_replanning(
         traj = integrate(robot, task, q0, gains, switches, **kwargs)  # type: ignore[arg-type]
         traj.route = route
         return traj
-    n = robot.n_joints
-    check_duration(duration_s, dt_s)
-    q = np.array(q0, dtype=float).reshape(-1)
-    dq = np.zeros(n) if dq0 is None else np.array(dq0, dtype=float).reshape(-1)
-    if q.shape != (n,) or dq.shape != (n,):
-        raise ValueError(f"start state needs {n} joint values")
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
-        raise ValueError("start state must be finite")
-    i_max = int(round(duration_s / dt_s))
     followed = dataclasses.replace(task, route_rad=route.waypoints_rad)
-    run = new_run(robot, followed, q, dq, gains, switches, criteria, dt_s, i_max, i_max + 1, obstacle_velocity_seen)
+    run = start_run(robot, followed, q0, dq0, gains, switches, criteria, duration_s, dt_s, obstacle_velocity_seen)
     stepper = Stepper(robot, followed, run, path)
     every = int(replan.check_steps)
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="route-replan") as pool:

@@ -19,7 +19,7 @@ import robots
 from forcelets._jit import njit
 from robots._jit import entry_point
 from robots.chain import ChainScratch, _place_joint, robot_chain
-from robots.distance import SHAPE_CAPSULE, clearance_lower_bound, closest_segment_obstacle, obstacle_arrays
+from robots.distance import clearance_lower_bound, obstacle_arrays, segment_clearance
 
 __all__ = ["StateChecker", "capsule_clearances", "halving_order", "next_close_state", "segment_points"]
 
@@ -59,12 +59,7 @@ def capsule_clearances(chain, kin, chain_scratch, seg_radius, obstacles, cutoff_
                 if lower < best:
                     best = lower
                 continue
-            r_o = obstacles.radius[m] if obstacles.kind[m] == SHAPE_CAPSULE else 0.0
-            s, ox, oy, oz = closest_segment_obstacle(a, b, obstacles, m)
-            dx = ox - (a[0] + s * (b[0] - a[0]))
-            dy = oy - (a[1] + s * (b[1] - a[1]))
-            dz = oz - (a[2] + s * (b[2] - a[2]))
-            delta = math.sqrt(dx * dx + dy * dy + dz * dz) - seg_radius[k] - r_o
+            delta = segment_clearance(a, b, seg_radius[k], obstacles, m)
             if delta < best:
                 best = delta
         clearance_out[k] = best
