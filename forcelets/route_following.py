@@ -58,8 +58,8 @@ class RouteGains(NamedTuple):
     tau_route: float = 0.5  # s, time constant of that speed (a smooth start and wait)
     a_lag: float = 0.02  # rad, lag below which the attractor advances at full speed
     b_lag: float = 0.15  # rad, lag at and beyond which it waits
-    a_blend: float = 0.01  # rad, remaining route (plus lag) below which reaching and orientation act alone
-    b_blend: float = 0.05  # rad, ... above which the route acts alone
+    a_blend: float = 0.005  # rad, remaining route (plus lag) below which reaching and orientation act alone
+    b_blend: float = 0.03  # rad, ... above which the route acts alone
     obstacle_share_route: float = 0.3  # share of F_obs kept while the route acts alone (w = 1); 1: all of it
     obstacle_reach_route: float = 0.02  # m, the obstacle forcelet's reach b_delta while the route acts alone
     handover_null_share: float = 0.0  # share of F_route kept, in the tool task's null space, as the route hands over
