@@ -86,13 +86,13 @@ def test_a_slow_older_run_is_cancelled_by_a_newer_edit(app, monkeypatch):
     real = scenes.simulate
     started = threading.Event()
 
-    def simulate(scene, should_stop=None):
+    def simulate(scene, should_stop=None, **kwargs):
         if scene.gains().flat()["v_des"] == 0.05:  # this one runs until something stops it
             started.set()
             while not should_stop():
                 time.sleep(0.001)
             raise forcelets.Cancelled()
-        return real(scene, should_stop=should_stop)
+        return real(scene, should_stop=should_stop, **kwargs)
 
     monkeypatch.setattr(scenes, "simulate", simulate)
     cancelled = app.runner.cancelled
