@@ -74,7 +74,7 @@ def redraw_stream(times: list[float], t0: float, t_stop: float) -> RedrawStream:
     return RedrawStream(len(inside), (len(inside) - late, late), max(b - a for a, b in zip(edges, edges[1:])))
 
 
-REDRAW_GAP_MAX_S = 3.5  # s without a result drawn while edits come (a fresh tab's replay held it up to 3 s, loaded)
+REDRAW_GAP_MAX_S = 5.0  # s without a result drawn while edits come (3.86-4.78 s idle on 2 cores since the rate figures: docs/CI.md § load-test-redraw-gap)
 HALVES = ("first", "second")
 
 

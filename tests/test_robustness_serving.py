@@ -117,14 +117,14 @@ def test_the_redraw_criterion_on_given_streams():
     steady = lc.redraw_stream([0.3 * k for k in range(1, 27)], 0.0, 8.0)
     assert steady.count == 26 and steady.per_half == (13, 13) and steady.gap_max_s == pytest.approx(0.3)
     assert lc.redraw_faults([steady]) == []
-    stalled = lc.redraw_stream([0.3, 0.6, 4.5, 7.9], 0.0, 8.0)  # drawing in both halves, 3.9 s without
-    assert stalled.per_half == (2, 2) and stalled.gap_max_s == pytest.approx(3.9)
+    stalled = lc.redraw_stream([0.3, 0.6, 6.0, 7.9], 0.0, 8.0)  # drawing in both halves, 5.4 s without
+    assert stalled.per_half == (2, 2) and stalled.gap_max_s == pytest.approx(5.4)
     stopped = lc.redraw_stream([0.1, 0.2, 0.3, 0.4, 0.5, 9.0], 0.0, 8.0)  # five, then none (9.0: after the window)
     assert stopped.count == 5 and stopped.per_half == (5, 0)
     assert lc.redraw_faults([steady, stalled, stopped]) == [
-        "client 1: 3.90 s without a result drawn while the edits came (at most 3.5 s)",
+        "client 1: 5.40 s without a result drawn while the edits came (at most 5.0 s)",
         "client 2: no result drawn in the second half of the edits",
-        "client 2: 7.50 s without a result drawn while the edits came (at most 3.5 s)"]
+        "client 2: 7.50 s without a result drawn while the edits came (at most 5.0 s)"]
     with pytest.raises(ValueError, match="must have a length"):
         lc.redraw_stream([], 1.0, 1.0)
 
