@@ -365,10 +365,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
         _share(parts, I_ORIENTATION, f, sw.orientation != 0)
 
     if route_on:  # not among the breakdown's shares
-        g_route = gains.route_following
-        route_following(
-            q, dq, route, g_route, w_route, f, J_tool, J_omega, axis_obj, scratch.task_T, scratch.task_G, scratch.task_y
-        )
+        route_following(q, dq, route, gains.route_following, w_route, f)
         _add_norm(ddq, f)
 
     obs_total = obstacle_avoidance(

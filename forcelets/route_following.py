@@ -7,7 +7,7 @@ there). σ advances at σ̇, which relaxes (time constant τ) to v_route gated b
 speed below a_lag, none beyond b_lag, so the attractor waits for an arm that obstacles hold back. Near
 the route's end (remaining length plus lag below b_blend) the route hands the movement over to the
 paper's reaching and orientation forcelets, which finish it: their sum is scaled by 1 − w, the route's
-by w (what is kept of it beyond, ``handover_null_share``, in the null space of the tool's task). The
+by w. The
 damping, obstacle and joint-limit forcelets act throughout. Along the route (w = 1) the obstacle
 forcelet's reach b_delta is narrowed to ``obstacle_reach_route`` and its sum scaled by
 ``obstacle_share_route`` (both back to the forcelet's own as w falls): the route was planned clear of
@@ -28,8 +28,8 @@ from typing import NamedTuple
 import numpy as np
 
 from forcelets._jit import njit
-from forcelets.common import project_null_space, sigmoid
-from forcelets.obstacles import ObstacleGains, tool_task_rows
+from forcelets.common import sigmoid
+from forcelets.obstacles import ObstacleGains
 from robots._jit import NO_JIT
 
 __all__ = [
@@ -62,7 +62,6 @@ class RouteGains(NamedTuple):
     b_blend: float = 0.03  # rad, ... above which the route acts alone
     obstacle_share_route: float = 0.3  # share of F_obs kept while the route acts alone (w = 1); 1: all of it
     obstacle_reach_route: float = 0.02  # m, the obstacle forcelet's reach b_delta while the route acts alone
-    handover_null_share: float = 0.0  # share of F_route kept, in the tool task's null space, as the route hands over
     limit_offset_rate: float = 1.0  # 1/s, the joint-limit forcelet's offset c at most this × the end's limit margin
 
 
@@ -78,7 +77,6 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     "b_blend": ("rad", 0.01, 1.0),
     "obstacle_share_route": ("", 0.0, 1.0),
     "obstacle_reach_route": ("m", 0.005, 0.4),
-    "handover_null_share": ("", 0.0, 1.0),
     "limit_offset_rate": ("1/s", 0.0, 10.0),
 }
 
@@ -148,12 +146,9 @@ def route_weight(q, route, g):
 
 
 @njit
-def route_following(q, dq, route, g, w, out, J_tool, J_omega, axis_obj, T, G, y):
-    """F_route (n,) into ``out``: w F + (1 − w) η (I − T⁺T) F with F = −α (θ − q_r) − β (θ̇ − σ̇ t̂), the
-    attractor where :func:`route_weight` found it, η = ``handover_null_share`` and T the tool's task
-    (:func:`forcelets.obstacles.tool_task_rows`): as the route hands over, what is kept of its pull
-    holds the posture and leaves the tool's task to reaching and orientation. ``T`` (5, n), ``G``
-    (5, 5), ``y`` (5,) are scratch. Nothing for no route (None: pruned when compiled)."""
+def route_following(q, dq, route, g, w, out):
+    """F_route (n,) into ``out``: w (−α (θ − q_r) − β (θ̇ − σ̇ t̂)), the attractor where
+    :func:`route_weight` found it; nothing for no route (None: pruned when compiled)."""
     if route is None:
         return
     st = route.state
@@ -162,15 +157,10 @@ def route_following(q, dq, route, g, w, out, J_tool, J_omega, axis_obj, T, G, y)
     w1 = route.waypoints_rad[k + 1]
     at_end = sigma >= route.arc_rad[route.arc_rad.shape[0] - 1]
     speed = 0.0 if at_end or length <= 1e-12 else st[R_SPEED] / length
-    kept = (1.0 - w) * g.handover_null_share
-    scale = w + kept
     for j in range(q.shape[0]):
         q_r = w0[j] + s * (w1[j] - w0[j])
         dq_r = speed * (w1[j] - w0[j])
-        out[j] = scale * (-g.alpha_route * (q[j] - q_r) - g.beta_route * (dq[j] - dq_r))
-    if kept > 0.0:  # w F + kept (I − T⁺T) F = scale (I − (kept / scale) T⁺T) F
-        tool_task_rows(J_tool, J_omega, axis_obj, T)
-        project_null_space(T, out, 1e-2, kept / scale, G, y)
+        out[j] = w * (-g.alpha_route * (q[j] - q_r) - g.beta_route * (dq[j] - dq_r))
 
 
 @njit
