@@ -87,7 +87,7 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
     arm = RobotArrays.of(robot)
     n = kin.q.shape[0]
     n_seg = arm.segment_radius_m.shape[0]
-    scratch = Scratch.new(n)
+    scratch = Scratch.of(robot, task)
     parts = np.zeros((len(FORCELETS), n))
     row = RecordRow.new(n, n_seg)
     compose(kin, arm, task, gains, sw, np.zeros(n), row, scratch, dt_s, parts)
@@ -113,7 +113,7 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
             gains.obstacles,
             f,
             one,
-            scratch.Jq,
+            scratch.pairs,
             scratch.work_n,
             scratch.work3,
         )

@@ -22,13 +22,16 @@ from forcelets import damping as _damping
 from forcelets import joint_limits as _joint_limits
 from forcelets import obstacles as _obstacles
 from forcelets import orientation as _orientation
+from forcelets import rate_stage as _rate_stage
 from forcelets import reaching as _reaching
 from forcelets import route_following as _route_following
 from forcelets._jit import njit
 from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
-from forcelets.obstacles import ObstacleGains, keep_off_tool_task, obstacle_avoidance
+from forcelets.common import sigmoid
+from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance, obstacle_substeps
 from forcelets.orientation import OrientationGains, orientation
+from forcelets.rate_stage import RateGains, rate_stage
 from forcelets.reaching import ReachingGains, reaching
 from forcelets.route_following import RouteArrays, RouteGains, route_following, route_weight
 from robots.distance import ObstacleArrays
@@ -43,6 +46,7 @@ class Gains(NamedTuple):
     damping: DampingGains = DampingGains()
     joint_limits: JointLimitGains = JointLimitGains()
     route_following: RouteGains = RouteGains()  # beyond the paper: acts only on a task with a route
+    rate_limits: RateGains = RateGains()  # beyond the paper: the stage after the sum (forcelets/rate_stage.py)
 
     @staticmethod
     def names() -> dict[str, str]:
@@ -70,6 +74,7 @@ GAIN_GROUPS: dict[str, Any] = {  # each group's NamedTuple class
     "damping": DampingGains,
     "joint_limits": JointLimitGains,
     "route_following": RouteGains,
+    "rate_limits": RateGains,
 }
 # every flat gain name → (unit, slider min, slider max), from each forcelet module's GAIN_META
 GAIN_META: dict[str, tuple[str, float, float]] = {
@@ -79,6 +84,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     **_damping.GAIN_META,
     **_joint_limits.GAIN_META,
     **_route_following.GAIN_META,
+    **_rate_stage.GAIN_META,
 }
 
 # The paper's values where the defaults differ (section V and the extensions off):
@@ -94,6 +100,9 @@ PAPER = Gains().replace(
     lookahead_steps=0.0,
     ahead_cut=0.0,
     ahead_rise=0.0,
+    substeps_obs=1.0,
+    onset_s=0.0,
+    rate_share=0.0,
 )
 
 
@@ -207,10 +216,19 @@ class RobotArrays(NamedTuple):
     upper_rad: np.ndarray  # (n,)
     segment_radius_m: np.ndarray  # (S,) capsule radii
     segment_slack_m: np.ndarray  # (S,) how far each URDF cylinder can stick out of its capsule
+    velocity_limit_rad_s: np.ndarray  # (n,) the arm's joint velocity limits (inf: none), the rate stage's
+    acceleration_limit_rad_s2: np.ndarray  # (n,) and its acceleration limits
 
     @classmethod
     def of(cls, robot) -> RobotArrays:
-        return cls(robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m)
+        limits = robot.rate_limits
+        if limits is None:
+            none = np.full(robot.n_joints, np.inf)
+            velocity, acceleration = none, none.copy()
+        else:
+            velocity = np.asarray(limits.velocity_rad_s, dtype=float)
+            acceleration = np.asarray(limits.acceleration_rad_s2, dtype=float)
+        return cls(robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration)
 
 
 class TaskArrays(NamedTuple):
@@ -247,9 +265,15 @@ class Scratch(NamedTuple):
     task_T: np.ndarray  # (5, n)
     task_G: np.ndarray  # (5, 5)
     task_y: np.ndarray  # (5,)
+    pairs: ObstaclePairs  # the obstacle forcelet's pairs within reach, for its sub-steps
+    dq_sub: np.ndarray  # (n,) θ̇ within the obstacle forcelet's sub-steps
+    f_mean: np.ndarray  # (n,) its mean share over them
+    f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage never scales
 
     @classmethod
-    def new(cls, n: int) -> Scratch:
+    def new(cls, n: int, pair_capacity: int = 64) -> Scratch:
+        """Work arrays for n joints; ``pair_capacity``: segments × obstacles of the task (every pair may be
+        within the obstacle forcelet's reach)."""
         return cls(
             np.zeros(n),
             np.zeros(n),
@@ -258,7 +282,16 @@ class Scratch(NamedTuple):
             np.zeros((5, n)),
             np.zeros((5, 5)),
             np.zeros(5),
+            ObstaclePairs.new(n, pair_capacity),
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
         )
+
+    @classmethod
+    def of(cls, robot, task: TaskArrays) -> Scratch:
+        """Work arrays for ``robot`` (:class:`robots.Robot`) and ``task``."""
+        return cls.new(robot.n_joints, max(64, len(robot.segments) * task.obstacles.kind.shape[0]))
 
 
 @njit
@@ -284,7 +317,7 @@ def _share(parts, index, part, on):
 
 
 @njit
-def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
+def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_s=np.inf):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
 
     ``kin``: the state and its kinematics (:class:`robots.KinematicState`); ``arm``:
@@ -300,6 +333,11 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     the combined limit forcelet is evaluated on θ̇ + ``lookahead_steps`` · dt · ΣF of
     the forcelets before it (forcelets/joint_limits.py; dt = 0: on θ̇). Near the
     target F_obs is kept off the tool's task (:func:`forcelets.obstacles.keep_off_tool_task`).
+    ``t_s``: the state's time since the movement began (s): reaching and orientation fade in over
+    ``onset_s`` (R18). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
+    on the shares before it, its kinematics frozen (R17), and its share is their mean; last the rate stage
+    scales all but the obstacle and joint-limit shares into the arm's limits (R19,
+    :func:`forcelets.rate_stage.rate_stage`; docs/EQUATIONS.md § Rate limits).
     """
     q = kin.q
     dq = kin.dq
@@ -315,6 +353,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     route = task.route
     route_on = route is not None
     w_route = route_weight(q, route, gains.route_following) if route_on else 0.0
+    # R18: the goal-directed forcelets ramp in from the start (σ of eq. 5 over onset_s)
+    onset = sigmoid(t_s, 0.0, gains.reaching.onset_s) if gains.reaching.onset_s > 0.0 else 1.0
     d, phi, speed, iota_d = reaching(
         kin.p_world_tool,
         kin.v_world_tool,
@@ -331,6 +371,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     scalars[S_IOTA_D] = iota_d
     if route_on:
         _scale(f, 1.0 - w_route)
+    if onset < 1.0:
+        _scale(f, onset)
     scalars[S_MAG_POS] = _add_norm(ddq, f) if sw.reaching else 0.0
     if parts is not None:
         _share(parts, I_REACHING, f, sw.reaching != 0)
@@ -353,6 +395,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     scalars[S_IOTA_GAMMA] = iota_g
     if route_on:
         _scale(f, 1.0 - w_route)
+    if onset < 1.0:
+        _scale(f, onset)
     scalars[S_MAG_ORI] = _add_norm(ddq, f) if sw.orientation else 0.0
     if parts is not None:
         _share(parts, I_ORIENTATION, f, sw.orientation != 0)
@@ -361,30 +405,39 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
         route_following(q, dq, route, gains.route_following, w_route, f)
         _add_norm(ddq, f)
 
+    g_obs = gains.obstacles
+    pairs = scratch.pairs
     obs_total = obstacle_avoidance(
         kin.points_world,
         kin.J_points,
         dq,
         arm.segment_radius_m,
         task.obstacles,
-        gains.obstacles,
+        g_obs,
         f,
         row.clearance,
-        scratch.Jq,
+        pairs,
         scratch.work_n,
         scratch.work3,
     )
+    safe = scratch.f_safe
     if sw.obstacles:
-        if obs_total > 0.0:
-            keep_off_tool_task(
-                f, d, J_tool, J_omega, axis_obj, gains.obstacles, scratch.task_T, scratch.task_G, scratch.task_y
-            )
+        route_share = 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route) if route_on else 1.0
+        n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.count[0] > 0 else 1
+        if n_sub > 1:  # R17: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
+            obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share, obs_total)
+        elif obs_total > 0.0:
+            keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g_obs, scratch.task_T, scratch.task_G, scratch.task_y)
         if route_on:
-            _scale(f, 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route))
+            _scale(f, route_share)
         _add_norm(ddq, f)
         scalars[S_MAG_OBS] = obs_total
+        for j in range(dq.shape[0]):
+            safe[j] = f[j]
     else:
         scalars[S_MAG_OBS] = 0.0
+        for j in range(dq.shape[0]):
+            safe[j] = 0.0
     if parts is not None:
         _share(parts, I_OBSTACLES, f, sw.obstacles != 0)
 
@@ -416,3 +469,9 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
     if parts is not None:
         _share(parts, I_JOINT_LIMITS, f, True)
+    # R19: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
+    for j in range(dq.shape[0]):
+        safe[j] += f[j]
+    rate_stage(
+        ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt
+    )

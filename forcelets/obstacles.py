@@ -63,6 +63,7 @@ class ObstacleGains(NamedTuple):
     ahead_cut: float = 0.7  # extension: share of the turn's lead along a moving obstacle's motion taken out (0 = off)
     b_ahead: float = 0.01  # m/s, extension: the obstacle's speed across u at which that cut is whole
     ahead_rise: float = 0.5  # extension: share of that cut given to a turn upward, ẑ ⟂ u (0 = none)
+    substeps_obs: float = 25.0  # R17: sub-steps of this forcelet inside the Euler step, kinematics frozen (1 = none)
 
 
 # the unit and slider range (min, max) of each gain of ObstacleGains
@@ -85,6 +86,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     "ahead_cut": ("", 0.0, 2.0),
     "b_ahead": ("m/s", 0.001, 0.2),
     "ahead_rise": ("", 0.0, 2.0),
+    "substeps_obs": ("", 1.0, 100.0),
 }
 
 
@@ -94,18 +96,47 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
 BROAD_PHASE_SLACK_M = 1e-9
 
 
+class ObstaclePairs(NamedTuple):
+    """The pairs (segment, obstacle) within reach in one step, their kinematics frozen for its sub-steps:
+    preallocated scratch of :func:`obstacle_avoidance` and :func:`pair_forces` (docs/EQUATIONS.md
+    § Obstacle avoidance, R17)."""
+
+    Jq: np.ndarray  # (P, 3, n) m/rad, the Jacobian of the segment's closest point q
+    pinv: np.ndarray  # (P, n, 3) rad/m, its damped pseudoinverse (λ_obs), filled when first needed
+    has_pinv: np.ndarray  # (P,) int64, 1 where pinv is filled this step
+    direction: np.ndarray  # (P, 3) the unit vector d̂ from q to the obstacle's closest point o
+    v_obstacle: np.ndarray  # (P, 3) m/s, the obstacle's velocity (world)
+    delta: np.ndarray  # (P,) m, the clearance δ (capsule model)
+    count: np.ndarray  # (1,) int64, how many pairs this step
+
+    @classmethod
+    def new(cls, n: int, capacity: int) -> ObstaclePairs:
+        """Room for ``capacity`` pairs (segments × obstacles: every pair can be within reach)."""
+        capacity = max(int(capacity), 1)
+        return cls(
+            np.zeros((capacity, 3, n)),
+            np.zeros((capacity, n, 3)),
+            np.zeros(capacity, dtype=np.int64),
+            np.zeros((capacity, 3)),
+            np.zeros((capacity, 3)),
+            np.zeros(capacity),
+            np.zeros(1, dtype=np.int64),
+        )
+
+
 @njit
 def obstacle_avoidance(
-    points, J_points, dq, seg_radius, obstacles, g, out, clearance_out, Jq, work_n, work3, slack_m=BROAD_PHASE_SLACK_M
+    points, J_points, dq, seg_radius, obstacles, g, out, clearance_out, pairs, work_n, work3, slack_m=BROAD_PHASE_SLACK_M
 ):
-    """Eq. 16 summed over every segment and obstacle: joint accelerations ``out`` (n,).
+    """Eq. 16 summed over every segment and obstacle: joint accelerations ``out`` (n,) at θ̇ = ``dq``.
 
     ``points`` (2S, 3) and ``J_points`` (2S, 3, n): the segment end points and their
     Jacobians (segment k runs from point 2k to 2k+1); ``seg_radius`` (S,);
     ``obstacles``: :class:`robots.distance.ObstacleArrays` (M obstacles). Writes each
     segment's clearance to its nearest obstacle (capsule model, m) into
-    ``clearance_out`` (S,). ``Jq`` (3, n), ``work_n`` (n,), ``work3`` (3,) are
-    scratch. Returns the magnitude Σ f_obs (m/s²).
+    ``clearance_out`` (S,), and every pair within reach into ``pairs`` (:class:`ObstaclePairs`, whose
+    capacity must be S × M), for :func:`pair_forces` at other velocities (the sub-steps, compose).
+    ``work_n`` (n,), ``work3`` (3,) are scratch. Returns the magnitude Σ f_obs (m/s²).
 
     The broad phase: a pair whose δ is at least the reach (``b_delta``, or ``b_push`` if larger)
     adds nothing, so per segment the obstacle of the smallest lower bound on δ
@@ -118,9 +149,7 @@ def obstacle_avoidance(
     n = out.shape[0]
     n_seg = seg_radius.shape[0]
     n_obs = obstacles.kind.shape[0]
-    for j in range(n):
-        out[j] = 0.0
-    total = 0.0
+    count = 0
     reach = g.b_delta
     if g.b_push > reach and g.alpha_push > 0.0:
         reach = g.b_push
@@ -176,92 +205,172 @@ def obstacle_avoidance(
                 best = delta
             if delta >= reach:
                 continue
+            # a pair within reach: its geometry and q's Jacobian, frozen for the step's sub-steps
+            if count >= pairs.delta.shape[0]:
+                raise ValueError("obstacle_avoidance: more pairs within reach than ObstaclePairs holds (S × M)")
+            p = count
+            count += 1
             if dist > 1e-12:
-                dhx, dhy, dhz = dx / dist, dy / dist, dz / dist
+                pairs.direction[p, 0] = dx / dist
+                pairs.direction[p, 1] = dy / dist
+                pairs.direction[p, 2] = dz / dist
             else:
-                dhx, dhy, dhz = 0.0, 0.0, 1.0
-            # velocity of q relative to the obstacle (0 for one at rest) and q's Jacobian
-            ux = -obstacles.velocity[m_i, 0]
-            uy = -obstacles.velocity[m_i, 1]
-            uz = -obstacles.velocity[m_i, 2]
+                pairs.direction[p, 0] = 0.0
+                pairs.direction[p, 1] = 0.0
+                pairs.direction[p, 2] = 1.0
+            for r in range(3):
+                pairs.v_obstacle[p, r] = obstacles.velocity[m_i, r]
+            pairs.delta[p] = delta
+            pairs.has_pinv[p] = 0
             for j in range(n):
-                j0 = (1.0 - s) * J_points[ia, 0, j] + s * J_points[ib, 0, j]
-                j1 = (1.0 - s) * J_points[ia, 1, j] + s * J_points[ib, 1, j]
-                j2 = (1.0 - s) * J_points[ia, 2, j] + s * J_points[ib, 2, j]
-                Jq[0, j] = j0
-                Jq[1, j] = j1
-                Jq[2, j] = j2
-                ux += j0 * dq[j]
-                uy += j1 * dq[j]
-                uz += j2 * dq[j]
-            speed = math.sqrt(ux * ux + uy * uy + uz * uz)
-            m_app = ux * dhx + uy * dhy + uz * dhz
-            w_delta = 1.0 - sigmoid(delta, g.a_delta, g.b_delta)
-            fx = 0.0
-            fy = 0.0
-            fz = 0.0
-            f_mag = 0.0
-            if w_delta > 0.0 and speed > 1e-9:
-                psi = math.acos(min(1.0, max(-1.0, m_app / speed)))
-                w_psi = 1.0 - sigmoid(psi, g.a_psi, g.b_psi)
-                w_m = sigmoid(m_app, g.a_m, g.b_m)
-                f_mag = g.alpha_obs * w_delta * w_psi * w_m
-                if g.b_speed > 0.0:
-                    f_mag *= sigmoid(speed, 0.0, g.b_speed)
-                if f_mag > 0.0:
-                    uhx, uhy, uhz = ux / speed, uy / speed, uz / speed
-                    # away from O, perpendicular to u: −(d̂ − ⟨d̂, û⟩ û)
-                    c = dhx * uhx + dhy * uhy + dhz * uhz
-                    ex, ey, ez = -(dhx - c * uhx), -(dhy - c * uhy), -(dhz - c * uhz)
-                    en = math.sqrt(ex * ex + ey * ey + ez * ez)
-                    if en < 1e-6:  # heading straight at O: turn upward, else straight back
-                        ex, ey, ez = -uhz * uhx, -uhz * uhy, 1.0 - uhz * uhz
-                        en = math.sqrt(ex * ex + ey * ey + ez * ez)
-                        if en < 1e-6:
-                            ex, ey, ez, en = -dhx, -dhy, -dhz, 1.0
-                    ex, ey, ez = ex / en, ey / en, ez / en
-                    if g.ahead_cut > 0.0:
-                        # a moving obstacle: p̂ = v_O across û; the turn's lead ahead of the obstacle,
-                        # ⟨ê, p̂⟩ > 0, is cut by h (v_O = 0, a static obstacle: skipped)
-                        vox = obstacles.velocity[m_i, 0]
-                        voy = obstacles.velocity[m_i, 1]
-                        voz = obstacles.velocity[m_i, 2]
-                        cv = vox * uhx + voy * uhy + voz * uhz
-                        px, py, pz = vox - cv * uhx, voy - cv * uhy, voz - cv * uhz
-                        pn = math.sqrt(px * px + py * py + pz * pz)
-                        if pn > 1e-9:
-                            px, py, pz = px / pn, py / pn, pz / pn
-                            lead = ex * px + ey * py + ez * pz
-                            if lead > 0.0:
-                                h = g.ahead_cut * sigmoid(pn, 0.0, g.b_ahead) * lead
-                                ex, ey, ez = ex - h * px, ey - h * py, ez - h * pz
-                                if g.ahead_rise > 0.0:  # what was cut goes, by that share, upward (ẑ ⟂ u)
-                                    zx, zy, zz = -uhz * uhx, -uhz * uhy, 1.0 - uhz * uhz
-                                    zn = math.sqrt(zx * zx + zy * zy + zz * zz)
-                                    if zn > 1e-6:
-                                        r = g.ahead_rise * h / zn
-                                        ex, ey, ez = ex + r * zx, ey + r * zy, ez + r * zz
-                    ez = ez + g.kappa_up
-                    en = math.sqrt(ex * ex + ey * ey + ez * ez)
-                    fx, fy, fz = f_mag * ex / en, f_mag * ey / en, f_mag * ez / en
-            if g.alpha_push > 0.0:
-                push = g.alpha_push * (1.0 - sigmoid(delta, 0.0, g.b_push))
-                if push > 0.0:
-                    fx -= push * dhx
-                    fy -= push * dhy
-                    fz -= push * dhz
-                    f_mag += push
-            if f_mag <= 0.0:
-                continue
-            total += f_mag
-            work3[0] = fx
-            work3[1] = fy
-            work3[2] = fz
-            solve_damped_3(Jq, work3, g.damping_obs, work_n)
-            for j in range(n):
-                out[j] += work_n[j]
+                pairs.Jq[p, 0, j] = (1.0 - s) * J_points[ia, 0, j] + s * J_points[ib, 0, j]
+                pairs.Jq[p, 1, j] = (1.0 - s) * J_points[ia, 1, j] + s * J_points[ib, 1, j]
+                pairs.Jq[p, 2, j] = (1.0 - s) * J_points[ia, 2, j] + s * J_points[ib, 2, j]
         clearance_out[k] = best
+    pairs.count[0] = count
+    return pair_forces(pairs, dq, g, out, work_n, work3)
+
+
+@njit
+def pair_forces(pairs, dq, g, out, work_n, work3):
+    """Eq. 16 (and the push-away) of every pair in ``pairs`` at the joint velocity ``dq``, the pairs'
+    geometry and Jacobians as :func:`obstacle_avoidance` found them: joint accelerations ``out`` (n,),
+    each pair's f_obs mapped by its damped pseudoinverse (computed on first use, kept for the step).
+    Returns Σ f_obs (m/s²)."""
+    n = out.shape[0]
+    for j in range(n):
+        out[j] = 0.0
+    total = 0.0
+    for p in range(pairs.count[0]):
+        Jq = pairs.Jq[p]
+        # velocity of q relative to the obstacle (0 for one at rest)
+        ux = -pairs.v_obstacle[p, 0]
+        uy = -pairs.v_obstacle[p, 1]
+        uz = -pairs.v_obstacle[p, 2]
+        for j in range(n):
+            ux += Jq[0, j] * dq[j]
+            uy += Jq[1, j] * dq[j]
+            uz += Jq[2, j] * dq[j]
+        fx, fy, fz, f_mag = _pair_force(ux, uy, uz, pairs, p, g)
+        if f_mag <= 0.0:
+            continue
+        total += f_mag
+        pinv = pairs.pinv[p]
+        if pairs.has_pinv[p] == 0:
+            for r in range(3):  # column r of J_q⁺: J_q⁺ e_r
+                work3[0] = 0.0
+                work3[1] = 0.0
+                work3[2] = 0.0
+                work3[r] = 1.0
+                solve_damped_3(Jq, work3, g.damping_obs, work_n)
+                for j in range(n):
+                    pinv[j, r] = work_n[j]
+            pairs.has_pinv[p] = 1
+        for j in range(n):
+            out[j] += pinv[j, 0] * fx + pinv[j, 1] * fy + pinv[j, 2] * fz
     return total
+
+
+@njit(inline="always")
+def _pair_force(ux, uy, uz, pairs, p, g):
+    """f_obs of pair ``p`` (a Cartesian acceleration, m/s², world) for the relative velocity u of its
+    point q, and its magnitude: eq. 16's weights and direction, the extensions, the push-away."""
+    dhx, dhy, dhz = pairs.direction[p, 0], pairs.direction[p, 1], pairs.direction[p, 2]
+    delta = pairs.delta[p]
+    speed = math.sqrt(ux * ux + uy * uy + uz * uz)
+    m_app = ux * dhx + uy * dhy + uz * dhz
+    w_delta = 1.0 - sigmoid(delta, g.a_delta, g.b_delta)
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    f_mag = 0.0
+    if w_delta > 0.0 and speed > 1e-9:
+        psi = math.acos(min(1.0, max(-1.0, m_app / speed)))
+        w_psi = 1.0 - sigmoid(psi, g.a_psi, g.b_psi)
+        w_m = sigmoid(m_app, g.a_m, g.b_m)
+        f_mag = g.alpha_obs * w_delta * w_psi * w_m
+        if g.b_speed > 0.0:
+            f_mag *= sigmoid(speed, 0.0, g.b_speed)
+        if f_mag > 0.0:
+            uhx, uhy, uhz = ux / speed, uy / speed, uz / speed
+            # away from O, perpendicular to u: −(d̂ − ⟨d̂, û⟩ û)
+            c = dhx * uhx + dhy * uhy + dhz * uhz
+            ex, ey, ez = -(dhx - c * uhx), -(dhy - c * uhy), -(dhz - c * uhz)
+            en = math.sqrt(ex * ex + ey * ey + ez * ez)
+            if en < 1e-6:  # heading straight at O: turn upward, else straight back
+                ex, ey, ez = -uhz * uhx, -uhz * uhy, 1.0 - uhz * uhz
+                en = math.sqrt(ex * ex + ey * ey + ez * ez)
+                if en < 1e-6:
+                    ex, ey, ez, en = -dhx, -dhy, -dhz, 1.0
+            ex, ey, ez = ex / en, ey / en, ez / en
+            if g.ahead_cut > 0.0:
+                # a moving obstacle: p̂ = v_O across û; the turn's lead ahead of the obstacle,
+                # ⟨ê, p̂⟩ > 0, is cut by h (v_O = 0, a static obstacle: skipped)
+                vox = pairs.v_obstacle[p, 0]
+                voy = pairs.v_obstacle[p, 1]
+                voz = pairs.v_obstacle[p, 2]
+                cv = vox * uhx + voy * uhy + voz * uhz
+                px, py, pz = vox - cv * uhx, voy - cv * uhy, voz - cv * uhz
+                pn = math.sqrt(px * px + py * py + pz * pz)
+                if pn > 1e-9:
+                    px, py, pz = px / pn, py / pn, pz / pn
+                    lead = ex * px + ey * py + ez * pz
+                    if lead > 0.0:
+                        h = g.ahead_cut * sigmoid(pn, 0.0, g.b_ahead) * lead
+                        ex, ey, ez = ex - h * px, ey - h * py, ez - h * pz
+                        if g.ahead_rise > 0.0:  # what was cut goes, by that share, upward (ẑ ⟂ u)
+                            zx, zy, zz = -uhz * uhx, -uhz * uhy, 1.0 - uhz * uhz
+                            zn = math.sqrt(zx * zx + zy * zy + zz * zz)
+                            if zn > 1e-6:
+                                r = g.ahead_rise * h / zn
+                                ex, ey, ez = ex + r * zx, ey + r * zy, ez + r * zz
+            ez = ez + g.kappa_up
+            en = math.sqrt(ex * ex + ey * ey + ez * ez)
+            fx, fy, fz = f_mag * ex / en, f_mag * ey / en, f_mag * ez / en
+    if g.alpha_push > 0.0:
+        push = g.alpha_push * (1.0 - sigmoid(delta, 0.0, g.b_push))
+        if push > 0.0:
+            fx -= push * dhx
+            fy -= push * dhy
+            fz -= push * dhz
+            f_mag += push
+    return fx, fy, fz, f_mag
+
+
+@njit
+def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_share, first_total):
+    """R17: the forcelet's share (into ``scratch.f_part``, which holds it at θ̇ = ``dq``, magnitude
+    ``first_total``) the mean over ``n_sub`` sub-steps of the Euler step, h = dt / n_sub, on
+    θ̇' ← θ̇' + h (``ddq`` + ``route_share`` F_obs(θ̇')): ``ddq`` the shares composed before this forcelet,
+    held; J_q, the closest points and δ of the step's pairs frozen (``scratch.pairs``); F_obs kept off the
+    tool's task near the target (:func:`keep_off_tool_task`, ``kin``'s tool Jacobians, the object axis,
+    the distance ``d``) in each. ``scratch``: :class:`forcelets.compose.Scratch`. Returns the mean Σ f_obs
+    (m/s²). docs/EQUATIONS.md § Obstacle avoidance."""
+    n = dq.shape[0]
+    f = scratch.f_part
+    dq_sub = scratch.dq_sub
+    f_mean = scratch.f_mean
+    for j in range(n):
+        dq_sub[j] = dq[j]
+        f_mean[j] = 0.0
+    h = dt / n_sub
+    total = 0.0
+    for k in range(n_sub):
+        mag = first_total if k == 0 else pair_forces(scratch.pairs, dq_sub, g, f, scratch.work_n, scratch.work3)
+        if mag > 0.0:
+            keep_off_tool_task(
+                f, d, kin.J_tool, kin.J_omega_tool, axis_obj, g, scratch.task_T, scratch.task_G, scratch.task_y
+            )
+            total += mag
+            for j in range(n):
+                f_mean[j] += f[j]
+                dq_sub[j] += h * (ddq[j] + route_share * f[j])
+        else:
+            for j in range(n):
+                dq_sub[j] += h * ddq[j]
+    for j in range(n):
+        f[j] = f_mean[j] / n_sub
+    return total / n_sub
 
 
 @njit

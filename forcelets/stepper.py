@@ -81,10 +81,11 @@ def move(motion, task, goals, t):
 
 
 @njit
-def compose_state(run, row):
-    """Eq. 25 for the state in ``run.kin`` (its kinematics filled in): θ̈ into ``run.ddq``, its
-    behavioural variables into ``row`` (not the forcelets' shares: forcelets/breakdown.py asks compose for those)."""
-    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
+def compose_state(run, row, t_s):
+    """Eq. 25 for the state in ``run.kin`` (its kinematics filled in) at time ``t_s`` (s): θ̈ into ``run.ddq``,
+    its behavioural variables into ``row`` (not the forcelets' shares: forcelets/breakdown.py asks compose
+    for those)."""
+    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt, None, t_s)
 
 
 @njit(inline="always")
@@ -194,7 +195,7 @@ def step(run, i, k):
     row = RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
     if run.motion.moving != 0:
         move(run.motion, run.task, run.goals, i * run.dt)
-    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt)
+    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt, None, i * run.dt)
     status = judge(run, row, i, k)
     if status == CONTINUE:
         euler_step(
@@ -273,7 +274,7 @@ def new_run(
         switches.codes(),
         Criteria(*map(float, criteria)),
         np.zeros(n),
-        Scratch.new(n),
+        Scratch.of(robot, task_arrays),
         Record.new(rows, n, len(robot.segments)),
         np.zeros(4, dtype=np.int64),
         np.zeros(3),
@@ -353,7 +354,7 @@ class Stepper:
         if self.held:
             self._hold()
         self.kinematics()
-        compose_state(run, row)
+        compose_state(run, row, i * run.dt)
 
     def judge(self, i: int, row: RecordRow, k: int | None = None) -> int:
         """:func:`judge` (record row ``k``, default i), the referee asked when it says CHECK_COLLISION:

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import forcelets
-from forcelets.obstacles import obstacle_avoidance
+from forcelets.obstacles import ObstaclePairs, obstacle_avoidance
 from forcelets.orientation import orientation
 from forcelets.reaching import reaching
 from robots.distance import closest_segment_obstacle, obstacle_arrays
@@ -66,7 +66,7 @@ def call_obstacles(cora, kin, obstacle, g=forcelets.ObstacleGains()):
     out = np.zeros(8)
     clearance = np.full(n_seg, np.inf)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m,
-                               obstacle_arrays([obstacle]), g, out, clearance, np.zeros((3, 8)),
+                               obstacle_arrays([obstacle]), g, out, clearance, ObstaclePairs.new(8, n_seg),
                                np.zeros(8), np.zeros(3))
     return out, total, clearance
 

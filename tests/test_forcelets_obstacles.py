@@ -15,7 +15,13 @@ from forcelet_calls import SEGMENT, approaching_dq, call_obstacles, obstacle_bes
 
 import forcelets
 from forcelets.common import sigmoid
-from forcelets.obstacles import BROAD_PHASE_SLACK_M, keep_off_tool_task, obstacle_avoidance, tool_task_rows
+from forcelets.obstacles import (
+    BROAD_PHASE_SLACK_M,
+    ObstaclePairs,
+    keep_off_tool_task,
+    obstacle_avoidance,
+    tool_task_rows,
+)
 from robots.distance import clearance_lower_bound, obstacle_arrays
 from robots.geometry import Box, Cylinder, Sphere
 
@@ -103,7 +109,7 @@ def test_obstacle_forcelet_sums_over_obstacles(cora, q_start):
     out = np.zeros(8)
     clearance = np.zeros(len(cora.segments))
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m,
-                               obstacle_arrays([o1, o2, o3]), g, out, clearance, np.zeros((3, 8)),
+                               obstacle_arrays([o1, o2, o3]), g, out, clearance, ObstaclePairs.new(8, 3 * len(cora.segments)),
                                np.zeros(8), np.zeros(3))
     np.testing.assert_allclose(out, sum(p[0] for p in parts), atol=1e-12)
     assert total == pytest.approx(sum(p[1] for p in parts))
@@ -135,7 +141,7 @@ def _avoid(arm, kin, arrays, g, slack_m):
     n, n_seg = arm.n_joints, len(arm.segments)
     out, clearance = np.zeros(n), np.zeros(n_seg)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, arm.segment_radii_m, arrays, g, out,
-                               clearance, np.zeros((3, n)), np.zeros(n), np.zeros(3), slack_m)
+                               clearance, ObstaclePairs.new(n, n_seg * arrays.kind.shape[0]), np.zeros(n), np.zeros(3), slack_m)
     return out, total, clearance
 
 
@@ -210,7 +216,8 @@ def call_obstacles_moving(cora, kin, obstacle, v_obstacle, g):
     arrays.velocity[0] = v_obstacle
     out = np.zeros(8)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m, arrays, g, out,
-                               np.full(len(cora.segments), np.inf), np.zeros((3, 8)), np.zeros(8), np.zeros(3))
+                               np.full(len(cora.segments), np.inf), ObstaclePairs.new(8, len(cora.segments)), np.zeros(8),
+                               np.zeros(3))
     return out, total
 
 
