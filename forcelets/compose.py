@@ -22,7 +22,7 @@ from forcelets import damping as _damping
 from forcelets import joint_limits as _joint_limits
 from forcelets import obstacles as _obstacles
 from forcelets import orientation as _orientation
-from forcelets import rate_stage as _rate_stage
+from forcelets import rate_limits as _rate_limits
 from forcelets import reaching as _reaching
 from forcelets import route_following as _route_following
 from forcelets._jit import njit
@@ -31,7 +31,7 @@ from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
 from forcelets.common import sigmoid
 from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance, obstacle_substeps
 from forcelets.orientation import OrientationGains, orientation
-from forcelets.rate_stage import RateGains, rate_stage
+from forcelets.rate_limits import RateGains, rate_stage
 from forcelets.reaching import ReachingGains, reaching
 from forcelets.route_following import RouteArrays, RouteGains, route_following, route_weight
 from robots.distance import ObstacleArrays
@@ -46,7 +46,7 @@ class Gains(NamedTuple):
     damping: DampingGains = DampingGains()
     joint_limits: JointLimitGains = JointLimitGains()
     route_following: RouteGains = RouteGains()  # beyond the paper: acts only on a task with a route
-    rate_limits: RateGains = RateGains()  # beyond the paper: the stage after the sum (forcelets/rate_stage.py)
+    rate_limits: RateGains = RateGains()  # beyond the paper: the stage after the sum (forcelets/rate_limits.py)
 
     @staticmethod
     def names() -> dict[str, str]:
@@ -84,7 +84,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     **_damping.GAIN_META,
     **_joint_limits.GAIN_META,
     **_route_following.GAIN_META,
-    **_rate_stage.GAIN_META,
+    **_rate_limits.GAIN_META,
 }
 
 # The paper's values where the defaults differ (section V and the extensions off):
@@ -337,7 +337,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     ``onset_s`` (R18). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
     on the shares before it, its kinematics frozen (R17), and its share is their mean; last the rate stage
     scales all but the obstacle and joint-limit shares into the arm's limits (R19,
-    :func:`forcelets.rate_stage.rate_stage`; docs/EQUATIONS.md § Rate limits).
+    :func:`forcelets.rate_limits.rate_stage`; docs/EQUATIONS.md § Rate limits).
     """
     q = kin.q
     dq = kin.dq

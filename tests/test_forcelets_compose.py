@@ -91,8 +91,8 @@ def test_compose_is_the_sum_of_the_forcelets(cora, q_start):
     assert named["mag_obstacles"] == pytest.approx(total)
     assert named["damping_weight"] == pytest.approx((1 - iota_d) * (1 - iota_g))
     # with the Euler step given, the combined limit forcelet sees the velocity the others are about to give
-    dt = 0.025
-    compose(kin, arm, task, gains, sw.codes(), ddq, row, Scratch.new(8), dt)
+    dt = 0.025  # one sub-step of the obstacle forcelet and no rate stage: the sum as it is (R17, R19 elsewhere)
+    compose(kin, arm, task, gains.replace(substeps_obs=1.0, rate_share=0.0), sw.codes(), ddq, row, Scratch.new(8), dt)
     others = F_pos + F_ori + F_obs + F_damp
     F_lim_ahead = np.zeros(8)
     joint_limits(q, dq + gains.joint_limits.lookahead_steps * dt * others, cora.lower_rad, cora.upper_rad,
