@@ -334,10 +334,10 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     the forcelets before it (forcelets/joint_limits.py; dt = 0: on θ̇). Near the
     target F_obs is kept off the tool's task (:func:`forcelets.obstacles.keep_off_tool_task`).
     ``t_s``: the state's time since the movement began (s): reaching and orientation fade in over
-    ``onset_s`` (R18). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
-    on the shares before it, its kinematics frozen (R17), and its share is their mean; last the rate stage
-    scales all but the obstacle and joint-limit shares into the arm's limits (R19,
-    :func:`forcelets.rate_limits.rate_stage`; docs/EQUATIONS.md § Rate limits).
+    ``onset_s`` (R16). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
+    on the shares before it, its kinematics frozen (R15), and its share is their mean; last the rate stage
+    scales all but the obstacle and joint-limit shares into the arm's limits (R17,
+    :func:`forcelets.rate_limits.rate_stage`; docs/EQUATIONS.md § The rate stage).
     """
     q = kin.q
     dq = kin.dq
@@ -353,7 +353,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     route = task.route
     route_on = route is not None
     w_route = route_weight(q, route, gains.route_following) if route_on else 0.0
-    # R18: the goal-directed forcelets ramp in from the start (σ of eq. 5 over onset_s)
+    # R16: the goal-directed forcelets ramp in from the start (σ of eq. 5 over onset_s)
     onset = sigmoid(t_s, 0.0, gains.reaching.onset_s) if gains.reaching.onset_s > 0.0 else 1.0
     d, phi, speed, iota_d = reaching(
         kin.p_world_tool,
@@ -424,7 +424,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     if sw.obstacles:
         route_share = 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route) if route_on else 1.0
         n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.count[0] > 0 else 1
-        if n_sub > 1:  # R17: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
+        if n_sub > 1:  # R15: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
             obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share, obs_total)
         elif obs_total > 0.0:
             keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g_obs, scratch.task_T, scratch.task_G, scratch.task_y)
@@ -469,7 +469,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
     if parts is not None:
         _share(parts, I_JOINT_LIMITS, f, True)
-    # R19: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
+    # R17: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
     for j in range(dq.shape[0]):
         safe[j] += f[j]
     rate_stage(

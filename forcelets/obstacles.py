@@ -63,7 +63,7 @@ class ObstacleGains(NamedTuple):
     ahead_cut: float = 0.7  # extension: share of the turn's lead along a moving obstacle's motion taken out (0 = off)
     b_ahead: float = 0.01  # m/s, extension: the obstacle's speed across u at which that cut is whole
     ahead_rise: float = 0.5  # extension: share of that cut given to a turn upward, ẑ ⟂ u (0 = none)
-    substeps_obs: float = 25.0  # R17: sub-steps of this forcelet inside the Euler step, kinematics frozen (1 = none)
+    substeps_obs: float = 25.0  # R15: sub-steps of this forcelet inside the Euler step, kinematics frozen (1 = none)
 
 
 # the unit and slider range (min, max) of each gain of ObstacleGains
@@ -99,7 +99,7 @@ BROAD_PHASE_SLACK_M = 1e-9
 class ObstaclePairs(NamedTuple):
     """The pairs (segment, obstacle) within reach in one step, their kinematics frozen for its sub-steps:
     preallocated scratch of :func:`obstacle_avoidance` and :func:`pair_forces` (docs/EQUATIONS.md
-    § Obstacle avoidance, R17)."""
+    § Obstacle avoidance, R15)."""
 
     Jq: np.ndarray  # (P, 3, n) m/rad, the Jacobian of the segment's closest point q
     pinv: np.ndarray  # (P, n, 3) rad/m, its damped pseudoinverse (λ_obs), filled when first needed
@@ -339,7 +339,7 @@ def _pair_force(ux, uy, uz, pairs, p, g):
 
 @njit
 def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_share, first_total):
-    """R17: the forcelet's share (into ``scratch.f_part``, which holds it at θ̇ = ``dq``, magnitude
+    """R15: the forcelet's share (into ``scratch.f_part``, which holds it at θ̇ = ``dq``, magnitude
     ``first_total``) the mean over ``n_sub`` sub-steps of the Euler step, h = dt / n_sub, on
     θ̇' ← θ̇' + h (``ddq`` + ``route_share`` F_obs(θ̇')): ``ddq`` the shares composed before this forcelet,
     held; J_q, the closest points and δ of the step's pairs frozen (``scratch.pairs``); F_obs kept off the

@@ -1,6 +1,6 @@
 """The rate stage after eq. 25's sum: θ̈ kept within the arm's joint velocity and acceleration limits.
 
-Beyond the paper (docs/EQUATIONS.md § Rate limits, R19): θ̈ = F_safe + s F_rest, F_safe the obstacle
+Beyond the paper (docs/EQUATIONS.md § The rate stage, R17): θ̈ = F_safe + s F_rest, F_safe the obstacle
 and joint-limit forcelets' shares (never scaled: stopping safely beats reaching), F_rest the rest
 (reaching, orientation, the route, damping), and s ∈ [0, 1] the largest scale that keeps every joint
 within ``rate_share`` of its acceleration limit and, after the Euler step, of its velocity limit. A

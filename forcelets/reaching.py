@@ -10,7 +10,7 @@ Reconstruction choices (docs/EQUATIONS.md, the list at its end):
 Why the values: a_d, b_d (docs/MEASUREMENTS.md § regime-thresholds); the singularity-robust
 damping λ_s, an addition (docs/MEASUREMENTS.md § reaching-singular-damping); the final-approach
 pull ``min_pull_m_s2``, an extension off in ``PAPER`` (docs/MEASUREMENTS.md § final-pull-floor); the
-smooth onset ``onset_s`` (R18, applied in forcelets/compose.py; docs/MEASUREMENTS.md § smooth-onset).
+smooth onset ``onset_s`` (R16, applied in forcelets/compose.py; docs/MEASUREMENTS.md § smooth-onset).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ class ReachingGains(NamedTuple):
     damping_pos_singular: float = 0.1  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper)
     min_pull_m_s2: float = 0.25  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
-    onset_s: float = 0.5  # s, R18: reaching and orientation fade in over this time from the start (0 = paper)
+    onset_s: float = 0.5  # s, R16: reaching and orientation fade in over this time from the start (0 = paper)
 
 
 # the unit and slider range (min, max) of each gain of ReachingGains

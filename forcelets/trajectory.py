@@ -179,8 +179,9 @@ class Criteria(NamedTuple):
     # the arm's rate limits judged (forcelets/rates.py): a reached movement whose velocity or acceleration
     # (the 25 ms steps') or jerk (at 1 kHz) exceeds the robot's limit by more than rate_tolerance (a share
     # of the limit) is "over_limits". A float flag, 1.0 on, 0.0 off (compiled code reads the criteria as
-    # floats); off by default until the engine keeps movements within the limits (issue 28, point 3)
-    rate_limits: float = 0.0
+    # floats); on since the engine keeps movements within the limits (issue 28, point 3: the rate stage,
+    # forcelets/rate_limits.py); 0.0 judges as before it
+    rate_limits: float = 1.0
     rate_tolerance: float = 1e-6
 
     def as_dict(self) -> dict:

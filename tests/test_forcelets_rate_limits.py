@@ -1,6 +1,6 @@
-"""Issue 28's engine change (docs/EQUATIONS.md § Rate limits): the obstacle forcelet's sub-steps inside
-the Euler step (R17), the smooth onset of reaching and orientation (R18), and the rate stage that scales
-all but the obstacle and joint-limit shares into the arm's velocity and acceleration limits (R19)."""
+"""Issue 28's engine change (docs/EQUATIONS.md § The rate stage): the obstacle forcelet's sub-steps inside
+the Euler step (R15), the smooth onset of reaching and orientation (R16), and the rate stage that scales
+all but the obstacle and joint-limit shares into the arm's velocity and acceleration limits (R17)."""
 
 from __future__ import annotations
 
@@ -63,7 +63,7 @@ def _obstacle_state(cora, q_start, rng_seed=3):
 
 
 def test_the_obstacle_share_is_the_mean_over_its_substeps(cora, q_start):
-    """R17: F_obs the mean of F_obs(θ̇') over n sub-steps, θ̇' ← θ̇' + h (F_before + F_obs(θ̇')), the
+    """R15: F_obs the mean of F_obs(θ̇') over n sub-steps, θ̇' ← θ̇' + h (F_before + F_obs(θ̇')), the
     kinematics frozen; F_before the shares composed before it (reaching, orientation: switched off here,
     so none) — against the sub-steps taken here in Python with the forcelet called alone."""
     obs, kin = _obstacle_state(cora, q_start)
@@ -86,14 +86,14 @@ def test_the_obstacle_share_is_the_mean_over_its_substeps(cora, q_start):
     assert np.linalg.norm(shares[0]) > 1.0  # the forcelet acts at full strength at first ...
     assert np.linalg.norm(shares[0] - shares[-1]) > 0.1 * np.linalg.norm(shares[0])  # ... and less as it turns u
     np.testing.assert_allclose(parts[2], expected, atol=1e-9)
-    # one sub-step: the forcelet at θ̇, as before R17
+    # one sub-step: the forcelet at θ̇, as before R15
     compose(kin, arm, task, gains.replace(substeps_obs=1.0), sw.codes(), np.zeros(8),
             RecordRow.new(8, len(cora.segments)), Scratch.new(8), DT, parts)
     np.testing.assert_allclose(parts[2], shares[0], atol=1e-12)
 
 
 def test_reaching_and_orientation_fade_in_over_the_onset(cora, q_start):
-    """R18: at t = 0 reaching and orientation give nothing, at t = onset_s / 2 half (σ of eq. 5), from
+    """R16: at t = 0 reaching and orientation give nothing, at t = onset_s / 2 half (σ of eq. 5), from
     onset_s on all of it."""
     kin = cora.kinematics(q_start.copy(), np.zeros(8))
     gains = forcelets.Gains()

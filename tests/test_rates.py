@@ -170,7 +170,7 @@ def test_over_limits_with_the_flag_on_and_not_with_it_off(panda_run, joint_3_rad
     if over:  # 3 rad/s against 2.175: the velocity too; jerk of a 12 rad/s² switch within a step
         assert judged.velocity_ratio == pytest.approx(0.25 * joint_3_rad_s2 / 2.175, rel=0.05)
         assert judged.largest_rate()[0] in ("velocity", "acceleration", "jerk") and judged.largest_rate()[1] > 1.0
-    off = verdict(movement, "reached", REACHED, 0, "", referee, DT, None, panda.rate_limits, forcelets.Criteria())
+    off = verdict(movement, "reached", REACHED, 0, "", referee, DT, None, panda.rate_limits, forcelets.Criteria(rate_limits=0.0))
     assert off.outcome == "reached" and not off.rates_judged
     assert dataclasses.replace(off, rates_judged=True, outcome=judged.outcome) == judged  # the same figures
     # only a reached movement is over the limits; a failure keeps its outcome
@@ -200,7 +200,7 @@ def test_the_engines_movement_over_franka_limits_only_where_judged(panda_run):
 
 
 def test_the_rate_figures_are_written_only_where_judged():
-    off = forcelets.Criteria()
+    off = forcelets.Criteria(rate_limits=0.0)
     assert "rate_limits" not in off.as_dict() and off.as_dict() == {
         k: v for k, v in off._asdict().items() if k not in ("rate_limits", "rate_tolerance")}
     assert forcelets.Criteria(rate_limits=1.0).as_dict()["rate_tolerance"] == off.rate_tolerance
