@@ -52,13 +52,13 @@ class ObstacleGains(NamedTuple):
     b_m: float = 0.03  # m/s, approach speed of full weight
     kappa_up: float = 0.1  # upward share of the direction
     damping_obs: float = 0.3  # λ of the damped pseudoinverse of J_q
-    alpha_push: float = 1.0  # m/s², extension: push-away of a close segment (0 = off, the paper)
-    b_push: float = 0.01  # m, extension: range of the push-away
+    alpha_push: float = 5.0  # m/s², extension: push-away of a close segment (0 = off, the paper)
+    b_push: float = 0.02  # m, extension: range of the push-away
     b_speed: float = 0.01  # m/s, extension: full strength only above this segment speed (0 = off, the paper)
     task_null_share: float = (
         1.0  # extension: share of F_obs kept out of the tool's task at the target (0 = off, the paper)
     )
-    b_task_null: float = 0.05  # m, extension: tool–target distance below which that share fades in
+    b_task_null: float = 0.1  # m, extension: tool–target distance below which that share fades in
     damping_task_null: float = 0.01  # λ of the pseudoinverse of the tool's task in that projection
     ahead_cut: float = 0.7  # extension: share of the turn's lead along a moving obstacle's motion taken out (0 = off)
     b_ahead: float = 0.01  # m/s, extension: the obstacle's speed across u at which that cut is whole
