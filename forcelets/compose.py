@@ -26,9 +26,9 @@ from forcelets import rate_limits as _rate_limits
 from forcelets import reaching as _reaching
 from forcelets import route_following as _route_following
 from forcelets._jit import njit
+from forcelets.common import sigmoid
 from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
-from forcelets.common import sigmoid
 from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance, obstacle_substeps
 from forcelets.orientation import OrientationGains, orientation
 from forcelets.rate_limits import RateGains, rate_stage
@@ -228,7 +228,9 @@ class RobotArrays(NamedTuple):
         else:
             velocity = np.asarray(limits.velocity_rad_s, dtype=float)
             acceleration = np.asarray(limits.acceleration_rad_s2, dtype=float)
-        return cls(robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration)
+        return cls(
+            robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration
+        )
 
 
 class TaskArrays(NamedTuple):
@@ -423,7 +425,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     safe = scratch.f_safe
     if sw.obstacles:
         route_share = 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route) if route_on else 1.0
-        n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.count[0] > 0 else 1
+        n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.n_pairs[0] > 0 else 1
         if n_sub > 1:  # R15: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
             obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share, obs_total)
         elif obs_total > 0.0:
@@ -472,6 +474,4 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     # R17: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
     for j in range(dq.shape[0]):
         safe[j] += f[j]
-    rate_stage(
-        ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt
-    )
+    rate_stage(ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt)

@@ -107,7 +107,7 @@ class ObstaclePairs(NamedTuple):
     direction: np.ndarray  # (P, 3) the unit vector d̂ from q to the obstacle's closest point o
     v_obstacle: np.ndarray  # (P, 3) m/s, the obstacle's velocity (world)
     delta: np.ndarray  # (P,) m, the clearance δ (capsule model)
-    count: np.ndarray  # (1,) int64, how many pairs this step
+    n_pairs: np.ndarray  # (1,) int64, how many pairs this step
 
     @classmethod
     def new(cls, n: int, capacity: int) -> ObstaclePairs:
@@ -126,7 +126,18 @@ class ObstaclePairs(NamedTuple):
 
 @njit
 def obstacle_avoidance(
-    points, J_points, dq, seg_radius, obstacles, g, out, clearance_out, pairs, work_n, work3, slack_m=BROAD_PHASE_SLACK_M
+    points,
+    J_points,
+    dq,
+    seg_radius,
+    obstacles,
+    g,
+    out,
+    clearance_out,
+    pairs,
+    work_n,
+    work3,
+    slack_m=BROAD_PHASE_SLACK_M,
 ):
     """Eq. 16 summed over every segment and obstacle: joint accelerations ``out`` (n,) at θ̇ = ``dq``.
 
@@ -227,7 +238,7 @@ def obstacle_avoidance(
                 pairs.Jq[p, 1, j] = (1.0 - s) * J_points[ia, 1, j] + s * J_points[ib, 1, j]
                 pairs.Jq[p, 2, j] = (1.0 - s) * J_points[ia, 2, j] + s * J_points[ib, 2, j]
         clearance_out[k] = best
-    pairs.count[0] = count
+    pairs.n_pairs[0] = count
     return pair_forces(pairs, dq, g, out, work_n, work3)
 
 
@@ -241,7 +252,7 @@ def pair_forces(pairs, dq, g, out, work_n, work3):
     for j in range(n):
         out[j] = 0.0
     total = 0.0
-    for p in range(pairs.count[0]):
+    for p in range(pairs.n_pairs[0]):
         Jq = pairs.Jq[p]
         # velocity of q relative to the obstacle (0 for one at rest)
         ux = -pairs.v_obstacle[p, 0]
