@@ -10,7 +10,7 @@ Reconstruction choices (docs/EQUATIONS.md, the list at its end):
 Why the values: a_d, b_d (docs/MEASUREMENTS.md § regime-thresholds); the singularity-robust
 damping λ_s, an addition (docs/MEASUREMENTS.md § reaching-singular-damping); the final-approach
 pull ``min_pull_m_s2``, an extension off in ``PAPER`` (docs/MEASUREMENTS.md § final-pull-floor); the
-smooth onset ``onset_s`` (R16, applied in forcelets/compose.py; docs/MEASUREMENTS.md § smooth-onset).
+smooth onset ``onset_s`` (R16, applied in forcelets/compose.py; docs/MEASUREMENTS.md § rate-stage).
 """
 
 from __future__ import annotations
