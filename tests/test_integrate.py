@@ -119,7 +119,13 @@ def test_a_start_on_a_joint_limit_is_not_flung_away(cora, q_start, joint, speed)
     dq0[joint] = speed
     traj = forcelets.integrate(cora, forcelets.Task(target_position=(0.6, 0.0, 0.2)), q, dq0=dq0)
     assert abs(traj.dq[1, joint]) <= 1.0, f"one step sets the joint's speed to {traj.dq[1, joint]:.2f} rad/s"
-    assert traj.verdict.outcome == "reached", traj.verdict
+    assert traj.verdict.reached, traj.verdict
+    # moving into the limit, the joint-limit forcelet brakes past the acceleration limit in the first step
+    # (safety before the rate limits: docs/EQUATIONS.md § The rate stage), and nowhere after it
+    ddq = np.diff(traj.dq, axis=0) / 0.025
+    over = np.abs(ddq) > np.asarray(cora.rate_limits.acceleration_rad_s2) * (1 + 1e-6)
+    assert not over[1:].any(), np.argwhere(over)
+    assert traj.verdict.outcome == ("over_limits" if over.any() else "reached"), traj.verdict
 
 
 def test_damping_state_weight_in_the_record(cora, q_start):
@@ -264,7 +270,7 @@ def check_random_scene(cora, u, dq0, target, axis, obstacles, sw, duration):
     assert len(traj) == v.steps + 1 <= int(round(duration / 0.025)) + 1
     assert traj.scalars.shape == (len(traj), len(SCALARS))
     assert np.all(traj.q >= lo) and np.all(traj.q <= hi)  # the clamp is the safety net of every mode
-    assert v.reached == (v.outcome == "reached")
+    assert v.reached == (v.outcome in ("reached", "over_limits"))  # over the rate limits: reached all the same
     if v.outcome == "collision":
         assert v.collision_link in {s.name for s in cora.segments}
     if v.outcome == "timeout":
@@ -328,8 +334,9 @@ def test_verdict_min_clearance_is_the_exact_minimum_over_its_16_nearest_steps(sc
     assert referee.segments_looked_at < referee.checks * len(referee.robot.segments) or referee.checks == 1
     if scene_ref == "default":  # its nearest step's exact clearance is below every other step's bound
         assert referee.checks == 1
-    if scene_ref == "default-panda":  # the meshes' triangle bounds spare most of the 16 checks
-        assert referee.cleared >= 8 and referee.checks + referee.cleared <= 16, (referee.checks, referee.cleared)
+    if scene_ref == "default-panda":  # the meshes' triangle bounds spare some of the 16 checks (5 of them since
+        # the sub-stepped obstacle forcelet: the hand passes the obstacle at a near-constant clearance, 8 before)
+        assert referee.cleared >= 4 and referee.checks + referee.cleared <= 16, (referee.checks, referee.cleared)
 
 
 def replay_judged(robot, task, traj, i_max: int, gains=forcelets.Gains(), switches=forcelets.Switches(),

@@ -101,7 +101,8 @@ def judge(runs: dict) -> tuple[dict, list[Claim], str]:
         "smoothness_ratio": drop / comb_step if comb_step > 0 else math.inf,
     }
     claims = [
-        Claim("clip_reaches", "clip: the target is reached", reached(clip),
+        # reached, over the rate limits or not: the clamp's stop at the limit is this mode's sharp drop
+        Claim("clip_reaches", "clip: the target is reached", bool(clip.verdict.reached),
               {"outcome": clip.verdict.outcome, "time_s": time_s(clip)}),
         Claim("clip_hits_limit", "clip: joint 5 runs into its limit (the clamp acts on it)",
               bool(clip_m5 <= AT_LIMIT_RAD and clip.verdict.clamp_events > 0),
