@@ -107,6 +107,8 @@ class ObstaclePairs(NamedTuple):
     direction: np.ndarray  # (P, 3) the unit vector d̂ from q to the obstacle's closest point o
     v_obstacle: np.ndarray  # (P, 3) m/s, the obstacle's velocity (world)
     delta: np.ndarray  # (P,) m, the clearance δ (capsule model)
+    w_delta: np.ndarray  # (P,) its weight w_δ = 1 − σ(δ, a_δ, b_δ), fixed for the step
+    push: np.ndarray  # (P,) m/s², the push-away α_push (1 − σ(δ, 0, b_push)), fixed for the step (0: off)
     n_pairs: np.ndarray  # (1,) int64, how many pairs this step
 
     @classmethod
@@ -119,6 +121,8 @@ class ObstaclePairs(NamedTuple):
             np.zeros(capacity, dtype=np.int64),
             np.zeros((capacity, 3)),
             np.zeros((capacity, 3)),
+            np.zeros(capacity),
+            np.zeros(capacity),
             np.zeros(capacity),
             np.zeros(1, dtype=np.int64),
         )
@@ -232,6 +236,8 @@ def obstacle_avoidance(
             for r in range(3):
                 pairs.v_obstacle[p, r] = obstacles.velocity[m_i, r]
             pairs.delta[p] = delta
+            pairs.w_delta[p] = 1.0 - sigmoid(delta, g.a_delta, g.b_delta)
+            pairs.push[p] = g.alpha_push * (1.0 - sigmoid(delta, 0.0, g.b_push)) if g.alpha_push > 0.0 else 0.0
             pairs.has_pinv[p] = 0
             for j in range(n):
                 pairs.Jq[p, 0, j] = (1.0 - s) * J_points[ia, 0, j] + s * J_points[ib, 0, j]
@@ -285,17 +291,17 @@ def pair_forces(pairs, dq, g, out, work_n, work3):
 @njit(inline="always")
 def _pair_force(ux, uy, uz, pairs, p, g):
     """f_obs of pair ``p`` (a Cartesian acceleration, m/s², world) for the relative velocity u of its
-    point q, and its magnitude: eq. 16's weights and direction, the extensions, the push-away."""
+    point q, and its magnitude: eq. 16's weights and direction, the extensions, the push-away. A segment
+    not approaching faster than a_m (w_m = 0: f_obs = 0 exactly) skips the rest of eq. 16."""
     dhx, dhy, dhz = pairs.direction[p, 0], pairs.direction[p, 1], pairs.direction[p, 2]
-    delta = pairs.delta[p]
     speed = math.sqrt(ux * ux + uy * uy + uz * uz)
     m_app = ux * dhx + uy * dhy + uz * dhz
-    w_delta = 1.0 - sigmoid(delta, g.a_delta, g.b_delta)
+    w_delta = pairs.w_delta[p]
     fx = 0.0
     fy = 0.0
     fz = 0.0
     f_mag = 0.0
-    if w_delta > 0.0 and speed > 1e-9:
+    if w_delta > 0.0 and speed > 1e-9 and m_app > g.a_m:
         psi = math.acos(min(1.0, max(-1.0, m_app / speed)))
         w_psi = 1.0 - sigmoid(psi, g.a_psi, g.b_psi)
         w_m = sigmoid(m_app, g.a_m, g.b_m)
@@ -338,13 +344,12 @@ def _pair_force(ux, uy, uz, pairs, p, g):
             ez = ez + g.kappa_up
             en = math.sqrt(ex * ex + ey * ey + ez * ez)
             fx, fy, fz = f_mag * ex / en, f_mag * ey / en, f_mag * ez / en
-    if g.alpha_push > 0.0:
-        push = g.alpha_push * (1.0 - sigmoid(delta, 0.0, g.b_push))
-        if push > 0.0:
-            fx -= push * dhx
-            fy -= push * dhy
-            fz -= push * dhz
-            f_mag += push
+    push = pairs.push[p]
+    if push > 0.0:
+        fx -= push * dhx
+        fy -= push * dhy
+        fz -= push * dhz
+        f_mag += push
     return fx, fy, fz, f_mag
 
 
