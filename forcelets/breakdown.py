@@ -9,6 +9,7 @@ acceleration J_q F_obs^S (m/s²). docs/EQUATIONS.md § The complete behaviour (e
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -79,10 +80,15 @@ def target_at_row(goals: np.ndarray, goal_switch_t, target_position: np.ndarray,
     return goals[index].copy() if index < goals.shape[0] else np.asarray(target_position, dtype=float).copy()
 
 
-def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: float, kin=None) -> Breakdown:
+def breakdown(
+    robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: float, kin=None, t_s: float = math.inf
+) -> Breakdown:
     """Each forcelet's part of θ̈ at (θ, θ̇) for ``task`` (its ``target_position`` the reaching
     target of that state: :func:`target_at_row`); ``robot``: :class:`robots.Robot` (pinocchio
-    kinematics), ``sw``: :class:`forcelets.compose.SwitchCodes`; ``kin``: a state to fill (reused)."""
+    kinematics), ``sw``: :class:`forcelets.compose.SwitchCodes`; ``kin``: a state to fill (reused);
+    ``t_s``: the state's time (the onset; inf: after it). The parts are the step's (the obstacle share the
+    mean of its sub-steps, the rest as the rate stage scaled it); the parts by segment are eq. 16 at θ̇,
+    one evaluation, without the sub-steps."""
     kin = robot.kinematics(np.asarray(q, dtype=float), np.asarray(dq, dtype=float), out=kin)
     arm = RobotArrays.of(robot)
     n = kin.q.shape[0]
@@ -90,7 +96,7 @@ def breakdown(robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: floa
     scratch = Scratch.of(robot, task)
     parts = np.zeros((len(FORCELETS), n))
     row = RecordRow.new(n, n_seg)
-    compose(kin, arm, task, gains, sw, np.zeros(n), row, scratch, dt_s, parts)
+    compose(kin, arm, task, gains, sw, np.zeros(n), row, scratch, dt_s, parts, t_s)
     d = row.scalars[S_D]
 
     # the obstacle forcelet segment by segment: the move into the tool task's null space near the

@@ -474,4 +474,9 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     # R17: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
     for j in range(dq.shape[0]):
         safe[j] += f[j]
-    rate_stage(ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt)
+    scale = rate_stage(
+        ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt
+    )
+    if parts is not None and scale < 1.0:  # the rest's shares as the stage scaled them
+        for i in (I_REACHING, I_ORIENTATION, I_DAMPING):
+            _scale(parts[i], scale)

@@ -18,7 +18,7 @@ from forcelets.compose import SCALARS, RecordRow, RobotArrays, Scratch, compose
 from scenes.explain import TURNS, explain
 from workbench import cli
 
-COLLIDING_CASE = "s0-t3-o10"  # docs/results/survey.json: a collision of hand_link
+COLLIDING_CASE = "s0-t4-o20"  # docs/results/survey.json: a collision of hand_link
 JOINTS = tuple(f"j{i}" for i in range(1, 5))
 
 
@@ -123,16 +123,18 @@ def test_the_breakdown_adds_up_to_the_step(colliding):
     n = robot.n_joints
     acted = 0
     for k in np.linspace(0, len(traj) - 1, 25).round().astype(int):
-        b = breakdown(robot, task, gains, sw, traj.q[k], traj.dq[k], scene.dt_s)
+        b = breakdown(robot, task, gains, sw, traj.q[k], traj.dq[k], scene.dt_s, t_s=float(traj.t[k]))
         kin = robot.kinematics(traj.q[k].copy(), traj.dq[k].copy())
         ddq = np.zeros(n)
         parts = np.zeros((len(FORCELETS), n))
         compose(kin, RobotArrays.of(robot), task, gains, sw, ddq, RecordRow.new(n, len(robot.segments)),
-                Scratch.new(n), scene.dt_s, parts)
+                Scratch.new(n), scene.dt_s, parts, float(traj.t[k]))
         np.testing.assert_allclose(b.ddq, ddq, atol=1e-9)
         np.testing.assert_allclose(parts.sum(axis=0), ddq, atol=1e-12)  # compose's own shares
-        # the obstacle forcelet taken apart by segment adds up to its share
-        np.testing.assert_allclose(b.ddq_segment_obstacle.sum(axis=0), b.ddq_parts[FORCELETS.index("obstacles")],
+        # the obstacle forcelet taken apart by segment adds up to its share in one evaluation (no sub-steps)
+        one = breakdown(robot, task, gains.replace(substeps_obs=1.0), sw, traj.q[k], traj.dq[k], scene.dt_s,
+                        t_s=float(traj.t[k]))
+        np.testing.assert_allclose(one.ddq_segment_obstacle.sum(axis=0), one.ddq_parts[FORCELETS.index("obstacles")],
                                    atol=1e-9)
         for i, name in enumerate(FORCELETS):
             if name != "obstacles":  # recorded as Σ f_obs (m/s²)
