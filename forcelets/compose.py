@@ -22,13 +22,16 @@ from forcelets import damping as _damping
 from forcelets import joint_limits as _joint_limits
 from forcelets import obstacles as _obstacles
 from forcelets import orientation as _orientation
+from forcelets import rate_limits as _rate_limits
 from forcelets import reaching as _reaching
 from forcelets import route_following as _route_following
 from forcelets._jit import njit
+from forcelets.common import sigmoid
 from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
-from forcelets.obstacles import ObstacleGains, keep_off_tool_task, obstacle_avoidance
+from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance, obstacle_substeps
 from forcelets.orientation import OrientationGains, orientation
+from forcelets.rate_limits import RateGains, rate_stage
 from forcelets.reaching import ReachingGains, reaching
 from forcelets.route_following import (
     RouteArrays,
@@ -50,6 +53,7 @@ class Gains(NamedTuple):
     damping: DampingGains = DampingGains()
     joint_limits: JointLimitGains = JointLimitGains()
     route_following: RouteGains = RouteGains()  # beyond the paper: acts only on a task with a route
+    rate_limits: RateGains = RateGains()  # beyond the paper: the stage after the sum (forcelets/rate_limits.py)
 
     @staticmethod
     def names() -> dict[str, str]:
@@ -77,6 +81,7 @@ GAIN_GROUPS: dict[str, Any] = {  # each group's NamedTuple class
     "damping": DampingGains,
     "joint_limits": JointLimitGains,
     "route_following": RouteGains,
+    "rate_limits": RateGains,
 }
 # every flat gain name → (unit, slider min, slider max), from each forcelet module's GAIN_META
 GAIN_META: dict[str, tuple[str, float, float]] = {
@@ -86,6 +91,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     **_damping.GAIN_META,
     **_joint_limits.GAIN_META,
     **_route_following.GAIN_META,
+    **_rate_limits.GAIN_META,
 }
 
 # The paper's values where the defaults differ (section V and the extensions off):
@@ -101,6 +107,9 @@ PAPER = Gains().replace(
     lookahead_steps=0.0,
     ahead_cut=0.0,
     ahead_rise=0.0,
+    substeps_obs=1.0,
+    onset_s=0.0,
+    rate_share=0.0,
 )
 
 
@@ -214,10 +223,21 @@ class RobotArrays(NamedTuple):
     upper_rad: np.ndarray  # (n,)
     segment_radius_m: np.ndarray  # (S,) capsule radii
     segment_slack_m: np.ndarray  # (S,) how far each URDF cylinder can stick out of its capsule
+    velocity_limit_rad_s: np.ndarray  # (n,) the arm's joint velocity limits (inf: none), the rate stage's
+    acceleration_limit_rad_s2: np.ndarray  # (n,) and its acceleration limits
 
     @classmethod
     def of(cls, robot) -> RobotArrays:
-        return cls(robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m)
+        limits = robot.rate_limits
+        if limits is None:
+            none = np.full(robot.n_joints, np.inf)
+            velocity, acceleration = none, none.copy()
+        else:
+            velocity = np.asarray(limits.velocity_rad_s, dtype=float)
+            acceleration = np.asarray(limits.acceleration_rad_s2, dtype=float)
+        return cls(
+            robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration
+        )
 
 
 class TaskArrays(NamedTuple):
@@ -254,9 +274,15 @@ class Scratch(NamedTuple):
     task_T: np.ndarray  # (5, n)
     task_G: np.ndarray  # (5, 5)
     task_y: np.ndarray  # (5,)
+    pairs: ObstaclePairs  # the obstacle forcelet's pairs within reach, for its sub-steps
+    dq_sub: np.ndarray  # (n,) θ̇ within the obstacle forcelet's sub-steps
+    f_mean: np.ndarray  # (n,) its mean share over them
+    f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage never scales
 
     @classmethod
-    def new(cls, n: int) -> Scratch:
+    def new(cls, n: int, pair_capacity: int = 64) -> Scratch:
+        """Work arrays for n joints; ``pair_capacity``: segments × obstacles of the task (every pair may be
+        within the obstacle forcelet's reach)."""
         return cls(
             np.zeros(n),
             np.zeros(n),
@@ -265,7 +291,16 @@ class Scratch(NamedTuple):
             np.zeros((5, n)),
             np.zeros((5, 5)),
             np.zeros(5),
+            ObstaclePairs.new(n, pair_capacity),
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
         )
+
+    @classmethod
+    def of(cls, robot, task: TaskArrays) -> Scratch:
+        """Work arrays for ``robot`` (:class:`robots.Robot`) and ``task``."""
+        return cls.new(robot.n_joints, max(64, len(robot.segments) * task.obstacles.kind.shape[0]))
 
 
 @njit
@@ -291,7 +326,7 @@ def _share(parts, index, part, on):
 
 
 @njit
-def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
+def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_s=np.inf):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
 
     ``kin``: the state and its kinematics (:class:`robots.KinematicState`); ``arm``:
@@ -307,6 +342,11 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     the combined limit forcelet is evaluated on θ̇ + ``lookahead_steps`` · dt · ΣF of
     the forcelets before it (forcelets/joint_limits.py; dt = 0: on θ̇). Near the
     target F_obs is kept off the tool's task (:func:`forcelets.obstacles.keep_off_tool_task`).
+    ``t_s``: the state's time since the movement began (s): reaching and orientation fade in over
+    ``onset_s`` (R16). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
+    on the shares before it, its kinematics frozen (R15), and its share is their mean; last the rate stage
+    scales all but the obstacle and joint-limit shares into the arm's limits (R17,
+    :func:`forcelets.rate_limits.rate_stage`; docs/EQUATIONS.md § The rate stage).
     """
     q = kin.q
     dq = kin.dq
@@ -322,6 +362,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     route = task.route
     route_on = route is not None
     w_route = route_weight(q, route, gains.route_following) if route_on else 0.0
+    # R16: the goal-directed forcelets ramp in from the start (σ of eq. 5 over onset_s)
+    onset = sigmoid(t_s, 0.0, gains.reaching.onset_s) if gains.reaching.onset_s > 0.0 else 1.0
     d, phi, speed, iota_d = reaching(
         kin.p_world_tool,
         kin.v_world_tool,
@@ -338,6 +380,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     scalars[S_IOTA_D] = iota_d
     if route_on:
         _scale(f, 1.0 - w_route)
+    if onset < 1.0:
+        _scale(f, onset)
     scalars[S_MAG_POS] = _add_norm(ddq, f) if sw.reaching else 0.0
     if parts is not None:
         _share(parts, I_REACHING, f, sw.reaching != 0)
@@ -360,6 +404,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     scalars[S_IOTA_GAMMA] = iota_g
     if route_on:
         _scale(f, 1.0 - w_route)
+    if onset < 1.0:
+        _scale(f, onset)
     scalars[S_MAG_ORI] = _add_norm(ddq, f) if sw.orientation else 0.0
     if parts is not None:
         _share(parts, I_ORIENTATION, f, sw.orientation != 0)
@@ -368,30 +414,39 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
         route_following(q, dq, route, gains.route_following, w_route, f)
         _add_norm(ddq, f)
 
+    g_obs = route_obstacle_gains(gains.obstacles, gains.route_following, w_route) if route_on else gains.obstacles
+    pairs = scratch.pairs
     obs_total = obstacle_avoidance(
         kin.points_world,
         kin.J_points,
         dq,
         arm.segment_radius_m,
         task.obstacles,
-        route_obstacle_gains(gains.obstacles, gains.route_following, w_route) if route_on else gains.obstacles,
+        g_obs,
         f,
         row.clearance,
-        scratch.Jq,
+        pairs,
         scratch.work_n,
         scratch.work3,
     )
+    safe = scratch.f_safe
     if sw.obstacles:
-        if obs_total > 0.0:
-            keep_off_tool_task(
-                f, d, J_tool, J_omega, axis_obj, gains.obstacles, scratch.task_T, scratch.task_G, scratch.task_y
-            )
+        route_share = 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route) if route_on else 1.0
+        n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.n_pairs[0] > 0 else 1
+        if n_sub > 1:  # R15: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
+            obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share, obs_total)
+        elif obs_total > 0.0:
+            keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g_obs, scratch.task_T, scratch.task_G, scratch.task_y)
         if route_on:
-            _scale(f, 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route))
+            _scale(f, route_share)
         _add_norm(ddq, f)
         scalars[S_MAG_OBS] = obs_total
+        for j in range(dq.shape[0]):
+            safe[j] = f[j]
     else:
         scalars[S_MAG_OBS] = 0.0
+        for j in range(dq.shape[0]):
+            safe[j] = 0.0
     if parts is not None:
         _share(parts, I_OBSTACLES, f, sw.obstacles != 0)
 
@@ -426,3 +481,12 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None):
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
     if parts is not None:
         _share(parts, I_JOINT_LIMITS, f, True)
+    # R17: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
+    for j in range(dq.shape[0]):
+        safe[j] += f[j]
+    scale = rate_stage(
+        ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt
+    )
+    if parts is not None and scale < 1.0:  # the rest's shares as the stage scaled them
+        for i in (I_REACHING, I_ORIENTATION, I_DAMPING):
+            _scale(parts[i], scale)
