@@ -434,7 +434,7 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
         route_share = 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route) if route_on else 1.0
         n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.n_pairs[0] > 0 else 1
         if n_sub > 1:  # R15: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
-            obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share, obs_total)
+            obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share)
         elif obs_total > 0.0:
             keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g_obs, scratch.task_T, scratch.task_G, scratch.task_y)
         if route_on:

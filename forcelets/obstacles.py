@@ -64,6 +64,9 @@ class ObstacleGains(NamedTuple):
     b_ahead: float = 0.01  # m/s, extension: the obstacle's speed across u at which that cut is whole
     ahead_rise: float = 0.5  # extension: share of that cut given to a turn upward, ẑ ⟂ u (0 = none)
     substeps_obs: float = 25.0  # R15: sub-steps of this forcelet inside the Euler step, kinematics frozen (1 = none)
+    substep_tol_obs: float = (
+        0.05  # m/s², R15: a pair's f_obs changing less than this lets the next evaluation span twice
+    )
 
 
 # the unit and slider range (min, max) of each gain of ObstacleGains
@@ -87,6 +90,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     "b_ahead": ("m/s", 0.001, 0.2),
     "ahead_rise": ("", 0.0, 2.0),
     "substeps_obs": ("", 1.0, 100.0),
+    "substep_tol_obs": ("m/s²", 0.0, 1.0),
 }
 
 
@@ -94,6 +98,8 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
 # nearest clearance: far above the rounding of δ and of the bound (~1e-16 m), so every pair that can
 # act or be the nearest is computed exactly (docs/MEASUREMENTS.md § obstacle-broad-phase)
 BROAD_PHASE_SLACK_M = 1e-9
+
+SUBSTEP_SPAN_MAX = 8  # R15: the most sub-steps one evaluation of the pairs' forces is held for
 
 
 class ObstaclePairs(NamedTuple):
@@ -110,6 +116,14 @@ class ObstaclePairs(NamedTuple):
     w_delta: np.ndarray  # (P,) its weight w_δ = 1 − σ(δ, a_δ, b_δ), fixed for the step
     push: np.ndarray  # (P,) m/s², the push-away α_push (1 − σ(δ, 0, b_push)), fixed for the step (0: off)
     n_pairs: np.ndarray  # (1,) int64, how many pairs this step
+    u: np.ndarray  # (P, 3) m/s, the sub-steps' relative velocity of q (obstacle_substeps)
+    u_rate: np.ndarray  # (P, 3) m/s², J_q times the shares composed before this forcelet, held in the sub-steps
+    force_sum: np.ndarray  # (P, 3) m/s², each pair's f_obs summed over the sub-steps
+    mapped: np.ndarray  # (n,) rad/s², the sub-step's Σ of the pairs' f_obs mapped to joint space
+    u_step: np.ndarray  # (P, 3) m/s², the rate of u in the last sub-step
+    f_last: np.ndarray  # (P, 3) m/s², each pair's f_obs at the last evaluation
+    evaluations: np.ndarray  # (1,) int64, pair forces evaluated in sub-steps since the scratch was made (a cost figure)
+    cos_psi: np.ndarray  # (2,) cos a_ψ, cos b_ψ of the step's gains (w_ψ without acos where it is 0 or 1)
 
     @classmethod
     def new(cls, n: int, capacity: int) -> ObstaclePairs:
@@ -125,6 +139,14 @@ class ObstaclePairs(NamedTuple):
             np.zeros(capacity),
             np.zeros(capacity),
             np.zeros(1, dtype=np.int64),
+            np.zeros((capacity, 3)),
+            np.zeros((capacity, 3)),
+            np.zeros((capacity, 3)),
+            np.zeros(n),
+            np.zeros((capacity, 3)),
+            np.zeros((capacity, 3)),
+            np.zeros(1, dtype=np.int64),
+            np.zeros(2),
         )
 
 
@@ -168,6 +190,8 @@ def obstacle_avoidance(
     reach = g.b_delta
     if g.b_push > reach and g.alpha_push > 0.0:
         reach = g.b_push
+    pairs.cos_psi[0] = math.cos(g.a_psi)
+    pairs.cos_psi[1] = math.cos(g.b_psi)
     for k in range(n_seg):
         ia = 2 * k
         ib = 2 * k + 1
@@ -302,8 +326,14 @@ def _pair_force(ux, uy, uz, pairs, p, g):
     fz = 0.0
     f_mag = 0.0
     if w_delta > 0.0 and speed > 1e-9 and m_app > g.a_m:
-        psi = math.acos(min(1.0, max(-1.0, m_app / speed)))
-        w_psi = 1.0 - sigmoid(psi, g.a_psi, g.b_psi)
+        # w_ψ = 1 − σ(ψ, a_ψ, b_ψ), ψ = acos(m / |u|): acos only on the ramp (cos is decreasing on [0, π])
+        c_psi = min(1.0, max(-1.0, m_app / speed))
+        if c_psi >= pairs.cos_psi[0]:
+            w_psi = 1.0
+        elif c_psi <= pairs.cos_psi[1]:
+            w_psi = 0.0
+        else:
+            w_psi = 1.0 - sigmoid(math.acos(c_psi), g.a_psi, g.b_psi)
         w_m = sigmoid(m_app, g.a_m, g.b_m)
         f_mag = g.alpha_obs * w_delta * w_psi * w_m
         if g.b_speed > 0.0:
@@ -354,38 +384,152 @@ def _pair_force(ux, uy, uz, pairs, p, g):
 
 
 @njit
-def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_share, first_total):
-    """R15: the forcelet's share (into ``scratch.f_part``, which holds it at θ̇ = ``dq``, magnitude
-    ``first_total``) the mean over ``n_sub`` sub-steps of the Euler step, h = dt / n_sub, on
-    θ̇' ← θ̇' + h (``ddq`` + ``route_share`` F_obs(θ̇')): ``ddq`` the shares composed before this forcelet,
-    held; J_q, the closest points and δ of the step's pairs frozen (``scratch.pairs``); F_obs kept off the
-    tool's task near the target (:func:`keep_off_tool_task`, ``kin``'s tool Jacobians, the object axis,
-    the distance ``d``) in each. ``scratch``: :class:`forcelets.compose.Scratch`. Returns the mean Σ f_obs
-    (m/s²). docs/EQUATIONS.md § Obstacle avoidance."""
+def _pair_mapping(pairs, p, g, share, T, G, y, work_n, work3) -> None:
+    """Pair ``p``'s mapping into joint space for the step: its damped J_q⁺ (``pairs.pinv[p]``), each column
+    kept off the tool's task by ``share`` (:func:`keep_off_tool_task`'s projection, T its task rows, filled;
+    ``G`` (5, 5), ``y`` (5,), ``work_n`` (n,), ``work3`` (3,) scratch)."""
+    Jq = pairs.Jq[p]
+    pinv = pairs.pinv[p]
+    n = pinv.shape[0]
+    for r in range(3):  # column r of J_q⁺: J_q⁺ e_r
+        work3[0] = 0.0
+        work3[1] = 0.0
+        work3[2] = 0.0
+        work3[r] = 1.0
+        solve_damped_3(Jq, work3, g.damping_obs, work_n)
+        if share > 0.0:
+            project_null_space(T, work_n, g.damping_task_null, share, G, y)
+        for j in range(n):
+            pinv[j, r] = work_n[j]
+    pairs.has_pinv[p] = 1
+
+
+@njit(inline="always")
+def _stays_quiet(pairs, n_pairs, a_m, span_s) -> bool:
+    """Every pair's approach speed m = ⟨u, d̂⟩, moved on by ``pairs.u_step`` (its constant rate) for
+    ``span_s``, stays at most ``a_m``."""
+    for p in range(n_pairs):
+        m_end = 0.0
+        for r in range(3):
+            m_end += (pairs.u[p, r] + span_s * pairs.u_step[p, r]) * pairs.direction[p, r]
+        if m_end > a_m:
+            return False
+    return True
+
+
+@njit
+def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_share):
+    """R15: the forcelet's share (into ``scratch.f_part``) the mean over ``n_sub`` sub-steps of the Euler
+    step, h = dt / n_sub, on θ̇' ← θ̇' + h (``ddq`` + ``route_share`` F_obs(θ̇')): ``ddq`` the shares
+    composed before this forcelet, held; J_q, the closest points and δ of the step's pairs frozen
+    (``scratch.pairs``, as :func:`obstacle_avoidance` found them); F_obs kept off the tool's task near the
+    target (:func:`keep_off_tool_task`, ``kin``'s tool Jacobians, the object axis, the distance ``d``).
+    ``scratch``: :class:`forcelets.compose.Scratch`. Returns the mean Σ f_obs (m/s²).
+
+    θ̇' enters F_obs only through each pair's u = J_q θ̇' − v_O, and the projection off the task is
+    linear, so the sub-steps run on the pairs' u (3 numbers each): u ← u + h (J_q ``ddq`` + ρ J_q Σ_p M_p
+    f_p), M_p = (I − s T⁺T) J_q⁺ of pair p, formed once a step when the pair first pushes; the share is
+    Σ_p M_p (Σ_k f_p,k) / n_sub. The same sums as sub-stepping θ̇' (up to rounding), without the
+    projection's r × r solve and the θ̇' updates at every sub-step. docs/EQUATIONS.md § Obstacle avoidance."""
     n = dq.shape[0]
     f = scratch.f_part
-    dq_sub = scratch.dq_sub
-    f_mean = scratch.f_mean
-    for j in range(n):
-        dq_sub[j] = dq[j]
-        f_mean[j] = 0.0
+    pairs = scratch.pairs
+    n_pairs = pairs.n_pairs[0]
+    u = pairs.u
+    u_rate = pairs.u_rate
+    force_sum = pairs.force_sum
+    mapped = pairs.mapped
+    work_n = scratch.work_n
+    work3 = scratch.work3
+    share = g.task_null_share * (1.0 - sigmoid(d, 0.0, g.b_task_null))
+    if share > 0.0:
+        tool_task_rows(kin.J_tool, kin.J_omega_tool, axis_obj, scratch.task_T)
+    for p in range(n_pairs):
+        Jq = pairs.Jq[p]
+        pairs.has_pinv[p] = 0
+        for r in range(3):
+            ur = -pairs.v_obstacle[p, r]
+            ar = 0.0
+            for j in range(n):
+                ur += Jq[r, j] * dq[j]
+                ar += Jq[r, j] * ddq[j]
+            u[p, r] = ur
+            u_rate[p, r] = ar
+            force_sum[p, r] = 0.0
     h = dt / n_sub
     total = 0.0
-    for k in range(n_sub):
-        mag = first_total if k == 0 else pair_forces(scratch.pairs, dq_sub, g, f, scratch.work_n, scratch.work3)
-        if mag > 0.0:
-            keep_off_tool_task(
-                f, d, kin.J_tool, kin.J_omega_tool, axis_obj, g, scratch.task_T, scratch.task_G, scratch.task_y
-            )
-            total += mag
+    f_last = pairs.f_last
+    k = 0  # sub-steps done
+    span = 1  # sub-steps the next evaluation is held for
+    while k < n_sub:
+        span = min(span, n_sub - k)
+        pushing = False
+        quiet = True  # no pair approaching faster than a_m: every f_obs is the push-away alone, constant
+        change = 0.0  # the largest change of a pair's f_obs since the last evaluation (m/s²)
+        for j in range(n):
+            mapped[j] = 0.0
+        pairs.evaluations[0] += n_pairs
+        for p in range(n_pairs):
+            fx, fy, fz, f_mag = _pair_force(u[p, 0], u[p, 1], u[p, 2], pairs, p, g)
+            if (
+                quiet
+                and u[p, 0] * pairs.direction[p, 0] + u[p, 1] * pairs.direction[p, 1] + u[p, 2] * pairs.direction[p, 2]
+                > g.a_m
+            ):
+                quiet = False
+            if k > 0:
+                change = max(change, abs(fx - f_last[p, 0]), abs(fy - f_last[p, 1]), abs(fz - f_last[p, 2]))
+            f_last[p, 0] = fx
+            f_last[p, 1] = fy
+            f_last[p, 2] = fz
+            if f_mag <= 0.0:
+                continue
+            total += span * f_mag
+            force_sum[p, 0] += span * fx
+            force_sum[p, 1] += span * fy
+            force_sum[p, 2] += span * fz
+            if pairs.has_pinv[p] == 0:
+                _pair_mapping(pairs, p, g, share, scratch.task_T, scratch.task_G, scratch.task_y, work_n, work3)
+            pinv = pairs.pinv[p]
             for j in range(n):
-                f_mean[j] += f[j]
-                dq_sub[j] += h * (ddq[j] + route_share * f[j])
-        else:
-            for j in range(n):
-                dq_sub[j] += h * ddq[j]
+                mapped[j] += pinv[j, 0] * fx + pinv[j, 1] * fy + pinv[j, 2] * fz
+            pushing = True
+        k += span
+        if k >= n_sub:
+            break
+        for p in range(n_pairs):
+            Jq = pairs.Jq[p]
+            for r in range(3):
+                du = u_rate[p, r]
+                if pushing:
+                    acc = 0.0
+                    for j in range(n):
+                        acc += Jq[r, j] * mapped[j]
+                    du += route_share * acc
+                pairs.u_step[p, r] = du
+                u[p, r] += span * h * du
+        if quiet and _stays_quiet(pairs, n_pairs, g.a_m, (n_sub - k) * h):
+            # u moves on a line (the forces constant) and m stays at most a_m at the last sub-step, so at
+            # every one between: the remaining sub-steps' forces are this one's (exact, without stepping)
+            rest = n_sub - k
+            for p in range(n_pairs):
+                push = pairs.push[p]
+                if push > 0.0:
+                    total += rest * push
+                    for r in range(3):
+                        force_sum[p, r] -= rest * push * pairs.direction[p, r]
+            break
+        # the forces barely changed over the last span: hold the next evaluation twice as long (R15)
+        span = min(2 * span, SUBSTEP_SPAN_MAX) if k > span and change <= g.substep_tol_obs else 1
     for j in range(n):
-        f[j] = f_mean[j] / n_sub
+        f[j] = 0.0
+    for p in range(n_pairs):
+        if pairs.has_pinv[p] == 0:
+            continue
+        pinv = pairs.pinv[p]
+        fx, fy, fz = force_sum[p, 0] / n_sub, force_sum[p, 1] / n_sub, force_sum[p, 2] / n_sub
+        for j in range(n):
+            f[j] += pinv[j, 0] * fx + pinv[j, 1] * fy + pinv[j, 2] * fz
     return total / n_sub
 
 

@@ -207,6 +207,7 @@ def route_obstacle_gains(g_obs, g, w):
         g_obs.b_ahead,
         g_obs.ahead_rise,
         g_obs.substeps_obs,
+        g_obs.substep_tol_obs,
     )
 
 
