@@ -415,6 +415,10 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
         _add_norm(ddq, f)
 
     g_obs = route_obstacle_gains(gains.obstacles, gains.route_following, w_route) if route_on else gains.obstacles
+    route_share = 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route) if route_on else 1.0
+    # along the route a moving obstacle keeps the forcelet's own reach and, after the share, its whole strength
+    reach_moving = gains.obstacles.b_delta if route_on else -1.0
+    weight_moving = 1.0 / route_share if route_share > 0.0 else 0.0
     pairs = scratch.pairs
     obs_total = obstacle_avoidance(
         kin.points_world,
@@ -428,10 +432,11 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
         pairs,
         scratch.work_n,
         scratch.work3,
+        reach_moving_m=reach_moving,
+        weight_moving=weight_moving,
     )
     safe = scratch.f_safe
     if sw.obstacles:
-        route_share = 1.0 - w_route * (1.0 - gains.route_following.obstacle_share_route) if route_on else 1.0
         n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.n_pairs[0] > 0 else 1
         if n_sub > 1:  # R15: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
             obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share, obs_total)

@@ -142,6 +142,8 @@ def obstacle_avoidance(
     work_n,
     work3,
     slack_m=BROAD_PHASE_SLACK_M,
+    reach_moving_m=-1.0,
+    weight_moving=1.0,
 ):
     """Eq. 16 summed over every segment and obstacle: joint accelerations ``out`` (n,) at θ̇ = ``dq``.
 
@@ -160,6 +162,12 @@ def obstacle_avoidance(
     unchanged), only the pairs whose bounds (a box's own too) are below max(reach, the nearest δ so
     far) + ``slack_m``: forces and clearances are those of every pair (``slack_m`` = inf computes
     every pair; docs/MEASUREMENTS.md § obstacle-broad-phase).
+
+    A pair whose obstacle moves (a velocity ≠ 0 in ``obstacles``) may have its own reach and weight: its
+    b_delta ``reach_moving_m`` (≤ 0: ``g``'s) and its w_δ and push times ``weight_moving``. Along a global
+    route compose narrows ``g`` for the static clutter the route was planned clear of and gives a moving
+    obstacle the forcelet's own reach and, by ``weight_moving`` = 1 / the route's share, its whole
+    strength (docs/EQUATIONS.md § Route following).
     """
     n = out.shape[0]
     n_seg = seg_radius.shape[0]
@@ -168,6 +176,17 @@ def obstacle_avoidance(
     reach = g.b_delta
     if g.b_push > reach and g.alpha_push > 0.0:
         reach = g.b_push
+    reach_static = reach
+    b_moving = reach_moving_m if reach_moving_m > 0.0 else g.b_delta
+    reach_moving = b_moving
+    if g.b_push > reach_moving and g.alpha_push > 0.0:
+        reach_moving = g.b_push
+    if reach_moving > reach:  # the broad phase's reach the larger where an obstacle moves
+        for m_i in range(n_obs):
+            v = obstacles.velocity[m_i]
+            if v[0] != 0.0 or v[1] != 0.0 or v[2] != 0.0:
+                reach = reach_moving
+                break
     for k in range(n_seg):
         ia = 2 * k
         ib = 2 * k + 1
@@ -218,7 +237,9 @@ def obstacle_avoidance(
                     continue
             if delta < best:
                 best = delta
-            if delta >= reach:
+            v = obstacles.velocity[m_i]
+            moving = v[0] != 0.0 or v[1] != 0.0 or v[2] != 0.0
+            if delta >= (reach_moving if moving else reach_static):
                 continue
             # a pair within reach: its geometry and q's Jacobian, frozen for the step's sub-steps
             if count >= pairs.delta.shape[0]:
@@ -238,6 +259,9 @@ def obstacle_avoidance(
             pairs.delta[p] = delta
             pairs.w_delta[p] = 1.0 - sigmoid(delta, g.a_delta, g.b_delta)
             pairs.push[p] = g.alpha_push * (1.0 - sigmoid(delta, 0.0, g.b_push)) if g.alpha_push > 0.0 else 0.0
+            if moving:
+                pairs.w_delta[p] = weight_moving * (1.0 - sigmoid(delta, g.a_delta, b_moving))
+                pairs.push[p] *= weight_moving
             pairs.has_pinv[p] = 0
             for j in range(n):
                 pairs.Jq[p, 0, j] = (1.0 - s) * J_points[ia, 0, j] + s * J_points[ib, 0, j]

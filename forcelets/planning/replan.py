@@ -45,6 +45,7 @@ __all__ = [
     "reanchored",
     "route_at",
     "route_clearance",
+    "standing_task",
 ]
 
 ADOPTED = "adopted"
@@ -224,6 +225,19 @@ def reanchored(waypoints_rad, q, speed_rad_s: float) -> RouteArrays:
     arrays.state[R_SPEED] = max(0.0, float(speed_rad_s))
     arrays.state[R_SEGMENT] = k
     return arrays
+
+
+def standing_task(task: Task) -> tuple[Task, np.ndarray]:
+    """What the route at the start is planned clear of: the task with only the obstacles that have no motion
+    (a moving one is somewhere else by the time the arm comes; where it stands at t = 0 can block every
+    goal configuration or every way to them), and the watch's reference centres for that route: each
+    standing obstacle's centre, inf for a moving one (the route never saw it: watched from the start)."""
+    motions = task.obstacle_motions or (None,) * len(task.obstacles)
+    standing = tuple(o for o, m in zip(task.obstacles, motions) if m is None)
+    reference = np.array(
+        [o.center if m is None else np.full(3, np.inf) for o, m in zip(task.obstacles, motions)], dtype=float
+    ).reshape(-1, 3)
+    return dataclasses.replace(task, obstacles=standing, obstacle_motions=()), reference
 
 
 def _replan_task(task: Task, centers_m: np.ndarray) -> Task:

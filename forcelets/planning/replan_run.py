@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 import robots
 from forcelets.compose import Gains, Switches
 from forcelets.integrate import integrate, start_run
-from forcelets.planning.replan import Replanner, ReplanParams
+from forcelets.planning.replan import Replanner, ReplanParams, standing_task
 from forcelets.planning.route import RouteParams, follow_route, plan_route
 from forcelets.stepper import Stepper
 from forcelets.trajectory import PAUSE, Cancelled, Criteria, Task, Trajectory
@@ -58,7 +58,8 @@ def follow_route_replanning(
     if not replan.enabled or not task.moving:  # nothing can move onto the route: the route followed as planned
         return follow_route(robot, task, q0, gains, switches, params, goal_seeds_rad, **kwargs)
     replan = replan.checked()
-    route = plan_route(robot, task, q0, params, goal_seeds_rad)
+    standing, reference_m = standing_task(task)  # the route at the start: clear of what stands
+    route = plan_route(robot, standing, q0, params, goal_seeds_rad)
     if not route.found:
         traj = integrate(robot, task, q0, gains, switches, **kwargs)  # type: ignore[arg-type]
         traj.route = route
@@ -68,7 +69,7 @@ def follow_route_replanning(
     stepper = Stepper(robot, followed, run, path)
     every = int(replan.check_steps)
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="route-replan") as pool:
-        replanner = Replanner(robot, task, route, pool.submit, replan, params)
+        replanner = Replanner(robot, task, route, pool.submit, replan, params, reference_m=reference_m)
         i, next_poll = 0, chunk_steps
         try:
             while True:
