@@ -2,8 +2,7 @@
 § route-moving-obstacle): the route at the start is planned clear of what stands (an MBM fixture whose
 target has a sphere on it at t = 0 that moves off it: no goal configuration is free then; the route
 planned clear of the clutter alone is the still problem's); along the route the obstacle forcelet narrows only the static
-clutter, a moving obstacle keeps the forcelet's own reach and strength; a replan plans clear of where
-a moving obstacle sweeps."""
+clutter, a moving obstacle keeps the forcelet's own reach and strength."""
 
 from __future__ import annotations
 
@@ -103,25 +102,3 @@ def test_the_movement_follows_that_route_and_watches_the_sphere_from_the_start(b
     traj = scenes.simulate(moving, goal_seeds_rad=seeds)
     assert traj.route.found, traj.route.failure
     assert traj.replans and traj.replans[0].t_request_s <= 1.0  # watched at once, not after it moved 5 mm
-
-
-def test_a_replan_plans_clear_of_where_a_moving_obstacle_sweeps():
-    sphere = Sphere(center=np.array([0.5, 0.0, 0.4]), radius=0.05)
-    wall = Sphere(center=np.array([0.0, 0.5, 0.4]), radius=0.1)
-    v = np.array([0.0, 0.1, 0.0])
-    task = forcelets.Task(np.array([0.4, 0.2, 0.3]), obstacles=(sphere, wall), obstacle_motions=(Motion(v), None))
-    params = rp.ReplanParams()
-    assert params.sweep_s > 0.0
-    t_s = 2.0
-    now = np.array([sphere.center + t_s * v, wall.center])
-    seen = rp._replan_task(task, now, t_s, params.sweep_s, params.sweep_step_s)
-    k = int(round(params.sweep_s / params.sweep_step_s))
-    assert len(seen.obstacles) == 2 + k and seen.obstacle_motions == ()
-    centers = np.array([o.center for o in seen.obstacles])
-    np.testing.assert_array_equal(centers[:2], now)
-    ahead = sphere.center + (t_s + params.sweep_step_s * np.arange(1, k + 1))[:, None] * v
-    np.testing.assert_allclose(centers[2:], ahead, atol=1e-12)
-    only_now = rp._replan_task(task, now, t_s, 0.0, params.sweep_step_s)
-    assert len(only_now.obstacles) == 2
-    with pytest.raises(ValueError, match="sweep_s"):
-        rp.ReplanParams(sweep_s=-1.0).checked()

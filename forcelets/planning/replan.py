@@ -64,8 +64,6 @@ class ReplanParams(NamedTuple):
     resolution_rad: float = 0.05  # the remaining route's states checked at most this far apart (joint space)
     max_replans: int = 8  # requests per movement at most
     route_checks: int = 30_000  # the replan's RRTConnect budget of validity checks (RouteParams.route_checks)
-    sweep_s: float = 1.0  # s, a replan plans clear of where a moving obstacle will be this long ahead (0: now only)
-    sweep_step_s: float = 0.25  # s, ... at these steps (a copy of it at each)
 
     def checked(self) -> ReplanParams:
         """These parameters, or a ValueError naming the one out of range."""
@@ -81,10 +79,6 @@ class ReplanParams(NamedTuple):
             raise ValueError(f"replan check_cost_s must be a finite time >= 0 (s), got {self.check_cost_s!r}")
         if not self.resolution_rad > 0.0:
             raise ValueError(f"replan resolution_rad must be positive (rad), got {self.resolution_rad!r}")
-        if not (self.sweep_s >= 0.0 and math.isfinite(self.sweep_s)):
-            raise ValueError(f"replan sweep_s must be a finite time >= 0 (s), got {self.sweep_s!r}")
-        if not (self.sweep_step_s > 0.0 and math.isfinite(self.sweep_step_s)):
-            raise ValueError(f"replan sweep_step_s must be a positive time (s), got {self.sweep_step_s!r}")
         if int(self.route_checks) < 1:
             raise ValueError(f"replan route_checks must be at least 1, got {self.route_checks!r}")
         return self
@@ -246,18 +240,10 @@ def standing_task(task: Task) -> tuple[Task, np.ndarray]:
     return dataclasses.replace(task, obstacles=standing, obstacle_motions=()), reference
 
 
-def _replan_task(
-    task: Task, centers_m: np.ndarray, t_s: float = 0.0, sweep_s: float = 0.0, step_s: float = 1.0
-) -> Task:
-    """The task as the planner sees it at a request at ``t_s``: the obstacles where they are, at rest, and a
-    copy of each that has a motion where that motion takes it every ``step_s`` up to ``sweep_s`` ahead (the
-    way it sweeps while the new route is planned and followed); no route."""
-    obstacles = [dataclasses.replace(o, center=c) for o, c in zip(task.obstacles, centers_m)]
-    ahead = np.arange(1, int(math.floor(sweep_s / step_s + 1e-9)) + 1) * step_s + t_s
-    for o, m in zip(task.obstacles, task.obstacle_motions):
-        if m is not None and ahead.size:
-            obstacles.extend(dataclasses.replace(o, center=c) for c in m.center_at(o.center, ahead).reshape(-1, 3))
-    return Task(task.target_position, task.target_axis, tuple(obstacles))
+def _replan_task(task: Task, centers_m: np.ndarray) -> Task:
+    """The task as the planner sees it at a request: the obstacles where they are, at rest; no route."""
+    obstacles = tuple(dataclasses.replace(o, center=c) for o, c in zip(task.obstacles, centers_m))
+    return Task(task.target_position, task.target_axis, obstacles)
 
 
 class _Pending(NamedTuple):
@@ -333,14 +319,7 @@ class Replanner:
         reason = f"obstacle {index + 1} {clearance:.3f} m from the route {max(0.0, arc - sigma):.2f} rad ahead"
         seeds = self.goals_rad  # only these are tried (those no longer free dropped; none: no free goal)
         route_params = self.route_params._replace(goal_count=len(seeds), goal_attempts=len(seeds))
-        future = self.submit(
-            plan_route,
-            self.robot,
-            _replan_task(self.task, centers, t_s, p.sweep_s, p.sweep_step_s),
-            q,
-            route_params,
-            seeds,
-        )
+        future = self.submit(plan_route, self.robot, _replan_task(self.task, centers), q, route_params, seeds)
         self.pending = _Pending(float(t_s), reason, q, centers, future)
         self.requests += 1
         return None
