@@ -11,7 +11,9 @@ by w. The
 damping, obstacle and joint-limit forcelets act throughout. Along the route (w = 1) the obstacle
 forcelet's reach b_delta is narrowed to ``obstacle_reach_route`` and its sum scaled by
 ``obstacle_share_route`` (both back to the forcelet's own as w falls): the route was planned clear of
-the obstacles as they stand, and the forcelet at full reach and strength held the arm off it. The
+the obstacles as they stand, and the forcelet at full reach and strength held the arm off it; an obstacle
+that moves keeps the forcelet's own reach and strength (a per-pair choice in forcelets/obstacles.py,
+docs/MEASUREMENTS.md § route-moving-obstacle). The
 joint-limit forcelet's safety offset c is at most ``limit_offset_rate`` times the route's end's margin to
 the nearer limit, so that it lets the arm follow a route to a goal on a limit
 (docs/MEASUREMENTS.md § global-route-following). With no route the task's route is None and every

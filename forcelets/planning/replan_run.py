@@ -2,8 +2,10 @@
 the paper; issue 29, point 4): :func:`follow_route_replanning`, the compiled loop run in chunks of
 ``check_steps`` with :class:`forcelets.planning.replan.Replanner`'s check between them and the planner in
 a thread beside it. With replanning off, or nothing in the task moving, it is
-:func:`forcelets.planning.route.follow_route` itself (the same trajectory, bit for bit). docs/EQUATIONS.md
-§ Replanning; docs/MEASUREMENTS.md § route-replanning.
+:func:`forcelets.planning.route.follow_route` itself (the same trajectory, bit for bit). Otherwise the route at
+the start is planned clear of the obstacles that stand, each moving one watched from the start
+(:func:`forcelets.planning.replan.standing_task`; docs/MEASUREMENTS.md § route-moving-obstacle).
+docs/EQUATIONS.md § Replanning; docs/MEASUREMENTS.md § route-replanning.
 """
 
 from __future__ import annotations
