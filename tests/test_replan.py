@@ -17,7 +17,7 @@ import robots
 import scenes
 from forcelets.motion import Motion
 from forcelets.planning import replan as rp
-from forcelets.planning.route import NO_ROUTE_CHECKS, follow_route
+from forcelets.planning.route import NO_ROUTE_CHECKS, follow_route, plan_route
 from forcelets.route_following import R_SEGMENT, R_SIGMA, R_SPEED
 from robots.distance import obstacle_arrays
 
@@ -64,7 +64,9 @@ def test_a_sphere_moving_onto_the_route_is_replanned_around_and_the_movement_rea
     assert traj.replans and traj.replans[0].adopted, rp.describe_replans(traj.replans)
     dt = float(traj.t[1] - traj.t[0])
     for r in traj.replans:
-        assert 1.0 < r.t_request_s < 4.0 + 1.0  # while the sphere comes (it starts at 1 s, rests at 4 s)
+        # from the start (the route at the start is planned clear of what stands: the sphere waits on it,
+        # watched at once) and while it comes (it starts at 1 s, rests at 4 s)
+        assert 0.0 < r.t_request_s < 4.0 + 1.0
         row = int(round(r.t_request_s / dt))
         assert np.array_equal(r.q_start_rad, traj.q[row])  # planned from the arm's state at the request
         if r.adopted:
@@ -86,7 +88,12 @@ def test_without_replanning_the_same_scene_fails(replanned):
     traj = scenes.simulate(crossing_scene(), replan=rp.ReplanParams(enabled=False))
     assert traj.verdict.outcome != "reached", traj.verdict
     assert traj.replans == ()
-    assert np.array_equal(traj.route.waypoints_rad, replanned.route.waypoints_rad)
+    scene = crossing_scene()
+    robot = scene.load_robot()
+    # off: the route at the start planned with the sphere where it waits; on: clear of what stands
+    assert np.array_equal(traj.route.waypoints_rad, plan_route(robot, scene.task(), scene.start).waypoints_rad)
+    standing, _ = rp.standing_task(scene.task())
+    assert np.array_equal(replanned.route.waypoints_rad, plan_route(robot, standing, scene.start).waypoints_rad)
 
 
 def test_two_runs_give_the_same_record(replanned):
