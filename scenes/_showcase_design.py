@@ -33,8 +33,11 @@ picked by hand for resemblance to the paper's figure (the columns printed after 
 - damping, seed 2760: in the permanently damped run the obstacle forcelet acts through most of
   the extra time (the conflict is with the obstacle, as in the paper, not with a joint limit), and
   the state-damped run completes in under 10 s.
-- coupling, seed 14: γ starts near π/2 (1.56 rad), w_γ is 1 until the cylinder is met (2.2 s),
-  the saving is of the paper's order (20–30 %).
+- coupling, seed 939: γ starts near π/2 (1.52 rad), w_γ is 1 until the cylinder is met (0.9 s),
+  the saving is of the paper's order (31 %) and at least 17 % under every move. (Seed 14 before
+  the sub-stepped obstacle forcelet and the rate stage: on them it saved 3 %. Of the 64 candidates
+  of seeds 0–3000 where every claim held, the eight nearest these criteria were run under the
+  moves; seed 939 alone held under all twelve: docs/MEASUREMENTS.md § showcase-design.)
 - joint-limits, seed 2258: without the cylinder (clip mode) the elbow stays 0.12 rad from its
   limit, so the final configuration is near the limit *because of the obstacle*; the combined run
   is smooth. (In the clip run the shoulder pivot, joint 3, reaches its limit as well; the paper's
