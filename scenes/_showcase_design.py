@@ -30,25 +30,32 @@ exactly the scene that was judged.
 Among the candidates where every claim held, also under the ±3/±6 mm moves, the stored one was
 picked by hand for resemblance to the paper's figure (the columns printed after each candidate):
 
-- damping, seed 2760: in the permanently damped run the obstacle forcelet acts through most of
+- damping, seed 2041: in the permanently damped run the obstacle forcelet acts through all of
   the extra time (the conflict is with the obstacle, as in the paper, not with a joint limit), and
-  the state-damped run completes in under 10 s.
+  the state-damped run completes in under 10 s (8.7 s; permanent 3.5×, 3.2–4.0× under the moves).
+  Of the 36 candidates of seeds 0–3000 that held under all twelve moves, five met both criteria;
+  it has the paper's ratio. (Seed 2760 before the sub-stepped obstacle forcelet and the rate
+  stage: on them one move gave 1.8×.)
 - coupling, seed 939: γ starts near π/2 (1.52 rad), w_γ is 1 until the cylinder is met (0.9 s),
   the saving is of the paper's order (31 %) and at least 17 % under every move. (Seed 14 before
   the sub-stepped obstacle forcelet and the rate stage: on them it saved 3 %. Of the 64 candidates
   of seeds 0–3000 where every claim held, the eight nearest these criteria were run under the
   moves; seed 939 alone held under all twelve: docs/MEASUREMENTS.md § showcase-design.)
-- joint-limits, seed 2258: without the cylinder (clip mode) the elbow stays 0.12 rad from its
+- joint-limits, seed 1141: without the cylinder (clip mode) the elbow stays 0.125 rad from its
   limit, so the final configuration is near the limit *because of the obstacle*; the combined run
-  is smooth. (In the clip run the shoulder pivot, joint 3, reaches its limit as well; the paper's
-  figure and claims are about joint 5 only.)
+  is smooth, and the clip run ends at the limit. Of the 35 candidates of seeds 0–4000 that held
+  under all twelve moves it has the second largest such margin (seed 610's 0.234 rad clip run
+  leaves the limit before its end). (In the clip run the shoulder's roll and pivot reach their
+  limits as well; the paper's figure and claims are about joint 5 only. Seed 2258 before the
+  sub-stepped obstacle forcelet and the rate stage: on them simple mode came to rest under a
+  +3 mm move.)
 - intermediate-goals, seed 545: of the seven candidates among seeds 200–800 that held under all
   twelve moves, the direct run is stuck early (10.7 s) under every move, and the clearance of the
   run through the goal is the second largest (5.0 cm) (docs/MEASUREMENTS.md
   § showcase-intermediate-goals).
 
-Searched ranges: damping seeds 0–3000, coupling 0–3000, joint-limits 0–4000 and 10000–18000,
-intermediate-goals 0–800.
+Searched ranges: damping seeds 0–3000, coupling 0–3000, joint-limits 0–4000 (on the engine of
+2026-12-24; before it 0–4000 and 10000–18000), intermediate-goals 0–800.
 """
 
 from __future__ import annotations
