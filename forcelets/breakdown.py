@@ -81,12 +81,22 @@ def target_at_row(goals: np.ndarray, goal_switch_t, target_position: np.ndarray,
 
 
 def breakdown(
-    robot, task: TaskArrays, gains, sw: SwitchCodes, q, dq, dt_s: float, kin=None, t_s: float = math.inf
+    robot,
+    task: TaskArrays,
+    gains,
+    sw: SwitchCodes,
+    q,
+    dq,
+    dt_s: float,
+    kin=None,
+    t_s: float = math.inf,
+    ddq_prev=None,
 ) -> Breakdown:
     """Each forcelet's part of θ̈ at (θ, θ̇) for ``task`` (its ``target_position`` the reaching
     target of that state: :func:`target_at_row`); ``robot``: :class:`robots.Robot` (pinocchio
     kinematics), ``sw``: :class:`forcelets.compose.SwitchCodes`; ``kin``: a state to fill (reused);
-    ``t_s``: the state's time (the onset; inf: after it). The parts are the step's (the obstacle share the
+    ``t_s``: the state's time (the onset; inf: after it); ``ddq_prev``: the θ̈ of the step before (the rate
+    stage's jerk window; None: 0, the arm at rest). The parts are the step's (the obstacle share the
     mean of its sub-steps, the rest as the rate stage scaled it); the parts by segment are eq. 16 at θ̇,
     one evaluation, without the sub-steps."""
     kin = robot.kinematics(np.asarray(q, dtype=float), np.asarray(dq, dtype=float), out=kin)
@@ -94,6 +104,8 @@ def breakdown(
     n = kin.q.shape[0]
     n_seg = arm.segment_radius_m.shape[0]
     scratch = Scratch.of(robot, task)
+    if ddq_prev is not None:
+        scratch.ddq_prev[:] = np.asarray(ddq_prev, dtype=float)
     parts = np.zeros((len(FORCELETS), n))
     row = RecordRow.new(n, n_seg)
     compose(kin, arm, task, gains, sw, np.zeros(n), row, scratch, dt_s, parts, t_s)

@@ -225,18 +225,20 @@ class RobotArrays(NamedTuple):
     segment_slack_m: np.ndarray  # (S,) how far each URDF cylinder can stick out of its capsule
     velocity_limit_rad_s: np.ndarray  # (n,) the arm's joint velocity limits (inf: none), the rate stage's
     acceleration_limit_rad_s2: np.ndarray  # (n,) and its acceleration limits
+    jerk_limit_rad_s3: np.ndarray  # (n,) and its jerk limits (at the controller's rate, forcelets/rates.py)
 
     @classmethod
     def of(cls, robot) -> RobotArrays:
         limits = robot.rate_limits
         if limits is None:
             none = np.full(robot.n_joints, np.inf)
-            velocity, acceleration = none, none.copy()
+            velocity, acceleration, jerk = none, none.copy(), none.copy()
         else:
             velocity = np.asarray(limits.velocity_rad_s, dtype=float)
             acceleration = np.asarray(limits.acceleration_rad_s2, dtype=float)
+            jerk = np.asarray(limits.jerk_rad_s3, dtype=float)
         return cls(
-            robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration
+            robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration, jerk
         )
 
 
@@ -277,7 +279,12 @@ class Scratch(NamedTuple):
     pairs: ObstaclePairs  # the obstacle forcelet's pairs within reach, for its sub-steps
     dq_sub: np.ndarray  # (n,) θ̇ within the obstacle forcelet's sub-steps
     f_mean: np.ndarray  # (n,) its mean share over them
-    f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage never scales
+    f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage keeps first
+    ddq_prev: np.ndarray  # (n,) rad/s², the θ̈ the last Euler step applied (0 at the start: at rest), the jerk window's
+    window_lo: np.ndarray  # (n,) rad/s², the rate stage's window of θ̈ per joint
+    window_hi: np.ndarray  # (n,)
+    rate_kept: np.ndarray  # (2, n) the share of F_safe and of the rest the stage kept, per joint
+    counters: np.ndarray  # (2,) int64: steps composed with dt > 0, steps whose F_safe the rate stage cut
 
     @classmethod
     def new(cls, n: int, pair_capacity: int = 64) -> Scratch:
@@ -295,6 +302,11 @@ class Scratch(NamedTuple):
             np.zeros(n),
             np.zeros(n),
             np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros((2, n)),
+            np.zeros(2, dtype=np.int64),
         )
 
     @classmethod
@@ -326,6 +338,20 @@ def _share(parts, index, part, on):
 
 
 @njit
+def _kept_shares(parts, ddq, kept):
+    """The breakdown's rows as the rate stage kept them: F_safe's (obstacles, joint limits) by its kept
+    share, the rest's by s₂, and the remainder of θ̈ (the jerk window's hold of θ̈_prev; the route's
+    share, which has no row) on the damping row."""
+    for j in range(ddq.shape[0]):
+        total = 0.0
+        for i in range(parts.shape[0]):
+            parts[i, j] *= kept[0, j] if i == I_OBSTACLES or i == I_JOINT_LIMITS else kept[1, j]
+            total += parts[i, j]
+        if kept[0, j] != 1.0 or kept[1, j] != 1.0:
+            parts[I_DAMPING, j] += ddq[j] - total
+
+
+@njit
 def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_s=np.inf):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
 
@@ -345,7 +371,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     ``t_s``: the state's time since the movement began (s): reaching and orientation fade in over
     ``onset_s`` (R16). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
     on the shares before it, its kinematics frozen (R15), and its share is their mean; last the rate stage
-    scales all but the obstacle and joint-limit shares into the arm's limits (R17,
+    brings θ̈ into each joint's window of velocity, acceleration and jerk (the last one about
+    ``scratch.ddq_prev``, which the stepper keeps), the obstacle and joint-limit shares first (R17,
     :func:`forcelets.rate_limits.rate_stage`; docs/EQUATIONS.md § The rate stage).
     """
     q = kin.q
@@ -481,12 +508,27 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
     if parts is not None:
         _share(parts, I_JOINT_LIMITS, f, True)
-    # R17: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
+    # R17: θ̈ into each joint's window of velocity, acceleration and jerk, F_safe first
     for j in range(dq.shape[0]):
         safe[j] += f[j]
-    scale = rate_stage(
-        ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt
+    kept = scratch.rate_kept
+    cut = rate_stage(
+        ddq,
+        safe,
+        dq,
+        scratch.ddq_prev,
+        arm.velocity_limit_rad_s,
+        arm.acceleration_limit_rad_s2,
+        arm.jerk_limit_rad_s3,
+        gains.rate_limits.rate_share,
+        dt,
+        scratch.window_lo,
+        scratch.window_hi,
+        kept,
     )
-    if parts is not None and scale < 1.0:  # the rest's shares as the stage scaled them
-        for i in (I_REACHING, I_ORIENTATION, I_DAMPING):
-            _scale(parts[i], scale)
+    if dt > 0.0:
+        scratch.counters[0] += 1
+        if cut > 0.0:
+            scratch.counters[1] += 1
+    if parts is not None:  # the shares as the stage kept them; what it holds of θ̈_prev counted with damping
+        _kept_shares(parts, ddq, kept)

@@ -1,24 +1,32 @@
-"""The rate stage after eq. 25's sum: θ̈ kept within the arm's joint velocity and acceleration limits.
+"""The rate stage after eq. 25's sum: θ̈ kept within the arm's joint velocity, acceleration and jerk limits.
 
-Beyond the paper (docs/EQUATIONS.md § The rate stage, R17): θ̈ = F_safe + s F_rest, F_safe the obstacle
-and joint-limit forcelets' shares (never scaled: stopping safely beats reaching), F_rest the rest
-(reaching, orientation, the route, damping), and s ∈ [0, 1] the largest scale that keeps every joint
-within ``rate_share`` of its acceleration limit and, after the Euler step, of its velocity limit. A
-joint that F_safe alone takes past a limit stays where F_safe takes it: the rest may only pull it
-back. Why the value: docs/MEASUREMENTS.md § rate-stage.
+Beyond the paper (docs/EQUATIONS.md § The rate stage, R17). Per joint a window for this step's θ̈: the
+acceleration limit, the velocity limit after the step with a braking look-ahead under the jerk bound,
+and the jerk window θ̈_prev ± δ, δ = share · j_max · Δt / κ (κ = :data:`QUINTIC_JERK_FACTOR`, the largest
+quintic jerk forcelets/rates.py can measure per unit of the steps' change of θ̈ over Δt). Every window
+holds 0 or borders on the previous step's, so their intersection is never empty once the arm starts
+within the limits. Priority: F_safe (the obstacle and joint-limit shares) first, scaled about the
+window's point nearest zero only as far as the window forces it; then the whole sum from there, scaled
+into what is left. Why the values: docs/MEASUREMENTS.md § rate-stage.
 """
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 from forcelets._jit import njit
+
+# κ: the quintic jerk of forcelets/resample.py (knots from 4th-order differences) on an interval is
+# (w₀ Δθ̈_k + w₁ Δθ̈_k+1 + w₂ Δθ̈_k+2) / Δt, Δθ̈ the steps' changes of θ̈; Σ|w| is largest at the
+# interval's ends: 2.25 + 3 + 1.75 = 7 (docs/EQUATIONS.md § The rate stage; a test holds it)
+QUINTIC_JERK_FACTOR = 7.0
 
 
 class RateGains(NamedTuple):
     """Gains of the rate stage (beyond the paper)."""
 
-    rate_share: float = 0.95  # share of each joint's velocity and acceleration limit the stage keeps to (0 = off)
+    rate_share: float = 0.95  # share of each joint's velocity, acceleration and jerk limit kept to (0 = off)
 
 
 # the unit and slider range (min, max) of each gain of RateGains
@@ -27,40 +35,113 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
 }
 
 
+@njit(inline="always")
+def _braking_bound(room, delta, dt) -> float:
+    """The largest θ̈ ≥ 0 after which the velocity, ``room`` (rad/s) below its limit before the step,
+    stays within it while θ̈ falls to zero by ``delta`` a step: a ≤ −δ + sqrt(δ² + 2δ room/Δt), in the
+    form without cancellation; δ = inf: room/Δt. Room < 0 (past the limit): room/Δt, a brake."""
+    x = room / dt
+    if x <= 0.0 or math.isinf(x):
+        return x
+    if math.isinf(delta):
+        return x
+    return 2.0 * x / (1.0 + math.sqrt(1.0 + 2.0 * x / delta))
+
+
 @njit
-def rate_stage(ddq, safe, dq, velocity_limit, acceleration_limit, share, dt) -> float:
-    """θ̈ (``ddq``, (n,), the sum of every share, in place) ← ``safe`` + s (θ̈ − ``safe``), s the
-    largest in [0, 1] that keeps |θ̈_j| ≤ share · a_max,j and |θ̇_j + Δt θ̈_j| ≤ share · v_max,j for every
-    joint j (``velocity_limit`` (n,) rad/s, ``acceleration_limit`` (n,) rad/s², inf: none), each
-    interval widened to hold ``safe``'s own value. ``share`` ≤ 0: off. Returns s."""
+def rate_window(j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt):
+    """(lo, hi) rad/s² of joint j's θ̈ this step: |θ̈| ≤ share a_max; the velocity after the step with
+    braking under the jerk bound (:func:`_braking_bound`) within share v_max; |θ̈ − θ̈_prev| ≤ δ. Where
+    they do not meet (the arm started past a limit) the jerk and acceleration windows win, at their end
+    nearest the velocity window."""
+    a_hi = share * acceleration_limit[j]
+    a_lo = -a_hi
+    if dt <= 0.0:  # no step follows: the acceleration limit alone
+        return a_lo, a_hi
+    delta = share * jerk_limit[j] * dt / QUINTIC_JERK_FACTOR
+    v_max = share * velocity_limit[j]
+    v_hi = _braking_bound(v_max - dq[j], delta, dt)
+    v_lo = -_braking_bound(v_max + dq[j], delta, dt)
+    j_lo = ddq_prev[j] - delta
+    j_hi = ddq_prev[j] + delta
+    lo = max(a_lo, j_lo)
+    hi = min(a_hi, j_hi)
+    if lo > hi:  # θ̈_prev beyond the acceleration limit (a share changed): the jerk window alone
+        lo, hi = j_lo, j_hi
+    if v_lo > hi:
+        return hi, hi
+    if v_hi < lo:
+        return lo, lo
+    return max(lo, v_lo), min(hi, v_hi)
+
+
+@njit(inline="always")
+def _largest_scale(base, target, lo, hi) -> float:
+    """The largest s in [0, 1] with base + s (target − base) within [lo, hi] on every joint that is not
+    held at an end of its window by a target beyond it (:func:`_held`)."""
+    s = 1.0
+    for j in range(base.shape[0]):
+        e = target[j] - base[j]
+        if e > 0.0 and base[j] < hi[j]:
+            s = min(s, (hi[j] - base[j]) / e)
+        elif e < 0.0 and base[j] > lo[j]:
+            s = min(s, (lo[j] - base[j]) / e)
+    return max(s, 0.0)
+
+
+@njit(inline="always")
+def _held(base_j, target_j, lo_j, hi_j) -> bool:
+    """A joint at an end of its window whose target lies beyond that end stays there."""
+    return (target_j > base_j and base_j >= hi_j) or (target_j < base_j and base_j <= lo_j)
+
+
+@njit
+def rate_stage(ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt, lo, hi, kept):
+    """θ̈ (``ddq``, (n,), the sum of every share, in place) brought into each joint's window
+    (:func:`rate_window`; ``velocity_limit`` rad/s, ``acceleration_limit`` rad/s², ``jerk_limit`` rad/s³,
+    (n,) each, inf: none; ``ddq_prev`` the previous step's θ̈; ``dt`` the Euler step, s) with the safe
+    shares ``safe`` first. Pass 1: a₁ = c + s₁ (safe − c), c the window's point nearest zero, s₁ the
+    largest in [0, 1] that the window allows. Pass 2: θ̈ = a₁ + s₂ (θ̈ − a₁), likewise. A joint at an end
+    of its window with its target beyond it stays at that end and does not bound s. ``lo``, ``hi``:
+    (n,) work arrays, left holding the windows; ``kept``: (2, n), left holding per joint the share of
+    ``safe`` kept in a₁ (in [0, 1]) and the s₂ applied (1, 1 where nothing was cut; 0 for a held joint). ``share`` ≤ 0: off.
+    Returns 1.0 where F_safe was cut (some joint's safe share beyond its window, the window widened to
+    hold zero), else 0.0."""
+    n = ddq.shape[0]
     if share <= 0.0:
-        return 1.0
-    scale = 1.0
-    for j in range(ddq.shape[0]):
-        s_j = safe[j]
-        r_j = ddq[j] - s_j
-        if r_j == 0.0:
-            continue
-        hi = share * acceleration_limit[j]
-        lo = -hi
-        if dt > 0.0:
-            v_hi = (share * velocity_limit[j] - dq[j]) / dt
-            v_lo = (-share * velocity_limit[j] - dq[j]) / dt
-            hi = min(hi, v_hi)
-            lo = max(lo, v_lo)
-            if lo > hi:  # past the velocity limit by more than a step's braking: brake at the acceleration limit
-                if dq[j] > 0.0:
-                    hi = lo
-                else:
-                    lo = hi
-        hi = max(hi, s_j)
-        lo = min(lo, s_j)
-        bound = (hi - s_j) / r_j if r_j > 0.0 else (lo - s_j) / r_j
-        if bound < scale:
-            scale = bound
-    if scale < 1.0:
-        if scale < 0.0:
-            scale = 0.0
-        for j in range(ddq.shape[0]):
-            ddq[j] = safe[j] + scale * (ddq[j] - safe[j])
-    return scale
+        for j in range(n):
+            kept[0, j] = 1.0
+            kept[1, j] = 1.0
+        return 0.0
+    cut = 0.0
+    # pass 1: F_safe scaled about c; lo/hi hold the windows, kept[0] c for now
+    for j in range(n):
+        w_lo, w_hi = rate_window(j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt)
+        lo[j] = w_lo
+        hi[j] = w_hi
+        kept[0, j] = min(max(0.0, w_lo), w_hi)
+        if safe[j] > max(w_hi, 0.0) or safe[j] < min(w_lo, 0.0):
+            cut = 1.0
+    c = kept[0]
+    s1 = _largest_scale(c, safe, lo, hi)
+    # a₁ into kept[1] (scratch), then θ̈ from it
+    a1 = kept[1]
+    for j in range(n):
+        if _held(c[j], safe[j], lo[j], hi[j]):
+            a1[j] = c[j]
+        else:
+            a1[j] = safe[j] if s1 == 1.0 else c[j] + s1 * (safe[j] - c[j])
+    s2 = _largest_scale(a1, ddq, lo, hi)
+    for j in range(n):
+        a1_j = a1[j]
+        safe_j = safe[j]
+        if _held(a1_j, ddq[j], lo[j], hi[j]):
+            s2_j = 0.0
+            ddq[j] = a1_j
+        else:
+            s2_j = s2
+            if s2 < 1.0:
+                ddq[j] = a1_j + s2 * (ddq[j] - a1_j)
+        kept[1, j] = s2_j
+        kept[0, j] = 1.0 if a1_j == safe_j else (min(max(a1_j / safe_j, 0.0), 1.0) if safe_j != 0.0 else 0.0)
+    return cut

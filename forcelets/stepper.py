@@ -176,6 +176,13 @@ def euler_step(q, dq, ddq, lower_rad, upper_rad, limits_mode, counters, dt):
             counters[C_LIMIT_PENDING] = 1
 
 
+@njit(inline="always")
+def keep_ddq(ddq, ddq_prev):
+    """The θ̈ the Euler step applied, kept for the rate stage's jerk window (R17) of the next step."""
+    for j in range(ddq.shape[0]):
+        ddq_prev[j] = ddq[j]
+
+
 @njit
 def advance(run):
     """:func:`euler_step` of the Run (a call from Python), and the route's attractor's."""
@@ -183,6 +190,7 @@ def advance(run):
         run.kin.q, run.kin.dq, run.ddq, run.arm.lower_rad, run.arm.upper_rad, run.sw.joint_limits, run.counters, run.dt
     )
     advance_route(run.task.route, run.gains.route_following, run.dt)  # nothing without a route
+    keep_ddq(run.ddq, run.scratch.ddq_prev)
 
 
 @njit(inline="always")
@@ -210,6 +218,7 @@ def step(run, i, k):
         )
         # beyond the paper: the route's attractor moves on; without a route (None) nothing is compiled here
         advance_route_inlined(run.task.route, run.gains.route_following, run.dt)
+        keep_ddq(run.ddq, run.scratch.ddq_prev)
     return status
 
 
