@@ -4,6 +4,8 @@ all but the obstacle and joint-limit shares into the arm's velocity and accelera
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from forcelet_calls import approaching_dq, call_obstacles, obstacle_beside
@@ -11,49 +13,161 @@ from forcelet_calls import approaching_dq, call_obstacles, obstacle_beside
 import forcelets
 import scenes
 from forcelets.compose import RecordRow, RobotArrays, Scratch, Switches, TaskArrays, compose
-from forcelets.rate_limits import rate_stage
+from forcelets.rate_limits import QUINTIC_JERK_FACTOR, rate_stage, rate_window
+from forcelets.rates import largest_jerk
 from robots.distance import obstacle_arrays
 
 DT = 0.025
+XARM7_CASE = 11  # s0-t0-o11: the obstacle forcelet acts
 
 
-def _stage(ddq, safe, dq, v_max, a_max, share=1.0, dt=DT):
+INF = np.inf
+
+
+def _stage(ddq, safe, dq, v_max, a_max, share=1.0, dt=DT, j_max=None, ddq_prev=None):
+    """The stage on plain lists; returns (θ̈, cut, window lo, window hi, kept)."""
+    n = len(ddq)
     out = np.array(ddq, dtype=float)
-    s = rate_stage(out, np.array(safe, float), np.array(dq, float), np.array(v_max, float),
-                   np.array(a_max, float), share, dt)
-    return out, s
+    lo, hi, kept = np.zeros(n), np.zeros(n), np.zeros((2, n))
+    jerk = np.full(n, INF) if j_max is None else np.array(j_max, float)
+    prev = np.zeros(n) if ddq_prev is None else np.array(ddq_prev, float)
+    cut = rate_stage(out, np.array(safe, float), np.array(dq, float), prev, np.array(v_max, float),
+                     np.array(a_max, float), jerk, share, dt, lo, hi, kept)
+    return out, cut, lo, hi, kept
 
 
-def test_the_rate_stage_scales_the_rest_into_the_acceleration_limit_and_keeps_the_safe_share():
-    # joint 0: the rest 9 over a limit of 5 (safe 1: the rest may add 4 of its 8); joint 1: within
-    out, s = _stage([9.0, 1.0], [1.0, 0.0], [0.0, 0.0], [np.inf, np.inf], [5.0, 5.0])
-    assert s == pytest.approx(0.5)
-    np.testing.assert_allclose(out, [5.0, 0.5])
-    # the safe share alone past the limit: kept whole, the rest only where it pulls back
-    out, s = _stage([7.0, 2.0], [8.0, 0.0], [0.0, 0.0], [np.inf, np.inf], [5.0, 5.0])
-    assert s == 1.0  # the rest (−1 on joint 0) pulls joint 0 back toward its limit
-    np.testing.assert_allclose(out, [7.0, 2.0])
-    out, s = _stage([9.0, 2.0], [8.0, 0.0], [0.0, 0.0], [np.inf, np.inf], [5.0, 5.0])
-    assert s == 0.0 and out.tolist() == [8.0, 0.0]
-    # within every limit: untouched, bit for bit
+def _window(dq, ddq_prev, v_max, a_max, j_max, share=1.0, dt=DT):
+    return rate_window(0, np.array([dq]), np.array([ddq_prev]), np.array([v_max]), np.array([a_max]),
+                       np.array([j_max]), share, dt)
+
+
+def _quintic_jerk(ddq_steps):
+    """The largest quintic jerk (rates.py's) of a movement from rest whose steps' θ̈ are ``ddq_steps``."""
+    n = len(ddq_steps) + 1
+    q, dq = np.zeros((n, 1)), np.zeros((n, 1))
+    for k, a in enumerate(ddq_steps):  # the semi-implicit Euler step (eq. 26)
+        dq[k + 1] = dq[k] + DT * a
+        q[k + 1] = q[k] + DT * dq[k + 1]
+    return float(largest_jerk(np.arange(n) * DT, q, dq).value[0])
+
+
+def test_kappa_is_the_largest_quintic_jerk_per_change_of_the_steps_acceleration():
+    """κ: a change δ of θ̈ from one step to the next gives at most κ δ / Δt of the jerk rates.py measures;
+    the alternating pattern reaches it, a single change gives 3.25 δ / Δt, random changes stay below."""
+    delta = 1.0
+    zigzag = [0.0] * 5 + [delta * (k % 2) for k in range(40)] + [0.0] * 5
+    assert _quintic_jerk(zigzag) == pytest.approx(QUINTIC_JERK_FACTOR * delta / DT, rel=1e-9)
+    assert _quintic_jerk([0.0] * 10 + [delta] * 20) == pytest.approx(3.25 * delta / DT, rel=1e-9)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        steps = np.cumsum(rng.uniform(-delta, delta, 60))
+        assert _quintic_jerk(list(steps)) <= QUINTIC_JERK_FACTOR * delta / DT * (1 + 1e-9)
+
+
+def test_the_acceleration_window_is_the_share_of_the_limit():
+    assert _window(0.0, 0.0, INF, 10.0, INF, share=0.9) == pytest.approx((-9.0, 9.0))
+    out, cut, *_ = _stage([40.0, -3.0], [0.0, 0.0], [0.0, 0.0], [INF, INF], [10.0, 10.0], share=0.9)
+    np.testing.assert_allclose(out, [9.0, -27.0 / 40.0])  # the rest scaled uniformly: direction kept
+    assert cut == 0.0
+
+
+def test_the_velocity_window_looks_ahead_to_braking_under_the_jerk_bound():
+    j_max = 200.0
+    delta = j_max * DT / QUINTIC_JERK_FACTOR
+    braking = -delta + np.sqrt(delta**2 + 2 * delta * 0.1 / DT)  # 0.1 rad/s of room
+    assert _window(0.9, 1.5, 1.0, 100.0, j_max)[1] == pytest.approx(braking, rel=1e-12)  # θ̈_prev 1.5: not the jerk's
+    assert _window(-0.9, -1.5, 1.0, 100.0, j_max)[0] == pytest.approx(-braking, rel=1e-12)
+    # without a jerk bound: the velocity after one Euler step at the limit
+    assert _window(0.9, 0.0, 1.0, 100.0, INF)[1] == pytest.approx(0.1 / DT)
+    # a joint pushed on at full force: θ̇ reaches the limit and never passes it, the window never empty
+    dq, prev, top = 0.0, 0.0, 0.0
+    for _ in range(200):
+        out, *_, lo, hi, _ = _stage([50.0], [0.0], [dq], [1.0], [100.0], j_max=[j_max], ddq_prev=[prev])
+        assert lo[0] <= hi[0] and abs(out[0] - prev) <= delta * (1 + 1e-12)
+        dq, prev = dq + DT * out[0], out[0]
+        top = max(top, dq)
+    assert 0.99 < top <= 1.0 + 1e-12
+
+
+def test_the_jerk_window_is_the_previous_acceleration_plus_minus_delta():
+    j_max = 500.0
+    delta = 0.95 * j_max * DT / QUINTIC_JERK_FACTOR
+    assert _window(0.0, 5.0, INF, 20.0, j_max, share=0.95) == pytest.approx((5.0 - delta, 5.0 + delta))
+    # the sum asks for −20: θ̈ falls by δ this step
+    out, *_ = _stage([-20.0], [0.0], [0.0], [INF], [20.0], share=0.95, j_max=[j_max], ddq_prev=[5.0])
+    assert out[0] == pytest.approx(5.0 - delta)
+    # at the start (θ̈_prev = 0, at rest) the first step moves θ̈ by at most δ
+    out, *_ = _stage([15.0], [0.0], [0.0], [INF], [20.0], share=0.95, j_max=[j_max])
+    assert out[0] == pytest.approx(delta)
+
+
+def test_the_rest_is_scaled_to_zero_before_the_safe_share_loses_anything():
+    # safe 4 within the limit 5, the rest 8 on joint 0: the rest scaled to 1/8, safe whole
+    out, cut, _, _, kept = _stage([12.0, 1.0], [4.0, 0.0], [0.0, 0.0], [INF, INF], [5.0, 5.0])
+    np.testing.assert_allclose(out, [5.0, 1.0 / 8.0])
+    assert cut == 0.0 and kept[0].tolist() == [1.0, 1.0] and kept[1] == pytest.approx([1 / 8, 1 / 8])
+    # safe alone at the limit: the rest gets nothing there, safe whole; a joint held at its window's end
+    # does not hold the others back
+    out, cut, *_ = _stage([9.0, 1.0], [5.0, 0.0], [0.0, 0.0], [INF, INF], [5.0, 5.0])
+    np.testing.assert_allclose(out, [5.0, 1.0])
+    # safe beyond the limit: the rest gone, safe scaled uniformly (direction kept) into the window, cut
+    out, cut, *_ = _stage([11.0, 2.0], [10.0, 2.0], [0.0, 0.0], [INF, INF], [5.0, 5.0])
+    np.testing.assert_allclose(out, [5.0, 1.0])
+    assert cut == 1.0
+    # the rest may pull a joint that safe holds at an end back into the window: added to what is left of safe
+    out, *_ = _stage([3.0, 0.0], [10.0, 0.0], [0.0, 0.0], [INF, INF], [5.0, 5.0])
+    np.testing.assert_allclose(out, [5.0 - 7.0, 0.0])
+    # within every window: untouched, bit for bit; off (share 0): untouched whatever the limits
     ddq = [0.3, -0.2]
-    out, s = _stage(ddq, [0.1, 0.0], [0.0, 0.0], [1.0, 1.0], [5.0, 5.0])
-    assert s == 1.0 and out.tolist() == ddq
-    # off (share 0): untouched whatever the limits
-    out, s = _stage([90.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0], [5.0, 5.0], share=0.0)
+    out, cut, _, _, kept = _stage(ddq, [0.1, 0.0], [0.0, 0.0], [1.0, 1.0], [5.0, 5.0], j_max=[500.0, 500.0])
+    assert out.tolist() == ddq and cut == 0.0 and kept.tolist() == [[1.0, 1.0], [1.0, 1.0]]
+    out, *_ = _stage([90.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0], [5.0, 5.0], share=0.0)
     assert out.tolist() == [90.0, 0.0]
 
 
-def test_the_rate_stage_keeps_the_velocity_after_the_step_within_its_limit():
-    # θ̇ 0.95 of a 1 rad/s limit: the step may add at most 0.05 rad/s, θ̈ ≤ 2 rad/s²
-    out, s = _stage([4.0], [0.0], [0.95], [1.0], [10.0])
-    assert 0.95 + DT * out[0] == pytest.approx(1.0)
-    # a share of the limits
-    out, s = _stage([40.0], [0.0], [0.0], [np.inf], [10.0], share=0.9)
-    assert out[0] == pytest.approx(9.0)
-    # past the velocity limit by more than a step's braking: braked at the acceleration limit
-    out, s = _stage([3.0], [0.0], [2.0], [1.0], [10.0])
-    assert out[0] <= 0.0 or s == 0.0
+def test_the_safe_share_is_scaled_about_the_windows_point_nearest_zero():
+    """θ̈_prev 5, δ 1: the window [4, 6] excludes 0; a safe share of 8 on joint 0 is taken to 6 and joint 1's
+    safe 1 by the same share of its way from its c (0) — direction kept about c."""
+    j_max = [QUINTIC_JERK_FACTOR / DT] * 2  # δ = 1 with share 1
+    out, cut, lo, hi, _ = _stage([8.0, 1.0], [8.0, 1.0], [0.0, 0.0], [INF, INF], [20.0, 20.0], j_max=j_max,
+                                 ddq_prev=[5.0, 0.0])
+    np.testing.assert_allclose([lo[0], hi[0]], [4.0, 6.0])
+    np.testing.assert_allclose(out, [6.0, 0.5])  # s₁ = (6 − 4) / (8 − 4)
+    assert cut == 1.0
+
+
+def test_the_stage_allocates_nothing():
+    """The stage runs in every step: its compiled code holds no allocation."""
+    import numba
+
+    fresh = numba.njit(rate_stage.py_func)  # not from the cache, so that its code can be read
+    args = [np.ones(2), np.zeros(2), np.zeros(2), np.zeros(2), np.ones(2), np.ones(2), np.ones(2), 0.95, DT,
+            np.zeros(2), np.zeros(2), np.zeros((2, 2))]
+    fresh(*args)
+    llvm = fresh.inspect_llvm(fresh.signatures[0])
+    assert not re.search(r"call [^\n]*rate_window", llvm)  # the window inlined: all of the stage's code is here
+    assert "NRT_MemInfo_alloc" not in llvm and "NRT_Allocate" not in llvm
+
+    @numba.njit
+    def allocating(x):
+        return np.zeros(x.shape[0]) + x
+
+    allocating(np.ones(2))  # the check sees an allocation where there is one
+    assert "NRT_MemInfo_alloc" in allocating.inspect_llvm(allocating.signatures[0])
+
+
+def test_an_xarm7_movement_near_its_obstacle_stays_within_its_jerk_limit():
+    """The xArm7's 500 rad/s³ at 1 kHz (forcelets/rates.py's quintics) held by construction, as its
+    velocity and acceleration, on a survey case whose obstacle forcelet acts."""
+    from scenes import survey
+
+    scene = survey.case(XARM7_CASE, robot="xarm7")
+    traj = scenes.simulate(scene)
+    v = traj.verdict
+    assert traj.scalars[:, list(forcelets.SCALARS).index("mag_obstacles")].max() > 1.0
+    assert v.reached and v.outcome == "reached"
+    assert v.jerk_ratio <= 0.95 * (1 + 1e-9)
+    assert v.acceleration_ratio <= 0.95 * (1 + 1e-9) and v.velocity_ratio <= 0.95 * (1 + 1e-9)
 
 
 def _obstacle_state(cora, q_start, rng_seed=3):
