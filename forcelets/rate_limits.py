@@ -101,9 +101,10 @@ def rate_stage(ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk
     (:func:`rate_window`; ``velocity_limit`` rad/s, ``acceleration_limit`` rad/s², ``jerk_limit`` rad/s³,
     (n,) each, inf: none; ``ddq_prev`` the previous step's θ̈; ``dt`` the Euler step, s) with the safe
     shares ``safe`` first. Pass 1: a₁ = c + s₁ (safe − c), c the window's point nearest zero, s₁ the
-    largest in [0, 1] that the window allows. Pass 2: θ̈ = a₁ + s₂ (t − a₁), likewise, t = a₁ + F_rest
-    (t = θ̈, the sum, where pass 1 kept F_safe whole or the window forces more than F_safe asks). A joint
-    at an end of its window with its target beyond it stays at that end and does not bound s. ``lo``, ``hi``:
+    largest in [0, 1] that the window allows; what it gives F_safe the rest cannot take. Pass 2: θ̈ =
+    a₁ + s₂ (θ̈ − a₁), s₂ likewise, toward the whole sum: the rest where it adds, and F_safe's remainder on
+    the joints with room (the rest may pull a joint back from a₁, never push it past). A joint at an end
+    of its window with its target beyond it stays at that end and does not bound s. ``lo``, ``hi``:
     (n,) work arrays, left holding the windows; ``kept``: (2, n), left holding per joint the share of
     ``safe`` kept in a₁ (in [0, 1]) and the s₂ applied (1, 1 where nothing was cut; 0 for a held joint). ``share`` ≤ 0: off.
     Returns 1.0 where F_safe was cut (some joint's safe share beyond its window, the window widened to
@@ -125,16 +126,13 @@ def rate_stage(ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk
             cut = 1.0
     c = kept[0]
     s1 = _largest_scale(c, safe, lo, hi)
-    # a₁ into kept[1]; the target of pass 2 into ddq: a₁ plus the rest where F_safe was scaled, else the sum
+    # a₁ into kept[1] (scratch), then θ̈ from it
     a1 = kept[1]
     for j in range(n):
-        if _held(c[j], safe[j], lo[j], hi[j]):  # F_safe asks for less than the window forces: no cut
+        if _held(c[j], safe[j], lo[j], hi[j]):
             a1[j] = c[j]
-        elif s1 < 1.0:
-            a1[j] = c[j] + s1 * (safe[j] - c[j])
-            ddq[j] = a1[j] + (ddq[j] - safe[j])
         else:
-            a1[j] = safe[j]
+            a1[j] = safe[j] if s1 == 1.0 else c[j] + s1 * (safe[j] - c[j])
     s2 = _largest_scale(a1, ddq, lo, hi)
     for j in range(n):
         a1_j = a1[j]

@@ -110,13 +110,16 @@ def test_the_rest_is_scaled_to_zero_before_the_safe_share_loses_anything():
     # does not hold the others back
     out, cut, *_ = _stage([9.0, 1.0], [5.0, 0.0], [0.0, 0.0], [INF, INF], [5.0, 5.0])
     np.testing.assert_allclose(out, [5.0, 1.0])
-    # safe beyond the limit: the rest gone, safe scaled uniformly (direction kept) into the window, cut
+    # safe beyond the limit on joint 0: the rest gets nothing there, safe held at the window's end (cut);
+    # pass 1 gives joint 1 half its safe share (s₁ = 0.5), pass 2 the rest of it where there is room
     out, cut, *_ = _stage([11.0, 2.0], [10.0, 2.0], [0.0, 0.0], [INF, INF], [5.0, 5.0])
-    np.testing.assert_allclose(out, [5.0, 1.0])
+    np.testing.assert_allclose(out, [5.0, 2.0])
     assert cut == 1.0
-    # the rest may pull a joint that safe holds at an end back into the window: added to what is left of safe
+    out, cut, *_ = _stage([11.0, 2.0], [10.0, 2.0], [0.0, 0.0], [INF, 0.025], [5.0, 5.0])  # joint 1: 1 rad/s² room
+    np.testing.assert_allclose(out, [5.0, 1.0])  # s₁ = 0.5 by both windows; nothing left for pass 2
+    # the rest may pull a joint that safe holds at an end back into the window, never push it past
     out, *_ = _stage([3.0, 0.0], [10.0, 0.0], [0.0, 0.0], [INF, INF], [5.0, 5.0])
-    np.testing.assert_allclose(out, [5.0 - 7.0, 0.0])
+    np.testing.assert_allclose(out, [3.0, 0.0])
     # within every window: untouched, bit for bit; off (share 0): untouched whatever the limits
     ddq = [0.3, -0.2]
     out, cut, _, _, kept = _stage(ddq, [0.1, 0.0], [0.0, 0.0], [1.0, 1.0], [5.0, 5.0], j_max=[500.0, 500.0])
@@ -126,13 +129,15 @@ def test_the_rest_is_scaled_to_zero_before_the_safe_share_loses_anything():
 
 
 def test_the_safe_share_is_scaled_about_the_windows_point_nearest_zero():
-    """θ̈_prev 5, δ 1: the window [4, 6] excludes 0; a safe share of 8 on joint 0 is taken to 6 and joint 1's
-    safe 1 by the same share of its way from its c (0) — direction kept about c."""
+    """θ̈_prev 5, δ 1: the window [4, 6] excludes 0; pass 1 takes a safe share of 8 on joint 0 to 6 and joint
+    1's safe 1 by the same share of its way from its c (0) — direction kept about c; pass 2 gives joint 1 the
+    rest of it."""
     j_max = [QUINTIC_JERK_FACTOR / DT] * 2  # δ = 1 with share 1
-    out, cut, lo, hi, _ = _stage([8.0, 1.0], [8.0, 1.0], [0.0, 0.0], [INF, INF], [20.0, 20.0], j_max=j_max,
-                                 ddq_prev=[5.0, 0.0])
+    out, cut, lo, hi, kept = _stage([8.0, 1.0], [8.0, 1.0], [0.0, 0.0], [INF, INF], [20.0, 20.0], j_max=j_max,
+                                    ddq_prev=[5.0, 0.0])
     np.testing.assert_allclose([lo[0], hi[0]], [4.0, 6.0])
-    np.testing.assert_allclose(out, [6.0, 0.5])  # s₁ = (6 − 4) / (8 − 4)
+    np.testing.assert_allclose(kept[0], [6.0 / 8.0, 0.5])  # a₁ = c + s₁ (safe − c), s₁ = (6 − 4) / (8 − 4)
+    np.testing.assert_allclose(out, [6.0, 1.0])
     assert cut == 1.0
 
 
