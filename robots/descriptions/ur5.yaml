@@ -32,3 +32,11 @@ rate_limits:
                         wrist_2_joint: 5.0, wrist_3_joint: 5.0}
   jerk_rad_s3: {shoulder_pan_joint: 625.0, shoulder_lift_joint: 625.0, elbow_joint: 625.0, wrist_1_joint: 625.0,
                 wrist_2_joint: 625.0, wrist_3_joint: 625.0}
+# The UR5's own safety gains (docs/MEASUREMENTS.md § rate-stage, 2026-12-24 subsection): the obstacle
+# forcelet and its push-away at half the engine's (α_obs 20 m/s², push 2.5 m/s²), so that their shares
+# fit the arm's 5 rad/s² and the rate stage holds fewer movements short of the target; chosen on the
+# even survey cases.
+defaults:
+  gains:
+    alpha_obs: 20.0
+    alpha_push: 2.5
