@@ -112,20 +112,23 @@ def test_simple_joint_limits_let_a_fast_joint_hit_the_clamp(cora, q_start):
 @pytest.mark.parametrize("joint, speed", [(4, 0.0), (4, 0.5), (2, 0.5)])
 def test_a_start_on_a_joint_limit_is_not_flung_away(cora, q_start, joint, speed):
     """A start on a limit (scene files allow it), at rest or moving slowly into it, in the default
-    combined mode: the forcelet should stop the approach (θ̇ → −c), not reverse it many times over."""
+    combined mode: the forcelet should stop the approach (θ̇ → −c), not reverse it many times over.
+    Moving into it, braking in one step would take 20 rad/s², beyond the arm's acceleration limit: the
+    rate stage brakes at its window's end (the arm cannot do more) and the clamp stops the movement."""
     q = q_start.copy()
     q[joint] = cora.upper_rad[joint]
     dq0 = np.zeros(8)
     dq0[joint] = speed
     traj = forcelets.integrate(cora, forcelets.Task(target_position=(0.6, 0.0, 0.2)), q, dq0=dq0)
     assert abs(traj.dq[1, joint]) <= 1.0, f"one step sets the joint's speed to {traj.dq[1, joint]:.2f} rad/s"
-    assert traj.verdict.reached, traj.verdict
-    # moving into the limit, the joint-limit forcelet brakes past the acceleration limit in the first step
-    # (safety before the rate limits: docs/EQUATIONS.md § The rate stage), and nowhere after it
-    ddq = np.diff(traj.dq, axis=0) / 0.025
-    over = np.abs(ddq) > np.asarray(cora.rate_limits.acceleration_rad_s2) * (1 + 1e-6)
-    assert not over[1:].any(), np.argwhere(over)
-    assert traj.verdict.outcome == ("over_limits" if over.any() else "reached"), traj.verdict
+    a_max = np.asarray(cora.rate_limits.acceleration_rad_s2)
+    if speed == 0.0:
+        assert traj.verdict.outcome == "reached", traj.verdict
+        ddq = np.diff(traj.dq, axis=0) / 0.025
+        assert np.all(np.abs(ddq) <= a_max * (1 + 1e-6))
+    else:  # the first step brakes as hard as the window allows, and the clamp acts
+        assert traj.verdict.outcome == "joint_limit", traj.verdict
+        assert len(traj) == 2 and traj.verdict.clamp_events >= 1
 
 
 def test_damping_state_weight_in_the_record(cora, q_start):
