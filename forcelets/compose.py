@@ -31,7 +31,7 @@ from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
 from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance, obstacle_substeps
 from forcelets.orientation import OrientationGains, orientation
-from forcelets.rate_limits import RateGains, rate_stage
+from forcelets.rate_limits import RateGains, kept_shares, rate_stage_of
 from forcelets.reaching import ReachingGains, reaching
 from forcelets.route_following import (
     RouteArrays,
@@ -281,8 +281,7 @@ class Scratch(NamedTuple):
     f_mean: np.ndarray  # (n,) its mean share over them
     f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage keeps first
     ddq_prev: np.ndarray  # (n,) rad/s², the θ̈ the last Euler step applied (0 at the start: at rest), the jerk window's
-    window_lo: np.ndarray  # (n,) rad/s², the rate stage's window of θ̈ per joint
-    window_hi: np.ndarray  # (n,)
+    rate_window: np.ndarray  # (2, n) rad/s², the rate stage's window of θ̈ per joint (lo, hi)
     rate_kept: np.ndarray  # (2, n) the share of F_safe and of the rest the stage kept, per joint
     counters: np.ndarray  # (2,) int64: steps composed with dt > 0, steps whose F_safe the rate stage cut
 
@@ -299,13 +298,8 @@ class Scratch(NamedTuple):
             np.zeros((5, 5)),
             np.zeros(5),
             ObstaclePairs.new(n, pair_capacity),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros((2, n)),
+            *(np.zeros(n) for _ in range(4)),
+            *(np.zeros((2, n)) for _ in range(2)),
             np.zeros(2, dtype=np.int64),
         )
 
@@ -338,20 +332,6 @@ def _share(parts, index, part, on):
 
 
 @njit
-def _kept_shares(parts, ddq, kept):
-    """The breakdown's rows as the rate stage kept them: F_safe's (obstacles, joint limits) by its kept
-    share, the rest's by s₂, and the remainder of θ̈ (the jerk window's hold of θ̈_prev; the route's
-    share, which has no row) on the damping row."""
-    for j in range(ddq.shape[0]):
-        total = 0.0
-        for i in range(parts.shape[0]):
-            parts[i, j] *= kept[0, j] if i == I_OBSTACLES or i == I_JOINT_LIMITS else kept[1, j]
-            total += parts[i, j]
-        if kept[0, j] != 1.0 or kept[1, j] != 1.0:
-            parts[I_DAMPING, j] += ddq[j] - total
-
-
-@njit
 def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_s=np.inf):
     """Eq. 25: θ̈ = Σ of the enabled forcelets, into ``ddq`` (n,).
 
@@ -371,9 +351,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     ``t_s``: the state's time since the movement began (s): reaching and orientation fade in over
     ``onset_s`` (R16). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
     on the shares before it, its kinematics frozen (R15), and its share is their mean; last the rate stage
-    brings θ̈ into each joint's window of velocity, acceleration and jerk (the last one about
-    ``scratch.ddq_prev``, which the stepper keeps), the obstacle and joint-limit shares first (R17,
-    :func:`forcelets.rate_limits.rate_stage`; docs/EQUATIONS.md § The rate stage).
+    brings θ̈ into each joint's window of velocity, acceleration and jerk (about ``scratch.ddq_prev``), the
+    obstacle and joint-limit shares first (R17, docs/EQUATIONS.md § The rate stage).
     """
     q = kin.q
     dq = kin.dq
@@ -516,24 +495,6 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     # R17: θ̈ into each joint's window of velocity, acceleration and jerk, F_safe first
     for j in range(dq.shape[0]):
         safe[j] += f[j]
-    kept = scratch.rate_kept
-    cut = rate_stage(
-        ddq,
-        safe,
-        dq,
-        scratch.ddq_prev,
-        arm.velocity_limit_rad_s,
-        arm.acceleration_limit_rad_s2,
-        arm.jerk_limit_rad_s3,
-        gains.rate_limits.rate_share,
-        dt,
-        scratch.window_lo,
-        scratch.window_hi,
-        kept,
-    )
-    if dt > 0.0:
-        scratch.counters[0] += 1
-        if cut > 0.0:
-            scratch.counters[1] += 1
+    rate_stage_of(ddq, safe, dq, arm, scratch, gains.rate_limits.rate_share, dt)
     if parts is not None:  # the shares as the stage kept them; what it holds of θ̈_prev counted with damping
-        _kept_shares(parts, ddq, kept)
+        kept_shares(parts, ddq, scratch.rate_kept, I_OBSTACLES, I_JOINT_LIMITS, I_DAMPING)

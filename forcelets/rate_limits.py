@@ -147,3 +147,43 @@ def rate_stage(ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk
         kept[1, j] = s2_j
         kept[0, j] = 1.0 if a1_j == safe_j else (min(max(a1_j / safe_j, 0.0), 1.0) if safe_j != 0.0 else 0.0)
     return cut
+
+
+@njit(inline="always")
+def rate_stage_of(ddq, safe, dq, arm, scratch, share, dt) -> None:
+    """:func:`rate_stage` on compose's arrays (``arm``: forcelets.compose.RobotArrays, ``scratch``: its
+    Scratch: θ̈_prev, the windows, the kept shares), counting the steps (dt > 0) and those whose F_safe
+    was cut in ``scratch.counters``."""
+    cut = rate_stage(
+        ddq,
+        safe,
+        dq,
+        scratch.ddq_prev,
+        arm.velocity_limit_rad_s,
+        arm.acceleration_limit_rad_s2,
+        arm.jerk_limit_rad_s3,
+        share,
+        dt,
+        scratch.rate_window[0],
+        scratch.rate_window[1],
+        scratch.rate_kept,
+    )
+    if dt > 0.0:
+        scratch.counters[0] += 1
+        if cut > 0.0:
+            scratch.counters[1] += 1
+
+
+@njit
+def kept_shares(parts, ddq, kept, i_obstacles, i_joint_limits, i_damping) -> None:
+    """The breakdown's rows ``parts`` ((forcelets, n)) as the rate stage kept them (``kept``, its (2, n)):
+    F_safe's (rows ``i_obstacles``, ``i_joint_limits``) by its kept share, the rest's by s₂, and the
+    remainder of θ̈ ``ddq`` (the jerk window's hold of θ̈_prev; the route's share, which has no row) on
+    row ``i_damping``."""
+    for j in range(ddq.shape[0]):
+        total = 0.0
+        for i in range(parts.shape[0]):
+            parts[i, j] *= kept[0, j] if i == i_obstacles or i == i_joint_limits else kept[1, j]
+            total += parts[i, j]
+        if kept[0, j] != 1.0 or kept[1, j] != 1.0:
+            parts[i_damping, j] += ddq[j] - total
