@@ -229,17 +229,9 @@ class RobotArrays(NamedTuple):
 
     @classmethod
     def of(cls, robot) -> RobotArrays:
-        limits = robot.rate_limits
-        if limits is None:
-            none = np.full(robot.n_joints, np.inf)
-            velocity, acceleration, jerk = none, none.copy(), none.copy()
-        else:
-            velocity = np.asarray(limits.velocity_rad_s, dtype=float)
-            acceleration = np.asarray(limits.acceleration_rad_s2, dtype=float)
-            jerk = np.asarray(limits.jerk_rad_s3, dtype=float)
-        return cls(
-            robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration, jerk
-        )
+        limits, n = robot.rate_limits, robot.n_joints  # no limits: inf for every joint
+        rates = [np.full(n, np.inf) for _ in range(3)] if limits is None else [np.asarray(v, float) for v in limits]
+        return cls._make([robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, *rates])
 
 
 class TaskArrays(NamedTuple):
@@ -289,18 +281,20 @@ class Scratch(NamedTuple):
     def new(cls, n: int, pair_capacity: int = 64) -> Scratch:
         """Work arrays for n joints; ``pair_capacity``: segments × obstacles of the task (every pair may be
         within the obstacle forcelet's reach)."""
-        return cls(
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(3),
-            np.zeros((3, n)),
-            np.zeros((5, n)),
-            np.zeros((5, 5)),
-            np.zeros(5),
-            ObstaclePairs.new(n, pair_capacity),
-            *(np.zeros(n) for _ in range(4)),
-            *(np.zeros((2, n)) for _ in range(2)),
-            np.zeros(2, dtype=np.int64),
+        return cls._make(
+            [
+                np.zeros(n),
+                np.zeros(n),
+                np.zeros(3),
+                np.zeros((3, n)),
+                np.zeros((5, n)),
+                np.zeros((5, 5)),
+                np.zeros(5),
+                ObstaclePairs.new(n, pair_capacity),
+                *(np.zeros(n) for _ in range(4)),
+                *(np.zeros((2, n)) for _ in range(2)),
+                np.zeros(2, dtype=np.int64),
+            ]
         )
 
     @classmethod
