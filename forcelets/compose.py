@@ -31,7 +31,7 @@ from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
 from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance, obstacle_substeps
 from forcelets.orientation import OrientationGains, orientation
-from forcelets.rate_limits import RateGains, rate_stage
+from forcelets.rate_limits import RateGains, kept_shares, rate_stage_of
 from forcelets.reaching import ReachingGains, reaching
 from forcelets.route_following import (
     RouteArrays,
@@ -225,19 +225,13 @@ class RobotArrays(NamedTuple):
     segment_slack_m: np.ndarray  # (S,) how far each URDF cylinder can stick out of its capsule
     velocity_limit_rad_s: np.ndarray  # (n,) the arm's joint velocity limits (inf: none), the rate stage's
     acceleration_limit_rad_s2: np.ndarray  # (n,) and its acceleration limits
+    jerk_limit_rad_s3: np.ndarray  # (n,) and its jerk limits (at the controller's rate, forcelets/rates.py)
 
     @classmethod
     def of(cls, robot) -> RobotArrays:
-        limits = robot.rate_limits
-        if limits is None:
-            none = np.full(robot.n_joints, np.inf)
-            velocity, acceleration = none, none.copy()
-        else:
-            velocity = np.asarray(limits.velocity_rad_s, dtype=float)
-            acceleration = np.asarray(limits.acceleration_rad_s2, dtype=float)
-        return cls(
-            robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, velocity, acceleration
-        )
+        limits, n = robot.rate_limits, robot.n_joints  # no limits: inf for every joint
+        rates = [np.full(n, np.inf) for _ in range(3)] if limits is None else [np.asarray(v, float) for v in limits]
+        return cls._make([robot.lower_rad, robot.upper_rad, robot.segment_radii_m, robot.segment_slack_m, *rates])
 
 
 class TaskArrays(NamedTuple):
@@ -277,24 +271,30 @@ class Scratch(NamedTuple):
     pairs: ObstaclePairs  # the obstacle forcelet's pairs within reach, for its sub-steps
     dq_sub: np.ndarray  # (n,) θ̇ within the obstacle forcelet's sub-steps
     f_mean: np.ndarray  # (n,) its mean share over them
-    f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage never scales
+    f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage keeps first
+    ddq_prev: np.ndarray  # (n,) rad/s², the θ̈ the last Euler step applied (0 at the start: at rest), the jerk window's
+    rate_window: np.ndarray  # (2, n) rad/s², the rate stage's window of θ̈ per joint (lo, hi)
+    rate_kept: np.ndarray  # (2, n) the share of F_safe and of the rest the stage kept, per joint
+    counters: np.ndarray  # (2,) int64: steps composed with dt > 0, steps whose F_safe the rate stage cut
 
     @classmethod
     def new(cls, n: int, pair_capacity: int = 64) -> Scratch:
         """Work arrays for n joints; ``pair_capacity``: segments × obstacles of the task (every pair may be
         within the obstacle forcelet's reach)."""
-        return cls(
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(3),
-            np.zeros((3, n)),
-            np.zeros((5, n)),
-            np.zeros((5, 5)),
-            np.zeros(5),
-            ObstaclePairs.new(n, pair_capacity),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(n),
+        return cls._make(
+            [
+                np.zeros(n),
+                np.zeros(n),
+                np.zeros(3),
+                np.zeros((3, n)),
+                np.zeros((5, n)),
+                np.zeros((5, 5)),
+                np.zeros(5),
+                ObstaclePairs.new(n, pair_capacity),
+                *(np.zeros(n) for _ in range(4)),
+                *(np.zeros((2, n)) for _ in range(2)),
+                np.zeros(2, dtype=np.int64),
+            ]
         )
 
     @classmethod
@@ -345,8 +345,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     ``t_s``: the state's time since the movement began (s): reaching and orientation fade in over
     ``onset_s`` (R16). With dt > 0 the obstacle forcelet takes ``substeps_obs`` sub-steps of the Euler step
     on the shares before it, its kinematics frozen (R15), and its share is their mean; last the rate stage
-    scales all but the obstacle and joint-limit shares into the arm's limits (R17,
-    :func:`forcelets.rate_limits.rate_stage`; docs/EQUATIONS.md § The rate stage).
+    brings θ̈ into each joint's window of velocity, acceleration and jerk (about ``scratch.ddq_prev``), the
+    obstacle and joint-limit shares first (R17, docs/EQUATIONS.md § The rate stage).
     """
     q = kin.q
     dq = kin.dq
@@ -486,12 +486,9 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     scalars[S_MAG_LIM] = _add_norm(ddq, f)
     if parts is not None:
         _share(parts, I_JOINT_LIMITS, f, True)
-    # R17: the rest scaled into the arm's velocity and acceleration limits, the safe shares kept whole
+    # R17: θ̈ into each joint's window of velocity, acceleration and jerk, F_safe first
     for j in range(dq.shape[0]):
         safe[j] += f[j]
-    scale = rate_stage(
-        ddq, safe, dq, arm.velocity_limit_rad_s, arm.acceleration_limit_rad_s2, gains.rate_limits.rate_share, dt
-    )
-    if parts is not None and scale < 1.0:  # the rest's shares as the stage scaled them
-        for i in (I_REACHING, I_ORIENTATION, I_DAMPING):
-            _scale(parts[i], scale)
+    rate_stage_of(ddq, safe, dq, arm, scratch, gains.rate_limits.rate_share, dt)
+    if parts is not None:  # the shares as the stage kept them; what it holds of θ̈_prev counted with damping
+        kept_shares(parts, ddq, scratch.rate_kept, I_OBSTACLES, I_JOINT_LIMITS, I_DAMPING)
