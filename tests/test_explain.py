@@ -7,6 +7,7 @@ collides, the bundled failing scene and `workbench run --json` hold it on real m
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -154,12 +155,18 @@ def test_target_at_row_follows_the_goal_switches():
 
 
 def test_the_bundled_failing_scene_is_explained_in_run_json(capsys):
-    """`workbench run --json` on the bundled failure: the elbow (joint 5) and the joint-limit forcelet."""
+    """`workbench run --json` on the bundled failure: the joint-limit forcelet on a joint that ends near its
+    limit (the shoulder pivot, joint 3, or the elbow, joint 5: both end within 0.2 rad of theirs)."""
     code = cli.main(["run", "failure-elbow-limit", "--json"])
     out, _ = capsys.readouterr()
     assert code == 1
     result = json.loads(out)
     e = result["explanation"]
     assert e["outcome"] == result["outcome"] != "reached"
-    assert "joint_limits" in e["forcelets"] and "on joint 5 (" in e["text"]
+    assert "joint_limits" in e["forcelets"]
+    named = re.search(r"joint-limit forcelet on joint (\d+) \(", e["text"])
+    assert named is not None, e["text"]
+    traj = scenes.simulate(scenes.load_bundled("failure-elbow-limit"))
+    j = int(named.group(1)) - 1
+    assert j in (2, 4) and min(traj.margin_upper[-1][j], traj.margin_lower[-1][j]) < 0.2, (e["text"], j)
     assert e["time_s"] < result["time_s"]
