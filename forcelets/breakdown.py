@@ -42,6 +42,7 @@ __all__ = [
     "I_REACHING",
     "breakdown",
     "goals_done_at_row",
+    "previous_acceleration",
     "target_at_row",
 ]
 
@@ -78,6 +79,14 @@ def target_at_row(goals: np.ndarray, goal_switch_t, target_position: np.ndarray,
     index = goals_done_at_row(goal_switch_t, dt_s, k)
     goals = np.asarray(goals, dtype=float).reshape(-1, 3)
     return goals[index].copy() if index < goals.shape[0] else np.asarray(target_position, dtype=float).copy()
+
+
+def previous_acceleration(dq_rad_s, k: int, dt_s: float):
+    """The θ̈ of the step into a recorded state k ((N, n) velocities, the semi-implicit step θ̇ₖ = θ̇ₖ₋₁ +
+    Δt θ̈ₖ₋₁): what the rate stage's jerk window saw there; None at k = 0 (the arm's start: at rest)."""
+    if k <= 0:
+        return None
+    return (np.asarray(dq_rad_s[k], dtype=float) - np.asarray(dq_rad_s[k - 1], dtype=float)) / dt_s
 
 
 def breakdown(

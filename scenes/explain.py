@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 import forcelets
-from forcelets.breakdown import FORCELETS, I_JOINT_LIMITS, breakdown, target_at_row
+from forcelets.breakdown import FORCELETS, I_JOINT_LIMITS, breakdown, previous_acceleration, target_at_row
 
 __all__ = ["Explanation", "SAMPLES", "TURNS", "WINDOW_S", "explain"]
 
@@ -95,7 +95,7 @@ def _acting(traj: forcelets.Trajectory, rows: np.ndarray, scene=None) -> _Acting
         for k in rows:
             target = target_at_row(traj.goals, traj.goal_switch_t, task.target_position, scene.dt_s, int(k))
             b = breakdown(robot, arrays._replace(target_position=target), gains, sw, traj.q[k], traj.dq[k],
-                          scene.dt_s, kin)
+                          scene.dt_s, kin, int(k) * scene.dt_s, previous_acceleration(traj.dq, int(k), scene.dt_s))
             mags.append(np.linalg.norm(b.ddq_parts, axis=1))
             sums.append(float(np.linalg.norm(b.ddq)))
             lim += np.abs(b.ddq_parts[I_JOINT_LIMITS])

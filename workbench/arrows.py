@@ -32,7 +32,7 @@ import numpy as np
 import viser
 
 import scenes
-from forcelets.breakdown import FORCELETS, Breakdown, breakdown, target_at_row
+from forcelets.breakdown import FORCELETS, Breakdown, breakdown, previous_acceleration, target_at_row
 from workbench import plots
 
 __all__ = ["ArrowControls", "ArrowView", "FAMILIES", "FORCELET_COLORS", "Highlight", "clearance_colors",
@@ -159,7 +159,7 @@ class ArrowView:
         target = target_at_row(traj.goals, traj.goal_switch_t, task.target_position, scene.dt_s, k)
         arrays = task.arrays()._replace(target_position=target)
         b = breakdown(robot, arrays, scene.gains(), scene.switches.codes(), traj.q[k], traj.dq[k], scene.dt_s,
-                      self._kin)
+                      self._kin, k * scene.dt_s, previous_acceleration(traj.dq, k, scene.dt_s))
         with self._lock:
             self._cache[key] = b
             while len(self._cache) > CACHE_ROWS:
