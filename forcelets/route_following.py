@@ -206,6 +206,7 @@ def route_obstacle_gains(g_obs, g, w):
         g_obs.ahead_cut,
         g_obs.b_ahead,
         g_obs.ahead_rise,
+        g_obs.substeps_obs,
     )
 
 
