@@ -32,10 +32,11 @@ class ReachingGains(NamedTuple):
     a_d: float = 0.02  # m, below: pure stabilization (eq. 4) [?]
     b_d: float = 0.10  # m, above: pure transport (eq. 4) [?]
     damping_pos: float = 0.01  # m, λ of the damped pseudoinverse [?]
-    damping_pos_singular: float = 0.1  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper)
+    damping_pos_singular: float = 0.3  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper; R18 chose 0.3 over 0.1)
     min_pull_m_s2: float = 0.25  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
     onset_s: float = 0.5  # s, R16: reaching and orientation fade in over this time from the start (0 = paper)
+    heading_rest_m_s: float = 0.05  # m/s, R18: below this tool speed the heading v̂ blends toward k̂ (0 = the step at rest)
 
 
 # the unit and slider range (min, max) of each gain of ReachingGains
@@ -51,6 +52,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     "min_pull_m_s2": ("m/s²", 0.0, 2.0),
     "min_pull_scale_m": ("m", 0.001, 0.1),
     "onset_s": ("s", 0.0, 2.0),
+    "heading_rest_m_s": ("m/s", 0.0, 0.2),
 }
 
 
@@ -72,7 +74,17 @@ def reaching(p, v, J, dJdq, target, g, out, work3):
         kh0, kh1, kh2 = k0 / d, k1 / d, k2 / d
     else:
         kh0, kh1, kh2 = 0.0, 0.0, 0.0
-    if speed > 1e-9:
+    v_rest = g.heading_rest_m_s
+    if v_rest > 0.0 and speed < v_rest:
+        # R18: the heading v̂ of v + (1 − σ(|v|, 0, v_rest)) v_rest k̂: k̂ at rest, v̂ itself from v_rest up
+        lift = (1.0 - sigmoid(speed, 0.0, v_rest)) * v_rest
+        h0, h1, h2 = v[0] + lift * kh0, v[1] + lift * kh1, v[2] + lift * kh2
+        hn = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+        if hn > 1e-9:
+            vh0, vh1, vh2 = h0 / hn, h1 / hn, h2 / hn
+        else:
+            vh0, vh1, vh2 = kh0, kh1, kh2
+    elif speed > 1e-9:
         vh0, vh1, vh2 = v[0] / speed, v[1] / speed, v[2] / speed
     else:
         vh0, vh1, vh2 = kh0, kh1, kh2

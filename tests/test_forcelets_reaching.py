@@ -179,3 +179,38 @@ def test_reaching_blend_between_the_regimes(cora, q_start):
     a_tr, _ = expected_transport_acceleration(kin.v_world_tool, kk, g)
     a_st = -g.alpha_v * kin.v_world_tool + g.alpha_p * kk
     np.testing.assert_allclose(kin.J_tool @ F + kin.dJdq_tool, iota * a_tr + (1 - iota) * a_st, atol=1e-9)
+
+
+# ------------------------------------------------------------------------------- the heading at rest (R18)
+
+@pytest.mark.parametrize("v_rest", [0.05, 0.0])
+def test_reaching_heading_is_continuous_at_rest(cora, q_start, v_rest):
+    """R18: as the tool's speed goes to 0 along any direction u, the transport acceleration goes to the one
+    at rest, α_v v_des k̂ (toward the target); with ``heading_rest_m_s`` = 0 (the paper's step at rest) it
+    does not: v̂ = u up to the last 10⁻⁹ m/s, so moving slowly away the tool accelerates away from k."""
+    g = forcelets.ReachingGains(heading_rest_m_s=v_rest, damping_pos_singular=0.0)
+    rng = np.random.default_rng(3)
+    k_hat = unit([1.0, 0.4, -0.3])
+    at_rest = g.alpha_v * g.v_des * k_hat
+    worst = 0.0
+    for u in (-k_hat, perpendicular(k_hat), unit([0.2, -1.0, 0.5])):
+        kin = cora.kinematics(q_start, np.zeros(8))
+        kin = cora.kinematics(q_start, dq_for_tool_velocity(kin, 1e-4 * u, rng, null_scale=0.0))
+        F, _ = call_reaching(kin, kin.p_world_tool + 0.4 * k_hat, g)
+        worst = max(worst, float(np.linalg.norm(kin.J_tool @ F + kin.dJdq_tool - at_rest)))
+    if v_rest > 0.0:
+        assert worst < 0.02 * g.alpha_v * g.v_des
+    else:
+        assert worst > 1.0 * g.alpha_v * g.v_des  # u = −k̂: −α_v v_des k̂ against +α_v v_des k̂
+
+
+def test_reaching_heading_gate_leaves_the_faster_tool_alone(cora, q_start):
+    """From ``heading_rest_m_s`` up the heading is v̂ itself: F_pos the same to the bit with the gate off."""
+    rng = np.random.default_rng(4)
+    k_hat = unit([1.0, 0.4, -0.3])
+    for speed in (0.05, 0.1, 0.3):
+        kin = cora.kinematics(q_start, np.zeros(8))
+        kin = cora.kinematics(q_start, dq_for_tool_velocity(kin, speed * 1.0001 * perpendicular(k_hat), rng))
+        on, res_on = call_reaching(kin, kin.p_world_tool + 0.3 * k_hat, forcelets.ReachingGains())
+        off, res_off = call_reaching(kin, kin.p_world_tool + 0.3 * k_hat, forcelets.ReachingGains(heading_rest_m_s=0.0))
+        assert np.array_equal(on, off) and res_on == res_off
