@@ -68,9 +68,6 @@ def jerk_ratio_at_1khz(table: np.ndarray) -> np.ndarray:
     return jerk / robots.load("panda").rate_limits.jerk_rad_s3
 
 
-@pytest.mark.xfail(strict=True, reason="issue 28 point 1 (s12-chatter): today's engine chatters on default-panda, its "
-                   "1 kHz jerk on joint 2 is 1.17× Franka's (the quintics' peak; 1.01× by the file's 1 ms differences); "
-                   "remove this mark once the engine work is merged")
 def test_the_1khz_jerk_is_within_the_pandas_limits_on_a_smooth_movement(panda_file):
     """The file's jerk (its 1 ms differences of θ̈) and the quintics' own peak (which bounds it) within
     Franka's limit on every joint."""
