@@ -177,7 +177,8 @@ def test_reaching_blend_between_the_regimes(cora, q_start):
     assert iota == pytest.approx(0.5 * (1 - math.cos(math.pi * (d - g.a_d) / (g.b_d - g.a_d))), abs=1e-12)
     kk = target - kin.p_world_tool
     a_tr, _ = expected_transport_acceleration(kin.v_world_tool, kk, g)
-    a_st = -g.alpha_v * kin.v_world_tool + g.alpha_p * kk
+    stiffness = max(g.alpha_p, g.min_pull_m_s2 / (d + g.min_pull_scale_m))  # the final-approach floor at 4.5 cm
+    a_st = -g.alpha_v * kin.v_world_tool + stiffness * kk
     np.testing.assert_allclose(kin.J_tool @ F + kin.dJdq_tool, iota * a_tr + (1 - iota) * a_st, atol=1e-9)
 
 
