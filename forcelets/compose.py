@@ -109,7 +109,6 @@ PAPER = Gains().replace(
     ahead_rise=0.0,
     substeps_obs=1.0,
     onset_s=0.0,
-    heading_rest_m_s=0.0,
     rate_share=0.0,
 )
 

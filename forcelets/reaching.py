@@ -8,12 +8,12 @@ Reconstruction choices (docs/EQUATIONS.md, the list at its end):
 - R2 eq. 8's heading and speed dynamics as one Cartesian acceleration a_tr (v̂ = k̂ at rest);
 - R3 the sign of eq. 9's position term;
 - R18 below ``heading_rest_m_s`` the heading v̂ is that of v + (1 − σ(|v|, 0, v_rest)) v_rest k̂: k̂ at rest,
-  continuously, where R2 takes v̂ = k̂ only at |v| = 0 (docs/MEASUREMENTS.md § chatter-sources-panda).
+  continuously, where R2 takes v̂ = k̂ only at |v| = 0; off by default (docs/MEASUREMENTS.md
+  § chatter-sources-panda).
 Why the values: a_d, b_d (docs/MEASUREMENTS.md § regime-thresholds); the singularity-robust
 damping λ_s, an addition (docs/MEASUREMENTS.md § reaching-singular-damping; 0.3 m against the chatter of the
 near-singular inverse: docs/MEASUREMENTS.md § chatter-sources-panda); the final-approach
-pull ``min_pull_m_s2``, an extension off in ``PAPER`` (docs/MEASUREMENTS.md § final-pull-floor; 0.4 m/s²:
-docs/MEASUREMENTS.md § chatter-sources-panda); the
+pull ``min_pull_m_s2``, an extension off in ``PAPER`` (docs/MEASUREMENTS.md § final-pull-floor); the
 smooth onset ``onset_s`` (R16, applied in forcelets/compose.py; docs/MEASUREMENTS.md § rate-stage).
 """
 
@@ -37,10 +37,10 @@ class ReachingGains(NamedTuple):
     b_d: float = 0.10  # m, above: pure transport (eq. 4) [?]
     damping_pos: float = 0.01  # m, λ of the damped pseudoinverse [?]
     damping_pos_singular: float = 0.3  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper; was 0.1)
-    min_pull_m_s2: float = 0.4  # m/s², extension: floor of the final-approach pull (0 = paper; was 0.25)
+    min_pull_m_s2: float = 0.25  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
     onset_s: float = 0.5  # s, R16: reaching and orientation fade in over this time from the start (0 = paper)
-    heading_rest_m_s: float = 0.05  # m/s, R18: below this speed the heading v̂ blends toward k̂ (0 = paper)
+    heading_rest_m_s: float = 0.0  # m/s, R18: below this speed the heading v̂ blends toward k̂ (0 = paper)
 
 
 # the unit and slider range (min, max) of each gain of ReachingGains

@@ -1,7 +1,6 @@
-"""The Panda's chatter sources removed in the reaching forcelet, and CoRA's stuck tools its final pull frees
-(docs/MEASUREMENTS.md § chatter-sources-panda):
+"""The Panda's chatter sources removed in the reaching forcelet (docs/MEASUREMENTS.md § chatter-sources-panda):
 the turn's acceleration of eq. 8 swung through the near-singular inverse of λ_s = 0.1 m (now 0.3 m). The
-heading at rest (R18) is tested on the forcelet itself (tests/test_forcelets_reaching.py)."""
+heading at rest (R18, off by default) is tested on the forcelet itself (tests/test_forcelets_reaching.py)."""
 
 from __future__ import annotations
 
@@ -46,10 +45,3 @@ def test_the_reaching_swing_through_the_near_singular_inverse_is_gone():
     assert int(np.argmax(np.abs(jump))) == I_REACHING, dict(zip(FORCELETS, jump))
     assert abs(jump[I_REACHING]) > 2.0  # rad/s² in one 25 ms step
 
-
-def test_the_stronger_final_pull_frees_a_cora_tool_held_short_by_the_push_away():
-    """CoRA's survey case s1-t3-o21 (even, 858): with the final-approach floor at 0.25 m/s² reaching and the
-    push-away balance 1.4 cm short of the target (stuck); at the default 0.4 m/s² the tool reaches it."""
-    scene = design.case("s1-t3-o21", "cora")
-    assert simulate(scene).verdict.outcome == "reached"
-    assert simulate(scene.with_gains(min_pull_m_s2=0.25)).verdict.outcome == "stuck"

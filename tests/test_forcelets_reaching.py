@@ -206,12 +206,12 @@ def test_reaching_heading_is_continuous_at_rest(cora, q_start, v_rest):
 
 
 def test_reaching_heading_gate_leaves_the_faster_tool_alone(cora, q_start):
-    """From ``heading_rest_m_s`` up the heading is v̂ itself: F_pos the same to the bit with the gate off."""
+    """From ``heading_rest_m_s`` (0.05 m/s) up the heading is v̂ itself: F_pos the same to the bit with it off."""
     rng = np.random.default_rng(4)
     k_hat = unit([1.0, 0.4, -0.3])
     for speed in (0.05, 0.1, 0.3):
         kin = cora.kinematics(q_start, np.zeros(8))
         kin = cora.kinematics(q_start, dq_for_tool_velocity(kin, speed * 1.0001 * perpendicular(k_hat), rng))
-        on, res_on = call_reaching(kin, kin.p_world_tool + 0.3 * k_hat, forcelets.ReachingGains())
+        on, res_on = call_reaching(kin, kin.p_world_tool + 0.3 * k_hat, forcelets.ReachingGains(heading_rest_m_s=0.05))
         off, res_off = call_reaching(kin, kin.p_world_tool + 0.3 * k_hat, forcelets.ReachingGains(heading_rest_m_s=0.0))
         assert np.array_equal(on, off) and res_on == res_off
