@@ -6,9 +6,13 @@ damped inverse: docs/EQUATIONS.md § Shared pieces).
 Reconstruction choices (docs/EQUATIONS.md, the list at its end):
 - R1 the mapping into joint space carries the second-order term, F = J⁺ (a − J̇θ̇);
 - R2 eq. 8's heading and speed dynamics as one Cartesian acceleration a_tr (v̂ = k̂ at rest);
-- R3 the sign of eq. 9's position term.
+- R3 the sign of eq. 9's position term;
+- R18 below ``heading_rest_m_s`` the heading v̂ is that of v + (1 − σ(|v|, 0, v_rest)) v_rest k̂: k̂ at rest,
+  continuously, where R2 takes v̂ = k̂ only at |v| = 0; off by default (docs/MEASUREMENTS.md
+  § chatter-sources-panda).
 Why the values: a_d, b_d (docs/MEASUREMENTS.md § regime-thresholds); the singularity-robust
-damping λ_s, an addition (docs/MEASUREMENTS.md § reaching-singular-damping); the final-approach
+damping λ_s, an addition (docs/MEASUREMENTS.md § reaching-singular-damping; 0.3 m against the chatter of the
+near-singular inverse: docs/MEASUREMENTS.md § chatter-sources-panda); the final-approach
 pull ``min_pull_m_s2``, an extension off in ``PAPER`` (docs/MEASUREMENTS.md § final-pull-floor); the
 smooth onset ``onset_s`` (R16, applied in forcelets/compose.py; docs/MEASUREMENTS.md § rate-stage).
 """
@@ -32,10 +36,11 @@ class ReachingGains(NamedTuple):
     a_d: float = 0.02  # m, below: pure stabilization (eq. 4) [?]
     b_d: float = 0.10  # m, above: pure transport (eq. 4) [?]
     damping_pos: float = 0.01  # m, λ of the damped pseudoinverse [?]
-    damping_pos_singular: float = 0.1  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper)
+    damping_pos_singular: float = 0.3  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper; was 0.1)
     min_pull_m_s2: float = 0.25  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
     onset_s: float = 0.5  # s, R16: reaching and orientation fade in over this time from the start (0 = paper)
+    heading_rest_m_s: float = 0.0  # m/s, R18: below this speed the heading v̂ blends toward k̂ (0 = paper)
 
 
 # the unit and slider range (min, max) of each gain of ReachingGains
@@ -51,6 +56,7 @@ GAIN_META: dict[str, tuple[str, float, float]] = {
     "min_pull_m_s2": ("m/s²", 0.0, 2.0),
     "min_pull_scale_m": ("m", 0.001, 0.1),
     "onset_s": ("s", 0.0, 2.0),
+    "heading_rest_m_s": ("m/s", 0.0, 0.2),
 }
 
 
@@ -72,7 +78,17 @@ def reaching(p, v, J, dJdq, target, g, out, work3):
         kh0, kh1, kh2 = k0 / d, k1 / d, k2 / d
     else:
         kh0, kh1, kh2 = 0.0, 0.0, 0.0
-    if speed > 1e-9:
+    v_rest = g.heading_rest_m_s
+    if v_rest > 0.0 and speed < v_rest:
+        # R18: the heading v̂ of v + (1 − σ(|v|, 0, v_rest)) v_rest k̂: k̂ at rest, v̂ itself from v_rest up
+        lift = (1.0 - sigmoid(speed, 0.0, v_rest)) * v_rest
+        h0, h1, h2 = v[0] + lift * kh0, v[1] + lift * kh1, v[2] + lift * kh2
+        hn = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+        if hn > 1e-9:
+            vh0, vh1, vh2 = h0 / hn, h1 / hn, h2 / hn
+        else:
+            vh0, vh1, vh2 = kh0, kh1, kh2
+    elif speed > 1e-9:
         vh0, vh1, vh2 = v[0] / speed, v[1] / speed, v[2] / speed
     else:
         vh0, vh1, vh2 = kh0, kh1, kh2
