@@ -29,7 +29,8 @@ from forcelets._jit import njit
 from forcelets.common import sigmoid
 from forcelets.damping import DAMPING_MODES, DampingGains, damping
 from forcelets.joint_limits import LIMIT_MODES, JointLimitGains, joint_limits
-from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance, obstacle_substeps
+from forcelets.obstacle_substeps import obstacle_substeps
+from forcelets.obstacles import ObstacleGains, ObstaclePairs, keep_off_tool_task, obstacle_avoidance
 from forcelets.orientation import OrientationGains, orientation
 from forcelets.rate_limits import RateGains, kept_shares, rate_stage_of
 from forcelets.reaching import ReachingGains, reaching

@@ -11,7 +11,8 @@ from forcelet_calls import approaching_dq, call_obstacles, obstacle_beside
 
 import forcelets
 from forcelets.compose import RecordRow, RobotArrays, Scratch, Switches, TaskArrays, compose
-from forcelets.obstacles import SUBSTEP_SPAN_MAX, keep_off_tool_task
+from forcelets.obstacle_substeps import SUBSTEP_SPAN_MAX
+from forcelets.obstacles import keep_off_tool_task
 from robots.distance import obstacle_arrays
 
 DT = 0.025
