@@ -111,6 +111,7 @@ PAPER = Gains().replace(
     substeps_obs=1.0,
     onset_s=0.0,
     rate_share=0.0,
+    jerk_smooth_rad_s3=0.0,
 )
 
 
@@ -490,6 +491,6 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     # R17: θ̈ into each joint's window of velocity, acceleration and jerk, F_safe first
     for j in range(dq.shape[0]):
         safe[j] += f[j]
-    rate_stage_of(ddq, safe, dq, arm, scratch, gains.rate_limits.rate_share, dt)
+    rate_stage_of(ddq, safe, dq, arm, scratch, gains.rate_limits.rate_share, dt, gains.rate_limits.jerk_smooth_rad_s3)
     if parts is not None:  # the shares as the stage kept them; what it holds of θ̈_prev counted with damping
         kept_shares(parts, ddq, scratch.rate_kept, I_OBSTACLES, I_JOINT_LIMITS, I_DAMPING)

@@ -27,11 +27,13 @@ class RateGains(NamedTuple):
     """Gains of the rate stage (beyond the paper)."""
 
     rate_share: float = 0.95  # share of each joint's velocity, acceleration and jerk limit kept to (0 = off)
+    jerk_smooth_rad_s3: float = 500.0  # rad/s³, the movement's own jerk bound where the arm's is higher (0 = the arm's alone)
 
 
 # the unit and slider range (min, max) of each gain of RateGains
 GAIN_META: dict[str, tuple[str, float, float]] = {
     "rate_share": ("", 0.0, 1.0),
+    "jerk_smooth_rad_s3": ("rad/s³", 0.0, 10000.0),
 }
 
 
@@ -49,7 +51,7 @@ def _braking_bound(room, delta, dt) -> float:
 
 
 @njit(inline="always")
-def rate_window(j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt):
+def rate_window(j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt, jerk_smooth=0.0):
     """(lo, hi) rad/s² of joint j's θ̈ this step: |θ̈| ≤ share a_max; the velocity after the step with
     braking under the jerk bound (:func:`_braking_bound`) within share v_max; |θ̈ − θ̈_prev| ≤ δ. Where
     they do not meet (the arm started past a limit) the jerk and acceleration windows win, at their end
@@ -58,7 +60,10 @@ def rate_window(j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit,
     a_lo = -a_hi
     if dt <= 0.0:  # no step follows: the acceleration limit alone
         return a_lo, a_hi
-    delta = share * jerk_limit[j] * dt / QUINTIC_JERK_FACTOR
+    j_max = jerk_limit[j]
+    if 0.0 < jerk_smooth < j_max:
+        j_max = jerk_smooth
+    delta = share * j_max * dt / QUINTIC_JERK_FACTOR
     v_max = share * velocity_limit[j]
     v_hi = _braking_bound(v_max - dq[j], delta, dt)
     v_lo = -_braking_bound(v_max + dq[j], delta, dt)
@@ -96,7 +101,9 @@ def _held(base_j, target_j, lo_j, hi_j) -> bool:
 
 
 @njit
-def rate_stage(ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt, lo, hi, kept):
+def rate_stage(
+    ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt, lo, hi, kept, jerk_smooth=0.0
+):
     """θ̈ (``ddq``, (n,), the sum of every share, in place) brought into each joint's window
     (:func:`rate_window`; ``velocity_limit`` rad/s, ``acceleration_limit`` rad/s², ``jerk_limit`` rad/s³,
     (n,) each, inf: none; ``ddq_prev`` the previous step's θ̈; ``dt`` the Euler step, s) with the safe
@@ -118,7 +125,9 @@ def rate_stage(ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk
     cut = 0.0
     # pass 1: F_safe scaled about c; lo/hi hold the windows, kept[0] c for now
     for j in range(n):
-        w_lo, w_hi = rate_window(j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt)
+        w_lo, w_hi = rate_window(
+            j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt, jerk_smooth
+        )
         lo[j] = w_lo
         hi[j] = w_hi
         kept[0, j] = min(max(0.0, w_lo), w_hi)
@@ -150,7 +159,7 @@ def rate_stage(ddq, safe, dq, ddq_prev, velocity_limit, acceleration_limit, jerk
 
 
 @njit(inline="always")
-def rate_stage_of(ddq, safe, dq, arm, scratch, share, dt) -> None:
+def rate_stage_of(ddq, safe, dq, arm, scratch, share, dt, jerk_smooth=0.0) -> None:
     """:func:`rate_stage` on compose's arrays (``arm``: forcelets.compose.RobotArrays, ``scratch``: its
     Scratch: θ̈_prev, the windows, the kept shares), counting the steps (dt > 0) and those whose F_safe
     was cut in ``scratch.counters``."""
@@ -167,6 +176,7 @@ def rate_stage_of(ddq, safe, dq, arm, scratch, share, dt) -> None:
         scratch.rate_window[0],
         scratch.rate_window[1],
         scratch.rate_kept,
+        jerk_smooth,
     )
     if dt > 0.0:
         scratch.counters[0] += 1

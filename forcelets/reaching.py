@@ -37,7 +37,7 @@ class ReachingGains(NamedTuple):
     b_d: float = 0.10  # m, above: pure transport (eq. 4) [?]
     damping_pos: float = 0.01  # m, λ of the damped pseudoinverse [?]
     damping_pos_singular: float = 0.3  # m, λ_s: extra damping where σ_min(J) < λ_s (0 = paper; was 0.1)
-    min_pull_m_s2: float = 0.25  # m/s², extension: floor of the final-approach pull (0 = paper)
+    min_pull_m_s2: float = 0.4  # m/s², extension: floor of the final-approach pull (0 = paper)
     min_pull_scale_m: float = 0.01  # m, extension: distance over which the floor fades in
     onset_s: float = 0.5  # s, R16: reaching and orientation fade in over this time from the start (0 = paper)
     heading_rest_m_s: float = 0.0  # m/s, R18: below this speed the heading v̂ blends toward k̂ (0 = paper)

@@ -12,8 +12,8 @@ from forcelet_calls import approaching_dq, call_obstacles, obstacle_beside
 
 import forcelets
 import scenes
-from forcelets.compose import RecordRow, RobotArrays, Scratch, Switches, TaskArrays, compose
-from forcelets.rate_limits import QUINTIC_JERK_FACTOR, rate_stage, rate_window
+from forcelets.compose import PAPER, RecordRow, RobotArrays, Scratch, Switches, TaskArrays, compose
+from forcelets.rate_limits import QUINTIC_JERK_FACTOR, RateGains, rate_stage, rate_window
 from forcelets.rates import largest_jerk
 from robots.distance import obstacle_arrays
 
@@ -31,14 +31,27 @@ def _stage(ddq, safe, dq, v_max, a_max, share=1.0, dt=DT, j_max=None, ddq_prev=N
     lo, hi, kept = np.zeros(n), np.zeros(n), np.zeros((2, n))
     jerk = np.full(n, INF) if j_max is None else np.array(j_max, float)
     prev = np.zeros(n) if ddq_prev is None else np.array(ddq_prev, float)
-    cut = rate_stage(out, np.array(safe, float), np.array(dq, float), prev, np.array(v_max, float),
-                     np.array(a_max, float), jerk, share, dt, lo, hi, kept)
+    cut = rate_stage(
+        out,
+        np.array(safe, float),
+        np.array(dq, float),
+        prev,
+        np.array(v_max, float),
+        np.array(a_max, float),
+        jerk,
+        share,
+        dt,
+        lo,
+        hi,
+        kept,
+    )
     return out, cut, lo, hi, kept
 
 
 def _window(dq, ddq_prev, v_max, a_max, j_max, share=1.0, dt=DT):
-    return rate_window(0, np.array([dq]), np.array([ddq_prev]), np.array([v_max]), np.array([a_max]),
-                       np.array([j_max]), share, dt)
+    return rate_window(
+        0, np.array([dq]), np.array([ddq_prev]), np.array([v_max]), np.array([a_max]), np.array([j_max]), share, dt
+    )
 
 
 def _quintic_jerk(ddq_steps):
@@ -133,8 +146,9 @@ def test_the_safe_share_is_scaled_about_the_windows_point_nearest_zero():
     1's safe 1 by the same share of its way from its c (0) — direction kept about c; pass 2 gives joint 1 the
     rest of it."""
     j_max = [QUINTIC_JERK_FACTOR / DT] * 2  # δ = 1 with share 1
-    out, cut, lo, hi, kept = _stage([8.0, 1.0], [8.0, 1.0], [0.0, 0.0], [INF, INF], [20.0, 20.0], j_max=j_max,
-                                    ddq_prev=[5.0, 0.0])
+    out, cut, lo, hi, kept = _stage(
+        [8.0, 1.0], [8.0, 1.0], [0.0, 0.0], [INF, INF], [20.0, 20.0], j_max=j_max, ddq_prev=[5.0, 0.0]
+    )
     np.testing.assert_allclose([lo[0], hi[0]], [4.0, 6.0])
     np.testing.assert_allclose(kept[0], [6.0 / 8.0, 0.5])  # a₁ = c + s₁ (safe − c), s₁ = (6 − 4) / (8 − 4)
     np.testing.assert_allclose(out, [6.0, 1.0])
@@ -146,8 +160,20 @@ def test_the_stage_allocates_nothing():
     import numba
 
     fresh = numba.njit(rate_stage.py_func)  # not from the cache, so that its code can be read
-    args = [np.ones(2), np.zeros(2), np.zeros(2), np.zeros(2), np.ones(2), np.ones(2), np.ones(2), 0.95, DT,
-            np.zeros(2), np.zeros(2), np.zeros((2, 2))]
+    args = [
+        np.ones(2),
+        np.zeros(2),
+        np.zeros(2),
+        np.zeros(2),
+        np.ones(2),
+        np.ones(2),
+        np.ones(2),
+        0.95,
+        DT,
+        np.zeros(2),
+        np.zeros(2),
+        np.zeros((2, 2)),
+    ]
     fresh(*args)
     llvm = fresh.inspect_llvm(fresh.signatures[0])
     assert not re.search(r"call [^\n]*rate_window", llvm)  # the window inlined: all of the stage's code is here
@@ -193,8 +219,9 @@ def test_the_obstacle_share_is_the_mean_over_its_substeps(cora, q_start):
     arm = RobotArrays.of(cora)
     parts = np.zeros((5, 8))
     n_sub = int(gains.obstacles.substeps_obs)
-    compose(kin, arm, task, gains, sw.codes(), np.zeros(8), RecordRow.new(8, len(cora.segments)),
-            Scratch.new(8), DT, parts)
+    compose(
+        kin, arm, task, gains, sw.codes(), np.zeros(8), RecordRow.new(8, len(cora.segments)), Scratch.new(8), DT, parts
+    )
     dq_sub, shares = kin.dq.copy(), []
     for _ in range(n_sub):
         state = cora.kinematics(kin.q.copy(), dq_sub)
@@ -206,24 +233,35 @@ def test_the_obstacle_share_is_the_mean_over_its_substeps(cora, q_start):
     assert np.linalg.norm(shares[0] - shares[-1]) > 0.1 * np.linalg.norm(shares[0])  # ... and less as it turns u
     np.testing.assert_allclose(parts[2], expected, atol=1e-9)
     # one sub-step: the forcelet at θ̇, as before R15
-    compose(kin, arm, task, gains.replace(substeps_obs=1.0), sw.codes(), np.zeros(8),
-            RecordRow.new(8, len(cora.segments)), Scratch.new(8), DT, parts)
+    compose(
+        kin,
+        arm,
+        task,
+        gains.replace(substeps_obs=1.0),
+        sw.codes(),
+        np.zeros(8),
+        RecordRow.new(8, len(cora.segments)),
+        Scratch.new(8),
+        DT,
+        parts,
+    )
     np.testing.assert_allclose(parts[2], shares[0], atol=1e-12)
 
 
 def test_reaching_and_orientation_fade_in_over_the_onset(cora, q_start):
     """R16: at t = 0 reaching and orientation give nothing, at t = onset_s / 2 half (σ of eq. 5), from
-    onset_s on all of it."""
+    onset_s on all of it (the rate stage off: from rest its jerk window would hold the shares back)."""
     kin = cora.kinematics(q_start.copy(), np.zeros(8))
-    gains = forcelets.Gains()
+    gains = forcelets.Gains().replace(rate_share=0.0)
     task = TaskArrays(kin.p_world_tool + np.array([0.2, 0.1, 0.0]), np.array([0.0, 1.0, 0.0]), obstacle_arrays([]))
     arm = RobotArrays.of(cora)
     sw = Switches(obstacles=False).codes()
 
     def shares(t_s):
         parts = np.zeros((5, 8))
-        compose(kin, arm, task, gains, sw, np.zeros(8), RecordRow.new(8, len(cora.segments)), Scratch.new(8),
-                DT, parts, t_s)
+        compose(
+            kin, arm, task, gains, sw, np.zeros(8), RecordRow.new(8, len(cora.segments)), Scratch.new(8), DT, parts, t_s
+        )
         return parts[:2]
 
     full = shares(np.inf)
@@ -251,3 +289,39 @@ def test_the_panda_default_movement_has_no_chatter_and_stays_within_its_limits()
     assert np.all(np.abs(ddq) <= np.asarray(robot.rate_limits.acceleration_rad_s2) * (1 + 1e-9))
     assert np.all(np.abs(traj.dq) <= np.asarray(robot.rate_limits.velocity_rad_s) * (1 + 1e-9))
     assert traj.scalars[:, list(forcelets.SCALARS).index("mag_obstacles")].max() > 0  # the obstacle acted
+
+
+def test_the_movements_own_jerk_bound_narrows_the_jerk_window_where_the_arms_is_higher():
+    """``jerk_smooth_rad_s3``: the jerk window's δ from the smaller of the arm's limit and the movement's own
+    bound (0: the arm's alone); a step's θ̈ then changes by less than 2 rad/s², so it cannot flip from above
+    1 rad/s² to below −1 (no chatter: forcelets/rates.py's count) whatever the forcelets ask."""
+    smooth = 500.0
+    delta_smooth = smooth * DT / QUINTIC_JERK_FACTOR
+    lo, hi = rate_window(
+        0, np.zeros(1), np.array([1.5]), np.array([INF]), np.array([20.0]), np.array([7500.0]), 1.0, DT, smooth
+    )
+    assert (lo, hi) == pytest.approx((1.5 - delta_smooth, 1.5 + delta_smooth))
+    assert delta_smooth < 2.0  # a flip across ±1 rad/s² needs a change above 2
+    # the arm's own lower: the arm's (the xArm7's 500 against a smoother 1000 asked)
+    lo, hi = rate_window(
+        0, np.zeros(1), np.zeros(1), np.array([INF]), np.array([20.0]), np.array([500.0]), 1.0, DT, 1000.0
+    )
+    assert hi == pytest.approx(500.0 * DT / QUINTIC_JERK_FACTOR)
+    # off (0): the arm's limit alone
+    lo, hi = rate_window(
+        0, np.zeros(1), np.zeros(1), np.array([INF]), np.array([100.0]), np.array([7500.0]), 1.0, DT, 0.0
+    )
+    assert hi == pytest.approx(7500.0 * DT / QUINTIC_JERK_FACTOR)
+    assert RateGains().jerk_smooth_rad_s3 == smooth and PAPER.rate_limits.jerk_smooth_rad_s3 == 0.0
+
+
+def test_a_chattering_panda_case_is_smooth_with_the_movements_jerk_bound():
+    """s1-t11-o0 on the Panda (one of the reached movements whose θ̈ swings through zero at the arm's limits alone): with the arm's jerk
+    limit alone its θ̈ still swings through zero between steps; with the movement's own bound it does not,
+    and it still reaches."""
+    from scenes.survey.run import simulate_case
+
+    off = simulate_case("s1-t11-o0", "panda", gains={"jerk_smooth_rad_s3": 0.0})
+    on = simulate_case("s1-t11-o0", "panda")
+    assert on["outcome"] == "reached" and on["chatter_steps"] == 0
+    assert off["chatter_steps"] > 0, off
