@@ -36,11 +36,13 @@ picked by hand for resemblance to the paper's figure (the columns printed after 
   Of the 36 candidates of seeds 0–3000 that held under all twelve moves, five met both criteria;
   it has the paper's ratio. (Seed 2760 before the sub-stepped obstacle forcelet and the rate
   stage: on them one move gave 1.8×.)
-- coupling, seed 939: γ starts near π/2 (1.52 rad), w_γ is 1 until the cylinder is met (0.9 s),
-  the saving is of the paper's order (31 %) and at least 17 % under every move. (Seed 14 before
-  the sub-stepped obstacle forcelet and the rate stage: on them it saved 3 %. Of the 64 candidates
-  of seeds 0–3000 where every claim held, the eight nearest these criteria were run under the
-  moves; seed 939 alone held under all twelve: docs/MEASUREMENTS.md § showcase-design.)
+- coupling, seed 675: γ starts at 1.20 rad, w_γ is 1 until the cylinder is met (1.0 s) and falls
+  to 0.27 while the hand evades it, the saving is of the paper's order (29 %) and at least 15 % under
+  every move. (Seed 939 on the engine before the rate stage's own jerk bound and the final pull of
+  0.4 m/s²: on this one its always-on variant times out; seed 14 before the sub-stepped obstacle
+  forcelet, on which it saved 3 %. Of the 31 candidates of seeds 0–1500 where every claim held, the
+  seven with γ(0) ≥ 1.2 rad met after 0.4 s or later were run under the moves; seed 675 alone held
+  under all twelve: docs/MEASUREMENTS.md § showcase-design.)
 - joint-limits, seed 1141: without the cylinder (clip mode) the elbow stays 0.125 rad from its
   limit, so the final configuration is near the limit *because of the obstacle*; the combined run
   is smooth, and the clip run ends at the limit. Of the 35 candidates of seeds 0–4000 that held
@@ -54,7 +56,7 @@ picked by hand for resemblance to the paper's figure (the columns printed after 
   run through the goal is the second largest (5.0 cm) (docs/MEASUREMENTS.md
   § showcase-intermediate-goals).
 
-Searched ranges: damping seeds 0–3000, coupling 0–3000, joint-limits 0–4000 (on the engine of
+Searched ranges: damping seeds 0–3000, coupling 0–3000 (0–1500 on the final engine of 2026-12-24), joint-limits 0–4000 (on the engine of
 2026-12-24; before it 0–4000 and 10000–18000), intermediate-goals 0–800.
 """
 

@@ -193,7 +193,7 @@ def test_design_search_reproduces_the_stored_scenes():
     from scenes.scene import obstacle_to_dict
 
     robot = design._robot()
-    for name, seed in (("damping", 2041), ("coupling", 939), ("joint-limits", 1141), ("intermediate-goals", 545)):
+    for name, seed in (("damping", 2041), ("coupling", 675), ("joint-limits", 1141), ("intermediate-goals", 545)):
         drawn, stored = design.candidate(name, seed), showcases.base_scene(name)
         rng = np.random.default_rng(seed)
         tool_m = np.array([float(v) for v in design.KEYS[rng.integers(len(design.KEYS))].split(",")])
