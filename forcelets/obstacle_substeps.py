@@ -9,8 +9,8 @@ the forces settle (why and what it costs: docs/MEASUREMENTS.md § obstacle-subst
 from __future__ import annotations
 
 from forcelets._jit import njit
-from forcelets.common import project_null_space, sigmoid, solve_damped_3
-from forcelets.obstacles import _pair_force, tool_task_rows
+from forcelets.common import project_null_space, sigmoid
+from forcelets.obstacles import _pair_force, pinv_column, tool_task_rows
 
 SUBSTEP_SPAN_MAX = 8  # R15: the most sub-steps one evaluation of the pairs' forces is held for
 
@@ -23,12 +23,8 @@ def _pair_mapping(pairs, p, g, share, T, G, y, work_n, work3) -> None:
     Jq = pairs.Jq[p]
     pinv = pairs.pinv[p]
     n = pinv.shape[0]
-    for r in range(3):  # column r of J_q⁺: J_q⁺ e_r
-        work3[0] = 0.0
-        work3[1] = 0.0
-        work3[2] = 0.0
-        work3[r] = 1.0
-        solve_damped_3(Jq, work3, g.damping_obs, work_n)
+    for r in range(3):
+        pinv_column(Jq, r, g.damping_obs, work_n, work3)
         if share > 0.0:
             project_null_space(T, work_n, g.damping_task_null, share, G, y)
         for j in range(n):

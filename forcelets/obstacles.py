@@ -294,6 +294,16 @@ def obstacle_avoidance(
     return pair_forces(pairs, dq, g, out, work_n, work3)
 
 
+@njit(inline="always")
+def pinv_column(Jq, r, damping, work_n, work3) -> None:
+    """``work_n`` (n,) ← column r of J_q⁺, the damped pseudoinverse of a pair's J_q (3, n): J_q⁺ e_r."""
+    work3[0] = 0.0
+    work3[1] = 0.0
+    work3[2] = 0.0
+    work3[r] = 1.0
+    solve_damped_3(Jq, work3, damping, work_n)
+
+
 @njit
 def pair_forces(pairs, dq, g, out, work_n, work3):
     """Eq. 16 (and the push-away) of every pair in ``pairs`` at the joint velocity ``dq``, the pairs'
@@ -320,12 +330,8 @@ def pair_forces(pairs, dq, g, out, work_n, work3):
         total += f_mag
         pinv = pairs.pinv[p]
         if pairs.has_pinv[p] == 0:
-            for r in range(3):  # column r of J_q⁺: J_q⁺ e_r
-                work3[0] = 0.0
-                work3[1] = 0.0
-                work3[2] = 0.0
-                work3[r] = 1.0
-                solve_damped_3(Jq, work3, g.damping_obs, work_n)
+            for r in range(3):
+                pinv_column(Jq, r, g.damping_obs, work_n, work3)
                 for j in range(n):
                     pinv[j, r] = work_n[j]
             pairs.has_pinv[p] = 1
