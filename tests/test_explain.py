@@ -14,7 +14,7 @@ import pytest
 
 import forcelets
 import scenes
-from forcelets.breakdown import FORCELETS, breakdown, target_at_row
+from forcelets.breakdown import FORCELETS, breakdown, previous_acceleration, target_at_row
 from forcelets.compose import SCALARS, RecordRow, RobotArrays, Scratch, compose
 from scenes.explain import TURNS, explain
 from workbench import cli
@@ -124,22 +124,31 @@ def test_the_breakdown_adds_up_to_the_step(colliding):
     n = robot.n_joints
     acted = 0
     for k in np.linspace(0, len(traj) - 1, 25).round().astype(int):
-        b = breakdown(robot, task, gains, sw, traj.q[k], traj.dq[k], scene.dt_s, t_s=float(traj.t[k]))
+        ddq_prev = previous_acceleration(traj.dq, int(k), scene.dt_s)  # the rate stage's jerk window about it
+        b = breakdown(robot, task, gains, sw, traj.q[k], traj.dq[k], scene.dt_s, t_s=float(traj.t[k]),
+                      ddq_prev=ddq_prev)
         kin = robot.kinematics(traj.q[k].copy(), traj.dq[k].copy())
         ddq = np.zeros(n)
         parts = np.zeros((len(FORCELETS), n))
+        scratch = Scratch.new(n)
+        if ddq_prev is not None:
+            scratch.ddq_prev[:] = ddq_prev
         compose(kin, RobotArrays.of(robot), task, gains, sw, ddq, RecordRow.new(n, len(robot.segments)),
-                Scratch.new(n), scene.dt_s, parts, float(traj.t[k]))
+                scratch, scene.dt_s, parts, float(traj.t[k]))
         np.testing.assert_allclose(b.ddq, ddq, atol=1e-9)
         np.testing.assert_allclose(parts.sum(axis=0), ddq, atol=1e-12)  # compose's own shares
-        # the obstacle forcelet taken apart by segment adds up to its share in one evaluation (no sub-steps)
-        one = breakdown(robot, task, gains.replace(substeps_obs=1.0), sw, traj.q[k], traj.dq[k], scene.dt_s,
-                        t_s=float(traj.t[k]))
+        # the obstacle forcelet taken apart by segment adds up to its share in one evaluation (no sub-steps;
+        # the rate stage off, which may scale that share into the arm's window)
+        one = breakdown(robot, task, gains.replace(substeps_obs=1.0, rate_share=0.0), sw, traj.q[k], traj.dq[k],
+                        scene.dt_s, t_s=float(traj.t[k]))
         np.testing.assert_allclose(one.ddq_segment_obstacle.sum(axis=0), one.ddq_parts[FORCELETS.index("obstacles")],
                                    atol=1e-9)
+        # the recorded magnitudes are the forcelets' own, before the rate stage scales them into the window
+        own = breakdown(robot, task, gains.replace(rate_share=0.0), sw, traj.q[k], traj.dq[k], scene.dt_s,
+                        t_s=float(traj.t[k]))
         for i, name in enumerate(FORCELETS):
             if name != "obstacles":  # recorded as Σ f_obs (m/s²)
-                assert np.linalg.norm(b.ddq_parts[i]) == pytest.approx(getattr(traj, f"mag_{name}")[k], abs=1e-9)
+                assert np.linalg.norm(own.ddq_parts[i]) == pytest.approx(getattr(traj, f"mag_{name}")[k], abs=1e-9)
         np.testing.assert_allclose(b.a_world_tool_parts, b.ddq_parts @ kin.J_tool.T)
         np.testing.assert_allclose(b.clearance_m, traj.clearance[k], atol=1e-12)
         acted += bool(np.any(b.a_world_segment_obstacle))

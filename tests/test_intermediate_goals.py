@@ -188,11 +188,14 @@ def test_survey_sample_off_gives_the_recorded_verdicts():
     """Off changes nothing: a survey sample gives the verdicts of docs/results/survey.json."""
     from scenes.survey.run import simulate_case
 
-    results = json.loads((ROOT / "docs" / "results" / "survey.json").read_text())["case_results"]
-    recorded = {r[0]: r[1:] for r in results}
+    stored = json.loads((ROOT / "docs" / "results" / "survey.json").read_text())
+    fields = stored["case_fields"]
+    recorded = {r[0]: dict(zip(fields, r)) for r in stored["case_results"]}
     for rec in design.select(sample=6, seed=15):
         out = simulate_case(rec)
-        assert [out["outcome"], out["time_s"], out["clamp_events"]] == recorded[rec.id], rec.id
+        want = recorded[rec.id]
+        assert [out[k] for k in fields[1:4]] == [want[k] for k in fields[1:4]], rec.id  # outcome, time, clamp
+        assert out["chatter_steps"] == want["chatter_steps"], rec.id
 
 
 def test_cli_run_flag_switches_goals_on_and_reports_the_planner(tmp_path, capsys):
