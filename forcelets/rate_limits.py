@@ -27,7 +27,9 @@ class RateGains(NamedTuple):
     """Gains of the rate stage (beyond the paper)."""
 
     rate_share: float = 0.95  # share of each joint's velocity, acceleration and jerk limit kept to (0 = off)
-    jerk_smooth_rad_s3: float = 500.0  # rad/s³, the movement's own jerk bound where the arm's is higher (0 = the arm's alone)
+    jerk_smooth_rad_s3: float = (
+        500.0  # rad/s³, the movement's own jerk bound where the arm's is higher (0 = the arm's alone)
+    )
 
 
 # the unit and slider range (min, max) of each gain of RateGains
