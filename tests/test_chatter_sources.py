@@ -21,8 +21,10 @@ def _flip_steps(ddq):
 
 def test_the_reaching_swing_through_the_near_singular_inverse_is_gone():
     """At λ_s = 0.1 m joint 4's θ̈ swings from −3.8 to +3.3 rad/s² in one step, the reaching share's jump;
-    at the default 0.3 m the same case reaches its target without a chatter step."""
-    scene = design.case(CASE, "panda")
+    at the default 0.3 m the same case reaches its target without a chatter step. Both with the rate
+    stage's jerk window at the arm's own limit (``jerk_smooth_rad_s3`` 0), which would otherwise spread the
+    swing over a few steps whatever λ_s is, and the final pull at its value of then (0.25 m/s²)."""
+    scene = design.case(CASE, "panda").with_gains(jerk_smooth_rad_s3=0.0, min_pull_m_s2=0.25)
     traj = simulate(scene)
     assert traj.verdict.reached and traj.verdict.chatter_steps == 0
     assert chatter_steps(step_accelerations(traj.dq, scene.dt_s)) == 0

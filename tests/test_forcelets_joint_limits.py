@@ -86,7 +86,8 @@ def _compose_at(cora, q, target, limits, dt):
     kin = cora.kinematics(q, np.zeros(8))
     ddq = np.zeros(8)
     far = TaskArrays(target, kin.axis_world_grasp, obstacle_arrays([Sphere([3.0, 3.0, 3.0], 0.1)]))
-    compose(kin, RobotArrays.of(cora), far, forcelets.Gains(), Switches(joint_limits=limits).codes(), ddq,
+    # the rate stage off: these tests take compose's sum apart by forcelet, before the stage's window
+    compose(kin, RobotArrays.of(cora), far, forcelets.Gains().replace(rate_share=0.0), Switches(joint_limits=limits).codes(), ddq,
             RecordRow.new(8, len(cora.segments)), Scratch.new(8), dt)
     return ddq
 
