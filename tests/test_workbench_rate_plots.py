@@ -26,6 +26,14 @@ def panda_traj():
 
 
 @pytest.fixture(scope="module")
+def unstaged_traj():
+    """default-panda as the engine moved it before issue 28's changes (one obstacle evaluation a step, no
+    onset, no rate stage): over Franka's limits, which the plots and the line must show."""
+    scene = scenes.load_bundled("default-panda").with_gains(rate_share=0.0, substeps_obs=1.0, onset_s=0.0)
+    return scenes.simulate(scene)
+
+
+@pytest.fixture(scope="module")
 def limits():
     return robots.load("panda").rate_limits
 
@@ -57,9 +65,9 @@ def test_the_shares_are_the_quintics_peaks_over_each_joints_limit(panda_traj, li
     assert np.all(cols["limit_line"] == 1.0)
 
 
-def test_the_plots_keep_every_peak_and_draw_the_limit(panda_traj, limits):
-    data = plots.plot_data(panda_traj, max_points=100, rate_limits=limits)
-    cols = plots.rate_share_columns(panda_traj, limits)
+def test_the_plots_keep_every_peak_and_draw_the_limit(unstaged_traj, limits):
+    data = plots.plot_data(unstaged_traj, max_points=100, rate_limits=limits)
+    cols = plots.rate_share_columns(unstaged_traj, limits)
     for key in plots.RATE_PLOT_KEYS:
         arrays = data[key]
         plot = next(p for p in plots.PLOTS if p.key == key)
@@ -68,8 +76,8 @@ def test_the_plots_keep_every_peak_and_draw_the_limit(panda_traj, limits):
         for j in range(7):  # downsampled 5 to 1, the largest share is still drawn
             assert np.nanmax(arrays[1 + j]) == np.nanmax(cols[f"{key}_j{j + 1}"])
     assert plots.has_rate_data(data)
-    # joint 2's jerk today is over Franka's limit on default-panda (the engine's chatter, issue 28)
-    assert np.nanmax(data["jerk_share"][2]) > 1.0
+    # without issue 28's changes some joint's acceleration or jerk is over Franka's limit on default-panda
+    assert max(np.nanmax(a) for key in plots.RATE_PLOT_KEYS for a in data[key][1:-1]) > 1.0
 
 
 def test_binned_max_keeps_a_peak_between_kept_rows():
@@ -86,7 +94,7 @@ def test_without_limits_the_plots_are_empty_and_hidden(panda_traj):
     assert verdict.rate_line(panda_traj, None) == "" and verdict.rate_shares(panda_traj, None) == ()
 
 
-def test_the_verdict_line_names_the_joint_and_time_of_the_largest_share(panda_traj, limits):
+def test_the_verdict_line_names_the_joint_and_time_of_the_largest_share(panda_traj, unstaged_traj, limits):
     # rest until 1 s, then 6 rad/s² on joint 3 (limit 10) for 0.25 s (to 1.5 rad/s, 0.69 of 2.175):
     # its acceleration is the largest share, at the onset, a little above 0.6 (the quintics through the
     # Euler positions overshoot a sudden step)
@@ -104,11 +112,13 @@ def test_the_verdict_line_names_the_joint_and_time_of_the_largest_share(panda_tr
     line = verdict.rate_line(traj, limits)
     assert line.startswith(f"rate limits (within, at 1 kHz): acceleration **{top.share:.2f} ×** its limit, joint 3 ")
     assert "panda_joint3" in line and f"at {top.t_s:.2f} s" in line and "jerk 0." in line and "velocity 0." in line
-    # the engine's movement: over the limit, and the line says which and when
-    real = verdict.rate_line(panda_traj, limits)
-    top = max(verdict.rate_shares(panda_traj, limits), key=lambda r: r.share)
+    # the movement without issue 28's changes: over the limit, and the line says which and when
+    real = verdict.rate_line(unstaged_traj, limits)
+    top = max(verdict.rate_shares(unstaged_traj, limits), key=lambda r: r.share)
     assert top.share > 1.0 and real.startswith(f"rate limits (over, at 1 kHz): {top.quantity} **{top.share:.2f} ×**")
     assert f"joint {top.joint + 1} " in real and f"at {top.t_s:.2f} s" in real
+    # the engine's movement now: within
+    assert verdict.rate_line(panda_traj, limits).startswith("rate limits (within, at 1 kHz): ")
 
 
 def test_the_served_workbench_draws_the_shares_and_the_line():
