@@ -35,7 +35,11 @@ def free_reach(scene):
 def test_a_free_reach_succeeds_by_the_engines_criteria(scene, free_reach):
     v = free_reach.verdict
     crit = forcelets.Criteria()
-    assert v.outcome == "reached" and v.reached
+    # the target's criteria met; pink's QP knows nothing of the arm's rate limits, which the engine's
+    # verdict also judges (issue 28's over_limits): where it exceeds one, the verdict says so
+    assert v.reached and v.outcome in ("reached", "over_limits")
+    largest = max(v.velocity_ratio, v.acceleration_ratio, v.jerk_ratio)
+    assert (v.outcome == "over_limits") == (largest > 1.0 + crit.rate_tolerance), (v.outcome, largest)
     assert np.linalg.norm(free_reach.p_tool[-1] - np.asarray(scene.target_position)) <= crit.reach_tol_m
     assert free_reach.d[-1] == pytest.approx(np.linalg.norm(free_reach.p_tool[-1] - scene.target_position))
     assert free_reach.gamma[-1] <= crit.gamma_tol_rad
@@ -121,8 +125,10 @@ def test_pink_is_judged_by_the_engines_public_judge(scene, free_reach, barriers)
     statuses, run = replay_judged(scene.load_robot(), task, traj, int(round(scene.duration_s / scene.dt_s)),
                                   path="reference", set_ddq=pink_ddq)
     assert len(statuses) == len(traj) and set(statuses[:-1]) == {CONTINUE}
-    assert outcome(statuses[-1], run.counters, run.progress, run.crit, scene.dt_s) == traj.verdict.outcome
-    assert traj.verdict.outcome == ("reached" if barriers else "collision")
+    # the judge's outcome from the statuses; over_limits is the verdict's, from the movement's rate figures
+    by_status = "reached" if traj.verdict.outcome == "over_limits" else traj.verdict.outcome
+    assert outcome(statuses[-1], run.counters, run.progress, run.crit, scene.dt_s) == by_status
+    assert by_status == ("reached" if barriers else "collision")
     assert np.array_equal(run.record.scalars, traj.scalars)
 
 
