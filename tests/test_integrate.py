@@ -65,15 +65,28 @@ def test_orientation_off_leaves_the_axis_free(cora, q_start):
     assert traj.gamma[-1] > 0.05 and np.all(traj.mag_orientation == 0.0)
 
 
-def limit_run(cora, q_start, mode, speed=2.0, duration=8.0):
+def limit_run(cora, q_start, mode, speed=2.0, duration=8.0, **gains):
     dq0 = np.zeros(8)
     dq0[ELBOW] = speed  # toward the upper limit π/2, 0.42 rad away
     sw = forcelets.Switches(reaching=False, orientation=False, obstacles=False, joint_limits=mode)
     return forcelets.integrate(cora, forcelets.Task(target_position=(0.6, 0.0, 0.2)), q_start, switches=sw,
-                               dq0=dq0, duration_s=duration)
+                               dq0=dq0, duration_s=duration, gains=forcelets.Gains().replace(**gains))
 
 
-@pytest.mark.parametrize("speed", [1.0, 2.0, 3.0])
+def test_a_start_past_the_velocity_limit_into_a_joint_limit_is_not_stopped_in_time(cora, q_start):
+    """3 rad/s toward the elbow's limit is past its velocity limit (2.175 rad/s): the rate stage's jerk
+    window (the movement's own 500 rad/s³, issue 28) lets the joint-limit forcelet's brake grow by about
+    1.7 rad/s² a step only, too slowly for the 0.42 rad before the limit: the clamp acts (joint_limit).
+    Stopping safely is bounded by the jerk the movement allows; a start within the limits is stopped
+    (the test below)."""
+    assert 3.0 > cora.rate_limits.velocity_rad_s[ELBOW]
+    v = limit_run(cora, q_start, "combined", 3.0).verdict
+    assert v.outcome == "joint_limit" and v.clamp_events >= 1
+    with_arms_jerk = limit_run(cora, q_start, "combined", 3.0, jerk_smooth_rad_s3=0.0).verdict
+    assert with_arms_jerk.clamp_events == 0  # at the arm's own jerk limit the brake is in time
+
+
+@pytest.mark.parametrize("speed", [1.0, 2.0])
 def test_combined_joint_limits_stop_an_approaching_joint_before_its_limit(cora, q_start, speed):
     traj = limit_run(cora, q_start, "combined", speed)
     v = traj.verdict

@@ -89,17 +89,18 @@ SCENES = [
     ("box under the path", forcelets.Task(
         T2, obstacles=(Box(_near_path(T2, 0.5, 0.16, (0, 0, -1)), (0.06,) * 3),)),
      forcelets.Switches(), None, "reached"),
-    ("box across the path (a short encounter that collides)", forcelets.Task(
-        T1, obstacles=(Box(_near_path(T1, 0.3, 0.08, (0, -1, 0)), (0.06,) * 3),)),
-     forcelets.Switches(), None, "collision"),
+    # (the box across the path, a short encounter that collided, is no longer in the set: with the sub-stepped
+    # obstacle forcelet it slides past the box, and a 1e-12 rad nudge of the start moves it by 0.3 rad: the
+    # held evaluations' threshold is a switch, like the bounce the docstring below describes)
 ]
 SCENES_FREE = [
     ("tilted object axis", forcelets.Task((0.55, -0.1, 0.25), target_axis=(1.0, 0.0, 0.6)),
      forcelets.Switches(), None, "reached"),
     ("joint 5 thrown at its limit, combined", forcelets.Task((0.6, -0.3, 0.2)),
      forcelets.Switches(), np.eye(8)[4] * 2.0, "reached"),
+    # the clamp's stop at the limit is over the arm's jerk limit: reached, and judged over_limits
     ("joint 5 thrown at its limit, clip", forcelets.Task((0.6, -0.3, 0.2)),
-     forcelets.Switches(joint_limits="clip", damping="permanent"), np.eye(8)[4] * 3.0, "reached"),
+     forcelets.Switches(joint_limits="clip", damping="permanent"), np.eye(8)[4] * 3.0, "over_limits"),
 ]
 
 
