@@ -7,6 +7,7 @@ are tests/test_browser_e2e.py's (one chromium per module)."""
 from __future__ import annotations
 
 import importlib.util
+import re
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,7 @@ wait_for, open_page, TIMEOUT = e2e.wait_for, e2e.open_page, e2e.TIMEOUT
 pytestmark = pytest.mark.browser
 
 GOAL_TITLE = next(p.title for p in plots.PLOTS if p.key == "goal")
-COLLIDING_CASE = "s0-t3-o10"
+COLLIDING_CASE = "s0-t4-o20"  # docs/results/survey.json: a collision of hand_link
 
 
 def arrow_pixels(page, box, app, t_s: float, on: bool = True) -> np.ndarray:
@@ -76,16 +77,19 @@ def test_arrows_follow_playback_plots_seek_and_failures_are_explained(browser, a
             } return false; }""", GOAL_TITLE))
         before = app.playback.t_s
         expected = page.evaluate("""(w) => { const u = Object.values(window.__viserTestpoints.uplots)[0].chart;
-            return u.posToVal(w, 'x'); }""", 0.7 * ob["width"])
-        page.mouse.click(ob["x"] + 0.7 * ob["width"], ob["y"] + 0.5 * ob["height"])
+            return u.posToVal(w, 'x'); }""", 0.4 * ob["width"])
+        # at 0.4 of the plot's width: well before the 6.0 s shown (the default movement lasts about 9 s)
+        page.mouse.click(ob["x"] + 0.4 * ob["width"], ob["y"] + 0.5 * ob["height"])
         assert wait_for(lambda: abs(app.playback.t_s - expected) < 0.05), (app.playback.t_s, expected)
         assert abs(app.playback.t_s - before) > 0.5
 
-        # the bundled failing scene: the elbow, joint 5, and the joint-limit forcelet
+        # the bundled failing scene: the joint-limit forcelet on a joint near its limit (the shoulder pivot,
+        # joint 3, or the elbow, joint 5: tests/test_explain.py)
         app.load_bundled("failure-elbow-limit")
         assert app.wait_current(TIMEOUT) and app.failure.done.wait(TIMEOUT)
         assert "joint_limits" in app.failure.explanation.forcelets
-        assert wait_for(lambda: "the joint-limit forcelet on joint 5 (elbow)" in page_text(page))
+        assert wait_for(lambda: re.search(r"the joint-limit forcelet on joint (3 \(shoulder_pivot\)|5 \(elbow\))",
+                                          page_text(page)) is not None)
 
         # a survey case that collides: the link and the obstacle, and the button to the moment
         app.load_case(COLLIDING_CASE)

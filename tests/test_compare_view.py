@@ -91,7 +91,7 @@ def test_ticking_the_box_plans_the_shown_scene_by_pink_and_draws_its_ghost(serve
         assert view.done.wait(TIMEOUT)
         assert view.runner._thread is not caller and view.runner.runs == 1
         traj = view.traj
-        assert traj is not None and traj.verdict.outcome == "reached"
+        assert traj is not None and traj.verdict.reached  # pink meets the target (its rates are judged too: issue 28)
         assert view.path.visible and view.plot.visible
         assert np.allclose(view.path.points[-1, 1], traj.p_tool[-1], atol=1e-6)
         assert "**pink (natural): reached in" in view.verdict_md.content
