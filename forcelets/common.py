@@ -128,6 +128,37 @@ def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
         out[j] = Jrow[j] * y
 
 
+@njit(inline="always")
+def cholesky_solve_in_place(G, y) -> bool:
+    """y ← G⁻¹ y for a symmetric positive definite G (r, r), read from its lower triangle, which is
+    overwritten by the Cholesky factor L (G = L Lᵀ): no allocation, no LAPACK call. False (y left as it
+    was) where a pivot is not positive (G not positive definite to rounding)."""
+    r = G.shape[0]
+    for a in range(r):
+        s = G[a, a]
+        for k in range(a):
+            s -= G[a, k] * G[a, k]
+        if s <= 1e-300:
+            return False
+        G[a, a] = math.sqrt(s)
+        for b in range(a + 1, r):
+            s = G[b, a]
+            for k in range(a):
+                s -= G[b, k] * G[a, k]
+            G[b, a] = s / G[a, a]
+    for a in range(r):  # L z = y
+        s = y[a]
+        for k in range(a):
+            s -= G[a, k] * y[k]
+        y[a] = s / G[a, a]
+    for a in range(r - 1, -1, -1):  # Lᵀ w = z
+        s = y[a]
+        for k in range(a + 1, r):
+            s -= G[k, a] * y[k]
+        y[a] = s / G[a, a]
+    return True
+
+
 @njit
 def project_null_space(T, x, damping: float, share: float, G, y) -> None:
     """x ← (I − s T⁺ T) x in place, s = ``share``: remove (s = 1) what x would do to the task rates T θ̇.
@@ -150,29 +181,8 @@ def project_null_space(T, x, damping: float, share: float, G, y) -> None:
             for j in range(n):
                 s += T[a, j] * T[b, j]
             G[a, b] = s
-    # Cholesky G = L Lᵀ in the lower triangle
-    for a in range(r):
-        s = G[a, a]
-        for k in range(a):
-            s -= G[a, k] * G[a, k]
-        if s <= 1e-300:  # rank-deficient without damping: leave x unchanged
-            return
-        G[a, a] = math.sqrt(s)
-        for b in range(a + 1, r):
-            s = G[b, a]
-            for k in range(a):
-                s -= G[b, k] * G[a, k]
-            G[b, a] = s / G[a, a]
-    for a in range(r):  # L z = y
-        s = y[a]
-        for k in range(a):
-            s -= G[a, k] * y[k]
-        y[a] = s / G[a, a]
-    for a in range(r - 1, -1, -1):  # Lᵀ w = z
-        s = y[a]
-        for k in range(a + 1, r):
-            s -= G[k, a] * y[k]
-        y[a] = s / G[a, a]
+    if not cholesky_solve_in_place(G, y):  # rank-deficient without damping: leave x unchanged
+        return
     for j in range(n):
         acc = 0.0
         for a in range(r):

@@ -17,6 +17,7 @@ import numpy as np
 
 import robots
 from forcelets._jit import njit
+from forcelets.common import cholesky_solve_in_place
 from robots._jit import entry_point
 from robots.chain import ChainScratch, chain_kinematics, robot_chain
 
@@ -46,24 +47,16 @@ class GoalSearch(NamedTuple):
 @njit
 def _spd_solve(A, b, L, out):
     """``out`` = A⁻¹ b for a symmetric positive definite A (6 × 6 here) by its Cholesky factor ``L``
-    (scratch): no allocation, no LAPACK call."""
+    (scratch; forcelets.common.cholesky_solve_in_place): no allocation, no LAPACK call. NaN where A is
+    not positive definite."""
     m = A.shape[0]
     for i in range(m):
+        out[i] = b[i]
         for j in range(i + 1):
-            acc = A[i, j]
-            for k in range(j):
-                acc -= L[i, k] * L[j, k]
-            L[i, j] = math.sqrt(acc) if i == j else acc / L[j, j]
-    for i in range(m):  # L y = b
-        acc = b[i]
-        for k in range(i):
-            acc -= L[i, k] * out[k]
-        out[i] = acc / L[i, i]
-    for i in range(m - 1, -1, -1):  # Lᵀ x = y
-        acc = out[i]
-        for k in range(i + 1, m):
-            acc -= L[k, i] * out[k]
-        out[i] = acc / L[i, i]
+            L[i, j] = A[i, j]
+    if not cholesky_solve_in_place(L, out):
+        for i in range(m):
+            out[i] = math.nan
 
 
 @njit
