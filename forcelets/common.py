@@ -112,6 +112,52 @@ def solve_damped_3(J, x, damping: float, out, damping_singular: float = 0.0) -> 
         out[j] = J[0, j] * y0 + J[1, j] * y1 + J[2, j] * y2
 
 
+@njit(inline="always")
+def pinv_damped_3(J, damping: float, out) -> None:
+    """out (n, 3) = J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹ of J (3, n): :func:`solve_damped_3`'s columns J⁺ e_r (without the
+    singular damping) from one Gram matrix and one adjugate, to the bit (x = e_r adds only exact zeros)."""
+    n = J.shape[1]
+    lam2 = damping * damping
+    a00 = lam2
+    a01 = 0.0
+    a02 = 0.0
+    a11 = lam2
+    a12 = 0.0
+    a22 = lam2
+    for j in range(n):
+        j0 = J[0, j]
+        j1 = J[1, j]
+        j2 = J[2, j]
+        a00 += j0 * j0
+        a01 += j0 * j1
+        a02 += j0 * j2
+        a11 += j1 * j1
+        a12 += j1 * j2
+        a22 += j2 * j2
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if abs(det) < 1e-300:
+        for j in range(n):
+            out[j, 0] = 0.0
+            out[j, 1] = 0.0
+            out[j, 2] = 0.0
+        return
+    i00, i01, i02 = c00 / det, c01 / det, c02 / det
+    i11, i12, i22 = c11 / det, c12 / det, c22 / det
+    for j in range(n):
+        j0 = J[0, j]
+        j1 = J[1, j]
+        j2 = J[2, j]
+        out[j, 0] = j0 * i00 + j1 * i01 + j2 * i02
+        out[j, 1] = j0 * i01 + j1 * i11 + j2 * i12
+        out[j, 2] = j0 * i02 + j1 * i12 + j2 * i22
+
+
 @njit
 def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
     """out = J⁺ x for a scalar behavioural variable (J a row of n entries)."""
@@ -129,10 +175,10 @@ def solve_damped_1(Jrow, x: float, damping: float, out) -> None:
 
 
 @njit(inline="always")
-def cholesky_solve_in_place(G, y) -> bool:
-    """y ← G⁻¹ y for a symmetric positive definite G (r, r), read from its lower triangle, which is
-    overwritten by the Cholesky factor L (G = L Lᵀ): no allocation, no LAPACK call. False (y left as it
-    was) where a pivot is not positive (G not positive definite to rounding)."""
+def cholesky_factor_in_place(G) -> bool:
+    """G (r, r) symmetric positive definite, read from its lower triangle, which is overwritten by the
+    Cholesky factor L (G = L Lᵀ): no allocation, no LAPACK call. False where a pivot is not positive (G
+    not positive definite to rounding; L then incomplete)."""
     r = G.shape[0]
     for a in range(r):
         s = G[a, a]
@@ -146,17 +192,70 @@ def cholesky_solve_in_place(G, y) -> bool:
             for k in range(a):
                 s -= G[b, k] * G[a, k]
             G[b, a] = s / G[a, a]
+    return True
+
+
+@njit(inline="always")
+def cholesky_solve_factored(L, y) -> None:
+    """y ← (L Lᵀ)⁻¹ y in place, L the lower triangle of :func:`cholesky_factor_in_place`'s result."""
+    r = L.shape[0]
     for a in range(r):  # L z = y
         s = y[a]
         for k in range(a):
-            s -= G[a, k] * y[k]
-        y[a] = s / G[a, a]
+            s -= L[a, k] * y[k]
+        y[a] = s / L[a, a]
     for a in range(r - 1, -1, -1):  # Lᵀ w = z
         s = y[a]
         for k in range(a + 1, r):
-            s -= G[k, a] * y[k]
-        y[a] = s / G[a, a]
+            s -= L[k, a] * y[k]
+        y[a] = s / L[a, a]
+
+
+@njit(inline="always")
+def cholesky_solve_in_place(G, y) -> bool:
+    """y ← G⁻¹ y for a symmetric positive definite G (r, r), read from its lower triangle, which is
+    overwritten by the Cholesky factor L (G = L Lᵀ): no allocation, no LAPACK call. False (y left as it
+    was) where a pivot is not positive (G not positive definite to rounding)."""
+    if not cholesky_factor_in_place(G):
+        return False
+    cholesky_solve_factored(G, y)
     return True
+
+
+@njit(inline="always")
+def null_space_factor(T, damping: float, G) -> bool:
+    """G (r, r) ← the Cholesky factor of T Tᵀ + λ² I (T (r, n), λ = ``damping``), the r × r system of
+    :func:`project_null_space`, once for any number of vectors projected with :func:`project_factored`.
+    False where it is not positive definite (rank-deficient without damping)."""
+    r = T.shape[0]
+    n = T.shape[1]
+    lam2 = damping * damping
+    for a in range(r):
+        for b in range(a + 1):
+            s = lam2 if a == b else 0.0
+            for j in range(n):
+                s += T[a, j] * T[b, j]
+            G[a, b] = s
+    return cholesky_factor_in_place(G)
+
+
+@njit(inline="always")
+def project_factored(T, L, x, share: float, y) -> None:
+    """x ← (I − s T⁺ T) x in place with the factor L of :func:`null_space_factor`: the arithmetic of
+    :func:`project_null_space`, without forming and factoring its r × r system again."""
+    r = T.shape[0]
+    n = T.shape[1]
+    for a in range(r):
+        acc = 0.0
+        for j in range(n):
+            acc += T[a, j] * x[j]
+        y[a] = acc
+    cholesky_solve_factored(L, y)
+    for j in range(n):
+        acc = 0.0
+        for a in range(r):
+            acc += T[a, j] * y[a]
+        x[j] -= share * acc
 
 
 @njit
@@ -168,23 +267,6 @@ def project_null_space(T, x, damping: float, share: float, G, y) -> None:
     ``y`` (r,) are scratch. The r × r system is solved by Cholesky (T Tᵀ + λ² I
     is symmetric positive definite for λ > 0, or T of full row rank).
     """
-    r = T.shape[0]
-    n = T.shape[1]
-    lam2 = damping * damping
-    for a in range(r):
-        acc = 0.0
-        for j in range(n):
-            acc += T[a, j] * x[j]
-        y[a] = acc
-        for b in range(a + 1):
-            s = lam2 if a == b else 0.0
-            for j in range(n):
-                s += T[a, j] * T[b, j]
-            G[a, b] = s
-    if not cholesky_solve_in_place(G, y):  # rank-deficient without damping: leave x unchanged
+    if not null_space_factor(T, damping, G):  # rank-deficient without damping: leave x unchanged
         return
-    for j in range(n):
-        acc = 0.0
-        for a in range(r):
-            acc += T[a, j] * y[a]
-        x[j] -= share * acc
+    project_factored(T, G, x, share, y)

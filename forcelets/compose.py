@@ -422,6 +422,8 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     reach_moving = gains.obstacles.b_delta if route_on else -1.0
     weight_moving = 1.0 / route_share if route_share > 0.0 else 0.0
     pairs = scratch.pairs
+    # R15's sub-steps evaluate the pairs themselves: the forcelet's pass at θ̇ only finds them
+    substepping = sw.obstacles != 0 and dt > 0.0 and int(g_obs.substeps_obs) > 1
     obs_total = obstacle_avoidance(
         kin.points_world,
         kin.J_points,
@@ -436,12 +438,16 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
         scratch.work3,
         reach_moving_m=reach_moving,
         weight_moving=weight_moving,
+        forces=not substepping,
     )
     safe = scratch.f_safe
     if sw.obstacles:
-        n_sub = int(g_obs.substeps_obs) if dt > 0.0 and pairs.n_pairs[0] > 0 else 1
+        n_sub = int(g_obs.substeps_obs) if substepping and pairs.n_pairs[0] > 0 else 1
         if n_sub > 1:  # R15: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
-            obs_total = obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g_obs, dt, n_sub, route_share)
+            obs_total = obstacle_substeps(
+                J_tool, J_omega, axis_obj, d, dq, ddq, pairs, f, scratch.work_n, scratch.task_T, scratch.task_G,
+                scratch.task_y, g_obs, dt, n_sub, route_share,
+            )
         elif obs_total > 0.0:
             keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g_obs, scratch.task_T, scratch.task_G, scratch.task_y)
         if route_on:

@@ -9,50 +9,40 @@ the forces settle (why and what it costs: docs/MEASUREMENTS.md § obstacle-subst
 from __future__ import annotations
 
 from forcelets._jit import njit
-from forcelets.common import project_null_space, sigmoid
-from forcelets.obstacles import _pair_force, pinv_column, tool_task_rows
+from forcelets.common import null_space_factor, pinv_damped_3, project_factored, sigmoid
+from forcelets.obstacles import _pair_force, tool_task_rows
 
 SUBSTEP_SPAN_MAX = 8  # R15: the most sub-steps one evaluation of the pairs' forces is held for
 
 
-@njit
-def _pair_mapping(pairs, p, g, share, T, G, y, work_n, work3) -> None:
-    """Pair ``p``'s mapping into joint space for the step: its damped J_q⁺ (``pairs.pinv[p]``), each column
-    kept off the tool's task by ``share`` (:func:`keep_off_tool_task`'s projection, T its task rows, filled;
-    ``G`` (5, 5), ``y`` (5,), ``work_n`` (n,), ``work3`` (3,) scratch)."""
-    Jq = pairs.Jq[p]
-    pinv = pairs.pinv[p]
-    n = pinv.shape[0]
-    for r in range(3):
-        pinv_column(Jq, r, g.damping_obs, work_n, work3)
-        if share > 0.0:
-            project_null_space(T, work_n, g.damping_task_null, share, G, y)
-        for j in range(n):
-            pinv[j, r] = work_n[j]
-    pairs.has_pinv[p] = 1
-
-
 @njit(inline="always")
-def _stays_quiet(pairs, n_pairs, a_m, span_s) -> bool:
-    """Every pair's approach speed m = ⟨u, d̂⟩, moved on by ``pairs.u_step`` (its constant rate) for
-    ``span_s``, stays at most ``a_m``."""
-    for p in range(n_pairs):
-        m_end = 0.0
+def _pair_mapping(Jq, pinv, p, damping, share, T, L, y, work_n) -> None:
+    """Pair ``p``'s mapping into joint space for the step: its damped J_q⁺ (λ = ``damping``) into
+    ``pinv[p]`` (``Jq``, ``pinv``: :class:`ObstaclePairs`' arrays), each column kept off the tool's task by
+    ``share`` (:func:`keep_off_tool_task`'s projection: T its task rows, L the factor of its r × r system,
+    :func:`forcelets.common.null_space_factor`; share 0: none). ``y`` (5,), ``work_n`` (n,) scratch."""
+    n = work_n.shape[0]
+    pinv_damped_3(Jq[p], damping, pinv[p])
+    if share > 0.0:
         for r in range(3):
-            m_end += (pairs.u[p, r] + span_s * pairs.u_step[p, r]) * pairs.direction[p, r]
-        if m_end > a_m:
-            return False
-    return True
+            for j in range(n):
+                work_n[j] = pinv[p, j, r]
+            project_factored(T, L, work_n, share, y)
+            for j in range(n):
+                pinv[p, j, r] = work_n[j]
 
 
 @njit
-def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_share):
-    """R15: the forcelet's share (into ``scratch.f_part``) the mean over ``n_sub`` sub-steps of the Euler
-    step, h = dt / n_sub, on θ̇' ← θ̇' + h (``ddq`` + ``route_share`` F_obs(θ̇')): ``ddq`` the shares
-    composed before this forcelet, held; J_q, the closest points and δ of the step's pairs frozen
-    (``scratch.pairs``, as :func:`obstacle_avoidance` found them); F_obs kept off the tool's task near the
-    target (:func:`keep_off_tool_task`, ``kin``'s tool Jacobians, the object axis, the distance ``d``).
-    ``scratch``: :class:`forcelets.compose.Scratch`. Returns the mean Σ f_obs (m/s²).
+def obstacle_substeps(J_tool, J_omega, axis_obj, d, dq, ddq, pairs, f, work_n, T, G, y, g, dt, n_sub, route_share):
+    """R15: the forcelet's share (into ``f``, (n,)) the mean over ``n_sub`` sub-steps of the Euler step,
+    h = dt / n_sub, on θ̇' ← θ̇' + h (``ddq`` + ``route_share`` F_obs(θ̇')): ``ddq`` the shares composed
+    before this forcelet, held; J_q, the closest points and δ of the step's pairs frozen (``pairs``,
+    :class:`ObstaclePairs`, as :func:`obstacle_avoidance` found them); F_obs kept off the tool's task near
+    the target (:func:`keep_off_tool_task`: the tool's Jacobians ``J_tool`` and ``J_omega``, the object
+    axis, the distance ``d``; ``T`` (5, n), ``G`` (5, 5), ``y`` (5,) its scratch). ``work_n`` (n,) scratch.
+    Returns the mean Σ f_obs (m/s²). Arrays are taken one by one and read by index, not as the step's
+    NamedTuples or as views: each array a call binds costs the step its reference count
+    (docs/MEASUREMENTS.md § step-reference-counts).
 
     θ̇' enters F_obs only through each pair's u = J_q θ̇' − v_O, and the projection off the task is
     linear, so the sub-steps run on the pairs' u (3 numbers each): u ← u + h (J_q ``ddq`` + ρ J_q Σ_p M_p
@@ -60,33 +50,41 @@ def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_sh
     Σ_p M_p (Σ_k f_p,k) / n_sub. The same sums as sub-stepping θ̇' (up to rounding), without the
     projection's r × r solve and the θ̇' updates at every sub-step. docs/EQUATIONS.md § Obstacle avoidance."""
     n = dq.shape[0]
-    f = scratch.f_part
-    pairs = scratch.pairs
     n_pairs = pairs.n_pairs[0]
+    Jq = pairs.Jq
+    pinv = pairs.pinv
+    has_pinv = pairs.has_pinv
+    direction = pairs.direction
+    v_obstacle = pairs.v_obstacle
+    w_delta = pairs.w_delta
+    push = pairs.push
     u = pairs.u
     u_rate = pairs.u_rate
+    u_step = pairs.u_step
     force_sum = pairs.force_sum
     mapped = pairs.mapped
-    work_n = scratch.work_n
-    work3 = scratch.work3
+    f_last = pairs.f_last
+    cos_a_psi = pairs.cos_psi[0]
+    cos_b_psi = pairs.cos_psi[1]
+    a_m = g.a_m
     share = g.task_null_share * (1.0 - sigmoid(d, 0.0, g.b_task_null))
     if share > 0.0:
-        tool_task_rows(kin.J_tool, kin.J_omega_tool, axis_obj, scratch.task_T)
+        tool_task_rows(J_tool, J_omega, axis_obj, T)
+        if not null_space_factor(T, g.damping_task_null, G):
+            share = 0.0  # rank-deficient without damping: project_null_space leaves F_obs as it is
     for p in range(n_pairs):
-        Jq = pairs.Jq[p]
-        pairs.has_pinv[p] = 0
+        has_pinv[p] = 0
         for r in range(3):
-            ur = -pairs.v_obstacle[p, r]
+            ur = -v_obstacle[p, r]
             ar = 0.0
             for j in range(n):
-                ur += Jq[r, j] * dq[j]
-                ar += Jq[r, j] * ddq[j]
+                ur += Jq[p, r, j] * dq[j]
+                ar += Jq[p, r, j] * ddq[j]
             u[p, r] = ur
             u_rate[p, r] = ar
             force_sum[p, r] = 0.0
     h = dt / n_sub
     total = 0.0
-    f_last = pairs.f_last
     k = 0  # sub-steps done
     span = 1  # sub-steps the next evaluation is held for
     while k < n_sub:
@@ -98,12 +96,13 @@ def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_sh
             mapped[j] = 0.0
         pairs.evaluations[0] += n_pairs
         for p in range(n_pairs):
-            fx, fy, fz, f_mag = _pair_force(u[p, 0], u[p, 1], u[p, 2], pairs, p, g)
-            if (
-                quiet
-                and u[p, 0] * pairs.direction[p, 0] + u[p, 1] * pairs.direction[p, 1] + u[p, 2] * pairs.direction[p, 2]
-                > g.a_m
-            ):
+            dhx, dhy, dhz = direction[p, 0], direction[p, 1], direction[p, 2]
+            ux, uy, uz = u[p, 0], u[p, 1], u[p, 2]
+            fx, fy, fz, f_mag = _pair_force(
+                ux, uy, uz, dhx, dhy, dhz, w_delta[p], push[p], v_obstacle[p, 0], v_obstacle[p, 1],
+                v_obstacle[p, 2], cos_a_psi, cos_b_psi, g,
+            )
+            if quiet and ux * dhx + uy * dhy + uz * dhz > a_m:
                 quiet = False
             if k > 0:
                 change = max(change, abs(fx - f_last[p, 0]), abs(fy - f_last[p, 1]), abs(fz - f_last[p, 2]))
@@ -116,46 +115,54 @@ def obstacle_substeps(kin, axis_obj, d, dq, ddq, scratch, g, dt, n_sub, route_sh
             force_sum[p, 0] += span * fx
             force_sum[p, 1] += span * fy
             force_sum[p, 2] += span * fz
-            if pairs.has_pinv[p] == 0:
-                _pair_mapping(pairs, p, g, share, scratch.task_T, scratch.task_G, scratch.task_y, work_n, work3)
-            pinv = pairs.pinv[p]
+            if has_pinv[p] == 0:
+                _pair_mapping(Jq, pinv, p, g.damping_obs, share, T, G, y, work_n)
+                has_pinv[p] = 1
             for j in range(n):
-                mapped[j] += pinv[j, 0] * fx + pinv[j, 1] * fy + pinv[j, 2] * fz
+                mapped[j] += pinv[p, j, 0] * fx + pinv[p, j, 1] * fy + pinv[p, j, 2] * fz
             pushing = True
         k += span
         if k >= n_sub:
             break
         for p in range(n_pairs):
-            Jq = pairs.Jq[p]
             for r in range(3):
                 du = u_rate[p, r]
                 if pushing:
                     acc = 0.0
                     for j in range(n):
-                        acc += Jq[r, j] * mapped[j]
+                        acc += Jq[p, r, j] * mapped[j]
                     du += route_share * acc
-                pairs.u_step[p, r] = du
+                u_step[p, r] = du
                 u[p, r] += span * h * du
-        if quiet and _stays_quiet(pairs, n_pairs, g.a_m, (n_sub - k) * h):
+        if quiet:
+            # every pair's approach speed m = ⟨u, d̂⟩, moved on by u_step (its constant rate) to the step's end
+            span_s = (n_sub - k) * h
+            for p in range(n_pairs):
+                m_end = 0.0
+                for r in range(3):
+                    m_end += (u[p, r] + span_s * u_step[p, r]) * direction[p, r]
+                if m_end > a_m:
+                    quiet = False
+                    break
+        if quiet:
             # u moves on a line (the forces constant) and m stays at most a_m at the last sub-step, so at
             # every one between: the remaining sub-steps' forces are this one's (exact, without stepping)
             rest = n_sub - k
             for p in range(n_pairs):
-                push = pairs.push[p]
-                if push > 0.0:
-                    total += rest * push
+                push_p = push[p]
+                if push_p > 0.0:
+                    total += rest * push_p
                     for r in range(3):
-                        force_sum[p, r] -= rest * push * pairs.direction[p, r]
+                        force_sum[p, r] -= rest * push_p * direction[p, r]
             break
         # the forces barely changed over the last span: hold the next evaluation twice as long (R15)
         span = min(2 * span, SUBSTEP_SPAN_MAX) if k > span and change <= g.substep_tol_obs else 1
     for j in range(n):
         f[j] = 0.0
     for p in range(n_pairs):
-        if pairs.has_pinv[p] == 0:
+        if has_pinv[p] == 0:
             continue
-        pinv = pairs.pinv[p]
         fx, fy, fz = force_sum[p, 0] / n_sub, force_sum[p, 1] / n_sub, force_sum[p, 2] / n_sub
         for j in range(n):
-            f[j] += pinv[j, 0] * fx + pinv[j, 1] * fy + pinv[j, 2] * fz
+            f[j] += pinv[p, j, 0] * fx + pinv[p, j, 1] * fy + pinv[p, j, 2] * fz
     return total / n_sub

@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from forcelets._jit import njit
-from forcelets.common import project_null_space, sigmoid, solve_damped_3
+from forcelets.common import pinv_damped_3, project_null_space, sigmoid
 from robots.distance import (
     SHAPE_BOX,
     SHAPE_CAPSULE,
@@ -164,6 +164,7 @@ def obstacle_avoidance(
     slack_m=BROAD_PHASE_SLACK_M,
     reach_moving_m=-1.0,
     weight_moving=1.0,
+    forces=True,
 ):
     """Eq. 16 summed over every segment and obstacle: joint accelerations ``out`` (n,) at θ̇ = ``dq``.
 
@@ -291,21 +292,15 @@ def obstacle_avoidance(
                 pairs.Jq[p, 2, j] = (1.0 - s) * J_points[ia, 2, j] + s * J_points[ib, 2, j]
         clearance_out[k] = best
     pairs.n_pairs[0] = count
-    return pair_forces(pairs, dq, g, out, work_n, work3)
-
-
-@njit(inline="always")
-def pinv_column(Jq, r, damping, work_n, work3) -> None:
-    """``work_n`` (n,) ← column r of J_q⁺, the damped pseudoinverse of a pair's J_q (3, n): J_q⁺ e_r."""
-    work3[0] = 0.0
-    work3[1] = 0.0
-    work3[2] = 0.0
-    work3[r] = 1.0
-    solve_damped_3(Jq, work3, damping, work_n)
+    if not forces:  # the sub-steps evaluate the pairs themselves (compose): ``out`` 0, nothing mapped yet
+        for j in range(n):
+            out[j] = 0.0
+        return 0.0
+    return pair_forces(pairs, dq, g, out)
 
 
 @njit
-def pair_forces(pairs, dq, g, out, work_n, work3):
+def pair_forces(pairs, dq, g, out):
     """Eq. 16 (and the push-away) of every pair in ``pairs`` at the joint velocity ``dq``, the pairs'
     geometry and Jacobians as :func:`obstacle_avoidance` found them: joint accelerations ``out`` (n,),
     each pair's f_obs mapped by its damped pseudoinverse (computed on first use, kept for the step).
@@ -314,41 +309,43 @@ def pair_forces(pairs, dq, g, out, work_n, work3):
     for j in range(n):
         out[j] = 0.0
     total = 0.0
+    Jq, pinv, has_pinv = pairs.Jq, pairs.pinv, pairs.has_pinv
+    direction, v_obstacle, w_delta, push = pairs.direction, pairs.v_obstacle, pairs.w_delta, pairs.push
+    cos_a_psi, cos_b_psi = pairs.cos_psi[0], pairs.cos_psi[1]
     for p in range(pairs.n_pairs[0]):
-        Jq = pairs.Jq[p]
         # velocity of q relative to the obstacle (0 for one at rest)
-        ux = -pairs.v_obstacle[p, 0]
-        uy = -pairs.v_obstacle[p, 1]
-        uz = -pairs.v_obstacle[p, 2]
+        ux = -v_obstacle[p, 0]
+        uy = -v_obstacle[p, 1]
+        uz = -v_obstacle[p, 2]
         for j in range(n):
-            ux += Jq[0, j] * dq[j]
-            uy += Jq[1, j] * dq[j]
-            uz += Jq[2, j] * dq[j]
-        fx, fy, fz, f_mag = _pair_force(ux, uy, uz, pairs, p, g)
+            ux += Jq[p, 0, j] * dq[j]
+            uy += Jq[p, 1, j] * dq[j]
+            uz += Jq[p, 2, j] * dq[j]
+        fx, fy, fz, f_mag = _pair_force(
+            ux, uy, uz, direction[p, 0], direction[p, 1], direction[p, 2], w_delta[p], push[p],
+            v_obstacle[p, 0], v_obstacle[p, 1], v_obstacle[p, 2], cos_a_psi, cos_b_psi, g,
+        )
         if f_mag <= 0.0:
             continue
         total += f_mag
-        pinv = pairs.pinv[p]
-        if pairs.has_pinv[p] == 0:
-            for r in range(3):
-                pinv_column(Jq, r, g.damping_obs, work_n, work3)
-                for j in range(n):
-                    pinv[j, r] = work_n[j]
-            pairs.has_pinv[p] = 1
+        if has_pinv[p] == 0:
+            pinv_damped_3(Jq[p], g.damping_obs, pinv[p])
+            has_pinv[p] = 1
         for j in range(n):
-            out[j] += pinv[j, 0] * fx + pinv[j, 1] * fy + pinv[j, 2] * fz
+            out[j] += pinv[p, j, 0] * fx + pinv[p, j, 1] * fy + pinv[p, j, 2] * fz
     return total
 
 
 @njit(inline="always")
-def _pair_force(ux, uy, uz, pairs, p, g):
-    """f_obs of pair ``p`` (a Cartesian acceleration, m/s², world) for the relative velocity u of its
-    point q, and its magnitude: eq. 16's weights and direction, the extensions, the push-away. A segment
-    not approaching faster than a_m (w_m = 0: f_obs = 0 exactly) skips the rest of eq. 16."""
-    dhx, dhy, dhz = pairs.direction[p, 0], pairs.direction[p, 1], pairs.direction[p, 2]
+def _pair_force(ux, uy, uz, dhx, dhy, dhz, w_delta, push, vox, voy, voz, cos_a_psi, cos_b_psi, g):
+    """f_obs of a pair (a Cartesian acceleration, m/s², world) for the relative velocity u of its point q,
+    and its magnitude: eq. 16's weights and direction, the extensions, the push-away. The pair as
+    :class:`ObstaclePairs` holds it: d̂, w_δ, the push, v_O; cos a_ψ and cos b_ψ of the step's gains. A
+    segment not approaching faster than a_m (w_m = 0: f_obs = 0 exactly) skips the rest of eq. 16. Scalars
+    only: the sub-steps call it several times a step, where an array argument costs its reference count
+    (docs/MEASUREMENTS.md § step-reference-counts)."""
     speed = math.sqrt(ux * ux + uy * uy + uz * uz)
     m_app = ux * dhx + uy * dhy + uz * dhz
-    w_delta = pairs.w_delta[p]
     fx = 0.0
     fy = 0.0
     fz = 0.0
@@ -356,9 +353,9 @@ def _pair_force(ux, uy, uz, pairs, p, g):
     if w_delta > 0.0 and speed > 1e-9 and m_app > g.a_m:
         # w_ψ = 1 − σ(ψ, a_ψ, b_ψ), ψ = acos(m / |u|): acos only on the ramp (cos is decreasing on [0, π])
         c_psi = min(1.0, max(-1.0, m_app / speed))
-        if c_psi >= pairs.cos_psi[0]:
+        if c_psi >= cos_a_psi:
             w_psi = 1.0
-        elif c_psi <= pairs.cos_psi[1]:
+        elif c_psi <= cos_b_psi:
             w_psi = 0.0
         else:
             w_psi = 1.0 - sigmoid(math.acos(c_psi), g.a_psi, g.b_psi)
@@ -381,9 +378,6 @@ def _pair_force(ux, uy, uz, pairs, p, g):
             if g.ahead_cut > 0.0:
                 # a moving obstacle: p̂ = v_O across û; the turn's lead ahead of the obstacle,
                 # ⟨ê, p̂⟩ > 0, is cut by h (v_O = 0, a static obstacle: skipped)
-                vox = pairs.v_obstacle[p, 0]
-                voy = pairs.v_obstacle[p, 1]
-                voz = pairs.v_obstacle[p, 2]
                 cv = vox * uhx + voy * uhy + voz * uhz
                 px, py, pz = vox - cv * uhx, voy - cv * uhy, voz - cv * uhz
                 pn = math.sqrt(px * px + py * py + pz * pz)
@@ -402,7 +396,6 @@ def _pair_force(ux, uy, uz, pairs, p, g):
             ez = ez + g.kappa_up
             en = math.sqrt(ex * ex + ey * ey + ez * ez)
             fx, fy, fz = f_mag * ex / en, f_mag * ey / en, f_mag * ez / en
-    push = pairs.push[p]
     if push > 0.0:
         fx -= push * dhx
         fy -= push * dhy

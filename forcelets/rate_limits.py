@@ -53,24 +53,26 @@ def _braking_bound(room, delta, dt) -> float:
 
 
 @njit(inline="always")
-def rate_window(j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt, jerk_smooth=0.0):
-    """(lo, hi) rad/s² of joint j's θ̈ this step: |θ̈| ≤ share a_max; the velocity after the step with
-    braking under the jerk bound (:func:`_braking_bound`) within share v_max; |θ̈ − θ̈_prev| ≤ δ. Where
-    they do not meet (the arm started past a limit) the jerk and acceleration windows win, at their end
-    nearest the velocity window."""
-    a_hi = share * acceleration_limit[j]
+def rate_window(dq_j, ddq_prev_j, velocity_limit, acceleration_limit, jerk_limit, share, dt, jerk_smooth=0.0):
+    """(lo, hi) rad/s² of a joint's θ̈ this step, at θ̇ ``dq_j`` after θ̈_prev ``ddq_prev_j``, its limits
+    (rad/s, rad/s², rad/s³) given: |θ̈| ≤ share a_max; the velocity after the step with braking under the
+    jerk bound (:func:`_braking_bound`) within share v_max; |θ̈ − θ̈_prev| ≤ δ. Where they do not meet (the
+    arm started past a limit) the jerk and acceleration windows win, at their end nearest the velocity
+    window. Scalars only: called per joint in the step, where an array argument costs its reference count
+    (docs/MEASUREMENTS.md § step-reference-counts)."""
+    a_hi = share * acceleration_limit
     a_lo = -a_hi
     if dt <= 0.0:  # no step follows: the acceleration limit alone
         return a_lo, a_hi
-    j_max = jerk_limit[j]
+    j_max = jerk_limit
     if 0.0 < jerk_smooth < j_max:
         j_max = jerk_smooth
     delta = share * j_max * dt / QUINTIC_JERK_FACTOR
-    v_max = share * velocity_limit[j]
-    v_hi = _braking_bound(v_max - dq[j], delta, dt)
-    v_lo = -_braking_bound(v_max + dq[j], delta, dt)
-    j_lo = ddq_prev[j] - delta
-    j_hi = ddq_prev[j] + delta
+    v_max = share * velocity_limit
+    v_hi = _braking_bound(v_max - dq_j, delta, dt)
+    v_lo = -_braking_bound(v_max + dq_j, delta, dt)
+    j_lo = ddq_prev_j - delta
+    j_hi = ddq_prev_j + delta
     lo = max(a_lo, j_lo)
     hi = min(a_hi, j_hi)
     if lo > hi:  # θ̈_prev beyond the acceleration limit (a share changed): the jerk window alone
@@ -128,7 +130,7 @@ def rate_stage(
     # pass 1: F_safe scaled about c; lo/hi hold the windows, kept[0] c for now
     for j in range(n):
         w_lo, w_hi = rate_window(
-            j, dq, ddq_prev, velocity_limit, acceleration_limit, jerk_limit, share, dt, jerk_smooth
+            dq[j], ddq_prev[j], velocity_limit[j], acceleration_limit[j], jerk_limit[j], share, dt, jerk_smooth
         )
         lo[j] = w_lo
         hi[j] = w_hi

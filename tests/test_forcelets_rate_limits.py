@@ -49,9 +49,7 @@ def _stage(ddq, safe, dq, v_max, a_max, share=1.0, dt=DT, j_max=None, ddq_prev=N
 
 
 def _window(dq, ddq_prev, v_max, a_max, j_max, share=1.0, dt=DT):
-    return rate_window(
-        0, np.array([dq]), np.array([ddq_prev]), np.array([v_max]), np.array([a_max]), np.array([j_max]), share, dt
-    )
+    return rate_window(dq, ddq_prev, v_max, a_max, j_max, share, dt)
 
 
 def _quintic_jerk(ddq_steps):
@@ -297,20 +295,14 @@ def test_the_movements_own_jerk_bound_narrows_the_jerk_window_where_the_arms_is_
     1 rad/s² to below −1 (no chatter: forcelets/rates.py's count) whatever the forcelets ask."""
     smooth = 500.0
     delta_smooth = smooth * DT / QUINTIC_JERK_FACTOR
-    lo, hi = rate_window(
-        0, np.zeros(1), np.array([1.5]), np.array([INF]), np.array([20.0]), np.array([7500.0]), 1.0, DT, smooth
-    )
+    lo, hi = rate_window(0.0, 1.5, INF, 20.0, 7500.0, 1.0, DT, smooth)
     assert (lo, hi) == pytest.approx((1.5 - delta_smooth, 1.5 + delta_smooth))
     assert delta_smooth < 2.0  # a flip across ±1 rad/s² needs a change above 2
     # the arm's own lower: the arm's (the xArm7's 500 against a smoother 1000 asked)
-    lo, hi = rate_window(
-        0, np.zeros(1), np.zeros(1), np.array([INF]), np.array([20.0]), np.array([500.0]), 1.0, DT, 1000.0
-    )
+    lo, hi = rate_window(0.0, 0.0, INF, 20.0, 500.0, 1.0, DT, 1000.0)
     assert hi == pytest.approx(500.0 * DT / QUINTIC_JERK_FACTOR)
     # off (0): the arm's limit alone
-    lo, hi = rate_window(
-        0, np.zeros(1), np.zeros(1), np.array([INF]), np.array([100.0]), np.array([7500.0]), 1.0, DT, 0.0
-    )
+    lo, hi = rate_window(0.0, 0.0, INF, 100.0, 7500.0, 1.0, DT, 0.0)
     assert hi == pytest.approx(7500.0 * DT / QUINTIC_JERK_FACTOR)
     assert RateGains().jerk_smooth_rad_s3 == smooth and PAPER.rate_limits.jerk_smooth_rad_s3 == 0.0
 
