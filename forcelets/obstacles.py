@@ -36,6 +36,7 @@ from robots.distance import (
     SHAPE_CAPSULE,
     box_clearance_lower_bound,
     clearance_lower_bound,
+    closest_segment_capsule,
     closest_segment_obstacle,
 )
 
@@ -193,6 +194,9 @@ def obstacle_avoidance(
     n = out.shape[0]
     n_seg = seg_radius.shape[0]
     n_obs = obstacles.kind.shape[0]
+    kind = obstacles.kind
+    obstacle_p0 = obstacles.p0
+    obstacle_p1 = obstacles.p1
     count = 0
     reach = g.b_delta
     if g.b_push > reach and g.alpha_push > 0.0:
@@ -240,13 +244,19 @@ def obstacle_avoidance(
                     if obstacles.bound_work_m[m_i] >= threshold:
                         continue
                     if (
-                        obstacles.kind[m_i] == SHAPE_BOX
+                        kind[m_i] == SHAPE_BOX
                         and box_clearance_lower_bound(a, b, obstacles, m_i) - r_k >= threshold
                     ):
                         continue
                 # the exact pair, written out here once (an inlined helper returning it cost 0.6 µs a call)
-                r_o = obstacles.radius[m_i] if obstacles.kind[m_i] == SHAPE_CAPSULE else 0.0
-                s, ox, oy, oz = closest_segment_obstacle(a, b, obstacles, m_i)
+                if kind[m_i] == SHAPE_CAPSULE:  # by coordinates: no array bound per pair (§ step-reference-counts)
+                    r_o = obstacles.radius[m_i]
+                    s, ox, oy, oz = closest_segment_capsule(
+                        a[0], a[1], a[2], b[0], b[1], b[2], obstacle_p0, obstacle_p1, m_i
+                    )
+                else:
+                    r_o = 0.0
+                    s, ox, oy, oz = closest_segment_obstacle(a, b, obstacles, m_i)
                 qx = a[0] + s * (b[0] - a[0])
                 qy = a[1] + s * (b[1] - a[1])
                 qz = a[2] + s * (b[2] - a[2])

@@ -151,39 +151,49 @@ def _cross_into(a0, a1, a2, b0, b1, b2):
 
 
 @njit
-def _point_terms(i, x, z, o, odot, wpar, support, dq, J_out, dJdq_out):
-    """Jacobian (3, n) and drift (3,) of world point x carried by joint i; returns ẋ."""
+def _point_terms(joints, one_joint, x, z, o, odot, wpar, support, dq, J_out, dJdq_out):
+    """Jacobians ``J_out`` (K, 3, n) and drifts ``dJdq_out`` (K, 3) of the K world points ``x`` (K, 3), point
+    k carried by joint ``joints[k]`` (``one_joint`` ≥ 0: by that joint, every point); returns ẋ of the
+    last. One call for all K points, their arrays read by index: an array a call binds costs the step its
+    reference count, a call per point and views of its rows cost it K times (docs/MEASUREMENTS.md
+    § step-reference-counts)."""
     n = dq.shape[0]
     vx = 0.0
     vy = 0.0
     vz = 0.0
-    for j in range(n):
-        if support[i, j]:
-            c0, c1, c2 = _cross_into(z[j, 0], z[j, 1], z[j, 2], x[0] - o[j, 0], x[1] - o[j, 1], x[2] - o[j, 2])
-            J_out[0, j] = c0
-            J_out[1, j] = c1
-            J_out[2, j] = c2
-            vx += c0 * dq[j]
-            vy += c1 * dq[j]
-            vz += c2 * dq[j]
-        else:
-            J_out[0, j] = 0.0
-            J_out[1, j] = 0.0
-            J_out[2, j] = 0.0
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    for j in range(n):
-        if support[i, j] and dq[j] != 0.0:
-            zd0, zd1, zd2 = _cross_into(wpar[j, 0], wpar[j, 1], wpar[j, 2], z[j, 0], z[j, 1], z[j, 2])
-            t0, t1, t2 = _cross_into(zd0, zd1, zd2, x[0] - o[j, 0], x[1] - o[j, 1], x[2] - o[j, 2])
-            u0, u1, u2 = _cross_into(z[j, 0], z[j, 1], z[j, 2], vx - odot[j, 0], vy - odot[j, 1], vz - odot[j, 2])
-            a0 += (t0 + u0) * dq[j]
-            a1 += (t1 + u1) * dq[j]
-            a2 += (t2 + u2) * dq[j]
-    dJdq_out[0] = a0
-    dJdq_out[1] = a1
-    dJdq_out[2] = a2
+    for k in range(x.shape[0]):
+        i = one_joint if one_joint >= 0 else joints[k]
+        x0, x1, x2 = x[k, 0], x[k, 1], x[k, 2]
+        vx = 0.0
+        vy = 0.0
+        vz = 0.0
+        for j in range(n):
+            if support[i, j]:
+                c0, c1, c2 = _cross_into(z[j, 0], z[j, 1], z[j, 2], x0 - o[j, 0], x1 - o[j, 1], x2 - o[j, 2])
+                J_out[k, 0, j] = c0
+                J_out[k, 1, j] = c1
+                J_out[k, 2, j] = c2
+                vx += c0 * dq[j]
+                vy += c1 * dq[j]
+                vz += c2 * dq[j]
+            else:
+                J_out[k, 0, j] = 0.0
+                J_out[k, 1, j] = 0.0
+                J_out[k, 2, j] = 0.0
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        for j in range(n):
+            if support[i, j] and dq[j] != 0.0:
+                zd0, zd1, zd2 = _cross_into(wpar[j, 0], wpar[j, 1], wpar[j, 2], z[j, 0], z[j, 1], z[j, 2])
+                t0, t1, t2 = _cross_into(zd0, zd1, zd2, x0 - o[j, 0], x1 - o[j, 1], x2 - o[j, 2])
+                u0, u1, u2 = _cross_into(z[j, 0], z[j, 1], z[j, 2], vx - odot[j, 0], vy - odot[j, 1], vz - odot[j, 2])
+                a0 += (t0 + u0) * dq[j]
+                a1 += (t1 + u1) * dq[j]
+                a2 += (t2 + u2) * dq[j]
+        dJdq_out[k, 0] = a0
+        dJdq_out[k, 1] = a1
+        dJdq_out[k, 2] = a2
     return vx, vy, vz
 
 
@@ -281,17 +291,24 @@ def chain_kinematics(chain, kin, scratch):
     points = kin.points_world
     for k in range(point_joint.shape[0]):
         i = point_joint[k]
-        off = point_offset[k]
         for r in range(3):
-            points[k, r] = o[i, r] + R[i, r, 0] * off[0] + R[i, r, 1] * off[1] + R[i, r, 2] * off[2]
-        _point_terms(i, points[k], z, o, odot, wpar, support, dq, kin.J_points[k], kin.dJdq_points[k])
+            points[k, r] = (
+                o[i, r]
+                + R[i, r, 0] * point_offset[k, 0]
+                + R[i, r, 1] * point_offset[k, 1]
+                + R[i, r, 2] * point_offset[k, 2]
+            )
+    _point_terms(point_joint, -1, points, z, o, odot, wpar, support, dq, kin.J_points, kin.dJdq_points)
 
     # tool point, tool rotation, grasp axis
     i = tool_joint
     p_tool = kin.p_world_tool
     for r in range(3):
         p_tool[r] = o[i, r] + R[i, r, 0] * tool_p[0] + R[i, r, 1] * tool_p[1] + R[i, r, 2] * tool_p[2]
-    vx, vy, vz = _point_terms(i, p_tool, z, o, odot, wpar, support, dq, kin.J_tool, kin.dJdq_tool)
+    vx, vy, vz = _point_terms(
+        point_joint, i, p_tool.reshape((1, 3)), z, o, odot, wpar, support, dq,
+        kin.J_tool.reshape((1, 3, n)), kin.dJdq_tool.reshape((1, 3)),
+    )
     v_tool = kin.v_world_tool
     v_tool[0], v_tool[1], v_tool[2] = vx, vy, vz
     # grasp axis = R_i · tool_R · a_tool

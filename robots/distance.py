@@ -73,12 +73,14 @@ def obstacle_arrays(obstacles: tuple[Obstacle, ...] | list[Obstacle]) -> Obstacl
     return ObstacleArrays(kind, p0, p1, radius, center, R, half, np.zeros((m, 3)), bound_half, np.zeros(m))
 
 
-@njit
-def closest_segment_segment(p0, p1, q0, q1):
-    """(s, t) ∈ [0, 1]² of the closest points of segments p0p1 and q0q1 (Ericson 5.1.9)."""
-    d1x, d1y, d1z = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
-    d2x, d2y, d2z = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]
-    rx, ry, rz = p0[0] - q0[0], p0[1] - q0[1], p0[2] - q0[2]
+@njit(inline="always")
+def segment_segment_params(p0x, p0y, p0z, p1x, p1y, p1z, q0x, q0y, q0z, q1x, q1y, q1z):
+    """(s, t) ∈ [0, 1]² of the closest points of segments p0p1 and q0q1 given by their coordinates
+    (Ericson 5.1.9): :func:`closest_segment_segment` on scalars, for the hot path's loops, where an array
+    argument costs a reference count each call (docs/MEASUREMENTS.md § step-reference-counts)."""
+    d1x, d1y, d1z = p1x - p0x, p1y - p0y, p1z - p0z
+    d2x, d2y, d2z = q1x - q0x, q1y - q0y, q1z - q0z
+    rx, ry, rz = p0x - q0x, p0y - q0y, p0z - q0z
     a = d1x * d1x + d1y * d1y + d1z * d1z
     e = d2x * d2x + d2y * d2y + d2z * d2z
     f = d2x * rx + d2y * ry + d2z * rz
@@ -101,6 +103,14 @@ def closest_segment_segment(p0, p1, q0, q1):
         t = 1.0
         s = min(1.0, max(0.0, (b - c) / a))
     return s, t
+
+
+@njit
+def closest_segment_segment(p0, p1, q0, q1):
+    """(s, t) ∈ [0, 1]² of the closest points of segments p0p1 and q0q1 (Ericson 5.1.9)."""
+    return segment_segment_params(
+        p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], q0[0], q0[1], q0[2], q1[0], q1[1], q1[2]
+    )
 
 
 @njit
@@ -212,6 +222,16 @@ def closest_segment_box(a, b, center, R, half) -> float:
     return best_s
 
 
+@njit(inline="always")
+def closest_segment_capsule(ax, ay, az, bx, by, bz, p0, p1, m):
+    """(s on ab, ox, oy, oz) of the closest points of segment ab (coordinates) and the core p0[m]p1[m] of
+    capsule ``m`` (``p0``, ``p1``: :class:`ObstacleArrays`' (M, 3) arrays, read by index)."""
+    o0x, o0y, o0z = p0[m, 0], p0[m, 1], p0[m, 2]
+    o1x, o1y, o1z = p1[m, 0], p1[m, 1], p1[m, 2]
+    s, t = segment_segment_params(ax, ay, az, bx, by, bz, o0x, o0y, o0z, o1x, o1y, o1z)
+    return s, o0x + t * (o1x - o0x), o0y + t * (o1y - o0y), o0z + t * (o1z - o0z)
+
+
 @njit
 def closest_segment_obstacle(a, b, obstacles, m):
     """Closest points of segment ab and the core of obstacle ``m`` of ``obstacles`` (:class:`ObstacleArrays`):
@@ -221,10 +241,7 @@ def closest_segment_obstacle(a, b, obstacles, m):
     (:func:`closest_segment_box`).
     """
     if obstacles.kind[m] == SHAPE_CAPSULE:
-        o0 = obstacles.p0[m]
-        o1 = obstacles.p1[m]
-        s, t = closest_segment_segment(a, b, o0, o1)
-        return (s, o0[0] + t * (o1[0] - o0[0]), o0[1] + t * (o1[1] - o0[1]), o0[2] + t * (o1[2] - o0[2]))
+        return closest_segment_capsule(a[0], a[1], a[2], b[0], b[1], b[2], obstacles.p0, obstacles.p1, m)
     center = obstacles.center[m]
     R = obstacles.R[m]
     half = obstacles.half[m]
