@@ -94,20 +94,29 @@ def judge(run, row, i, k):
     the Euler step) or why the movement ends here: DIVERGED (a non-finite value, or a joint faster
     than the criteria allow), CHECK_COLLISION (a capsule within contact range: ask the referee, then
     judge again), JOINT_LIMIT (the clamp acted, not in clip mode), REACHED, STUCK, TIMEOUT. Keeps the
-    progress memory and switches to the next intermediate goal."""
-    q = run.kin.q
-    dq = run.kin.dq
-    ddq = run.ddq
-    crit = run.crit
-    counters = run.counters
-    progress = run.progress
+    progress memory and switches to the next intermediate goal. :func:`judge_state` on the Run's parts."""
+    return judge_state(
+        run.kin.q, run.kin.dq, run.kin.p_world_tool, run.ddq, run.record, run.crit, run.counters, run.progress,
+        run.arm.segment_slack_m, run.sw.orientation, run.goals, run.task.target_position, run.motion.rest_step,
+        run.motion.target_rest_step, run.dt, run.i_max, row, i, k,
+    )
+
+
+@njit
+def judge_state(
+    q, dq, p_tool, ddq, record, crit, counters, progress, segment_slack_m, orientation_on, goals, target_position,
+    rest_step, target_rest_step, dt, i_max, row, i, k,
+):
+    """:func:`judge` on the arrays it reads (``record``: the Run's Record; ``goals``: its GoalArrays), so
+    that the compiled loop binds them once a call, not the Run's every array once a step (docs/MEASUREMENTS.md
+    § step-reference-counts)."""
     scalars = row.scalars
     n = q.shape[0]
     for j in range(n):
-        run.record.q[k, j] = q[j]
-        run.record.dq[k, j] = dq[j]
+        record.q[k, j] = q[j]
+        record.dq[k, j] = dq[j]
     for r in range(3):
-        run.record.p_tool[k, r] = run.kin.p_world_tool[r]
+        record.p_tool[k, r] = p_tool[r]
     finite = True
     fastest = 0.0
     for j in range(n):
@@ -121,20 +130,19 @@ def judge(run, row, i, k):
             return DIVERGED
     if counters[C_CHECKED] < i:
         for s in range(row.clearance.shape[0]):
-            if row.clearance[s] <= crit.referee_margin_m + run.arm.segment_slack_m[s]:
+            if row.clearance[s] <= crit.referee_margin_m + segment_slack_m[s]:
                 return CHECK_COLLISION
     if counters[C_LIMIT_PENDING] != 0:
         return JOINT_LIMIT
     d = scalars[S_D]
     speed = scalars[S_SPEED]
-    orientation_on = run.sw.orientation != 0
-    goals = run.goals
+    orientation_on = orientation_on != 0
     if (
         goals.state[G_INDEX] >= goals.points_m.shape[0]
         and d <= crit.reach_tol_m
         and speed <= crit.speed_tol_m_s
         and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad)
-        and i >= run.motion.target_rest_step
+        and i >= target_rest_step
     ):
         return REACHED
     gamma = scalars[S_GAMMA] if orientation_on else 0.0
@@ -147,14 +155,14 @@ def judge(run, row, i, k):
         counters[C_NO_PROGRESS] += 1
         progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
         if (
-            counters[C_NO_PROGRESS] * run.dt >= crit.progress_window_s
+            counters[C_NO_PROGRESS] * dt >= crit.progress_window_s
             and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s
-            and i >= run.motion.rest_step
+            and i >= rest_step
         ):
             return STUCK
-    if i >= run.i_max:
+    if i >= i_max:
         return TIMEOUT
-    if goals.state[G_INDEX] < goals.points_m.shape[0] and switch_goal(goals, run.task.target_position, d, i):
+    if goals.state[G_INDEX] < goals.points_m.shape[0] and switch_goal(goals, target_position, d, i):
         progress[P_REF_D] = math.inf  # the next state's d (to the new goal) starts the progress memory
         progress[P_REF_GAMMA] = math.inf
         counters[C_NO_PROGRESS] = 0
@@ -225,12 +233,32 @@ def step(run, i, k):
 @njit
 def run_compiled(run, chain, chain_scratch, i, i_pause):
     """The compiled loop (:func:`robots.chain.chain_kinematics`, then :func:`step`), from step i until
-    a status other than CONTINUE, or PAUSE at step ``i_pause``. Returns (step, status)."""
+    a status other than CONTINUE, or PAUSE at step ``i_pause``. Returns (step, status).
+
+    :func:`step` written out on the Run's parts, bound once a call: an inlined function binding them, or a
+    call taking them from the Run, costs each of their arrays a reference count every step
+    (docs/MEASUREMENTS.md § step-reference-counts)."""
+    kin, arm, task, gains, sw, crit = run.kin, run.arm, run.task, run.gains, run.sw, run.crit
+    ddq, scratch, record, counters, progress = run.ddq, run.scratch, run.record, run.counters, run.progress
+    goals, motion, dt, i_max = run.goals, run.motion, run.dt, run.i_max
+    q, dq, p_tool, ddq_prev = kin.q, kin.dq, kin.p_world_tool, scratch.ddq_prev
+    scalars, margin_upper, margin_lower, clearance = record.scalars, record.margin_upper, record.margin_lower, record.clearance
+    slack, target_position, lower, upper = arm.segment_slack_m, task.target_position, arm.lower_rad, arm.upper_rad
     while True:
-        chain_kinematics(chain, run.kin, chain_scratch)
-        status = step(run, i, i)
+        chain_kinematics(chain, kin, chain_scratch)
+        row = RecordRow(scalars[i], margin_upper[i], margin_lower[i], clearance[i])
+        if motion.moving != 0:
+            move(motion, task, goals, i * dt)
+        compose(kin, arm, task, gains, sw, ddq, row, scratch, dt, None, i * dt)
+        status = judge_state(
+            q, dq, p_tool, ddq, record, crit, counters, progress, slack, sw.orientation, goals, target_position,
+            motion.rest_step, motion.target_rest_step, dt, i_max, row, i, i,
+        )
         if status != CONTINUE:
             return i, status
+        euler_step(q, dq, ddq, lower, upper, sw.joint_limits, counters, dt)
+        advance_route_inlined(task.route, gains.route_following, dt)
+        keep_ddq(ddq, ddq_prev)
         i += 1
         if i >= i_pause:
             return i, PAUSE
