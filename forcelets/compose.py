@@ -266,13 +266,10 @@ class Scratch(NamedTuple):
     f_part: np.ndarray  # (n,)
     work_n: np.ndarray  # (n,)
     work3: np.ndarray  # (3,)
-    Jq: np.ndarray  # (3, n)
     task_T: np.ndarray  # (5, n)
     task_G: np.ndarray  # (5, 5)
     task_y: np.ndarray  # (5,)
     pairs: ObstaclePairs  # the obstacle forcelet's pairs within reach, for its sub-steps
-    dq_sub: np.ndarray  # (n,) θ̇ within the obstacle forcelet's sub-steps
-    f_mean: np.ndarray  # (n,) its mean share over them
     f_safe: np.ndarray  # (n,) the obstacle and joint-limit shares: what the rate stage keeps first
     ddq_prev: np.ndarray  # (n,) rad/s², the θ̈ the last Euler step applied (0 at the start: at rest), the jerk window's
     rate_window: np.ndarray  # (2, n) rad/s², the rate stage's window of θ̈ per joint (lo, hi)
@@ -288,12 +285,11 @@ class Scratch(NamedTuple):
                 np.zeros(n),
                 np.zeros(n),
                 np.zeros(3),
-                np.zeros((3, n)),
                 np.zeros((5, n)),
                 np.zeros((5, 5)),
                 np.zeros(5),
                 ObstaclePairs.new(n, pair_capacity),
-                *(np.zeros(n) for _ in range(4)),
+                *(np.zeros(n) for _ in range(2)),
                 *(np.zeros((2, n)) for _ in range(2)),
                 np.zeros(2, dtype=np.int64),
             ]
@@ -442,14 +438,14 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
     )
     safe = scratch.f_safe
     if sw.obstacles:
+        T, G, y = scratch.task_T, scratch.task_G, scratch.task_y  # the keep-off's scratch
         n_sub = int(g_obs.substeps_obs) if substepping and pairs.n_pairs[0] > 0 else 1
         if n_sub > 1:  # R15: the forcelet's share the mean over sub-steps (forcelets/obstacles.py)
             obs_total = obstacle_substeps(
-                J_tool, J_omega, axis_obj, d, dq, ddq, pairs, f, scratch.work_n, scratch.task_T, scratch.task_G,
-                scratch.task_y, g_obs, dt, n_sub, route_share,
+                J_tool, J_omega, axis_obj, d, dq, ddq, pairs, f, scratch.work_n, T, G, y, g_obs, dt, n_sub, route_share
             )
         elif obs_total > 0.0:
-            keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g_obs, scratch.task_T, scratch.task_G, scratch.task_y)
+            keep_off_tool_task(f, d, J_tool, J_omega, axis_obj, g_obs, T, G, y)
         if route_on:
             _scale(f, route_share)
         _add_norm(ddq, f)

@@ -99,8 +99,20 @@ def obstacle_substeps(J_tool, J_omega, axis_obj, d, dq, ddq, pairs, f, work_n, T
             dhx, dhy, dhz = direction[p, 0], direction[p, 1], direction[p, 2]
             ux, uy, uz = u[p, 0], u[p, 1], u[p, 2]
             fx, fy, fz, f_mag = _pair_force(
-                ux, uy, uz, dhx, dhy, dhz, w_delta[p], push[p], v_obstacle[p, 0], v_obstacle[p, 1],
-                v_obstacle[p, 2], cos_a_psi, cos_b_psi, g,
+                ux,
+                uy,
+                uz,
+                dhx,
+                dhy,
+                dhz,
+                w_delta[p],
+                push[p],
+                v_obstacle[p, 0],
+                v_obstacle[p, 1],
+                v_obstacle[p, 2],
+                cos_a_psi,
+                cos_b_psi,
+                g,
             )
             if quiet and ux * dhx + uy * dhy + uz * dhz > a_m:
                 quiet = False

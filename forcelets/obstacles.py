@@ -243,10 +243,7 @@ def obstacle_avoidance(
                     threshold = max(reach, best) + slack_m
                     if obstacles.bound_work_m[m_i] >= threshold:
                         continue
-                    if (
-                        kind[m_i] == SHAPE_BOX
-                        and box_clearance_lower_bound(a, b, obstacles, m_i) - r_k >= threshold
-                    ):
+                    if kind[m_i] == SHAPE_BOX and box_clearance_lower_bound(a, b, obstacles, m_i) - r_k >= threshold:
                         continue
                 # the exact pair, written out here once (an inlined helper returning it cost 0.6 µs a call)
                 if kind[m_i] == SHAPE_CAPSULE:  # by coordinates: no array bound per pair (§ step-reference-counts)
@@ -332,8 +329,20 @@ def pair_forces(pairs, dq, g, out):
             uy += Jq[p, 1, j] * dq[j]
             uz += Jq[p, 2, j] * dq[j]
         fx, fy, fz, f_mag = _pair_force(
-            ux, uy, uz, direction[p, 0], direction[p, 1], direction[p, 2], w_delta[p], push[p],
-            v_obstacle[p, 0], v_obstacle[p, 1], v_obstacle[p, 2], cos_a_psi, cos_b_psi, g,
+            ux,
+            uy,
+            uz,
+            direction[p, 0],
+            direction[p, 1],
+            direction[p, 2],
+            w_delta[p],
+            push[p],
+            v_obstacle[p, 0],
+            v_obstacle[p, 1],
+            v_obstacle[p, 2],
+            cos_a_psi,
+            cos_b_psi,
+            g,
         )
         if f_mag <= 0.0:
             continue

@@ -3,23 +3,20 @@
 behaviour (eq. 25–26); the judge's rules: docs/SURVEY.md, "Success of one movement".
 
 Compiled parts (:func:`move`, :func:`compose_state`, :func:`judge`, :func:`euler_step`; :func:`step`
-is the four, inlined into :func:`run_compiled`: docs/MEASUREMENTS.md § stepper-one-step) and
+is the four: docs/MEASUREMENTS.md § stepper-one-step; :func:`run_compiled` writes them out on the Run's
+parts, bound once a call: § step-reference-counts) and
 :class:`Stepper`, a Run with its kinematics and its referee, asked in one place.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
 import robots
 from forcelets._jit import njit
 from forcelets.compose import (
-    S_D,
-    S_GAMMA,
-    S_SPEED,
     Gains,
     RecordRow,
     RobotArrays,
@@ -27,27 +24,19 @@ from forcelets.compose import (
     Switches,
     compose,
 )
-from forcelets.goals import G_INDEX, distance_to_final, switch_goal
+from forcelets.goals import G_INDEX, distance_to_final
 from forcelets.joint_limits import LIMITS_CLIP, clamp
+from forcelets.judge import judge, judge_state, judged_parts
 from forcelets.motion import place
 from forcelets.route_following import advance_route, advance_route_inlined
 from forcelets.trajectory import (
     C_CHECKED,
     C_CLAMP,
     C_LIMIT_PENDING,
-    C_NO_PROGRESS,
     CHECK_COLLISION,
     COLLISION,
     CONTINUE,
-    DIVERGED,
-    JOINT_LIMIT,
-    P_MAX_SPEED,
-    P_REF_D,
-    P_REF_GAMMA,
     PAUSE,
-    REACHED,
-    STUCK,
-    TIMEOUT,
     Criteria,
     Record,
     Run,
@@ -89,87 +78,6 @@ def compose_state(run, row, t_s):
 
 
 @njit(inline="always")
-def judge(run, row, i, k):
-    """Record state i (composed into ``row``) in record row k and judge it. Returns CONTINUE (take
-    the Euler step) or why the movement ends here: DIVERGED (a non-finite value, or a joint faster
-    than the criteria allow), CHECK_COLLISION (a capsule within contact range: ask the referee, then
-    judge again), JOINT_LIMIT (the clamp acted, not in clip mode), REACHED, STUCK, TIMEOUT. Keeps the
-    progress memory and switches to the next intermediate goal. :func:`judge_state` on the Run's parts."""
-    return judge_state(
-        run.kin.q, run.kin.dq, run.kin.p_world_tool, run.ddq, run.record, run.crit, run.counters, run.progress,
-        run.arm.segment_slack_m, run.sw.orientation, run.goals, run.task.target_position, run.motion.rest_step,
-        run.motion.target_rest_step, run.dt, run.i_max, row, i, k,
-    )
-
-
-@njit
-def judge_state(
-    q, dq, p_tool, ddq, record, crit, counters, progress, segment_slack_m, orientation_on, goals, target_position,
-    rest_step, target_rest_step, dt, i_max, row, i, k,
-):
-    """:func:`judge` on the arrays it reads (``record``: the Run's Record; ``goals``: its GoalArrays), so
-    that the compiled loop binds them once a call, not the Run's every array once a step (docs/MEASUREMENTS.md
-    § step-reference-counts)."""
-    scalars = row.scalars
-    n = q.shape[0]
-    for j in range(n):
-        record.q[k, j] = q[j]
-        record.dq[k, j] = dq[j]
-    for r in range(3):
-        record.p_tool[k, r] = p_tool[r]
-    finite = True
-    fastest = 0.0
-    for j in range(n):
-        if not (math.isfinite(q[j]) and math.isfinite(dq[j]) and math.isfinite(ddq[j])):
-            finite = False
-        fastest = max(fastest, abs(dq[j]))
-    if not finite or fastest > crit.max_joint_speed_rad_s:
-        return DIVERGED
-    for j in range(scalars.shape[0]):
-        if not math.isfinite(scalars[j]):
-            return DIVERGED
-    if counters[C_CHECKED] < i:
-        for s in range(row.clearance.shape[0]):
-            if row.clearance[s] <= crit.referee_margin_m + segment_slack_m[s]:
-                return CHECK_COLLISION
-    if counters[C_LIMIT_PENDING] != 0:
-        return JOINT_LIMIT
-    d = scalars[S_D]
-    speed = scalars[S_SPEED]
-    orientation_on = orientation_on != 0
-    if (
-        goals.state[G_INDEX] >= goals.points_m.shape[0]
-        and d <= crit.reach_tol_m
-        and speed <= crit.speed_tol_m_s
-        and (not orientation_on or scalars[S_GAMMA] <= crit.gamma_tol_rad)
-        and i >= target_rest_step
-    ):
-        return REACHED
-    gamma = scalars[S_GAMMA] if orientation_on else 0.0
-    if i == 0 or d < progress[P_REF_D] - crit.progress_m or gamma < progress[P_REF_GAMMA] - crit.progress_rad:
-        progress[P_REF_D] = d
-        progress[P_REF_GAMMA] = gamma
-        progress[P_MAX_SPEED] = speed
-        counters[C_NO_PROGRESS] = 0
-    else:
-        counters[C_NO_PROGRESS] += 1
-        progress[P_MAX_SPEED] = max(progress[P_MAX_SPEED], speed)
-        if (
-            counters[C_NO_PROGRESS] * dt >= crit.progress_window_s
-            and progress[P_MAX_SPEED] <= crit.cycle_speed_m_s
-            and i >= rest_step
-        ):
-            return STUCK
-    if i >= i_max:
-        return TIMEOUT
-    if goals.state[G_INDEX] < goals.points_m.shape[0] and switch_goal(goals, target_position, d, i):
-        progress[P_REF_D] = math.inf  # the next state's d (to the new goal) starts the progress memory
-        progress[P_REF_GAMMA] = math.inf
-        counters[C_NO_PROGRESS] = 0
-    return CONTINUE
-
-
-@njit(inline="always")
 def euler_step(q, dq, ddq, lower_rad, upper_rad, limits_mode, counters, dt):
     """The semi-implicit Euler step θ̇ ← θ̇ + Δt θ̈, θ ← θ + Δt θ̇, then the clamp (counted; outside
     clip mode the next judgement ends the movement: JOINT_LIMIT). Takes arrays, not the Run: an
@@ -205,8 +113,9 @@ def advance(run):
 def step(run, i, k):
     """One step of state i (its kinematics filled in ``run.kin``), recorded in row k: :func:`move`,
     eq. 25 (:func:`forcelets.compose.compose`, as :func:`compose_state`), :func:`judge`, and on
-    CONTINUE :func:`euler_step`. Returns the status. Only :func:`judge` takes the Run whole
-    (docs/MEASUREMENTS.md § stepper-one-step)."""
+    CONTINUE :func:`euler_step`. Returns the status. The reference loop's step; the compiled loop,
+    :func:`run_compiled`, is the same sequence on the Run's parts (docs/MEASUREMENTS.md
+    § step-reference-counts)."""
     rec = run.record
     row = RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
     if run.motion.moving != 0:
@@ -238,22 +147,25 @@ def run_compiled(run, chain, chain_scratch, i, i_pause):
     :func:`step` written out on the Run's parts, bound once a call: an inlined function binding them, or a
     call taking them from the Run, costs each of their arrays a reference count every step
     (docs/MEASUREMENTS.md § step-reference-counts)."""
-    kin, arm, task, gains, sw, crit = run.kin, run.arm, run.task, run.gains, run.sw, run.crit
-    ddq, scratch, record, counters, progress = run.ddq, run.scratch, run.record, run.counters, run.progress
-    goals, motion, dt, i_max = run.goals, run.motion, run.dt, run.i_max
-    q, dq, p_tool, ddq_prev = kin.q, kin.dq, kin.p_world_tool, scratch.ddq_prev
-    scalars, margin_upper, margin_lower, clearance = record.scalars, record.margin_upper, record.margin_lower, record.clearance
-    slack, target_position, lower, upper = arm.segment_slack_m, task.target_position, arm.lower_rad, arm.upper_rad
+    kin, arm, task, gains, sw = run.kin, run.arm, run.task, run.gains, run.sw
+    ddq, scratch, record, counters = run.ddq, run.scratch, run.record, run.counters
+    goals, motion, dt = run.goals, run.motion, run.dt
+    q, dq, ddq_prev = kin.q, kin.dq, scratch.ddq_prev
+    scalars, margin_upper, margin_lower, clearance = (
+        record.scalars,
+        record.margin_upper,
+        record.margin_lower,
+        record.clearance,
+    )
+    lower, upper = arm.lower_rad, arm.upper_rad
+    judged = judged_parts(run)
     while True:
         chain_kinematics(chain, kin, chain_scratch)
         row = RecordRow(scalars[i], margin_upper[i], margin_lower[i], clearance[i])
         if motion.moving != 0:
             move(motion, task, goals, i * dt)
         compose(kin, arm, task, gains, sw, ddq, row, scratch, dt, None, i * dt)
-        status = judge_state(
-            q, dq, p_tool, ddq, record, crit, counters, progress, slack, sw.orientation, goals, target_position,
-            motion.rest_step, motion.target_rest_step, dt, i_max, row, i, i,
-        )
+        status = judge_state(judged, row, i, i)
         if status != CONTINUE:
             return i, status
         euler_step(q, dq, ddq, lower, upper, sw.joint_limits, counters, dt)

@@ -306,8 +306,17 @@ def chain_kinematics(chain, kin, scratch):
     for r in range(3):
         p_tool[r] = o[i, r] + R[i, r, 0] * tool_p[0] + R[i, r, 1] * tool_p[1] + R[i, r, 2] * tool_p[2]
     vx, vy, vz = _point_terms(
-        point_joint, i, p_tool.reshape((1, 3)), z, o, odot, wpar, support, dq,
-        kin.J_tool.reshape((1, 3, n)), kin.dJdq_tool.reshape((1, 3)),
+        point_joint,
+        i,
+        p_tool.reshape((1, 3)),
+        z,
+        o,
+        odot,
+        wpar,
+        support,
+        dq,
+        kin.J_tool.reshape((1, 3, n)),
+        kin.dJdq_tool.reshape((1, 3)),
     )
     v_tool = kin.v_world_tool
     v_tool[0], v_tool[1], v_tool[2] = vx, vy, vz

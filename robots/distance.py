@@ -108,9 +108,7 @@ def segment_segment_params(p0x, p0y, p0z, p1x, p1y, p1z, q0x, q0y, q0z, q1x, q1y
 @njit
 def closest_segment_segment(p0, p1, q0, q1):
     """(s, t) ∈ [0, 1]² of the closest points of segments p0p1 and q0q1 (Ericson 5.1.9)."""
-    return segment_segment_params(
-        p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], q0[0], q0[1], q0[2], q1[0], q1[1], q1[2]
-    )
+    return segment_segment_params(p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], q0[0], q0[1], q0[2], q1[0], q1[1], q1[2])
 
 
 @njit
