@@ -3,9 +3,10 @@ to the robot's rate limits (``robots.RateLimits``, docs/ROBOTS.md § Rate limits
 time, and the movement's chatter (docs/EQUATIONS.md § Rate limits and chatter; how much of each the
 survey's movements have: docs/MEASUREMENTS.md § rate-limits-before).
 
-Off the hot path: numpy over a whole record, once per ended movement. The velocities are the recorded
-θ̇ₖ, the accelerations the 25 ms steps' θ̈ₖ = (θ̇ₖ₊₁ − θ̇ₖ) / Δt (the semi-implicit Euler step, eq. 26),
-the jerk the movement's at the controller's rate: exact from forcelets/resample.py's quintics.
+Off the hot path: once per ended movement, numpy over a whole record, the jerk compiled (every movement's
+verdict asks it: docs/MEASUREMENTS.md § step-reference-counts). The velocities are the recorded θ̇ₖ, the
+accelerations the 25 ms steps' θ̈ₖ = (θ̇ₖ₊₁ − θ̇ₖ) / Δt (the semi-implicit Euler step, eq. 26), the jerk
+the movement's at the controller's rate: exact from forcelets/resample.py's quintics.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from forcelets.resample import Peak, knots, quintics
+from forcelets._jit import njit
+from forcelets.resample import Peak
 from robots.model import RateLimits
 
 __all__ = [
@@ -95,28 +97,84 @@ def _largest(values: np.ndarray, limit: np.ndarray, dt_s: float) -> tuple[float,
     return float(ratio[k, j]), int(j), float(k * dt_s)
 
 
+@njit
+def _jerk_extremes(q, dq, dt, best, best_s, best_k) -> None:
+    """Per joint j, the largest |6 c₃ + 24 c₄ s + 60 c₅ s²| over the quintics of the states (q, dq) (N, n),
+    N ≥ 2, Δt = ``dt``: into ``best`` (n,), its s in [0, 1] into ``best_s`` and its interval into
+    ``best_k``. forcelets/resample.py's knots and quintics, one interval at a time, in the same arithmetic
+    (the same values to the bit), without their (N, 6, n) temporaries: the verdict asks it of every
+    movement (docs/MEASUREMENTS.md § step-reference-counts)."""
+    n_rows, n = q.shape
+    last = n_rows - 1
+    for j in range(n):
+        # the positions continued past both ends as resample.knots does: p_m = p[m + 2], m = −2 .. N + 1
+        before_1 = q[0, j] - dt * dq[0, j]
+        before_2 = before_1 - dt * dq[0, j]
+        last_ddq = (dq[last, j] - dq[last - 1, j]) / dt
+        dq_after_1 = dq[last, j] + dt * last_ddq
+        after_1 = q[last, j] + dt * dq_after_1
+        after_2 = after_1 + dt * (dq_after_1 + dt * last_ddq)
+        top = 0.0
+        top_s = 0.0
+        top_k = 0
+        v_prev = 0.0
+        a_prev = 0.0
+        for m in range(n_rows):  # knot m's velocity and acceleration, then the interval m − 1 .. m
+            p0 = before_2 if m == 0 else (before_1 if m == 1 else q[m - 2, j])
+            p1 = before_1 if m == 0 else q[m - 1, j]
+            p2 = q[m, j]
+            p3 = q[m + 1, j] if m + 1 <= last else after_1
+            p4 = q[m + 2, j] if m + 2 <= last else (after_1 if m + 2 == last + 1 else after_2)
+            v = (p0 - 8.0 * p1 + 8.0 * p3 - p4) / (12.0 * dt)
+            a = (-p0 + 16.0 * p1 - 30.0 * p2 + 16.0 * p3 - p4) / (12.0 * dt * dt)
+            if m > 0:
+                dp = q[m, j] - q[m - 1, j]
+                v0, v1 = dt * v_prev, dt * v
+                a0, a1 = dt * dt * a_prev, dt * dt * a
+                c3 = 10.0 * dp - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1
+                c4 = -15.0 * dp + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1
+                c5 = 6.0 * dp - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1
+                vertex = -c4 / (5.0 * c5) if c5 != 0.0 else 0.0
+                if not (0.0 < vertex < 1.0):  # outside: the start instead
+                    vertex = 0.0
+                value = abs(6.0 * c3)
+                s = 0.0
+                at_end = abs(6.0 * c3 + 1.0 * (24.0 * c4 + 1.0 * 60.0 * c5))
+                if at_end > value:
+                    value, s = at_end, 1.0
+                at_vertex = abs(6.0 * c3 + vertex * (24.0 * c4 + vertex * 60.0 * c5))
+                if at_vertex > value:
+                    value, s = at_vertex, vertex
+                if m == 1 or value > top:  # the first interval of the largest (numpy's argmax)
+                    top, top_s, top_k = value, s, m - 1
+            v_prev, a_prev = v, a
+        best[j] = top
+        best_s[j] = top_s
+        best_k[j] = top_k
+
+
 def largest_jerk(t_s: np.ndarray, q_rad: np.ndarray, dq_rad_s: np.ndarray) -> Peak:
     """Per joint, the largest |dθ̈/dt| (rad/s³) of the movement at the controller's rate and its time
     (s): forcelets.resample.largest_jerk's value, from the same quintics, without the velocity and
-    acceleration peaks it also finds (a fifth of its cost: the verdict asks it of every movement).
-    On an interval the jerk is (6 c₃ + 24 c₄ s + 60 c₅ s²) / Δt³, s in [0, 1]: its largest |value|
-    is at an end or at the vertex s = −c₄ / 5c₅."""
-    poly = quintics(knots(t_s, q_rad, dq_rad_s))
-    c, dt = poly.coefficients, poly.dt_s
-    if c.shape[0] == 0:
-        return Peak(np.zeros(c.shape[2]), np.full(c.shape[2], float(poly.t_s[0])))
-    c3, c4, c5 = c[:, 3], c[:, 4], c[:, 5]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        vertex = np.where(c5 != 0.0, -c4 / (5.0 * c5), 0.0)
-    vertex = np.where((vertex > 0.0) & (vertex < 1.0), vertex, 0.0)  # outside: the start instead
-    best, best_s = np.abs(6.0 * c3), np.zeros_like(c3)
-    for s in (1.0, vertex):
-        value = np.abs(6.0 * c3 + s * (24.0 * c4 + s * 60.0 * c5))
-        better = value > best
-        best, best_s = np.where(better, value, best), np.where(better, s, best_s)
-    k = np.argmax(best, axis=0)
-    joints = np.arange(c.shape[2])
-    return Peak(best[k, joints] / dt**3, poly.t_s[k] + best_s[k, joints] * dt)
+    acceleration peaks it also finds (the verdict asks it of every movement: compiled,
+    :func:`_jerk_extremes`). On an interval the jerk is (6 c₃ + 24 c₄ s + 60 c₅ s²) / Δt³, s in [0, 1]:
+    its largest |value| is at an end or at the vertex s = −c₄ / 5c₅."""
+    t = np.asarray(t_s, dtype=float)
+    q = np.ascontiguousarray(q_rad, dtype=float)
+    dq = np.ascontiguousarray(dq_rad_s, dtype=float)
+    if q.ndim != 2 or t.ndim != 1 or q.shape[0] != t.size or dq.shape != q.shape or t.size < 1:
+        raise ValueError(f"t, q and dq must be (N,), (N, n), (N, n), got {t.shape}, {q.shape}, {dq.shape}")
+    if not (np.isfinite(q).all() and np.isfinite(dq).all()):
+        raise ValueError("q and dq must be finite (a diverged movement cannot be resampled)")
+    n = q.shape[1]
+    if t.size < 2:  # one state: it stands
+        return Peak(np.zeros(n), np.full(n, float(t[0])))
+    dt = float(t[1] - t[0])
+    if not dt > 0:
+        raise ValueError("the states must be equally spaced in time, increasing")
+    best, best_s, best_k = np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64)
+    _jerk_extremes(q, dq, dt, best, best_s, best_k)
+    return Peak(best / dt**3, t[best_k] + best_s * dt)
 
 
 def _checked(limits: RateLimits, n: int) -> tuple[np.ndarray, ...]:

@@ -107,6 +107,40 @@ def test_the_jerk_is_the_resamplers_on_a_random_record():
     np.testing.assert_array_equal(ours.t_s, theirs.t_s)
 
 
+def _jerk_from_the_quintics(t, q, dq):
+    """The reference: resample's knots and quintics in numpy, each interval's |jerk| · Δt³ at its ends and
+    its vertex, the largest per joint (the first interval of it) and its time."""
+    poly = resample.quintics(resample.knots(t, q, dq))
+    c, dt = poly.coefficients, poly.dt_s
+    c3, c4, c5 = c[:, 3], c[:, 4], c[:, 5]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = np.where(c5 != 0.0, -c4 / (5.0 * c5), 0.0)
+    vertex = np.where((vertex > 0.0) & (vertex < 1.0), vertex, 0.0)
+    best, best_s = np.abs(6.0 * c3), np.zeros_like(c3)
+    for s in (1.0, vertex):
+        value = np.abs(6.0 * c3 + s * (24.0 * c4 + s * 60.0 * c5))
+        best, best_s = np.where(value > best, value, best), np.where(value > best, s, best_s)
+    k = np.argmax(best, axis=0)
+    joints = np.arange(c.shape[2])
+    return best[k, joints] / dt**3, poly.t_s[k] + best_s[k, joints] * dt
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_compiled_jerk_is_the_quintics_own_to_the_bit(seed):
+    """rates.largest_jerk (compiled, one interval at a time) against the quintics' coefficients in numpy:
+    the same values and times to the bit, on random records of 2 to 300 states (the ends' continuation
+    included) and on a record at rest (every jerk 0: the first interval's start)."""
+    rng = np.random.default_rng(seed)
+    n_states, n = int(rng.integers(2, 300)), int(rng.integers(1, 9))
+    t, q, dq = states(rng.normal(scale=3.0, size=(n_states - 1, n)), dq0=rng.normal(size=n))
+    ours = rates.largest_jerk(t, q, dq)
+    value, t_s = _jerk_from_the_quintics(t, q, dq)
+    np.testing.assert_array_equal(ours.value, value)
+    np.testing.assert_array_equal(ours.t_s, t_s)
+    still = rates.largest_jerk(t, np.zeros_like(q), np.zeros_like(dq))
+    assert not still.value.any() and not still.t_s.any()
+
+
 def test_a_diverged_record_is_measured_up_to_its_last_finite_state():
     ddq = np.zeros((40, 2))
     ddq[10, 0] = 5.0
