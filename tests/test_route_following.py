@@ -98,7 +98,9 @@ def test_along_the_route_the_obstacle_forcelet_keeps_its_gains_but_a_narrower_re
     from forcelets.obstacles import ObstacleGains
     from forcelets.route_following import route_obstacle_gains
 
-    g_obs = ObstacleGains()._replace(alpha_obs=33.0, b_push=0.012, ahead_rise=0.4)
+    # every gain away from its default, so that one the narrowing forgets (its positional constructor
+    # falling back to a default) is caught
+    g_obs = ObstacleGains(*(1.37 * value + 0.011 for value in ObstacleGains()))
     g = RouteGains(obstacle_reach_route=0.02)
     alone, handed_over, half = (route_obstacle_gains(g_obs, g, w) for w in (1.0, 0.0, 0.5))
     assert alone.b_delta == pytest.approx(0.02) and handed_over.b_delta == g_obs.b_delta
