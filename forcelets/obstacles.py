@@ -35,9 +35,10 @@ from robots.distance import (
     SHAPE_BOX,
     SHAPE_CAPSULE,
     box_clearance_lower_bound,
+    clamp_to_box,
     clearance_lower_bound,
+    closest_segment_box,
     closest_segment_capsule,
-    closest_segment_obstacle,
 )
 
 
@@ -197,6 +198,7 @@ def obstacle_avoidance(
     kind = obstacles.kind
     obstacle_p0 = obstacles.p0
     obstacle_p1 = obstacles.p1
+    obstacle_center, obstacle_R, obstacle_half = obstacles.center, obstacles.R, obstacles.half
     count = 0
     reach = g.b_delta
     if g.b_push > reach and g.alpha_push > 0.0:
@@ -251,9 +253,17 @@ def obstacle_avoidance(
                     s, ox, oy, oz = closest_segment_capsule(
                         a[0], a[1], a[2], b[0], b[1], b[2], obstacle_p0, obstacle_p1, m_i
                     )
-                else:
+                else:  # a box: closest_segment_obstacle's, on its rows (not the obstacles' every array)
                     r_o = 0.0
-                    s, ox, oy, oz = closest_segment_obstacle(a, b, obstacles, m_i)
+                    s = closest_segment_box(a, b, obstacle_center[m_i], obstacle_R[m_i], obstacle_half[m_i])
+                    ox, oy, oz = clamp_to_box(
+                        a[0] + s * (b[0] - a[0]),
+                        a[1] + s * (b[1] - a[1]),
+                        a[2] + s * (b[2] - a[2]),
+                        obstacle_center[m_i],
+                        obstacle_R[m_i],
+                        obstacle_half[m_i],
+                    )
                 qx = a[0] + s * (b[0] - a[0])
                 qy = a[1] + s * (b[1] - a[1])
                 qz = a[2] + s * (b[2] - a[2])

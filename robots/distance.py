@@ -112,7 +112,7 @@ def closest_segment_segment(p0, p1, q0, q1):
 
 
 @njit
-def _clamp_to_box(px, py, pz, center, R, half):
+def clamp_to_box(px, py, pz, center, R, half):
     """The point of an oriented box nearest to P (world frame)."""
     rx, ry, rz = px - center[0], py - center[1], pz - center[2]
     ox, oy, oz = center[0], center[1], center[2]
@@ -126,23 +126,23 @@ def _clamp_to_box(px, py, pz, center, R, half):
 
 
 @njit
-def _box_dist2(s, a0, a1, a2, d0, d1, d2, half) -> float:
-    """Squared distance of the point a + s d (box frame) to the box [−half, half]."""
+def _box_dist2(s, a0, a1, a2, d0, d1, d2, h0, h1, h2) -> float:
+    """Squared distance of the point a + s d (box frame) to the box [−h, h] (half edges h0, h1, h2)."""
     total = 0.0
-    e = abs(a0 + s * d0) - half[0]
+    e = abs(a0 + s * d0) - h0
     if e > 0.0:
         total += e * e
-    e = abs(a1 + s * d1) - half[1]
+    e = abs(a1 + s * d1) - h1
     if e > 0.0:
         total += e * e
-    e = abs(a2 + s * d2) - half[2]
+    e = abs(a2 + s * d2) - h2
     if e > 0.0:
         total += e * e
     return total
 
 
 @njit
-def _knot(m, a0, a1, a2, d0, d1, d2, half):
+def _knot(m, a0, a1, a2, d0, d1, d2, h0, h1, h2):
     """Knot ``m`` (0..7) of :func:`closest_segment_box`: 0 and 1, then where coordinate (m − 2) // 2
     crosses its face plane −h (m even) or +h (m odd) inside (0, 1); (False, 0) when it does not."""
     if m == 0:
@@ -153,8 +153,9 @@ def _knot(m, a0, a1, a2, d0, d1, d2, half):
     sign = -1.0 if m % 2 == 0 else 1.0
     a = a0 if i == 0 else (a1 if i == 1 else a2)
     d = d0 if i == 0 else (d1 if i == 1 else d2)
+    h = h0 if i == 0 else (h1 if i == 1 else h2)
     if abs(d) > 1e-15:
-        s = (sign * half[i] - a) / d
+        s = (sign * h - a) / d
         if 0.0 < s < 1.0:
             return True, s
     return False, 0.0
@@ -190,31 +191,32 @@ def closest_segment_box(a, b, center, R, half) -> float:
     d0 = ex * R[0, 0] + ey * R[1, 0] + ez * R[2, 0]
     d1 = ex * R[0, 1] + ey * R[1, 1] + ez * R[2, 1]
     d2 = ex * R[0, 2] + ey * R[1, 2] + ez * R[2, 2]
+    h0, h1, h2 = half[0], half[1], half[2]  # numbers to the helpers: no array bound per call
     best_s = 0.0
-    best = _box_dist2(0.0, a0, a1, a2, d0, d1, d2, half)
+    best = _box_dist2(0.0, a0, a1, a2, d0, d1, d2, h0, h1, h2)
     for m in range(8):
-        ok, lo = _knot(m, a0, a1, a2, d0, d1, d2, half)
+        ok, lo = _knot(m, a0, a1, a2, d0, d1, d2, h0, h1, h2)
         if not ok:
             continue
-        f = _box_dist2(lo, a0, a1, a2, d0, d1, d2, half)
+        f = _box_dist2(lo, a0, a1, a2, d0, d1, d2, h0, h1, h2)
         if f < best or (f == best and lo < best_s):
             best, best_s = f, lo
         hi = np.inf  # the next knot above lo: the piece [lo, hi]
         for k in range(8):
-            ok_k, s_k = _knot(k, a0, a1, a2, d0, d1, d2, half)
+            ok_k, s_k = _knot(k, a0, a1, a2, d0, d1, d2, h0, h1, h2)
             if ok_k and lo < s_k < hi:
                 hi = s_k
         if hi == np.inf:
             continue
         mid = 0.5 * (lo + hi)
-        n0, w0 = _piece_term(a0 + mid * d0, a0, d0, half[0])
-        n1, w1 = _piece_term(a1 + mid * d1, a1, d1, half[1])
-        n2, w2 = _piece_term(a2 + mid * d2, a2, d2, half[2])
+        n0, w0 = _piece_term(a0 + mid * d0, a0, d0, h0)
+        n1, w1 = _piece_term(a1 + mid * d1, a1, d1, h1)
+        n2, w2 = _piece_term(a2 + mid * d2, a2, d2, h2)
         num = n0 + n1 + n2
         den = w0 + w1 + w2
         if den > 0.0:
             s = min(hi, max(lo, -num / den))
-            f = _box_dist2(s, a0, a1, a2, d0, d1, d2, half)
+            f = _box_dist2(s, a0, a1, a2, d0, d1, d2, h0, h1, h2)
             if f < best or (f == best and s < best_s):
                 best, best_s = f, s
     return best_s
@@ -244,7 +246,7 @@ def closest_segment_obstacle(a, b, obstacles, m):
     R = obstacles.R[m]
     half = obstacles.half[m]
     s = closest_segment_box(a, b, center, R, half)
-    ox, oy, oz = _clamp_to_box(
+    ox, oy, oz = clamp_to_box(
         a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2]), center, R, half
     )
     return s, ox, oy, oz
