@@ -58,6 +58,41 @@ def smallest_eigenvalue_sym3(a00, a01, a02, a11, a12, a22) -> float:
     return q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
 
 
+@njit(inline="always")
+def _damped_gram_3(J, lam2):
+    """The upper triangle (a00, a01, a02, a11, a12, a22) of J Jᵀ + λ² I, J (3, n), λ² = ``lam2``."""
+    a00 = lam2
+    a01 = 0.0
+    a02 = 0.0
+    a11 = lam2
+    a12 = 0.0
+    a22 = lam2
+    for j in range(J.shape[1]):
+        j0 = J[0, j]
+        j1 = J[1, j]
+        j2 = J[2, j]
+        a00 += j0 * j0
+        a01 += j0 * j1
+        a02 += j0 * j2
+        a11 += j1 * j1
+        a12 += j1 * j2
+        a22 += j2 * j2
+    return a00, a01, a02, a11, a12, a22
+
+
+@njit(inline="always")
+def _adjugate_sym3(a00, a01, a02, a11, a12, a22):
+    """The adjugate's upper triangle (c00, c01, c02, c11, c12, c22) of a symmetric 3 × 3 matrix and its
+    determinant: its inverse is c / det."""
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    return c00, c01, c02, c11, c12, c22, a00 * c00 + a01 * c01 + a02 * c02
+
+
 @njit
 def solve_damped_3(J, x, damping: float, out, damping_singular: float = 0.0) -> None:
     """out = J⁺ x with the damped pseudoinverse J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹, J of shape (3, n).
@@ -70,22 +105,7 @@ def solve_damped_3(J, x, damping: float, out, damping_singular: float = 0.0) -> 
     """
     n = J.shape[1]
     lam2 = damping * damping
-    a00 = lam2
-    a01 = 0.0
-    a02 = 0.0
-    a11 = lam2
-    a12 = 0.0
-    a22 = lam2
-    for j in range(n):
-        j0 = J[0, j]
-        j1 = J[1, j]
-        j2 = J[2, j]
-        a00 += j0 * j0
-        a01 += j0 * j1
-        a02 += j0 * j2
-        a11 += j1 * j1
-        a12 += j1 * j2
-        a22 += j2 * j2
+    a00, a01, a02, a11, a12, a22 = _damped_gram_3(J, lam2)
     if damping_singular > 0.0:
         s_min2 = smallest_eigenvalue_sym3(a00 - lam2, a01, a02, a11 - lam2, a12, a22 - lam2)
         extra = damping_singular * damping_singular - max(s_min2, 0.0)
@@ -94,13 +114,7 @@ def solve_damped_3(J, x, damping: float, out, damping_singular: float = 0.0) -> 
             a11 += extra
             a22 += extra
     # symmetric 3×3 solve by the adjugate
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    det = a00 * c00 + a01 * c01 + a02 * c02
+    c00, c01, c02, c11, c12, c22, det = _adjugate_sym3(a00, a01, a02, a11, a12, a22)
     if abs(det) < 1e-300:
         for j in range(n):
             out[j] = 0.0
@@ -118,29 +132,8 @@ def pinv_damped_3(J, damping: float, out) -> None:
     singular damping) from one Gram matrix and one adjugate, to the bit (x = e_r adds only exact zeros)."""
     n = J.shape[1]
     lam2 = damping * damping
-    a00 = lam2
-    a01 = 0.0
-    a02 = 0.0
-    a11 = lam2
-    a12 = 0.0
-    a22 = lam2
-    for j in range(n):
-        j0 = J[0, j]
-        j1 = J[1, j]
-        j2 = J[2, j]
-        a00 += j0 * j0
-        a01 += j0 * j1
-        a02 += j0 * j2
-        a11 += j1 * j1
-        a12 += j1 * j2
-        a22 += j2 * j2
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    det = a00 * c00 + a01 * c01 + a02 * c02
+    a00, a01, a02, a11, a12, a22 = _damped_gram_3(J, lam2)
+    c00, c01, c02, c11, c12, c22, det = _adjugate_sym3(a00, a01, a02, a11, a12, a22)
     if abs(det) < 1e-300:
         for j in range(n):
             out[j, 0] = 0.0
