@@ -2,9 +2,9 @@
 (workbench/live.py), the pink baseline (forcelets/planning/pink.py). docs/EQUATIONS.md § The complete
 behaviour (eq. 25–26); the judge's rules: docs/SURVEY.md, "Success of one movement".
 
-Compiled parts (:func:`move`, :func:`compose_state`, :func:`judge`, :func:`euler_step`; :func:`step`
-is the four: docs/MEASUREMENTS.md § stepper-one-step; :func:`run_compiled` writes them out on the Run's
-parts, bound once a call: § step-reference-counts) and
+Compiled parts (:func:`move`, :func:`compose_state`, :func:`judge`, :func:`euler_step`:
+docs/MEASUREMENTS.md § stepper-one-step); :func:`run_compiled`, the step itself, the four on the Run's
+parts bound once a call (§ step-reference-counts), for the compiled and the reference loop; and
 :class:`Stepper`, a Run with its kinematics and its referee, asked in one place.
 """
 
@@ -56,7 +56,6 @@ __all__ = [
     "new_run",
     "run_compiled",
     "run_reference",
-    "step",
 ]
 
 
@@ -109,44 +108,17 @@ def advance(run):
     keep_ddq(run.ddq, run.scratch.ddq_prev)
 
 
-@njit(inline="always")
-def step(run, i, k):
-    """One step of state i (its kinematics filled in ``run.kin``), recorded in row k: :func:`move`,
-    eq. 25 (:func:`forcelets.compose.compose`, as :func:`compose_state`), :func:`judge`, and on
-    CONTINUE :func:`euler_step`. Returns the status. The reference loop's step; the compiled loop,
-    :func:`run_compiled`, is the same sequence on the Run's parts (docs/MEASUREMENTS.md
-    § step-reference-counts)."""
-    rec = run.record
-    row = RecordRow(rec.scalars[k], rec.margin_upper[k], rec.margin_lower[k], rec.clearance[k])
-    if run.motion.moving != 0:
-        move(run.motion, run.task, run.goals, i * run.dt)
-    compose(run.kin, run.arm, run.task, run.gains, run.sw, run.ddq, row, run.scratch, run.dt, None, i * run.dt)
-    status = judge(run, row, i, k)
-    if status == CONTINUE:
-        euler_step(
-            run.kin.q,
-            run.kin.dq,
-            run.ddq,
-            run.arm.lower_rad,
-            run.arm.upper_rad,
-            run.sw.joint_limits,
-            run.counters,
-            run.dt,
-        )
-        # beyond the paper: the route's attractor moves on; without a route (None) nothing is compiled here
-        advance_route_inlined(run.task.route, run.gains.route_following, run.dt)
-        keep_ddq(run.ddq, run.scratch.ddq_prev)
-    return status
-
-
 @njit
 def run_compiled(run, chain, chain_scratch, i, i_pause):
-    """The compiled loop (:func:`robots.chain.chain_kinematics`, then :func:`step`), from step i until
-    a status other than CONTINUE, or PAUSE at step ``i_pause``. Returns (step, status).
+    """The engine's step, the one every caller takes, in a compiled loop from step i until a status other
+    than CONTINUE, or PAUSE at step ``i_pause``: the kinematics (:func:`robots.chain.chain_kinematics`;
+    ``chain`` None: already filled in ``run.kin``, for one step of the reference loop), :func:`move`,
+    eq. 25 (:func:`forcelets.compose.compose`), the judge (:func:`forcelets.judge.judge_state`) and on
+    CONTINUE :func:`euler_step`. Returns (step, status).
 
-    :func:`step` written out on the Run's parts, bound once a call: an inlined function binding them, or a
-    call taking them from the Run, costs each of their arrays a reference count every step
-    (docs/MEASUREMENTS.md § step-reference-counts)."""
+    The Run's parts are bound once a call: an inlined function binding them, or a call taking them from the
+    Run, costs each of their arrays a reference count every step (docs/MEASUREMENTS.md
+    § step-reference-counts)."""
     kin, arm, task, gains, sw = run.kin, run.arm, run.task, run.gains, run.sw
     ddq, scratch, record, counters = run.ddq, run.scratch, run.record, run.counters
     goals, motion, dt = run.goals, run.motion, run.dt
@@ -160,7 +132,8 @@ def run_compiled(run, chain, chain_scratch, i, i_pause):
     lower, upper = arm.lower_rad, arm.upper_rad
     judged = judged_parts(run)
     while True:
-        chain_kinematics(chain, kin, chain_scratch)
+        if chain is not None:  # None: a constant of the compiled variant, the branch pruned
+            chain_kinematics(chain, kin, chain_scratch)
         row = RecordRow(scalars[i], margin_upper[i], margin_lower[i], clearance[i])
         if motion.moving != 0:
             move(motion, task, goals, i * dt)
@@ -177,14 +150,13 @@ def run_compiled(run, chain, chain_scratch, i, i_pause):
 
 
 def run_reference(run: Run, robot: robots.Robot, i: int, i_pause: int) -> tuple[int, int]:
-    """The reference loop: :func:`run_compiled` in Python, with pinocchio's kinematics
-    (:meth:`robots.Robot.kinematics`)."""
+    """The reference loop: pinocchio's kinematics (:meth:`robots.Robot.kinematics`) from Python, then one
+    step of :func:`run_compiled` (the same step, without the compiled chain)."""
     while True:
         robot.kinematics(run.kin.q, run.kin.dq, out=run.kin)
-        status = step(run, i, i)
-        if status != CONTINUE:
+        i, status = run_compiled(run, None, None, i, i + 1)
+        if status != PAUSE:
             return i, status
-        i += 1
         if i >= i_pause:
             return i, PAUSE
 
