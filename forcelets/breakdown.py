@@ -141,8 +141,6 @@ def breakdown(
             f,
             one,
             scratch.pairs,
-            scratch.work_n,
-            scratch.work3,
         )
         s_best, p_best, o_best, best = 0.5, 0.5 * (ends[0] + ends[1]), 0.5 * (ends[0] + ends[1]), np.inf
         for m in range(obstacles.kind.shape[0]):

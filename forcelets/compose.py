@@ -430,8 +430,6 @@ def compose(kin, arm, task, gains, sw, ddq, row, scratch, dt=0.0, parts=None, t_
         f,
         row.clearance,
         pairs,
-        scratch.work_n,
-        scratch.work3,
         reach_moving_m=reach_moving,
         weight_moving=weight_moving,
         forces=not substepping,

@@ -161,8 +161,6 @@ def obstacle_avoidance(
     out,
     clearance_out,
     pairs,
-    work_n,
-    work3,
     slack_m=BROAD_PHASE_SLACK_M,
     reach_moving_m=-1.0,
     weight_moving=1.0,
@@ -176,7 +174,7 @@ def obstacle_avoidance(
     segment's clearance to its nearest obstacle (capsule model, m) into
     ``clearance_out`` (S,), and every pair within reach into ``pairs`` (:class:`ObstaclePairs`, whose
     capacity must be S × M), for :func:`pair_forces` at other velocities (the sub-steps, compose).
-    ``work_n`` (n,), ``work3`` (3,) are scratch. Returns the magnitude Σ f_obs (m/s²).
+    Returns the magnitude Σ f_obs (m/s²).
 
     The broad phase: a pair whose δ is at least the reach (``b_delta``, or ``b_push`` if larger)
     adds nothing, so per segment the obstacle of the smallest lower bound on δ

@@ -66,8 +66,7 @@ def call_obstacles(cora, kin, obstacle, g=forcelets.ObstacleGains()):
     out = np.zeros(8)
     clearance = np.full(n_seg, np.inf)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m,
-                               obstacle_arrays([obstacle]), g, out, clearance, ObstaclePairs.new(8, n_seg),
-                               np.zeros(8), np.zeros(3))
+                               obstacle_arrays([obstacle]), g, out, clearance, ObstaclePairs.new(8, n_seg))
     return out, total, clearance
 
 

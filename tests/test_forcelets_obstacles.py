@@ -109,8 +109,7 @@ def test_obstacle_forcelet_sums_over_obstacles(cora, q_start):
     out = np.zeros(8)
     clearance = np.zeros(len(cora.segments))
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m,
-                               obstacle_arrays([o1, o2, o3]), g, out, clearance, ObstaclePairs.new(8, 3 * len(cora.segments)),
-                               np.zeros(8), np.zeros(3))
+                               obstacle_arrays([o1, o2, o3]), g, out, clearance, ObstaclePairs.new(8, 3 * len(cora.segments)))
     np.testing.assert_allclose(out, sum(p[0] for p in parts), atol=1e-12)
     assert total == pytest.approx(sum(p[1] for p in parts))
     np.testing.assert_allclose(clearance, np.minimum.reduce([p[2] for p in parts]))
@@ -141,7 +140,7 @@ def _avoid(arm, kin, arrays, g, slack_m):
     n, n_seg = arm.n_joints, len(arm.segments)
     out, clearance = np.zeros(n), np.zeros(n_seg)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, arm.segment_radii_m, arrays, g, out,
-                               clearance, ObstaclePairs.new(n, n_seg * arrays.kind.shape[0]), np.zeros(n), np.zeros(3), slack_m)
+                               clearance, ObstaclePairs.new(n, n_seg * arrays.kind.shape[0]), slack_m)
     return out, total, clearance
 
 
@@ -216,8 +215,7 @@ def call_obstacles_moving(cora, kin, obstacle, v_obstacle, g):
     arrays.velocity[0] = v_obstacle
     out = np.zeros(8)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m, arrays, g, out,
-                               np.full(len(cora.segments), np.inf), ObstaclePairs.new(8, len(cora.segments)), np.zeros(8),
-                               np.zeros(3))
+                               np.full(len(cora.segments), np.inf), ObstaclePairs.new(8, len(cora.segments)))
     return out, total
 
 

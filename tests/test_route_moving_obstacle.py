@@ -33,7 +33,7 @@ def forcelet_on(cora, kin, obstacle, v_obstacle, g, **moving):
     out = np.zeros(8)
     total = obstacle_avoidance(kin.points_world, kin.J_points, kin.dq, cora.segment_radii_m, arrays, g, out,
                                np.full(len(cora.segments), np.inf), ObstaclePairs.new(8, len(cora.segments)),
-                               np.zeros(8), np.zeros(3), **moving)
+                               **moving)
     return out, total
 
 
